@@ -1,0 +1,33 @@
+"""puma-head: the Rochester Robotics Lab's Puma arm and two-camera head (TR 259), in Pinocchio.
+
+Lengths are in millimetres and angles in radians, except the VAL records :class:`Loc` and
+:class:`JntAng` (mm and degrees). The URDF and the Pinocchio model are SI. See
+``docs/conventions.md``.
+"""
+
+from .exceptions import PumaHeadError
+from .model import Robot, base_from_val
+from .val import (
+    FLANGE_TOOL,
+    NULLTOOL,
+    JntAng,
+    Loc,
+    flange_from_loc,
+    loc_from_matrix,
+    matrix_from_loc,
+)
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "FLANGE_TOOL",
+    "NULLTOOL",
+    "JntAng",
+    "Loc",
+    "PumaHeadError",
+    "Robot",
+    "base_from_val",
+    "flange_from_loc",
+    "loc_from_matrix",
+    "matrix_from_loc",
+]

@@ -1,0 +1,88 @@
+"""Argument checks shared by every module: shapes, finiteness, rigidity."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .exceptions import BadInput, NotRigid
+
+#: Tolerance on the orthonormality of a rotation, max |R^T R - I| and |det R - 1|.
+RIGID_TOL = 1e-6
+
+
+def _first_bad(a: np.ndarray) -> str:
+    idx = np.argwhere(~np.isfinite(a))[0]
+    return f"{a[tuple(idx)]} at index {tuple(int(i) for i in idx)}"
+
+
+def as_array(x: Any, name: str, tail: tuple[int, ...], *, min_batch_dims: int = 0) -> np.ndarray:
+    """Return ``x`` as a finite float64 array whose trailing shape is ``tail``.
+
+    Args:
+        x: Array-like.
+        name: The argument's name, for messages.
+        tail: The required trailing shape, e.g. ``(4, 4)``.
+        min_batch_dims: How many leading (batch) dimensions are required.
+
+    Raises:
+        BadInput: wrong shape, not numeric, or NaN/inf.
+    """
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise BadInput(f"{name} must be numeric, got {type(x).__name__}: {exc}") from None
+    n = len(tail)
+    if a.ndim < n + min_batch_dims or a.shape[a.ndim - n :] != tail:
+        want = ("(..., " if min_batch_dims == 0 else "(N, ") + ", ".join(map(str, tail)) + ")"
+        if min_batch_dims == 0 and n:
+            want += f" or {tail}"
+        raise BadInput(f"{name} must have shape {want}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise BadInput(f"{name} must be finite, got {_first_bad(a)}")
+    return a
+
+
+def check_rigid(T: np.ndarray, name: str = "matrix", tol: float = RIGID_TOL) -> None:
+    """Raise NotRigid unless every (4,4) in ``T`` is a proper rigid transform.
+
+    The rotation block must be orthonormal with determinant +1 (to ``tol``), and the bottom row
+    must be (0, 0, 0, 1).
+    """
+    R = T[..., :3, :3]
+    err_orth = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(initial=0.0)
+    det = np.linalg.det(R) if R.size else np.ones(0)
+    err_det = float(np.abs(det - 1.0).max(initial=0.0))
+    err_row = float(np.abs(T[..., 3, :] - (0.0, 0.0, 0.0, 1.0)).max(initial=0.0))
+    if err_row > tol:
+        raise NotRigid(f"{name} is not homogeneous: bottom row off by {err_row:.3g}", err_row)
+    if float(err_orth) > tol:
+        raise NotRigid(
+            f"{name} is not rigid: rotation block not orthonormal, max|R^T R - I| = "
+            f"{float(err_orth):.3g} (tolerance {tol:g})",
+            float(err_orth),
+        )
+    if err_det > tol:
+        raise NotRigid(
+            f"{name} is not rigid: rotation block is a reflection or scaled, |det R - 1| = "
+            f"{err_det:.3g} (tolerance {tol:g})",
+            err_det,
+        )
+
+
+def choice(value: Any, name: str, options: tuple[str, ...]) -> str:
+    """Return ``value`` if it is one of ``options``, else raise BadInput naming them."""
+    if value not in options:
+        raise BadInput(f"{name} must be one of {', '.join(map(repr, options))}, got {value!r}")
+    return str(value)
+
+
+def invert(T: np.ndarray) -> np.ndarray:
+    """Inverse of rigid (..., 4, 4) transforms, R^T and -R^T p, with no general inverse."""
+    out = np.zeros_like(T)
+    Rt = np.swapaxes(T[..., :3, :3], -1, -2)
+    out[..., :3, :3] = Rt
+    out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
+    out[..., 3, 3] = 1.0
+    return out

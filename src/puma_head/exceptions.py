@@ -1,0 +1,117 @@
+"""Every error puma-head raises on purpose.
+
+All derive from :class:`PumaHeadError`. Bad arguments (a wrong shape, NaN or inf, a matrix that
+is not rigid, an unknown name) raise a subclass of :class:`BadInput`, which is also a
+:class:`ValueError`. Geometry that has no answer raises a subclass with its own name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+
+class PumaHeadError(Exception):
+    """Base class of every error raised on purpose by puma-head."""
+
+
+class BadInput(PumaHeadError, ValueError):
+    """An argument has the wrong shape, type or value (NaN, inf, out of range)."""
+
+
+class NotRigid(BadInput):
+    """A matrix that should be a rigid transform is not one.
+
+    Attributes:
+        error: The measured error, e.g. max |R^T R - I| or |det R - 1|.
+    """
+
+    def __init__(self, message: str, error: float) -> None:
+        super().__init__(message)
+        self.error = error
+
+
+class FrameNotFound(BadInput, KeyError):
+    """A frame name the model does not have.
+
+    Attributes:
+        name: The name asked for.
+        frames: The valid names.
+    """
+
+    def __init__(self, name: str, frames: Sequence[str]) -> None:
+        self.name = name
+        self.frames = list(frames)
+        super().__init__(f"frame {name!r} not found; valid frames: {', '.join(self.frames)}")
+
+    def __str__(self) -> str:  # KeyError would quote the whole message
+        return str(self.args[0])
+
+
+class OutsideLimits(BadInput):
+    """Joint or head angles outside the model's limits.
+
+    Attributes:
+        joints: The names of the offending joints.
+    """
+
+    def __init__(self, message: str, joints: Iterable[str] = ()) -> None:
+        super().__init__(message)
+        self.joints = list(joints)
+
+
+class Unreachable(PumaHeadError):
+    """No joint solution reaches a location.
+
+    Attributes:
+        loc: The location asked for.
+        reason: Why: ``"out of reach"``, ``"outside joint limits"`` or
+            ``"configuration not available"``.
+    """
+
+    def __init__(self, loc: object, reason: str, detail: str = "") -> None:
+        self.loc = loc
+        self.reason = reason
+        msg = f"unreachable location {loc}: {reason}"
+        super().__init__(msg + (f" ({detail})" if detail else ""))
+
+
+class CannotAim(PumaHeadError):
+    """The cameras cannot be aimed at a point.
+
+    Attributes:
+        point: The point(s) asked for.
+        reason: Why, e.g. "within |ALT_OFFSET| of the pitch axis".
+    """
+
+    def __init__(self, point: object, reason: str) -> None:
+        self.point = point
+        self.reason = reason
+        super().__init__(f"cannot aim at {point}: {reason}")
+
+
+class BehindCamera(PumaHeadError):
+    """A point lies at or behind a camera's lens plane (z <= 0 in the camera frame).
+
+    Attributes:
+        indices: The indices of the offending points in the batch.
+    """
+
+    def __init__(self, message: str, indices: Iterable[int] = ()) -> None:
+        super().__init__(message)
+        self.indices = [int(i) for i in indices]
+
+
+class ParallelRays(PumaHeadError):
+    """Two viewing rays are parallel or nearly so: depth is undetermined.
+
+    Attributes:
+        indices: The indices of the offending pairs in the batch.
+    """
+
+    def __init__(self, message: str, indices: Iterable[int] = ()) -> None:
+        super().__init__(message)
+        self.indices = [int(i) for i in indices]
+
+
+class SingularityWarning(UserWarning):
+    """The arm is near a wrist, elbow or shoulder singularity."""

@@ -1,0 +1,515 @@
+"""The Pinocchio model of a Puma arm with the Rochester head, in the report's frames.
+
+:class:`Robot` owns Pinocchio's ``model`` and ``data``. Pinocchio works in SI; the boundary
+speaks mm and rad, and every pose returned is a fresh (4, 4) copy.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import Any, NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from . import description
+from ._checks import as_array, check_rigid, choice, invert
+from .exceptions import BadInput, FrameNotFound, OutsideLimits, Unreachable
+from .val import NULLTOOL, Loc, matrix_from_loc
+
+__all__ = ["ARM_JOINTS", "HEAD_JOINTS", "IKSolution", "Robot", "base_from_val"]
+
+#: The arm's joint names, in VAL's order.
+ARM_JOINTS = ("j1", "j2", "j3", "j4", "j5", "j6")
+#: The head's joint names: the shared altitude phi, then theta_L and theta_R.
+HEAD_JOINTS = ("altitude", "azimuth_left", "azimuth_right")
+#: Below this |sin J5| the wrist is singular: only J4 + J6 is determined.
+WRIST_SINGULAR_SIN = 1e-9
+
+_TWO_PI = 2.0 * math.pi
+
+
+class IKSolution(NamedTuple):
+    """One inverse-kinematics solution.
+
+    Attributes:
+        q: (6,) [rad] arm joint angles.
+        config: VAL's configuration words, e.g. ``"LEFTY ABOVE NOFLIP"``.
+    """
+
+    q: np.ndarray
+    config: str
+
+
+def base_from_val(dx: float, dy: float, dz: float, rz: float) -> np.ndarray:
+    """The (4, 4) [mm] transform of VAL's ``BASE dx, dy, dz, rz`` (TR 259 §3.1).
+
+    Args:
+        dx: translation along LAB X [mm].
+        dy: translation along LAB Y [mm].
+        dz: translation along LAB Z [mm].
+        rz: rotation about Z [deg].
+
+    Returns:
+        T_lab_base = Tr(dx, dy, dz) . Rz(rz): the Puma's base frame in LAB.
+    """
+    v = as_array([dx, dy, dz, rz], "BASE", (4,))
+    c, s = math.cos(math.radians(v[3])), math.sin(math.radians(v[3]))
+    T = np.eye(4)
+    T[:2, :2] = [[c, -s], [s, c]]
+    T[:3, 3] = v[:3]
+    return T
+
+
+def _se3_from_mm(T: np.ndarray) -> pin.SE3:
+    return pin.SE3(np.ascontiguousarray(T[:3, :3]), T[:3, 3] / 1000.0)
+
+
+def _mm_from_se3(M: pin.SE3) -> np.ndarray:
+    T = M.homogeneous
+    T[:3, 3] *= 1000.0
+    return T
+
+
+class Robot:
+    """A Puma arm with the Rochester head, as a Pinocchio model.
+
+    Args:
+        arm: ``"puma560"`` (default) or ``"puma761"`` (the Rochester lab's arm).
+        tool: the TOOL transform relative to T6 (a :class:`Loc`, mm and deg); it places the
+            ``tool`` frame. VAL's default is NULLTOOL, the identity.
+        base: VAL's BASE as a (4, 4) [mm] transform, a translation and a rotation about Z
+            (see :func:`base_from_val`); LAB placements follow it. ``None`` is the identity.
+
+    Attributes:
+        model: the ``pinocchio.Model`` (SI).
+        data: its ``pinocchio.Data``, owned by this object.
+        arm: the preset's name.
+        frames: every frame name (links, and ``tool``).
+        geometry: the arm's lengths a2, a3, d3, d4, flange [mm], from the preset's YAML.
+        lower, upper: (9,) [rad] joint limits of j1..j6, altitude, azimuth_left, azimuth_right.
+    """
+
+    def __init__(self, arm: str = "puma560", *, tool: Any = NULLTOOL, base: Any = None) -> None:
+        self.arm = choice(arm, "arm", description.ARMS)
+        self.config = description.arm_config(arm)
+        self.head_config = description.head_config()
+        self.urdf = description.urdf_string(arm)
+        self.model = pin.buildModelFromXML(self.urdf)
+        self._visual_model: pin.GeometryModel | None = None
+        body = {pin.FrameType.BODY, pin.FrameType.OP_FRAME}
+        self._fid: dict[str, int] = {
+            f.name: i for i, f in enumerate(self.model.frames) if f.type in body
+        }
+        t6 = self._fid["t6"]
+        t6_frame = self.model.frames[t6]
+        self._fid["tool"] = self.model.addFrame(
+            pin.Frame("tool", t6_frame.parentJoint, t6, t6_frame.placement, pin.FrameType.OP_FRAME)
+        )
+        self.frames: tuple[str, ...] = tuple(self._fid)
+        names = ARM_JOINTS + HEAD_JOINTS
+        self.joint_names = names
+        ids = [self.model.getJointId(n) for n in names]
+        self._qidx = np.array([self.model.joints[i].idx_q for i in ids])
+        self._vidx = np.array([self.model.joints[i].idx_v for i in ids])
+        self.lower = np.array([self.model.lowerPositionLimit[i] for i in self._qidx])
+        self.upper = np.array([self.model.upperPositionLimit[i] for i in self._qidx])
+        k = self.config["kinematics"]
+        self.geometry = {n: float(k[f"{n}_mm"]) for n in ("a2", "a3", "d3", "d4", "flange")}
+        self._sense = np.array([float(self.config["joints"][j]["sense"]) for j in ARM_JOINTS])
+        self._t6_joint_placement = t6_frame.placement.copy()
+        self._base_placements = {
+            "joint": self.model.jointPlacements[1].copy(),
+            **{n: self.model.frames[i].placement.copy() for n, i in self._root_frames()},
+        }
+        self.base = np.eye(4)
+        if base is not None:
+            self.set_base(base)
+        self.tool = NULLTOOL
+        self.set_tool(tool)
+        self.data = self.model.createData()
+        self._q = pin.neutral(self.model)
+        self._identity_order = bool(np.all(self._qidx == np.arange(self.model.nq)))
+
+    # ----------------------------------------------------------------- TOOL and BASE
+    def _root_frames(self) -> list[tuple[str, int]]:
+        return [
+            (f.name, i)
+            for i, f in enumerate(self.model.frames)
+            if f.parentJoint == 0 and f.name not in ("universe", "lab")
+        ]
+
+    def set_tool(self, tool: Any) -> None:
+        """Set the TOOL transform (relative to T6) that places the ``tool`` frame.
+
+        Args:
+            tool: (6,) [mm, deg] a relative :class:`Loc`; a remote point in front of the
+                cameras is allowed (TR 259 §3.2).
+        """
+        T = matrix_from_loc(tool)
+        if T.ndim != 2:
+            raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
+        self.model.frames[self._fid["tool"]].placement = self._t6_joint_placement * _se3_from_mm(T)
+        self.tool = Loc(*(float(v) for v in np.asarray(tool, dtype=float)))
+        self._T_t6_tool = T
+
+    def set_base(self, base: Any) -> None:
+        """Set VAL's BASE: the Puma's base frame in LAB, (4, 4) [mm], a rotation about Z only.
+
+        Raises:
+            BadInput: not (4, 4), not rigid, or rotating about anything but Z.
+        """
+        B = as_array(base, "base", (4, 4))
+        if B.ndim != 2:
+            raise BadInput(f"base must have shape (4, 4), got {B.shape}")
+        check_rigid(B, "base")
+        tilt = float(np.abs(B[:3, 2] - (0.0, 0.0, 1.0)).max())
+        if tilt > 1e-9:
+            raise BadInput(f"VAL's BASE only rotates about Z; this one tilts Z by {tilt:.3g}")
+        M = _se3_from_mm(B)
+        self.model.jointPlacements[1] = M * self._base_placements["joint"]
+        for name, i in self._root_frames():
+            self.model.frames[i].placement = M * self._base_placements[name]
+        self.base = B.copy()
+
+    # ----------------------------------------------------------------- configurations
+    def _config_vector(self, q: Any, head: Any) -> np.ndarray:
+        qa = np.asarray(q, dtype=np.float64)
+        ha = np.asarray(head, dtype=np.float64)
+        if qa.shape != (6,):
+            raise BadInput(f"q must have shape (6,) [rad], got {qa.shape}")
+        if ha.shape != (3,):
+            raise BadInput(
+                f"head must have shape (3,) [rad] (phi, theta_L, theta_R), got {ha.shape}"
+            )
+        if not (np.isfinite(qa).all() and np.isfinite(ha).all()):
+            raise BadInput(f"q and head must be finite, got q={qa}, head={ha}")
+        x = self._q
+        if self._identity_order:
+            x[:6] = qa
+            x[6:] = ha
+        else:
+            x[self._qidx[:6]] = qa
+            x[self._qidx[6:]] = ha
+        return x
+
+    def check_limits(self, q: Any, head: Any = (0.0, 0.0, 0.0)) -> None:
+        """Raise :class:`OutsideLimits` unless ``q`` (6,) and ``head`` (3,) [rad] are in limits."""
+        x = np.concatenate([as_array(q, "q", (6,)).ravel(), as_array(head, "head", (3,)).ravel()])
+        if x.shape != (9,):
+            raise BadInput(f"q must be (6,) and head (3,), got {np.shape(q)} and {np.shape(head)}")
+        bad = (x < self.lower - 1e-12) | (x > self.upper + 1e-12)
+        if bad.any():
+            parts = [
+                f"{n}={math.degrees(v):.3f} deg not in [{math.degrees(lo):.1f}, "
+                f"{math.degrees(hi):.1f}]"
+                for n, v, lo, hi, b in zip(self.joint_names, x, self.lower, self.upper, bad)
+                if b
+            ]
+            raise OutsideLimits(
+                "outside joint limits: " + "; ".join(parts),
+                [n for n, b in zip(self.joint_names, bad) if b],
+            )
+
+    def frame_id(self, frame: str) -> int:
+        """Pinocchio's id of a frame. Raises :class:`FrameNotFound` (never ``nframes``)."""
+        try:
+            return self._fid[frame]
+        except (KeyError, TypeError):
+            raise FrameNotFound(str(frame), self.frames) from None
+
+    # ----------------------------------------------------------------- forward kinematics
+    def placement(self, frame: str, q: Any, head: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
+        """One frame's pose in LAB.
+
+        Args:
+            frame: a name from :attr:`frames`, e.g. ``"flange"`` or ``"cam_left"``.
+            q: (6,) [rad] arm joints j1..j6.
+            head: (3,) [rad] (phi, theta_L, theta_R).
+
+        Returns:
+            (4, 4) [mm] T_lab_frame.
+        """
+        fid = self.frame_id(frame)
+        x = self._config_vector(q, head)
+        pin.forwardKinematics(self.model, self.data, x)
+        return _mm_from_se3(pin.updateFramePlacement(self.model, self.data, fid))
+
+    def placements(self, q: Any, head: Any = (0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
+        """Every frame's pose in LAB, from one forward-kinematics call.
+
+        Args:
+            q: (6,) [rad] arm joints.
+            head: (3,) [rad] (phi, theta_L, theta_R).
+
+        Returns:
+            ``{name: (4, 4) [mm]}`` for every name in :attr:`frames`.
+        """
+        x = self._config_vector(q, head)
+        pin.framesForwardKinematics(self.model, self.data, x)
+        oMf = self.data.oMf
+        return {n: _mm_from_se3(oMf[i]) for n, i in self._fid.items()}
+
+    def relative(self, frame: str, to: str, q: Any, head: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
+        """(4, 4) [mm] T_to_frame: ``frame``'s pose expressed in frame ``to``."""
+        a, b = self.frame_id(frame), self.frame_id(to)
+        x = self._config_vector(q, head)
+        pin.forwardKinematics(self.model, self.data, x)
+        Ma = pin.updateFramePlacement(self.model, self.data, a)
+        Mb = pin.updateFramePlacement(self.model, self.data, b)
+        return _mm_from_se3(Mb.actInv(Ma))
+
+    def loc(self, q: Any, tool: Any = NULLTOOL) -> Loc:
+        """The :class:`Loc` VAL would report for TOOL at arm joints ``q`` (6,) [rad].
+
+        Args:
+            q: (6,) [rad].
+            tool: the TOOL transform in force (relative Loc, mm and deg).
+        """
+        T_lab_t6 = self.placement("t6", q)
+        from .val import loc_from_matrix
+
+        out = loc_from_matrix(T_lab_t6 @ matrix_from_loc(tool))
+        assert isinstance(out, Loc)
+        return out
+
+    # ----------------------------------------------------------------- inverse kinematics
+    def ik_solutions(
+        self,
+        loc: Any,
+        tool: Any = NULLTOOL,
+        *,
+        config: str | None = None,
+        near: Any = None,
+    ) -> list[IKSolution]:
+        """Every arm solution for a TOOL location, within the joint limits, with VAL's config.
+
+        Closed form for the Puma family (shoulder offset d3, forearm offset a3, spherical
+        wrist). Joint angles are unwrapped by 2 pi wherever the limits allow it (J6 spans more
+        than a turn), and each is a separate solution.
+
+        At the wrist singularity (|sin J5| < 1e-9) only J4 + J6 is determined: J4 is kept at
+        ``near[3]`` (or 0 when ``near`` is None) and J6 takes the rest.
+
+        Args:
+            loc: (6,) [mm, deg] the absolute TOOL location, or a (4, 4) [mm] TOOL in LAB.
+            tool: the TOOL transform in force (relative Loc).
+            config: keep only solutions whose configuration contains these words, e.g.
+                ``"RIGHTY"`` or ``"LEFTY BELOW FLIP"``.
+            near: (6,) [rad]; if given, solutions are sorted by distance to it.
+
+        Returns:
+            The solutions; an empty list if there are none.
+        """
+        return self._ik(loc, tool, config, near)[0]
+
+    def ik(
+        self, loc: Any, tool: Any = NULLTOOL, *, config: str | None = None, near: Any = None
+    ) -> np.ndarray:
+        """Every arm solution within the joint limits, as an array (k, 6) [rad]; k may be 0.
+
+        See :meth:`ik_solutions` for the arguments and the wrist-singularity choice.
+        """
+        sols = self.ik_solutions(loc, tool, config=config, near=near)
+        return np.array([s.q for s in sols]).reshape(len(sols), 6)
+
+    def ik_or_raise(
+        self, loc: Any, tool: Any = NULLTOOL, *, config: str | None = None, near: Any = None
+    ) -> IKSolution:
+        """The solution nearest ``near`` (or the first), or raise :class:`Unreachable`.
+
+        Raises:
+            Unreachable: with ``reason`` "out of reach", "outside joint limits" or
+                "configuration not available".
+        """
+        sols, reason, detail = self._ik(loc, tool, config, near)
+        if not sols:
+            raise Unreachable(loc if not isinstance(loc, np.ndarray) else "matrix", reason, detail)
+        return sols[0]
+
+    def _ik(
+        self, loc: Any, tool: Any, config: str | None, near: Any
+    ) -> tuple[list[IKSolution], str, str]:
+        a = np.asarray(loc, dtype=np.float64)
+        if a.shape == (4, 4):
+            T_lab_tool = as_array(a, "loc", (4, 4))
+            check_rigid(T_lab_tool, "loc")
+        elif a.shape == (6,):
+            T_lab_tool = matrix_from_loc(a)
+        else:
+            raise BadInput(f"loc must be a Loc (6,) or a matrix (4, 4), got shape {a.shape}")
+        T_t6_tool = matrix_from_loc(tool)
+        if T_t6_tool.ndim != 2:
+            raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
+        q_near = None if near is None else as_array(near, "near", (6,))
+        if q_near is not None and q_near.ndim != 1:
+            raise BadInput(f"near must have shape (6,), got {q_near.shape}")
+        want = set(config.upper().split()) if config else set()
+        unknown = want - {"LEFTY", "RIGHTY", "ABOVE", "BELOW", "FLIP", "NOFLIP"}
+        if unknown:
+            raise BadInput(
+                f"unknown VAL configuration word(s) {sorted(unknown)}; use LEFTY/RIGHTY, "
+                "ABOVE/BELOW, FLIP/NOFLIP"
+            )
+        T_base_t6 = invert(self.base) @ T_lab_tool @ invert(T_t6_tool)
+        raw, why = _puma_ik(T_base_t6, self.geometry, 0.0 if q_near is None else q_near[3])
+        if not raw:
+            return [], "out of reach", why
+        sols: list[IKSolution] = []
+        lo, hi = self.lower[:6], self.upper[:6]
+        for qr, words in raw:
+            q = qr * self._sense
+            choices = []
+            for i in range(6):
+                k0 = math.ceil((lo[i] - 1e-12 - q[i]) / _TWO_PI)
+                k1 = math.floor((hi[i] + 1e-12 - q[i]) / _TWO_PI)
+                choices.append([q[i] + k * _TWO_PI for k in range(k0, k1 + 1)])
+            for combo in itertools.product(*choices):
+                sols.append(IKSolution(np.clip(np.array(combo), lo, hi), words))
+        if not sols:
+            return [], "outside joint limits", "a solution exists, but none within the limits"
+        if want:
+            sols = [s for s in sols if want <= set(s.config.split())]
+            if not sols:
+                return [], "configuration not available", f"no in-limit solution is {config}"
+        if q_near is not None:
+            sols.sort(key=lambda s: float(np.sum((s.q - q_near) ** 2)))
+        return sols, "", ""
+
+    # ----------------------------------------------------------------- head, cameras, gaze
+    @property
+    def visual_model(self) -> pin.GeometryModel:
+        """Pinocchio's visual ``GeometryModel`` (primitives), built on first use."""
+        if self._visual_model is None:
+            gm = pin.buildGeomFromUrdfString(self.model, self.urdf, pin.GeometryType.VISUAL)
+            self._visual_model = gm
+        return self._visual_model
+
+
+def _puma_ik(
+    T: np.ndarray, g: dict[str, float], q4_ref: float
+) -> tuple[list[tuple[np.ndarray, str]], str]:
+    """Closed-form IK of T6 in the base frame, (4, 4) [mm], for right-handed joint senses.
+
+    The wrist centre is p = T6 origin - flange . z6. With J1 about Z and J2, J3 about Y, in
+    link 1's frame p = (X1, d3, Z1) with
+        X1 = a2 c2 - a3 c23 + d4 s23,   Z1 = -a2 s2 + a3 s23 + d4 c23,
+    and R6 = Rz(q1) Ry(q2 + q3) . Rz(q4) Ry(q5) Rz(q6).
+    """
+    a2, a3, d3, d4, fl = g["a2"], g["a3"], g["d3"], g["d4"], g["flange"]
+    R = T[:3, :3]
+    px, py, pz = T[:3, 3] - fl * R[:, 2]
+    r2 = px * px + py * py
+    if r2 < d3 * d3 - 1e-9:
+        return [], (
+            f"the wrist centre is {math.sqrt(r2):.1f} mm from the J1 axis, inside the "
+            f"shoulder offset d3 = {d3} mm"
+        )
+    L2 = a3 * a3 + d4 * d4
+    out: list[tuple[np.ndarray, str]] = []
+    why = ""
+    for arm in (1.0, -1.0):
+        X1 = arm * math.sqrt(max(r2 - d3 * d3, 0.0))
+        q1 = math.atan2(py, px) - math.atan2(d3, X1)
+        u, w = X1, pz
+        rho = math.hypot(u, w)
+        K = (u * u + w * w + a2 * a2 - L2) / (2.0 * a2)
+        if rho < 1e-12 or abs(K) > rho * (1.0 + 1e-12):
+            reach = math.sqrt(r2 - d3 * d3 + pz * pz)
+            why = (
+                f"the wrist centre is {reach:.1f} mm from the shoulder; the arm reaches "
+                f"{abs(a2 - math.sqrt(L2)):.1f} to {a2 + math.sqrt(L2):.1f} mm"
+            )
+            continue
+        gamma = math.atan2(w, u)
+        acos_k = math.acos(max(-1.0, min(1.0, K / rho)))
+        c1, s1 = math.cos(q1), math.sin(q1)
+        for elbow in (1.0, -1.0):
+            q2 = -gamma + elbow * acos_k
+            c2, s2 = math.cos(q2), math.sin(q2)
+            du, dw = u - a2 * c2, w + a2 * s2
+            beta = math.atan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
+            q3 = beta - q2
+            # VAL's ABOVE: the elbow above the shoulder-wrist line, seen with the wrist in front.
+            eu, ew = arm * a2 * c2, -a2 * s2
+            above = (abs(u) * ew - w * eu) > 0.0
+            # Wrist: R36 = Rz(q4) Ry(q5) Rz(q6) (ZYZ).
+            cb, sb = math.cos(beta), math.sin(beta)
+            R03 = np.array([[c1 * cb, -s1, c1 * sb], [s1 * cb, c1, s1 * sb], [-sb, 0.0, cb]])
+            W = R03.T @ R
+            s5 = math.hypot(W[0, 2], W[1, 2])
+            for flip in (False, True):
+                if s5 < WRIST_SINGULAR_SIN:
+                    if flip:
+                        continue
+                    q4 = q4_ref
+                    q46 = (
+                        math.atan2(W[1, 0], W[0, 0])
+                        if W[2, 2] > 0
+                        else math.atan2(-W[1, 0], -W[0, 0])
+                    )
+                    q6 = q46 - q4 if W[2, 2] > 0 else q4 - q46
+                    q5 = 0.0 if W[2, 2] > 0 else math.pi
+                else:
+                    sgn = -1.0 if flip else 1.0
+                    q5 = math.atan2(sgn * s5, W[2, 2])
+                    q4 = math.atan2(sgn * W[1, 2], sgn * W[0, 2])
+                    q6 = math.atan2(sgn * W[2, 1], -sgn * W[2, 0])
+                words = " ".join(
+                    (
+                        "LEFTY" if arm > 0 else "RIGHTY",
+                        "ABOVE" if above else "BELOW",
+                        "FLIP" if q5 < 0 else "NOFLIP",
+                    )
+                )
+                q = np.array([q1, q2, q3, q4, q5, q6])
+                q = (q + math.pi) % _TWO_PI - math.pi
+                out.append((q, words))
+    return out, why
+
+
+def _axis_name(v: np.ndarray) -> str:
+    """Name a unit vector by the LAB axis it lies along, e.g. '+X', '-Z', else its numbers."""
+    i = int(np.argmax(np.abs(v)))
+    if abs(abs(v[i]) - 1.0) < 1e-9:
+        return ("+" if v[i] > 0 else "-") + "XYZ"[i]
+    return "(" + ", ".join(f"{c:+.3f}" for c in v) + ")"
+
+
+def frame_table(placements: dict[str, np.ndarray], names: Any = None) -> str:
+    """A text table of frames: origin [mm] and the LAB direction of each axis.
+
+    Args:
+        placements: ``{name: (4, 4) [mm]}``, e.g. from :meth:`Robot.placements`.
+        names: the rows to show, in order; default all.
+    """
+    rows: list[tuple[str, ...]] = [
+        ("frame", "x [mm]", "y [mm]", "z [mm]", "X axis", "Y axis", "Z axis")
+    ]
+    for n in names if names is not None else placements:
+        T = placements[n]
+        rows.append((n, *(f"{c:.2f}" for c in T[:3, 3]), *(_axis_name(T[:3, k]) for k in range(3))))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = [
+        "  ".join(
+            c.ljust(w) if i == 0 or i > 3 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))
+        )
+        for r in rows
+    ]
+    lines.insert(1, "-" * len(lines[0]))
+    return "\n".join(lines)
+
+
+#: The report's frames, in chain order (TR 259 §5 Table 1), for tables and demos.
+REPORT_FRAMES = (
+    "lab",
+    "t6",
+    "nulltool",
+    "tool",
+    "flange",
+    "cam_axis_left",
+    "cam_axis_right",
+    "cam_left",
+    "cam_right",
+)

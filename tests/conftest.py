@@ -1,0 +1,64 @@
+"""Shared fixtures: one Robot per preset per session, seeded generators."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from puma_head import Robot
+
+ARMS = ("puma560", "puma761")
+
+
+@pytest.fixture(scope="session", params=ARMS)
+def robot(request: pytest.FixtureRequest) -> Robot:
+    return Robot(request.param)
+
+
+@pytest.fixture(scope="session")
+def robots() -> dict[str, Robot]:
+    return {a: Robot(a) for a in ARMS}
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(259)
+
+
+def random_q(robot: Robot, rng: np.random.Generator, n: int | None = None) -> np.ndarray:
+    """Arm joints uniformly within the limits, (6,) or (n, 6) [rad]."""
+    shape = (6,) if n is None else (n, 6)
+    return rng.uniform(robot.lower[:6], robot.upper[:6], size=shape)
+
+
+def random_head(robot: Robot, rng: np.random.Generator, n: int | None = None) -> np.ndarray:
+    """Head angles uniformly within the limits, (3,) or (n, 3) [rad]."""
+    shape = (3,) if n is None else (n, 3)
+    return rng.uniform(robot.lower[6:], robot.upper[6:], size=shape)
+
+
+def Rx(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    T = np.eye(4)
+    T[1:3, 1:3] = [[c, -s], [s, c]]
+    return T
+
+
+def Ry(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    T = np.eye(4)
+    T[0, 0], T[0, 2], T[2, 0], T[2, 2] = c, s, -s, c
+    return T
+
+
+def Rz(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    T = np.eye(4)
+    T[:2, :2] = [[c, -s], [s, c]]
+    return T
+
+
+def Tr(x: float, y: float, z: float) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = (x, y, z)
+    return T

@@ -1,0 +1,186 @@
+<?xml version="1.0"?>
+<!-- The six-joint Puma arm, one macro for every preset (Universal_Robots_ROS2_Description style).
+     Parameters come from config/<arm>.yaml (mm, degrees), converted here to SI.
+     All link frames are parallel to LAB at JntAng = 0 (TR 259 §3.1, notes item 15). -->
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro">
+
+  <!-- A box's inertial, for a box of size (sx, sy, sz) [m] centred at (x, y, z) [m]. -->
+  <xacro:macro name="puma_box_inertial" params="mass x y z sx sy sz">
+    <inertial>
+      <origin xyz="${x} ${y} ${z}" rpy="0 0 0"/>
+      <mass value="${mass}"/>
+      <inertia ixx="${mass * (sy*sy + sz*sz) / 12.0}" ixy="0" ixz="0"
+               iyy="${mass * (sx*sx + sz*sz) / 12.0}" iyz="0"
+               izz="${mass * (sx*sx + sy*sy) / 12.0}"/>
+    </inertial>
+  </xacro:macro>
+
+  <xacro:macro name="puma_joint_axis" params="spec">
+    <xacro:if value="${spec['axis'] == 'x'}"><axis xyz="${spec['sense']} 0 0"/></xacro:if>
+    <xacro:if value="${spec['axis'] == 'y'}"><axis xyz="0 ${spec['sense']} 0"/></xacro:if>
+    <xacro:if value="${spec['axis'] == 'z'}"><axis xyz="0 0 ${spec['sense']}"/></xacro:if>
+  </xacro:macro>
+
+  <xacro:macro name="puma_joint_limit" params="spec">
+    <limit lower="${radians(spec['lower_deg'])}" upper="${radians(spec['upper_deg'])}"
+           velocity="${radians(spec['velocity_deg_s'])}" effort="${spec['effort']}"/>
+  </xacro:macro>
+
+  <!-- The arm. `parent` is the link the base is bolted to (LAB); `config` the loaded YAML.
+       Links: base_link, link1 ... link6; link6's origin is the wrist centre. -->
+  <xacro:macro name="puma" params="parent config">
+    <xacro:property name="k" value="${config['kinematics']}"/>
+    <xacro:property name="jt" value="${config['joints']}"/>
+    <xacro:property name="ph" value="${config['physical']}"/>
+    <xacro:property name="a2" value="${k['a2_mm'] / 1000.0}"/>
+    <xacro:property name="a3" value="${k['a3_mm'] / 1000.0}"/>
+    <xacro:property name="d3" value="${k['d3_mm'] / 1000.0}"/>
+    <xacro:property name="d4" value="${k['d4_mm'] / 1000.0}"/>
+    <xacro:property name="hp" value="${ph['pedestal_height_mm'] / 1000.0}"/>
+    <xacro:property name="rp" value="${ph['pedestal_radius_mm'] / 1000.0}"/>
+    <xacro:property name="rc" value="${ph['column_radius_mm'] / 1000.0}"/>
+    <xacro:property name="wu" value="${ph['upper_arm_width_mm'] / 1000.0}"/>
+    <xacro:property name="rf" value="${ph['forearm_radius_mm'] / 1000.0}"/>
+    <xacro:property name="rw" value="${ph['wrist_radius_mm'] / 1000.0}"/>
+    <xacro:property name="m" value="${ph['masses_kg']}"/>
+
+    <!-- VAL's BASE (TR 259 §3.1): identity here; puma_head.Robot(base=...) moves it. -->
+    <joint name="base" type="fixed">
+      <parent link="${parent}"/>
+      <child link="base_link"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+    </joint>
+    <!-- base_link: the Puma's own base frame; axes as LAB. Origin at J1 meets J2. -->
+    <link name="base_link">
+      <visual>
+        <origin xyz="0 0 ${-hp / 2 - rc}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${rp}" length="${hp - 2 * rc}"/></geometry>
+        <material name="puma_grey"><color rgba="0.55 0.56 0.58 1"/></material>
+      </visual>
+    </link>
+
+    <joint name="j1" type="revolute">
+      <parent link="base_link"/>
+      <child link="link1"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <xacro:puma_joint_axis spec="${jt['j1']}"/>
+      <xacro:puma_joint_limit spec="${jt['j1']}"/>
+    </joint>
+    <!-- link1: the trunk, turning about LAB Z. -->
+    <link name="link1">
+      <visual>
+        <origin xyz="0 0 ${-rc / 2 - rc / 4}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${rc}" length="${1.5 * rc}"/></geometry>
+        <material name="puma_cream"><color rgba="0.93 0.90 0.80 1"/></material>
+      </visual>
+      <visual>
+        <origin xyz="0 ${-rc / 2} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${rc}" length="${rc}"/></geometry>
+        <material name="puma_cream"/>
+      </visual>
+      <xacro:puma_box_inertial mass="${m['link1']}" x="0" y="0" z="${-rc / 2}"
+                               sx="${2 * rc}" sy="${2 * rc}" sz="${2 * rc}"/>
+    </link>
+
+    <joint name="j2" type="revolute">
+      <parent link="link1"/>
+      <child link="link2"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <xacro:puma_joint_axis spec="${jt['j2']}"/>
+      <xacro:puma_joint_limit spec="${jt['j2']}"/>
+    </joint>
+    <!-- link2: the upper arm, along +X at zero, offset d3 along the J2 axis (+Y). -->
+    <link name="link2">
+      <visual>
+        <origin xyz="0 ${d3 / 2} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${wu / 2}" length="${d3}"/></geometry>
+        <material name="puma_cream"/>
+      </visual>
+      <visual>
+        <origin xyz="${a2 / 2} ${d3} 0" rpy="0 0 0"/>
+        <geometry><box size="${a2} ${0.6 * wu} ${wu}"/></geometry>
+        <material name="puma_cream"/>
+      </visual>
+      <xacro:puma_box_inertial mass="${m['link2']}" x="${a2 / 2}" y="${d3}" z="0"
+                               sx="${a2}" sy="${0.6 * wu}" sz="${wu}"/>
+    </link>
+
+    <joint name="j3" type="revolute">
+      <parent link="link2"/>
+      <child link="link3"/>
+      <origin xyz="${a2} ${d3} 0" rpy="0 0 0"/>
+      <xacro:puma_joint_axis spec="${jt['j3']}"/>
+      <xacro:puma_joint_limit spec="${jt['j3']}"/>
+    </joint>
+    <!-- link3: the elbow. The forearm offset a3 points back toward the shoulder (-X at zero):
+         a real Puma is chiral (notes item 15). -->
+    <link name="link3">
+      <visual>
+        <origin xyz="0 0 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${0.55 * wu}" length="${0.7 * wu}"/></geometry>
+        <material name="puma_cream"/>
+      </visual>
+      <visual>
+        <origin xyz="${-a3} 0 ${0.25 * d4}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${1.2 * rf}" length="${0.5 * d4}"/></geometry>
+        <material name="puma_cream"/>
+      </visual>
+      <xacro:puma_box_inertial mass="${m['link3']}" x="${-a3}" y="0" z="${0.25 * d4}"
+                               sx="${2 * rf}" sy="${2 * rf}" sz="${0.5 * d4}"/>
+    </link>
+
+    <joint name="j4" type="revolute">
+      <parent link="link3"/>
+      <child link="link4"/>
+      <origin xyz="${-a3} 0 ${0.5 * d4}" rpy="0 0 0"/>
+      <xacro:puma_joint_axis spec="${jt['j4']}"/>
+      <xacro:puma_joint_limit spec="${jt['j4']}"/>
+    </joint>
+    <!-- link4: the outer forearm, turning about its own axis (+Z at zero). -->
+    <link name="link4">
+      <visual>
+        <origin xyz="0 0 ${0.25 * d4}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${rf}" length="${0.5 * d4}"/></geometry>
+        <material name="puma_cream"/>
+      </visual>
+      <xacro:puma_box_inertial mass="${m['link4']}" x="0" y="0" z="${0.25 * d4}"
+                               sx="${2 * rf}" sy="${2 * rf}" sz="${0.5 * d4}"/>
+    </link>
+
+    <joint name="j5" type="revolute">
+      <parent link="link4"/>
+      <child link="link5"/>
+      <origin xyz="0 0 ${0.5 * d4}" rpy="0 0 0"/>
+      <xacro:puma_joint_axis spec="${jt['j5']}"/>
+      <xacro:puma_joint_limit spec="${jt['j5']}"/>
+    </joint>
+    <!-- link5: the wrist, bending about +Y at zero; its origin is the wrist centre. -->
+    <link name="link5">
+      <visual>
+        <origin xyz="0 0 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${rw}" length="${2.2 * rw}"/></geometry>
+        <material name="puma_grey"/>
+      </visual>
+      <xacro:puma_box_inertial mass="${m['link5']}" x="0" y="0" z="0"
+                               sx="${2 * rw}" sy="${2 * rw}" sz="${2 * rw}"/>
+    </link>
+
+    <joint name="j6" type="revolute">
+      <parent link="link5"/>
+      <child link="link6"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <xacro:puma_joint_axis spec="${jt['j6']}"/>
+      <xacro:puma_joint_limit spec="${jt['j6']}"/>
+    </joint>
+    <!-- link6: the flange plate, turning about the approach axis (+Z at zero). -->
+    <link name="link6">
+      <visual>
+        <origin xyz="0 0 ${k['flange_mm'] / 2000.0}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${0.6 * rw}" length="${k['flange_mm'] / 1000.0}"/></geometry>
+        <material name="puma_grey"/>
+      </visual>
+      <xacro:puma_box_inertial mass="${m['link6']}" x="0" y="0" z="${k['flange_mm'] / 2000.0}"
+                               sx="${1.2 * rw}" sy="${1.2 * rw}" sz="${k['flange_mm'] / 1000.0}"/>
+    </link>
+  </xacro:macro>
+</robot>
