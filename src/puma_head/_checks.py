@@ -35,9 +35,10 @@ def as_array(x: Any, name: str, tail: tuple[int, ...], *, min_batch_dims: int = 
         raise BadInput(f"{name} must be numeric, got {type(x).__name__}: {exc}") from None
     n = len(tail)
     if a.ndim < n + min_batch_dims or a.shape[a.ndim - n :] != tail:
-        want = ("(..., " if min_batch_dims == 0 else "(N, ") + ", ".join(map(str, tail)) + ")"
-        if min_batch_dims == 0 and n:
-            want += f" or {tail}"
+        dims = ", ".join(map(str, tail))
+        want = f"({dims},) or (..., {dims})" if n == 1 else f"({dims}) or (..., {dims})"
+        if min_batch_dims:
+            want = f"(N, {dims})"
         raise BadInput(f"{name} must have shape {want}, got {a.shape}")
     if not np.all(np.isfinite(a)):
         raise BadInput(f"{name} must be finite, got {_first_bad(a)}")

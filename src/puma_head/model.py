@@ -366,7 +366,10 @@ class Robot:
                 k1 = math.floor((hi[i] + 1e-12 - q[i]) / _TWO_PI)
                 choices.append([q[i] + k * _TWO_PI for k in range(k0, k1 + 1)])
             for combo in itertools.product(*choices):
-                sols.append(IKSolution(np.clip(np.array(combo), lo, hi), words))
+                qc = np.clip(np.array(combo), lo, hi)
+                # at the elbow singularity (arm stretched) both elbow branches coincide
+                if not any(np.abs(qc - s.q).max() < 1e-9 for s in sols):
+                    sols.append(IKSolution(qc, words))
         if not sols:
             return [], "outside joint limits", "a solution exists, but none within the limits"
         if want:

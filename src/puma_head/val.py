@@ -205,7 +205,7 @@ def loc_from_matrix(T: Any) -> Any:
     out = np.empty((*D.shape[:-2], 6))
     out[..., :3] = D[..., :3, 3]
     out[..., 3] = np.degrees(o)
-    out[..., 4] = np.degrees(a)
+    out[..., 4] = np.clip(np.degrees(a), -90.0, 90.0)  # degrees(pi/2) is 90.00000000000001
     out[..., 5] = np.degrees(t)
     out[..., 3:] += 0.0  # -0.0 -> 0.0, so that printed records never show "-0"
     if out.ndim == 1:

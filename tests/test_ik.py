@@ -1,0 +1,271 @@
+"""Closed-form inverse kinematics, VAL configurations, TOOL and BASE (issue: VAL & IK)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from puma_head import NULLTOOL, Loc, Robot, base_from_val, matrix_from_loc
+from puma_head.exceptions import BadInput, OutsideLimits, Unreachable
+
+from .conftest import random_q
+
+
+def wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def test_random_round_trips_recover_the_joints(robot: Robot, rng: np.random.Generator) -> None:
+    worst_pos = worst_rot = 0.0
+    for q in random_q(robot, rng, 10000):
+        loc = robot.loc(q)
+        T = matrix_from_loc(loc)
+        sols = robot.ik(loc)
+        assert len(sols) > 0
+        assert np.min(np.abs(sols - q).max(axis=1)) < 1e-6, np.degrees(q)
+        for s in sols:
+            T_s = robot.placement("tool", s)
+            worst_pos = max(worst_pos, float(np.abs(T_s[:3, 3] - T[:3, 3]).max()))
+            worst_rot = max(worst_rot, float(np.abs(T_s[:3, :3] - T[:3, :3]).max()))
+        assert np.all(sols >= robot.lower[:6] - 1e-12) and np.all(sols <= robot.upper[:6] + 1e-12)
+    assert worst_pos < 1e-6
+    assert worst_rot < 1e-9
+
+
+def test_solutions_carry_their_val_configuration(robot: Robot, rng: np.random.Generator) -> None:
+    q = np.radians([20, -60, 120, 30, 40, 50])
+    sols = robot.ik_solutions(robot.loc(q))
+    configs = {s.config for s in sols}
+    assert len(configs) >= 4
+    for s in sols:
+        words = s.config.split()
+        assert words[0] in ("LEFTY", "RIGHTY") and words[1] in ("ABOVE", "BELOW")
+        assert words[2] == ("FLIP" if s.q[4] < 0 else "NOFLIP")
+    for cfg in configs:
+        only = robot.ik(robot.loc(q), config=cfg)
+        assert len(only) >= 1
+        assert all(s.config == cfg for s in robot.ik_solutions(robot.loc(q), config=cfg))
+
+
+@pytest.mark.parametrize(
+    ("jntang", "config"),
+    [
+        # upper arm raised 60 deg, forearm reaching forward and down: the elbow is above the
+        # shoulder-wrist line
+        ((0, -60, 150, 0, 30, 0), "LEFTY ABOVE NOFLIP"),
+        # the L of JntAng = 0, bent a little: the elbow is below the line to the raised wrist
+        ((0, -30, 60, 0, 30, 0), "LEFTY BELOW NOFLIP"),
+        ((0, -30, 60, 0, -30, 0), "LEFTY BELOW FLIP"),
+        # reaching backward over the shoulder: upper arm up and back, forearm level
+        ((150, -120, 30, 0, 30, 0), "RIGHTY ABOVE NOFLIP"),
+    ],
+)
+def test_configuration_words_are_geometric(robot: Robot, jntang, config: str) -> None:
+    q = np.radians(jntang)
+    sol = robot.ik_or_raise(robot.loc(q), near=q)
+    np.testing.assert_allclose(sol.q, q, atol=1e-9)
+    assert sol.config == config
+
+
+def test_nearest_solution_first(robot: Robot, rng: np.random.Generator) -> None:
+    for q in random_q(robot, rng, 50):
+        sols = robot.ik(robot.loc(q), near=q)
+        np.testing.assert_allclose(sols[0], q, atol=1e-6)
+        d = np.sum((sols - q) ** 2, axis=1)
+        assert np.all(np.diff(d) >= 0)
+
+
+def test_wrist_singularity_keeps_j4(robot: Robot) -> None:
+    q = np.radians([10, -40, 100, 25, 0, 30])
+    for j4 in (-0.5, 0.0, 0.7):
+        near = q.copy()
+        near[3] = j4
+        sol = robot.ik_or_raise(robot.loc(q), near=near, config="LEFTY ABOVE")
+        assert sol.q[3] == pytest.approx(j4)
+        assert sol.q[4] == pytest.approx(0.0, abs=1e-9)
+        assert sol.q[3] + sol.q[5] == pytest.approx(q[3] + q[5])
+        np.testing.assert_allclose(
+            robot.placement("t6", sol.q), robot.placement("t6", q), atol=1e-6
+        )
+
+
+def test_j6_unwraps_within_its_limits(robot: Robot) -> None:
+    q = np.radians([0, -45, 60, 0, 45, 100])  # J6 = 100 and 100 - 360 are both within +-266
+    cfg = robot.ik_or_raise(robot.loc(q), near=q).config
+    sols = robot.ik(robot.loc(q), config=cfg)
+    j6 = sorted(np.degrees(sols[:, 5]))
+    np.testing.assert_allclose(j6, [-260, 100], atol=1e-6)
+
+
+def test_stretched_arm_gives_one_elbow_solution(robot: Robot) -> None:
+    g = robot.geometry
+    # J3 that lines the wrist centre up with the upper arm: the elbow singularity
+    q3 = np.pi / 2 + np.arctan2(g["a3"], g["d4"])
+    q = np.array([0.0, -0.5, q3, 0.3, 0.4, 0.5])
+    sols = robot.ik(robot.loc(q))
+    assert np.min(np.abs(sols - q).max(axis=1)) < 1e-6
+    dists = np.abs(sols[:, None, :] - sols[None, :, :]).max(axis=2) + np.eye(len(sols))
+    assert dists.min() > 1e-9  # no duplicates
+
+
+def test_five_metres_away_has_no_solution(robot: Robot) -> None:
+    loc = Loc(5000, 0, 0, 0, 0, 0)
+    assert robot.ik(loc).shape == (0, 6)
+    with pytest.raises(
+        Unreachable,
+        match=r"out of reach \(the wrist centre is (4998|5010)\.\d mm from the shoulder; "
+        r"the arm reaches",
+    ):
+        robot.ik_or_raise(loc)
+
+
+def test_inside_the_shoulder_offset_is_out_of_reach(robot: Robot) -> None:
+    with pytest.raises(Unreachable, match="inside the shoulder offset d3") as info:
+        robot.ik_or_raise(Loc(0, 0, 300, 90, -90, 0))
+    assert info.value.reason == "out of reach"
+
+
+def test_reachable_but_outside_joint_limits(robot: Robot) -> None:
+    # Straight down below the shoulder needs J2 past its limits in every configuration.
+    g = robot.geometry
+    loc = Loc(-g["a3"], g["d3"], -(g["a2"] + g["d4"] + g["flange"]) + 1, 90, -90, 0)
+    loc = robot.loc(np.radians([0, 90, 90, 0, 0, 0]))  # J2 = 90 > 45
+    with pytest.raises(Unreachable, match="outside joint limits") as info:
+        robot.ik_or_raise(loc, config="LEFTY ABOVE")
+    assert info.value.reason in ("outside joint limits", "configuration not available")
+
+
+def test_configuration_not_available(robot: Robot) -> None:
+    q = np.radians([0, -60, 120, 0, 30, 0])
+    loc = robot.loc(q)
+    have = {s.config for s in robot.ik_solutions(loc)}
+    missing = {
+        f"{a} {b} {c}"
+        for a in ("LEFTY", "RIGHTY")
+        for b in ("ABOVE", "BELOW")
+        for c in ("FLIP", "NOFLIP")
+    } - have
+    if missing:
+        with pytest.raises(Unreachable, match="configuration not available"):
+            robot.ik_or_raise(loc, config=sorted(missing)[0])
+    with pytest.raises(BadInput, match="unknown VAL configuration word"):
+        robot.ik(loc, config="LEFTY SIDEWAYS")
+
+
+def test_ik_bad_input(robot: Robot) -> None:
+    with pytest.raises(BadInput, match=r"loc must be a Loc \(6,\) or a matrix \(4, 4\)"):
+        robot.ik(np.zeros(5))
+    with pytest.raises(BadInput, match="loc must be finite"):
+        robot.ik((np.nan, 0, 0, 0, 0, 0))
+    with pytest.raises(BadInput, match=r"near must have shape \(6,\)"):
+        robot.ik(robot.loc(np.zeros(6)), near=np.zeros(3))
+
+
+def test_ik_with_a_remote_tool(robot: Robot, rng: np.random.Generator) -> None:
+    tool = Loc(0, -200, 800, 90, -90, 0)  # a point 800 mm beyond the flange
+    for q in random_q(robot, rng, 200):
+        loc = robot.loc(q, tool=tool)
+        sols = robot.ik(loc, tool=tool)
+        assert np.min(np.abs(sols - q).max(axis=1)) < 1e-6
+
+
+def test_base_moves_lab_placements(robot: Robot, rng: np.random.Generator) -> None:
+    B = base_from_val(100.0, -50.0, 20.0, 30.0)
+    moved = Robot(robot.arm, base=B)
+    for q in random_q(robot, rng, 20):
+        for frame in ("t6", "flange", "cam_left", "link2", "base_link"):
+            np.testing.assert_allclose(
+                moved.placement(frame, q), B @ robot.placement(frame, q), atol=1e-9
+            )
+        loc = moved.loc(q)
+        assert np.min(np.abs(moved.ik(loc) - q).max(axis=1)) < 1e-6
+    with pytest.raises(BadInput, match="VAL's BASE only rotates about Z"):
+        Robot(robot.arm, base=matrix_from_loc((0, 0, 0, 0, 0, 0)))
+
+
+def test_tool_frame_follows_set_tool(robot: Robot, rng: np.random.Generator) -> None:
+    r = Robot(robot.arm)
+    q = random_q(r, rng)
+    tool = Loc(5, 10, 150, 20, -80, 10)
+    r.set_tool(tool)
+    np.testing.assert_allclose(
+        r.placement("tool", q), r.placement("t6", q) @ matrix_from_loc(tool), atol=1e-9
+    )
+    assert r.tool == tool
+    np.testing.assert_allclose(r.placement("tool", q), matrix_from_loc(r.loc(q, tool)), atol=1e-9)
+    r.set_tool(NULLTOOL)
+    np.testing.assert_allclose(r.placement("tool", q), r.placement("t6", q), atol=1e-12)
+
+
+def test_check_limits(robot: Robot) -> None:
+    robot.check_limits(np.zeros(6))
+    with pytest.raises(OutsideLimits, match=r"j2=90.000 deg not in \[-225.0, 45.0\]") as info:
+        robot.check_limits(np.radians([0, 90, 0, 0, 0, 0]))
+    assert info.value.joints == ["j2"]
+    with pytest.raises(OutsideLimits, match="altitude"):
+        robot.check_limits(np.zeros(6), (2.0, 0, 0))
+
+
+# -------------------------------------------------------------- against roboticstoolbox-python
+# The fixed map between roboticstoolbox's Puma560 (standard DH, Corke) and VAL's convention here,
+# found by exhaustive search over joint signs, quarter-turn offsets and base/tool rotations:
+#   rtb.base = Tr(0, 0, -d1)   (our LAB origin is where J1 meets J2)
+#   rtb.tool = Tr(0, 0, flange)
+#   q_rtb    = q + (180, 180, 180, 0, 0, 180) deg     (every joint sign +1)
+# with its link lengths set to ours (its d3 = 0.15005 and d4 = 0.4318 differ from Craig's).
+# Its configuration letters map to VAL's words as l/r = LEFTY/RIGHTY, u/d = ABOVE/BELOW, and
+# n/f = FLIP/NOFLIP (its "not flipped" wrist has J5 < 0 in VAL's sense).
+RTB_OFFSET = np.radians([180.0, 180.0, 180.0, 0.0, 0.0, 180.0])
+RTB_WORDS = {"l": "LEFTY", "r": "RIGHTY", "u": "ABOVE", "d": "BELOW", "n": "FLIP", "f": "NOFLIP"}
+
+
+@pytest.fixture(scope="module")
+def rtb_puma(robots: dict[str, Robot]):
+    rtb = pytest.importorskip("roboticstoolbox")
+    from spatialmath import SE3
+
+    g = robots["puma560"].geometry
+    p = rtb.models.DH.Puma560()
+    p.links[1].a = g["a2"] / 1000
+    p.links[2].d, p.links[2].a = g["d3"] / 1000, g["a3"] / 1000
+    p.links[3].d = g["d4"] / 1000
+    p.base = SE3(0, 0, -p.links[0].d)
+    p.tool = SE3(0, 0, g["flange"] / 1000)
+    return p
+
+
+def test_forward_kinematics_matches_roboticstoolbox(rtb_puma, robots, rng) -> None:
+    robot = robots["puma560"]
+    for q in random_q(robot, rng, 200):
+        T = rtb_puma.fkine(q + RTB_OFFSET).A
+        T_ours = robot.placement("t6", q)
+        np.testing.assert_allclose(T[:3, 3] * 1000, T_ours[:3, 3], atol=1e-9)
+        np.testing.assert_allclose(T[:3, :3], T_ours[:3, :3], atol=1e-12)
+
+
+def _has_in_limit_shift(q: np.ndarray, robot: Robot) -> bool:
+    return all(
+        any(robot.lower[i] <= q[i] + 2 * np.pi * k <= robot.upper[i] for k in (-1, 0, 1))
+        for i in range(6)
+    )
+
+
+def test_ik_returns_the_same_solutions_as_roboticstoolbox(rtb_puma, robots, rng) -> None:
+    robot = robots["puma560"]
+    for q in random_q(robot, rng, 300):
+        T = robot.placement("t6", q)
+        T[:3, 3] /= 1000
+        ours = robot.ik_solutions(robot.loc(q))
+        theirs = set()
+        for cfg in ("lun", "luf", "ldn", "ldf", "run", "ruf", "rdn", "rdf"):
+            s = rtb_puma.ikine_a(T, cfg)
+            assert s.success
+            q_val = wrap(s.q - RTB_OFFSET)
+            match = [o for o in ours if np.abs(wrap(o.q - q_val)).max() < 1e-6]
+            if _has_in_limit_shift(q_val, robot):
+                words = " ".join(RTB_WORDS[c] for c in cfg)
+                assert match and all(m.config == words for m in match), (cfg, np.degrees(q))
+                theirs.add(words)
+            else:
+                assert not match
+        assert {o.config for o in ours} == theirs
