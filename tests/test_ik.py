@@ -125,14 +125,18 @@ def test_inside_the_shoulder_offset_is_out_of_reach(robot: Robot) -> None:
     assert info.value.reason == "out of reach"
 
 
-def test_reachable_but_outside_joint_limits(robot: Robot) -> None:
-    # Straight down below the shoulder needs J2 past its limits in every configuration.
-    g = robot.geometry
-    loc = Loc(-g["a3"], g["d3"], -(g["a2"] + g["d4"] + g["flange"]) + 1, 90, -90, 0)
-    loc = robot.loc(np.radians([0, 90, 90, 0, 0, 0]))  # J2 = 90 > 45
-    with pytest.raises(Unreachable, match="outside joint limits") as info:
-        robot.ik_or_raise(loc, config="LEFTY ABOVE")
-    assert info.value.reason in ("outside joint limits", "configuration not available")
+def test_reachable_but_outside_joint_limits(robot: Robot, rng: np.random.Generator) -> None:
+    # Poses the arm's geometry reaches but its limits forbid: J2 far past its upper limit.
+    found = 0
+    for _ in range(500):
+        q = rng.uniform(-np.pi, np.pi, 6)
+        q[1] = rng.uniform(np.radians(60), np.radians(120))
+        loc = robot.loc(q)
+        if len(robot.ik(loc)) == 0:
+            with pytest.raises(Unreachable, match="outside joint limits .a solution exists"):
+                robot.ik_or_raise(loc)
+            found += 1
+    assert found > 0
 
 
 def test_configuration_not_available(robot: Robot) -> None:

@@ -16,6 +16,8 @@ import pinocchio as pin
 from . import description
 from ._checks import as_array, check_rigid, choice, invert
 from .exceptions import BadInput, FrameNotFound, OutsideLimits, Unreachable
+from .camera import Camera
+from .head import EYES, HeadGeometry, aim_in_flange, aim_one_in_flange
 from .val import NULLTOOL, Loc, matrix_from_loc
 
 __all__ = ["ARM_JOINTS", "HEAD_JOINTS", "IKSolution", "Robot", "base_from_val"]
@@ -28,6 +30,7 @@ HEAD_JOINTS = ("altitude", "azimuth_left", "azimuth_right")
 WRIST_SINGULAR_SIN = 1e-9
 
 _TWO_PI = 2.0 * math.pi
+_ZERO6 = np.zeros(6)
 
 
 class IKSolution(NamedTuple):
@@ -89,6 +92,8 @@ class Robot:
         frames: every frame name (links, and ``tool``).
         geometry: the arm's lengths a2, a3, d3, d4, flange [mm], from the preset's YAML.
         lower, upper: (9,) [rad] joint limits of j1..j6, altitude, azimuth_left, azimuth_right.
+        camera: the :class:`Camera` both eyes use.
+        head_geometry: the head's Section 13.1 constants and limits.
     """
 
     def __init__(self, arm: str = "puma560", *, tool: Any = NULLTOOL, base: Any = None) -> None:
@@ -130,6 +135,8 @@ class Robot:
         self.set_tool(tool)
         self.data = self.model.createData()
         self._q = pin.neutral(self.model)
+        self.camera = Camera()
+        self.head_geometry = HeadGeometry.from_config()
         self._identity_order = bool(np.all(self._qidx == np.arange(self.model.nq)))
 
     # ----------------------------------------------------------------- TOOL and BASE
@@ -380,7 +387,94 @@ class Robot:
             sols.sort(key=lambda s: float(np.sum((s.q - q_near) ** 2)))
         return sols, "", ""
 
-    # ----------------------------------------------------------------- head, cameras, gaze
+    # ----------------------------------------------------------------- head and cameras
+    def campos(self, head: Any, eye: str) -> np.ndarray:
+        """CamPos: the camera's pose in FLANGE (TR 259 §6), from the Pinocchio model.
+
+        Args:
+            head: (3,) [rad] (phi, theta_L, theta_R).
+            eye: ``"left"`` or ``"right"``.
+
+        Returns:
+            (4, 4) [mm] T_flange_cam.
+        """
+        cam = "cam_" + choice(eye, "eye", EYES)
+        return self.relative(cam, "flange", _ZERO6, head)
+
+    def _world_to_cam(self, q: Any, head: Any, eye: str) -> tuple[np.ndarray, np.ndarray]:
+        T = self.placement("cam_" + choice(eye, "eye", EYES), q, head)
+        return T[:3, :3], T[:3, 3]
+
+    def project(self, point: Any, q: Any, head: Any, eye: str, *,
+                return_mask: bool = False) -> Any:
+        """Pixels of LAB points through the whole LAB-to-camera chain (TR 259 §11).
+
+        Args:
+            point: (3,) or (N, 3) [mm] in LAB.
+            q: (6,) [rad] arm joints.
+            head: (3,) [rad] (phi, theta_L, theta_R).
+            eye: ``"left"`` or ``"right"``.
+            return_mask: as in :meth:`Camera.project`.
+
+        Returns:
+            (2,) or (N, 2) [px].
+
+        Raises:
+            BehindCamera: a point at or behind the lens plane.
+        """
+        p = as_array(point, "point", (3,))
+        R, t = self._world_to_cam(q, head, eye)
+        return self.camera.project((p - t) @ R, return_mask=return_mask)
+
+    def rays(self, pixels: Any, q: Any, head: Any, eye: str) -> tuple[np.ndarray, np.ndarray]:
+        """Viewing rays of pixels, in LAB.
+
+        Args:
+            pixels: (2,) or (N, 2) [px].
+            q: (6,) [rad]; head: (3,) [rad]; eye: ``"left"`` or ``"right"``.
+
+        Returns:
+            ``(origin, directions)``: the lens centre (3,) [mm] and unit directions (N, 3).
+        """
+        R, t = self._world_to_cam(q, head, eye)
+        return t, self.camera.rays(pixels) @ R.T
+
+    def aim(self, point: Any, q: Any, *, return_mask: bool = False) -> Any:
+        """Head angles (phi, theta_L, theta_R) [rad] that centre a LAB point in both cameras.
+
+        Closed form (TR 259 §10 with the notes' corrections), no iteration: one forward
+        kinematics call for FLANGE, then the head geometry.
+
+        Args:
+            point: (3,) or (N, 3) [mm] in LAB.
+            q: (6,) [rad] arm joints.
+            return_mask: if True, return ``(angles, valid)`` with NaN rows instead of raising.
+
+        Returns:
+            (3,) or (N, 3) [rad].
+
+        Raises:
+            CannotAim: within |ALT_OFFSET| of the pitch axis, behind the head, closer than the
+                lens, or outside the head's limits; the message says which.
+        """
+        T = self.placement("flange", q)
+        if not return_mask and np.shape(point) == (3,):
+            x, y, z = point
+            px, py, pz = float(x) - T[0, 3], float(y) - T[1, 3], float(z) - T[2, 3]
+            R = T[:3, :3]
+            out = aim_one_in_flange(
+                px * R[0, 0] + py * R[1, 0] + pz * R[2, 0],
+                px * R[0, 1] + py * R[1, 1] + pz * R[2, 1],
+                px * R[0, 2] + py * R[1, 2] + pz * R[2, 2],
+                self.head_geometry,
+            )
+            if out is not None:
+                return out
+        p = as_array(point, "point", (3,))
+        return aim_in_flange((p - T[:3, 3]) @ T[:3, :3], self.head_geometry,
+                             return_mask=return_mask)
+
+    # ----------------------------------------------------------------- visuals
     @property
     def visual_model(self) -> pin.GeometryModel:
         """Pinocchio's visual ``GeometryModel`` (primitives), built on first use."""

@@ -1,0 +1,194 @@
+"""The pinhole camera of TR 259 §4 and §11, with the Section 13.2 constants.
+
+Camera frame (CamPos): origin at the lens's front principal point, Z along the optic axis,
+X right, Y down; the same axes as a ROS optical frame. A point (x, y, z) with z > 0 images at
+
+    x^ = f x / z + cx,     y^ = f s y / z + cy,
+
+in pixels with x^ right and y^ down, origin at the image's upper-left corner (PhysPixel shifts
+the centre by (255, 255)). So K = [[f, 0, cx], [0, f s, cy], [0, 0, 1]].
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._checks import as_array
+from .description import head_config
+from .exceptions import BadInput, BehindCamera
+
+__all__ = ["MEASURED_PIXELS_PER_DEGREE", "Camera"]
+
+_CAM = head_config()["camera"]
+
+#: TR 259 §13.2's measured CAM_X_P_D and CAM_Y_P_D [px/deg], near the image centre at the
+#: 134 cm standard focus distance. About 3.7 % above the model's f tan(1 deg).
+MEASURED_PIXELS_PER_DEGREE = (float(_CAM["x_pixels_per_degree"]), float(_CAM["y_pixels_per_degree"]))
+
+
+def _indices(mask: np.ndarray, limit: int = 10) -> str:
+    idx = np.flatnonzero(mask)
+    s = ", ".join(str(i) for i in idx[:limit])
+    return s + (f", ... ({idx.size} in all)" if idx.size > limit else "")
+
+
+class Camera:
+    """The report's camera model (§4), the same for both eyes.
+
+    Args:
+        f: effective focal length [px] (CAM_F).
+        s: aspect ratio y/x (CAM_S).
+        center: (cx, cy) [px], PhysPixel's shift.
+        size: (width, height) [px] of the image.
+    """
+
+    def __init__(
+        self,
+        f: float = float(_CAM["f_px"]),
+        s: float = float(_CAM["s"]),
+        center: Any = tuple(_CAM["center_px"]),
+        size: Any = tuple(_CAM["image_size_px"]),
+    ) -> None:
+        vals = as_array([f, s], "f and s", (2,))
+        if vals[0] <= 0 or vals[1] <= 0:
+            raise BadInput(f"f and s must be positive, got f={f}, s={s}")
+        c = as_array(center, "center", (2,))
+        sz = as_array(size, "size", (2,))
+        if c.ndim != 1 or sz.ndim != 1 or np.any(sz <= 0):
+            raise BadInput(f"center and size must be two numbers, size positive; got {c}, {sz}")
+        self.f, self.s = float(vals[0]), float(vals[1])
+        self.center = (float(c[0]), float(c[1]))
+        self.size = (int(sz[0]), int(sz[1]))
+
+    def __repr__(self) -> str:
+        return f"Camera(f={self.f}, s={self.s}, center={self.center}, size={self.size})"
+
+    @property
+    def fy(self) -> float:
+        """f s [px]: the focal length in y."""
+        return self.f * self.s
+
+    @property
+    def K(self) -> np.ndarray:
+        """(3, 3): the intrinsic matrix, as OpenCV's ``cameraMatrix``."""
+        cx, cy = self.center
+        return np.array([[self.f, 0.0, cx], [0.0, self.fy, cy], [0.0, 0.0, 1.0]])
+
+    @property
+    def C(self) -> np.ndarray:
+        """(4, 4): the report's C (§4). Normalising C (x, y, z, 1) gives (x~, y~, f, 1)."""
+        return np.array(
+            [[self.f, 0, 0, 0], [0, self.fy, 0, 0], [0, 0, self.f, 0], [0, 0, 1, 0]], dtype=float
+        )
+
+    def project(self, points: Any, *, return_mask: bool = False) -> Any:
+        """Pixels of camera-frame points.
+
+        Args:
+            points: (3,) or (N, 3) [mm] in the camera frame.
+            return_mask: if True, points at or behind the lens plane give NaN pixels and the
+                call returns ``(pixels, valid)``; if False (default) they raise.
+
+        Returns:
+            (2,) or (N, 2) [px] (x^ right, y^ down), and with ``return_mask`` a bool (N,).
+
+        Raises:
+            BehindCamera: some z <= 0, naming their indices (unless ``return_mask``).
+        """
+        p = as_array(points, "points", (3,))
+        z = p[..., 2]
+        valid = z > 0.0
+        if not return_mask and not valid.all():
+            raise BehindCamera(
+                f"point(s) at or behind the lens plane (z <= 0): index {_indices(~valid)}",
+                np.flatnonzero(~valid),
+            )
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = np.where(valid, 1.0 / np.where(valid, z, 1.0), np.nan)
+        out = np.empty(p.shape[:-1] + (2,))
+        out[..., 0] = self.f * p[..., 0] * inv + self.center[0]
+        out[..., 1] = self.fy * p[..., 1] * inv + self.center[1]
+        return (out, valid) if return_mask else out
+
+    def rays(self, pixels: Any) -> np.ndarray:
+        """Unit viewing directions of pixels, in the camera frame.
+
+        Args:
+            pixels: (2,) or (N, 2) [px].
+
+        Returns:
+            (3,) or (N, 3): unit vectors with z > 0 (TR 259 §12's u).
+        """
+        px = as_array(pixels, "pixels", (2,))
+        d = np.empty(px.shape[:-1] + (3,))
+        d[..., 0] = (px[..., 0] - self.center[0]) / self.f
+        d[..., 1] = (px[..., 1] - self.center[1]) / self.fy
+        d[..., 2] = 1.0
+        d /= np.linalg.norm(d, axis=-1, keepdims=True)
+        return d
+
+    def in_image(self, pixels: Any) -> np.ndarray:
+        """True for pixels inside the image, 0 <= x^ < width and 0 <= y^ < height."""
+        px = as_array(pixels, "pixels", (2,))
+        w, h = self.size
+        return (px[..., 0] >= 0) & (px[..., 0] < w) & (px[..., 1] >= 0) & (px[..., 1] < h)
+
+    def project_jacobian(self, points: Any) -> np.ndarray:
+        """d(pixel)/d(point): (N, 2, 3) [px/mm] at camera-frame points (N, 3) [mm], z > 0."""
+        p = as_array(points, "points", (3,))
+        if not np.all(p[..., 2] > 0):
+            raise BehindCamera("project_jacobian needs z > 0", np.flatnonzero(p[..., 2] <= 0))
+        x, y, z = p[..., 0], p[..., 1], p[..., 2]
+        J = np.zeros(p.shape[:-1] + (2, 3))
+        J[..., 0, 0] = self.f / z
+        J[..., 0, 2] = -self.f * x / z**2
+        J[..., 1, 1] = self.fy / z
+        J[..., 1, 2] = -self.fy * y / z**2
+        return J
+
+    # ------------------------------------------------------------- pixels and angles
+    def angles_from_pixels(self, pixels: Any) -> np.ndarray:
+        """Exact (model) angles of pixels off the optic axis: atan(x~/f), atan(y~/(f s)) [rad].
+
+        Args:
+            pixels: (2,) or (N, 2) [px].
+
+        Returns:
+            (2,) or (N, 2) [rad]: the azimuth (right positive) and elevation (down positive)
+            of each pixel's ray, each measured in its own plane through the optic axis.
+        """
+        px = as_array(pixels, "pixels", (2,))
+        return np.stack(
+            [np.arctan((px[..., 0] - self.center[0]) / self.f),
+             np.arctan((px[..., 1] - self.center[1]) / self.fy)], axis=-1)
+
+    def pixels_from_angles(self, angles: Any) -> np.ndarray:
+        """Exact (model) inverse of :meth:`angles_from_pixels`: angles (…, 2) [rad] to px."""
+        a = as_array(angles, "angles", (2,))
+        if np.any(np.abs(a) >= np.pi / 2):
+            raise BadInput("angles must be within (-90, 90) deg of the optic axis")
+        return np.stack([self.f * np.tan(a[..., 0]) + self.center[0],
+                         self.fy * np.tan(a[..., 1]) + self.center[1]], axis=-1)
+
+    def angles_from_pixels_measured(self, pixels: Any) -> np.ndarray:
+        """Angles [rad] from pixels with the report's measured CAM_X_P_D / CAM_Y_P_D (linear).
+
+        TR 259 §13.2: accurate near the image centre, off by a few pixels in the periphery.
+        """
+        px = as_array(pixels, "pixels", (2,))
+        kx, ky = MEASURED_PIXELS_PER_DEGREE
+        return np.radians(np.stack([(px[..., 0] - self.center[0]) / kx,
+                                    (px[..., 1] - self.center[1]) / ky], axis=-1))
+
+    def pixels_from_angles_measured(self, angles: Any) -> np.ndarray:
+        """Pixels from angles [rad] with the measured CAM_X_P_D / CAM_Y_P_D (linear)."""
+        a = np.degrees(as_array(angles, "angles", (2,)))
+        kx, ky = MEASURED_PIXELS_PER_DEGREE
+        return np.stack([a[..., 0] * kx + self.center[0], a[..., 1] * ky + self.center[1]], -1)
+
+    def pixels_per_degree_model(self) -> tuple[float, float]:
+        """The model's pixels per degree at the image centre, f tan(1 deg) and f s tan(1 deg)."""
+        t = float(np.tan(np.radians(1.0)))
+        return (self.f * t, self.fy * t)

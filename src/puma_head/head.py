@@ -1,0 +1,214 @@
+"""The Rochester head: CamPos both ways (TR 259 §6, §8) and aiming at a point (§10).
+
+The per-eye chain, in FLANGE, with the Section 13.1 constants from ``rochester_head.yaml``:
+
+    CamPos = Tr(0,NECK,0) . Tr(EYE_X,0,0) . Rx(phi) . Tr(0,ALT,0) . Ry(theta) . Tr(0,0,AZ).
+
+Aiming (§10, corrected, notes item 9): with the point (x, y, z) measured from the eye's CamAxis
+point (FLANGE minus (EYE_X, NECK, 0)),
+
+    h = sqrt(y^2 + z^2),   phi = atan2(-y, z) - asin(|ALT| / h),
+    theta = atan2(x, z cos(phi) - y sin(phi)).
+
+The report measures from the FLANGE origin and uses the signed ALT_OFFSET; both miss.
+Both cameras get the same phi: their CamAxis points lie on the one pitch axis.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._checks import as_array, check_rigid, choice
+from .description import head_config
+from .exceptions import BadInput, CannotAim
+
+__all__ = ["EYES", "HeadGeometry", "NotAHeadPose", "aim_in_flange", "angles_from_campos",
+           "campos_from_angles"]
+
+EYES = ("left", "right")
+
+
+class NotAHeadPose(BadInput):
+    """A CamPos matrix that no (phi, theta) of the head produces."""
+
+
+@dataclass(frozen=True)
+class HeadGeometry:
+    """The Section 13.1 head constants [mm], in FLANGE axes, and the head's limits [rad]."""
+
+    neck: float
+    left: float
+    right: float
+    alt: float
+    az: float
+    lower: tuple[float, float, float]
+    upper: tuple[float, float, float]
+
+    @classmethod
+    def from_config(cls) -> HeadGeometry:
+        """Read ``urdf/config/rochester_head.yaml``."""
+        cfg = head_config()
+        h, j = cfg["head"], cfg["joints"]
+        names = ("altitude", "azimuth_left", "azimuth_right")
+        return cls(
+            neck=float(h["neck_offset_mm"]),
+            left=float(h["left_offset_mm"]),
+            right=float(h["right_offset_mm"]),
+            alt=float(h["alt_offset_mm"]),
+            az=float(h["az_offset_mm"]),
+            lower=tuple(math.radians(j[n]["lower_deg"]) for n in names),  # type: ignore[arg-type]
+            upper=tuple(math.radians(j[n]["upper_deg"]) for n in names),  # type: ignore[arg-type]
+        )
+
+    def eye_x(self, eye: str) -> float:
+        """EYE_X [mm]: LEFT_OFFSET or RIGHT_OFFSET."""
+        return self.left if choice(eye, "eye", EYES) == "left" else self.right
+
+
+def campos_from_angles(phi: Any, theta: Any, eye: str, geometry: HeadGeometry | None = None
+                       ) -> np.ndarray:
+    """CamPos in FLANGE from (phi, theta) [rad], written out (§6); batched over any shape.
+
+    :meth:`Robot.campos` computes the same from the Pinocchio model; this closed form serves
+    batches and tests.
+
+    Returns:
+        (..., 4, 4) [mm].
+    """
+    g = geometry or HeadGeometry.from_config()
+    ph = np.asarray(phi, dtype=float)
+    th = np.asarray(theta, dtype=float)
+    ph, th = np.broadcast_arrays(ph, th)
+    cp, sp, ct, st = np.cos(ph), np.sin(ph), np.cos(th), np.sin(th)
+    T = np.zeros(ph.shape + (4, 4))
+    # Rx(phi) . Ry(theta)
+    T[..., 0, 0], T[..., 0, 2] = ct, st
+    T[..., 1, 0], T[..., 1, 1], T[..., 1, 2] = sp * st, cp, -sp * ct
+    T[..., 2, 0], T[..., 2, 1], T[..., 2, 2] = -cp * st, sp, cp * ct
+    # origin: (EYE_X, NECK, 0) + Rx(phi) (0, ALT, 0) + Rx(phi) Ry(theta) (0, 0, AZ)
+    T[..., 0, 3] = g.eye_x(eye) + g.az * st
+    T[..., 1, 3] = g.neck + g.alt * cp - g.az * sp * ct
+    T[..., 2, 3] = g.alt * sp + g.az * cp * ct
+    T[..., 3, 3] = 1.0
+    return T
+
+
+def angles_from_campos(T: Any, eye: str, geometry: HeadGeometry | None = None,
+                       tol: float = 1e-6) -> np.ndarray:
+    """(phi, theta) [rad] from a CamPos matrix in FLANGE (§8): atan2(E21, E11), atan2(E02, E00).
+
+    Args:
+        T: (4, 4) or (..., 4, 4) [mm], CamPos in FLANGE.
+        eye: ``"left"`` or ``"right"``.
+        tol: how far [mm, and rad-ish for the rotation] T may be from the head's pose.
+
+    Returns:
+        (2,) or (..., 2) [rad].
+
+    Raises:
+        NotRigid: T is not a rigid transform.
+        NotAHeadPose: no (phi, theta) of this eye gives T (e.g. a rolled camera or a wrong
+            offset); the message gives the distance.
+    """
+    g = geometry or HeadGeometry.from_config()
+    E = as_array(T, "CamPos", (4, 4))
+    check_rigid(E, "CamPos")
+    phi = np.arctan2(E[..., 2, 1], E[..., 1, 1])
+    theta = np.arctan2(E[..., 0, 2], E[..., 0, 0])
+    err = np.abs(campos_from_angles(phi, theta, eye, g) - E)
+    worst = float(err.max(initial=0.0))
+    if worst > tol:
+        raise NotAHeadPose(
+            f"CamPos is not a pose of the {eye} eye: the nearest (phi, theta) is off by "
+            f"{worst:.3g} (mm or rotation entries); tolerance {tol:g}")
+    return np.stack([phi, theta], axis=-1)
+
+
+def aim_in_flange(points: Any, geometry: HeadGeometry | None = None, *,
+                  return_mask: bool = False) -> Any:
+    """(phi, theta_L, theta_R) [rad] that centre FLANGE points in both cameras (§10 corrected).
+
+    Args:
+        points: (3,) or (N, 3) [mm] in FLANGE.
+        geometry: the head's constants; default from the YAML.
+        return_mask: if True, points that cannot be aimed at give NaN rows and the call
+            returns ``(angles, valid)``; if False (default) they raise.
+
+    Returns:
+        (3,) or (N, 3) [rad], and with ``return_mask`` a bool (N,).
+
+    Raises:
+        CannotAim: a point within |ALT_OFFSET| of the pitch axis, behind the head, closer
+            than the lens, or needing head angles outside the limits.
+    """
+    g = geometry or HeadGeometry.from_config()
+    p = as_array(points, "point", (3,))
+    y = p[..., 1] - g.neck  # from the pitch axis, which holds both CamAxis points
+    z = p[..., 2]
+    h = np.hypot(y, z)
+    d = abs(g.alt)
+    ok_h = h > d
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # Rotating by phi must bring the point onto the plane y = ALT of the turned platform:
+        # h sin(phi - psi) = ALT, psi = atan2(-y, z).
+        phi = np.arctan2(-y, z) + np.arcsin(np.where(ok_h, g.alt / np.where(ok_h, h, 1.0), 0.0))
+        zr = z * np.cos(phi) - y * np.sin(phi)
+        th_l = np.arctan2(p[..., 0] - g.left, zr)
+        th_r = np.arctan2(p[..., 0] - g.right, zr)
+    out = np.stack([phi, th_l, th_r], axis=-1)
+    ahead = z > 0
+    # distance from each yaw axis to the point must exceed the nodal offset AZ
+    range_l = np.hypot(p[..., 0] - g.left, zr)
+    range_r = np.hypot(p[..., 0] - g.right, zr)
+    ok_range = (zr > 0) & (range_l > g.az) & (range_r > g.az)
+    lo, hi = np.asarray(g.lower), np.asarray(g.upper)
+    ok_lim = np.all((out >= lo - 1e-12) & (out <= hi + 1e-12), axis=-1)
+    valid = ok_h & ahead & ok_range & ok_lim
+    if return_mask:
+        out = np.where(valid[..., None], out, np.nan)
+        return out, valid
+    if not valid.all():
+        i = int(np.flatnonzero(~np.atleast_1d(valid))[0])
+        pi = np.atleast_2d(p)[i]
+        where = f"point {i} {np.round(pi, 3).tolist()} mm in FLANGE" if p.ndim > 1 else (
+            f"{np.round(pi, 3).tolist()} mm in FLANGE")
+        if not np.atleast_1d(ok_h)[i]:
+            reason = (f"within |ALT_OFFSET| = {d} mm of the pitch axis (distance "
+                      f"{float(np.atleast_1d(h)[i]):.1f} mm)")
+        elif not np.atleast_1d(ahead)[i]:
+            reason = "behind the head (z <= 0 in FLANGE)"
+        elif not np.atleast_1d(ok_range)[i]:
+            reason = f"closer to a camera's yaw axis than its lens (AZ_OFFSET = {g.az} mm)"
+        else:
+            a = np.degrees(np.atleast_2d(out)[i])
+            reason = (f"needs head angles (phi, theta_L, theta_R) = ({a[0]:.1f}, {a[1]:.1f}, "
+                      f"{a[2]:.1f}) deg, outside the limits [{np.degrees(lo).round(1).tolist()}, "
+                      f"{np.degrees(hi).round(1).tolist()}]")
+        raise CannotAim(where, reason)
+    return out
+
+
+def aim_one_in_flange(x: float, y: float, z: float, g: HeadGeometry) -> np.ndarray | None:
+    """The scalar fast path of :func:`aim_in_flange` for one FLANGE point [mm].
+
+    Returns (3,) [rad], or None when the point cannot be aimed at (the caller then asks
+    :func:`aim_in_flange` for the reason).
+    """
+    yr = y - g.neck
+    h = math.hypot(yr, z)
+    if not h > abs(g.alt) or not z > 0.0:
+        return None
+    phi = math.atan2(-yr, z) + math.asin(g.alt / h)
+    zr = z * math.cos(phi) - yr * math.sin(phi)
+    xl, xr = x - g.left, x - g.right
+    if not zr > 0.0 or math.hypot(xl, zr) <= g.az or math.hypot(xr, zr) <= g.az:
+        return None
+    out = (phi, math.atan2(xl, zr), math.atan2(xr, zr))
+    for v, lo, hi in zip(out, g.lower, g.upper):
+        if not lo - 1e-12 <= v <= hi + 1e-12:
+            return None
+    return np.array(out)

@@ -1,0 +1,175 @@
+"""Head kinematics and aiming (TR 259 §6, §8, §10; notes items 7-9)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from puma_head import Robot
+from puma_head.exceptions import BadInput, CannotAim, NotRigid
+from puma_head.head import (
+    HeadGeometry,
+    NotAHeadPose,
+    aim_in_flange,
+    angles_from_campos,
+    campos_from_angles,
+)
+
+from .conftest import Rx, Ry, Tr, random_head, random_q
+
+G = HeadGeometry.from_config()
+
+
+def test_campos_closed_form_equals_pinocchio(robot: Robot, rng: np.random.Generator) -> None:
+    for head in random_head(robot, rng, 100):
+        for eye, k in (("left", 1), ("right", 2)):
+            np.testing.assert_allclose(campos_from_angles(head[0], head[k], eye),
+                                       robot.campos(head, eye), atol=1e-9)
+            eye_x = -12.7 if eye == "left" else 152.4
+            report = (Tr(0, -149.2, 0) @ Tr(eye_x, 0, 0) @ Rx(head[0]) @ Tr(0, -65.1, 0)
+                      @ Ry(head[k]) @ Tr(0, 0, 34.9))
+            np.testing.assert_allclose(robot.campos(head, eye), report, atol=1e-9)
+
+
+def test_section_8_inverts_section_6(rng: np.random.Generator) -> None:
+    phi = rng.uniform(-1.0, 1.0, 1000)
+    theta = rng.uniform(-1.0, 1.0, 1000)
+    for eye in ("left", "right"):
+        T = campos_from_angles(phi, theta, eye)
+        back = angles_from_campos(T, eye)
+        np.testing.assert_allclose(back[:, 0], phi, atol=1e-12)
+        np.testing.assert_allclose(back[:, 1], theta, atol=1e-12)
+
+
+def test_angles_from_campos_rejects_impossible_poses() -> None:
+    T = campos_from_angles(0.2, 0.1, "left")
+    with pytest.raises(NotAHeadPose, match="not a pose of the right eye: .* off by 165"):
+        angles_from_campos(T, "right")  # the left eye's pose
+    rolled = T @ np.array([[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+    with pytest.raises(NotAHeadPose, match="not a pose of the left eye"):
+        angles_from_campos(rolled, "left")
+    scaled = T.copy()
+    scaled[:3, :3] *= 2.0
+    with pytest.raises(NotRigid, match="not rigid"):
+        angles_from_campos(scaled, "left")
+    with pytest.raises(BadInput, match="eye must be one of 'left', 'right', got 'middle'"):
+        campos_from_angles(0, 0, "middle")
+
+
+def test_aim_centres_the_point_in_both_cameras(robot: Robot, rng: np.random.Generator) -> None:
+    """Thousands of random arm poses; points 0.5-4 m in front of the head."""
+    worst = 0.0
+    n = 0
+    for q in random_q(robot, rng, 2000):
+        T = robot.placement("flange", q)
+        dist = rng.uniform(500, 4000)
+        direction = np.array([*rng.uniform(-0.35, 0.35, 2), 1.0])
+        p_f = direction / np.linalg.norm(direction) * dist + (70.0, -149.2, 0.0)
+        p = T[:3, :3] @ p_f + T[:3, 3]
+        head = robot.aim(p, q)
+        assert head.shape == (3,)
+        for eye in ("left", "right"):
+            px = robot.project(p, q, head, eye)
+            worst = max(worst, float(np.abs(px - 255.0).max()))
+        n += 1
+    assert n == 2000
+    assert worst < 1e-6
+
+
+def test_batched_aim_equals_single(robot: Robot, rng: np.random.Generator) -> None:
+    q = random_q(robot, rng)
+    T = robot.placement("flange", q)
+    p_f = np.column_stack([rng.uniform(-300, 300, (500, 2)), rng.uniform(600, 4000, 500)])
+    p = p_f @ T[:3, :3].T + T[:3, 3]
+    batch = robot.aim(p, q)
+    assert batch.shape == (500, 3)
+    for i in range(0, 500, 50):
+        np.testing.assert_allclose(batch[i], robot.aim(p[i], q), atol=1e-12)
+    px_l = robot.project(p[:1], q, batch[0], "left")
+    np.testing.assert_allclose(px_l, [[255.0, 255.0]], atol=1e-6)
+
+
+def test_both_cameras_share_phi_and_verge(rng: np.random.Generator) -> None:
+    a = aim_in_flange([69.85, 0.0, 1500.0])  # straight ahead between the eyes
+    assert a[1] == pytest.approx(-a[2])  # symmetric vergence
+    assert a[1] > 0  # the left eye turns right, toward the midline
+
+
+def printed_section_10(p: np.ndarray, eye: str) -> tuple[float, float]:
+    """TR 259 §10 as printed: coordinates from the FLANGE origin, d = ALT_OFFSET signed."""
+    x, y, z = p
+    h = math.hypot(z, y)
+    phi = math.atan2(-y, z) - math.asin(G.alt / h)
+    return phi, math.atan2(x, z * math.cos(phi) - y * math.sin(phi))
+
+
+def test_the_printed_section_10_misses() -> None:
+    from puma_head.camera import Camera
+
+    cam = Camera()
+    p = np.array([69.85, 0.0, 1500.0])
+    misses = []
+    for eye in ("left", "right"):
+        phi, theta = printed_section_10(p, eye)
+        T = campos_from_angles(phi, theta, eye)
+        px = cam.project(T[:3, :3].T @ (p - T[:3, 3]))
+        misses.append(np.abs(px - 255.0).max())
+    assert min(misses) > 200  # pixels: the point is not even in the picture's centre region
+    a = aim_in_flange(p)
+    assert math.degrees(a[0]) == pytest.approx(-8.16, abs=0.01)
+    assert math.degrees(printed_section_10(p, "left")[0]) == pytest.approx(2.49, abs=0.01)
+
+
+@pytest.mark.parametrize(
+    ("p_f", "match"),
+    [
+        ((0.0, -149.2, 30.0), r"within \|ALT_OFFSET\| = 65.1 mm of the pitch axis"),
+        ((0.0, 0.0, -500.0), r"behind the head \(z <= 0 in FLANGE\)"),
+        ((0.0, -2000.0, 300.0), r"needs head angles .* outside the limits"),
+        ((3000.0, 0.0, 500.0), r"needs head angles .* outside the limits"),
+    ],
+)
+def test_cannot_aim(robot: Robot, p_f, match: str) -> None:
+    q = np.radians([0, -30, 60, 0, 20, 0])
+    T = robot.placement("flange", q)
+    p = T[:3, :3] @ np.asarray(p_f) + T[:3, 3]
+    with pytest.raises(CannotAim, match=match):
+        robot.aim(p, q)
+    with pytest.raises(CannotAim, match="point 1 "):
+        robot.aim(np.stack([T[:3, :3] @ (70, -149, 1500.0) + T[:3, 3], p]), q)
+    angles, valid = robot.aim(np.stack([T[:3, :3] @ (70, -149, 1500.0) + T[:3, 3], p]), q,
+                              return_mask=True)
+    assert valid.tolist() == [True, False]
+    assert np.isnan(angles[1]).all() and np.isfinite(angles[0]).all()
+
+
+def test_aim_closer_than_the_lens() -> None:
+    # a point just in front of the left yaw axis but behind its nodal point
+    p = (G.left, G.neck + G.alt, 20.0)
+    with pytest.raises(CannotAim, match=r"within \|ALT_OFFSET\|"):
+        aim_in_flange((G.left, G.neck, 20.0))
+    with pytest.raises(CannotAim, match="closer to a camera's yaw axis than its lens"):
+        aim_in_flange(p)
+
+
+def test_aim_bad_input(robot: Robot) -> None:
+    with pytest.raises(BadInput, match="point must be finite"):
+        robot.aim([np.nan, 0, 1000], np.zeros(6))
+    with pytest.raises(BadInput, match=r"point must have shape \(3,\)"):
+        robot.aim([0, 1000], np.zeros(6))
+    with pytest.raises(BadInput, match="eye must be one of"):
+        robot.project([0, 0, 1000], np.zeros(6), np.zeros(3), "centre")
+
+
+def test_rays_pass_through_the_projected_point(robot: Robot, rng: np.random.Generator) -> None:
+    q, head = random_q(robot, rng), random_head(robot, rng) * 0.3
+    T = robot.placement("cam_left", q, head)
+    p = T[:3, :3] @ np.column_stack([rng.uniform(-200, 200, (20, 2)), rng.uniform(500, 3000, 20)]
+                                    ).T + T[:3, 3:4]
+    p = p.T
+    origin, d = robot.rays(robot.project(p, q, head, "left"), q, head, "left")
+    np.testing.assert_allclose(origin, T[:3, 3])
+    v = p - origin
+    np.testing.assert_allclose(d, v / np.linalg.norm(v, axis=1, keepdims=True), atol=1e-9)
