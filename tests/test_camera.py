@@ -74,7 +74,11 @@ def test_behind_the_lens_raises_or_masks() -> None:
 
 def test_in_image() -> None:
     assert CAM.in_image([[0, 0], [511.9, 511.9], [512, 100], [-0.1, 5]]).tolist() == [
-        True, True, False, False]
+        True,
+        True,
+        False,
+        False,
+    ]
 
 
 def test_bad_input() -> None:
@@ -105,11 +109,13 @@ def test_pixel_angle_conversions_both_ways(rng: np.random.Generator) -> None:
     px = rng.uniform(0, 512, (100, 2))
     np.testing.assert_allclose(CAM.pixels_from_angles(CAM.angles_from_pixels(px)), px, atol=1e-9)
     np.testing.assert_allclose(
-        CAM.pixels_from_angles_measured(CAM.angles_from_pixels_measured(px)), px, atol=1e-9)
+        CAM.pixels_from_angles_measured(CAM.angles_from_pixels_measured(px)), px, atol=1e-9
+    )
     # a ray's exact angle, compared with the model's
     ray = CAM.rays(px)
-    np.testing.assert_allclose(CAM.angles_from_pixels(px)[:, 0],
-                               np.arctan2(ray[:, 0], ray[:, 2]), atol=1e-12)
+    np.testing.assert_allclose(
+        CAM.angles_from_pixels(px)[:, 0], np.arctan2(ray[:, 0], ray[:, 2]), atol=1e-12
+    )
 
 
 def test_pixels_per_degree_model_versus_measured() -> None:

@@ -25,11 +25,18 @@ G = HeadGeometry.from_config()
 def test_campos_closed_form_equals_pinocchio(robot: Robot, rng: np.random.Generator) -> None:
     for head in random_head(robot, rng, 100):
         for eye, k in (("left", 1), ("right", 2)):
-            np.testing.assert_allclose(campos_from_angles(head[0], head[k], eye),
-                                       robot.campos(head, eye), atol=1e-9)
+            np.testing.assert_allclose(
+                campos_from_angles(head[0], head[k], eye), robot.campos(head, eye), atol=1e-9
+            )
             eye_x = -12.7 if eye == "left" else 152.4
-            report = (Tr(0, -149.2, 0) @ Tr(eye_x, 0, 0) @ Rx(head[0]) @ Tr(0, -65.1, 0)
-                      @ Ry(head[k]) @ Tr(0, 0, 34.9))
+            report = (
+                Tr(0, -149.2, 0)
+                @ Tr(eye_x, 0, 0)
+                @ Rx(head[0])
+                @ Tr(0, -65.1, 0)
+                @ Ry(head[k])
+                @ Tr(0, 0, 34.9)
+            )
             np.testing.assert_allclose(robot.campos(head, eye), report, atol=1e-9)
 
 
@@ -139,8 +146,9 @@ def test_cannot_aim(robot: Robot, p_f, match: str) -> None:
         robot.aim(p, q)
     with pytest.raises(CannotAim, match="point 1 "):
         robot.aim(np.stack([T[:3, :3] @ (70, -149, 1500.0) + T[:3, 3], p]), q)
-    angles, valid = robot.aim(np.stack([T[:3, :3] @ (70, -149, 1500.0) + T[:3, 3], p]), q,
-                              return_mask=True)
+    angles, valid = robot.aim(
+        np.stack([T[:3, :3] @ (70, -149, 1500.0) + T[:3, 3], p]), q, return_mask=True
+    )
     assert valid.tolist() == [True, False]
     assert np.isnan(angles[1]).all() and np.isfinite(angles[0]).all()
 
@@ -166,8 +174,10 @@ def test_aim_bad_input(robot: Robot) -> None:
 def test_rays_pass_through_the_projected_point(robot: Robot, rng: np.random.Generator) -> None:
     q, head = random_q(robot, rng), random_head(robot, rng) * 0.3
     T = robot.placement("cam_left", q, head)
-    p = T[:3, :3] @ np.column_stack([rng.uniform(-200, 200, (20, 2)), rng.uniform(500, 3000, 20)]
-                                    ).T + T[:3, 3:4]
+    p = (
+        T[:3, :3] @ np.column_stack([rng.uniform(-200, 200, (20, 2)), rng.uniform(500, 3000, 20)]).T
+        + T[:3, 3:4]
+    )
     p = p.T
     origin, d = robot.rays(robot.project(p, q, head, "left"), q, head, "left")
     np.testing.assert_allclose(origin, T[:3, 3])

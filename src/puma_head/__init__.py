@@ -5,8 +5,10 @@ Lengths are in millimetres and angles in radians, except the VAL records :class:
 ``docs/conventions.md``.
 """
 
+from .camera import Camera
 from .exceptions import PumaHeadError
 from .model import Robot, base_from_val
+from .stereo import triangulate, triangulate_views
 from .val import (
     FLANGE_TOOL,
     NULLTOOL,
@@ -22,6 +24,7 @@ __version__ = "0.1.0"
 __all__ = [
     "FLANGE_TOOL",
     "NULLTOOL",
+    "Camera",
     "JntAng",
     "Loc",
     "PumaHeadError",
@@ -30,4 +33,6 @@ __all__ = [
     "flange_from_loc",
     "loc_from_matrix",
     "matrix_from_loc",
+    "triangulate",
+    "triangulate_views",
 ]

@@ -25,7 +25,10 @@ _CAM = head_config()["camera"]
 
 #: TR 259 §13.2's measured CAM_X_P_D and CAM_Y_P_D [px/deg], near the image centre at the
 #: 134 cm standard focus distance. About 3.7 % above the model's f tan(1 deg).
-MEASURED_PIXELS_PER_DEGREE = (float(_CAM["x_pixels_per_degree"]), float(_CAM["y_pixels_per_degree"]))
+MEASURED_PIXELS_PER_DEGREE = (
+    float(_CAM["x_pixels_per_degree"]),
+    float(_CAM["y_pixels_per_degree"]),
+)
 
 
 def _indices(mask: np.ndarray, limit: int = 10) -> str:
@@ -67,7 +70,7 @@ class Camera:
 
     @property
     def fy(self) -> float:
-        """f s [px]: the focal length in y."""
+        """F s [px]: the focal length in y."""
         return self.f * self.s
 
     @property
@@ -161,16 +164,25 @@ class Camera:
         """
         px = as_array(pixels, "pixels", (2,))
         return np.stack(
-            [np.arctan((px[..., 0] - self.center[0]) / self.f),
-             np.arctan((px[..., 1] - self.center[1]) / self.fy)], axis=-1)
+            [
+                np.arctan((px[..., 0] - self.center[0]) / self.f),
+                np.arctan((px[..., 1] - self.center[1]) / self.fy),
+            ],
+            axis=-1,
+        )
 
     def pixels_from_angles(self, angles: Any) -> np.ndarray:
         """Exact (model) inverse of :meth:`angles_from_pixels`: angles (…, 2) [rad] to px."""
         a = as_array(angles, "angles", (2,))
         if np.any(np.abs(a) >= np.pi / 2):
             raise BadInput("angles must be within (-90, 90) deg of the optic axis")
-        return np.stack([self.f * np.tan(a[..., 0]) + self.center[0],
-                         self.fy * np.tan(a[..., 1]) + self.center[1]], axis=-1)
+        return np.stack(
+            [
+                self.f * np.tan(a[..., 0]) + self.center[0],
+                self.fy * np.tan(a[..., 1]) + self.center[1],
+            ],
+            axis=-1,
+        )
 
     def angles_from_pixels_measured(self, pixels: Any) -> np.ndarray:
         """Angles [rad] from pixels with the report's measured CAM_X_P_D / CAM_Y_P_D (linear).
@@ -179,8 +191,11 @@ class Camera:
         """
         px = as_array(pixels, "pixels", (2,))
         kx, ky = MEASURED_PIXELS_PER_DEGREE
-        return np.radians(np.stack([(px[..., 0] - self.center[0]) / kx,
-                                    (px[..., 1] - self.center[1]) / ky], axis=-1))
+        return np.radians(
+            np.stack(
+                [(px[..., 0] - self.center[0]) / kx, (px[..., 1] - self.center[1]) / ky], axis=-1
+            )
+        )
 
     def pixels_from_angles_measured(self, angles: Any) -> np.ndarray:
         """Pixels from angles [rad] with the measured CAM_X_P_D / CAM_Y_P_D (linear)."""

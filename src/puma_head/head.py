@@ -26,8 +26,14 @@ from ._checks import as_array, check_rigid, choice
 from .description import head_config
 from .exceptions import BadInput, CannotAim
 
-__all__ = ["EYES", "HeadGeometry", "NotAHeadPose", "aim_in_flange", "angles_from_campos",
-           "campos_from_angles"]
+__all__ = [
+    "EYES",
+    "HeadGeometry",
+    "NotAHeadPose",
+    "aim_in_flange",
+    "angles_from_campos",
+    "campos_from_angles",
+]
 
 EYES = ("left", "right")
 
@@ -69,12 +75,19 @@ class HeadGeometry:
         return self.left if choice(eye, "eye", EYES) == "left" else self.right
 
 
-def campos_from_angles(phi: Any, theta: Any, eye: str, geometry: HeadGeometry | None = None
-                       ) -> np.ndarray:
+def campos_from_angles(
+    phi: Any, theta: Any, eye: str, geometry: HeadGeometry | None = None
+) -> np.ndarray:
     """CamPos in FLANGE from (phi, theta) [rad], written out (§6); batched over any shape.
 
     :meth:`Robot.campos` computes the same from the Pinocchio model; this closed form serves
     batches and tests.
+
+    Args:
+        phi: altitude [rad], any shape.
+        theta: the eye's azimuth [rad], broadcastable with ``phi``.
+        eye: ``"left"`` or ``"right"``.
+        geometry: the head's constants; default from the YAML.
 
     Returns:
         (..., 4, 4) [mm].
@@ -97,13 +110,15 @@ def campos_from_angles(phi: Any, theta: Any, eye: str, geometry: HeadGeometry | 
     return T
 
 
-def angles_from_campos(T: Any, eye: str, geometry: HeadGeometry | None = None,
-                       tol: float = 1e-6) -> np.ndarray:
+def angles_from_campos(
+    T: Any, eye: str, geometry: HeadGeometry | None = None, tol: float = 1e-6
+) -> np.ndarray:
     """(phi, theta) [rad] from a CamPos matrix in FLANGE (§8): atan2(E21, E11), atan2(E02, E00).
 
     Args:
         T: (4, 4) or (..., 4, 4) [mm], CamPos in FLANGE.
         eye: ``"left"`` or ``"right"``.
+        geometry: the head's constants; default from the YAML.
         tol: how far [mm, and rad-ish for the rotation] T may be from the head's pose.
 
     Returns:
@@ -124,12 +139,14 @@ def angles_from_campos(T: Any, eye: str, geometry: HeadGeometry | None = None,
     if worst > tol:
         raise NotAHeadPose(
             f"CamPos is not a pose of the {eye} eye: the nearest (phi, theta) is off by "
-            f"{worst:.3g} (mm or rotation entries); tolerance {tol:g}")
+            f"{worst:.3g} (mm or rotation entries); tolerance {tol:g}"
+        )
     return np.stack([phi, theta], axis=-1)
 
 
-def aim_in_flange(points: Any, geometry: HeadGeometry | None = None, *,
-                  return_mask: bool = False) -> Any:
+def aim_in_flange(
+    points: Any, geometry: HeadGeometry | None = None, *, return_mask: bool = False
+) -> Any:
     """(phi, theta_L, theta_R) [rad] that centre FLANGE points in both cameras (§10 corrected).
 
     Args:
@@ -174,20 +191,27 @@ def aim_in_flange(points: Any, geometry: HeadGeometry | None = None, *,
     if not valid.all():
         i = int(np.flatnonzero(~np.atleast_1d(valid))[0])
         pi = np.atleast_2d(p)[i]
-        where = f"point {i} {np.round(pi, 3).tolist()} mm in FLANGE" if p.ndim > 1 else (
-            f"{np.round(pi, 3).tolist()} mm in FLANGE")
+        where = (
+            f"point {i} {np.round(pi, 3).tolist()} mm in FLANGE"
+            if p.ndim > 1
+            else (f"{np.round(pi, 3).tolist()} mm in FLANGE")
+        )
         if not np.atleast_1d(ok_h)[i]:
-            reason = (f"within |ALT_OFFSET| = {d} mm of the pitch axis (distance "
-                      f"{float(np.atleast_1d(h)[i]):.1f} mm)")
+            reason = (
+                f"within |ALT_OFFSET| = {d} mm of the pitch axis (distance "
+                f"{float(np.atleast_1d(h)[i]):.1f} mm)"
+            )
         elif not np.atleast_1d(ahead)[i]:
             reason = "behind the head (z <= 0 in FLANGE)"
         elif not np.atleast_1d(ok_range)[i]:
             reason = f"closer to a camera's yaw axis than its lens (AZ_OFFSET = {g.az} mm)"
         else:
             a = np.degrees(np.atleast_2d(out)[i])
-            reason = (f"needs head angles (phi, theta_L, theta_R) = ({a[0]:.1f}, {a[1]:.1f}, "
-                      f"{a[2]:.1f}) deg, outside the limits [{np.degrees(lo).round(1).tolist()}, "
-                      f"{np.degrees(hi).round(1).tolist()}]")
+            reason = (
+                f"needs head angles (phi, theta_L, theta_R) = ({a[0]:.1f}, {a[1]:.1f}, "
+                f"{a[2]:.1f}) deg, outside the limits [{np.degrees(lo).round(1).tolist()}, "
+                f"{np.degrees(hi).round(1).tolist()}]"
+            )
         raise CannotAim(where, reason)
     return out
 

@@ -15,8 +15,8 @@ import pinocchio as pin
 
 from . import description
 from ._checks import as_array, check_rigid, choice, invert
-from .exceptions import BadInput, FrameNotFound, OutsideLimits, Unreachable
 from .camera import Camera
+from .exceptions import BadInput, FrameNotFound, OutsideLimits, Unreachable
 from .head import EYES, HeadGeometry, aim_in_flange, aim_one_in_flange
 from .val import NULLTOOL, Loc, matrix_from_loc
 
@@ -405,8 +405,7 @@ class Robot:
         T = self.placement("cam_" + choice(eye, "eye", EYES), q, head)
         return T[:3, :3], T[:3, 3]
 
-    def project(self, point: Any, q: Any, head: Any, eye: str, *,
-                return_mask: bool = False) -> Any:
+    def project(self, point: Any, q: Any, head: Any, eye: str, *, return_mask: bool = False) -> Any:
         """Pixels of LAB points through the whole LAB-to-camera chain (TR 259 §11).
 
         Args:
@@ -431,7 +430,9 @@ class Robot:
 
         Args:
             pixels: (2,) or (N, 2) [px].
-            q: (6,) [rad]; head: (3,) [rad]; eye: ``"left"`` or ``"right"``.
+            q: (6,) [rad] arm joints.
+            head: (3,) [rad] (phi, theta_L, theta_R).
+            eye: ``"left"`` or ``"right"``.
 
         Returns:
             ``(origin, directions)``: the lens centre (3,) [mm] and unit directions (N, 3).
@@ -471,8 +472,9 @@ class Robot:
             if out is not None:
                 return out
         p = as_array(point, "point", (3,))
-        return aim_in_flange((p - T[:3, 3]) @ T[:3, :3], self.head_geometry,
-                             return_mask=return_mask)
+        return aim_in_flange(
+            (p - T[:3, 3]) @ T[:3, :3], self.head_geometry, return_mask=return_mask
+        )
 
     # ----------------------------------------------------------------- visuals
     @property
