@@ -13,7 +13,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from . import description
+from . import description, gaze
 from ._checks import as_array, check_rigid, choice, invert
 from .camera import Camera
 from .exceptions import BadInput, FrameNotFound, OutsideLimits, Unreachable
@@ -475,6 +475,39 @@ class Robot:
         return aim_in_flange(
             (p - T[:3, 3]) @ T[:3, :3], self.head_geometry, return_mask=return_mask
         )
+
+    # ----------------------------------------------------------------- Jacobians and gaze
+    def image_jacobian(self, point: Any, q: Any, head: Any, eye: str) -> np.ndarray:
+        """(2, 9) [px/rad]: d(pixel)/d(j1..j6, phi, theta_L, theta_R) of a static LAB point.
+
+        See :func:`puma_head.gaze.image_jacobian`.
+        """
+        return gaze.image_jacobian(self, point, q, head, eye)
+
+    def gaze_rates(self, point: Any, q: Any, head: Any, qdot: Any) -> np.ndarray:
+        """(3,) [rad/s] head rates keeping the fixated LAB point centred while the arm moves.
+
+        Args:
+            point: (3,) [mm] in LAB.
+            q: (6,) [rad] arm joints.
+            head: (3,) [rad] (phi, theta_L, theta_R).
+            qdot: (6,) [rad/s] the arm's joint rates.
+
+        See :func:`puma_head.gaze.gaze_rates` for the residual.
+        """
+        return gaze.gaze_rates(self, point, q, head, qdot).rates
+
+    def arm_rates_for_head(self, point: Any, q: Any, head: Any, head_rates: Any) -> np.ndarray:
+        """(6,) [rad/s] minimum-norm arm rates that keep the point still while the head moves."""
+        return gaze.arm_rates_for_head(self, point, q, head, head_rates)
+
+    def jacobian(self, q: Any, frame: str = "tool", *, warn: bool = True) -> np.ndarray:
+        """(6, 6) arm Jacobian of ``frame`` in LAB: rows v [mm/s] then w [rad/s]."""
+        return gaze.arm_jacobian(self, q, frame, warn=warn)
+
+    def singularity(self, q: Any) -> gaze.Singularity:
+        """Wrist, elbow and shoulder singularity measures at ``q`` (6,) [rad]."""
+        return gaze.singularity(self, q)
 
     # ----------------------------------------------------------------- visuals
     @property

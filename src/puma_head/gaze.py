@@ -1,0 +1,369 @@
+"""Head Jacobians and gaze control: the report's "obvious lack" (TR 259 §1).
+
+Also the §3.2 remote-TOOL orbit.
+
+Jacobians come from Pinocchio's ``computeFrameJacobian``. The camera's is taken in its
+``LOCAL`` frame: the projection needs the point's velocity in camera coordinates, and a static
+LAB point p seen from a camera moving with twist (v, w) (both in camera axes) moves as
+``dp_c/dt = -v - w x p_c``. The arm's 6x6 Jacobian is ``LOCAL_WORLD_ALIGNED``: the frame
+origin's velocity and the angular velocity, both in LAB axes, as a user commanding the TOOL in
+LAB expects.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from ._checks import as_array, choice
+from .exceptions import BadInput, SingularityWarning
+from .head import EYES
+from .val import Loc, loc_from_matrix, matrix_from_loc
+
+if TYPE_CHECKING:
+    from .model import Robot
+
+__all__ = [
+    "GazeRates",
+    "Singularity",
+    "arm_jacobian",
+    "arm_rates_for_head",
+    "gaze_rates",
+    "image_jacobian",
+    "orbit",
+    "remote_tool",
+    "singularity",
+]
+
+#: |sin J5| below this warns of the wrist singularity (5 deg).
+WRIST_WARN = math.sin(math.radians(5.0))
+#: The elbow measure below this warns of the elbow singularity (5 deg from stretched/folded).
+ELBOW_WARN = math.sin(math.radians(5.0))
+#: The wrist centre closer than this [mm] to the shoulder singularity warns.
+SHOULDER_WARN_MM = 50.0
+
+
+def _skew(p: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
+
+
+def image_jacobian(robot: Robot, point: Any, q: Any, head: Any, eye: str) -> np.ndarray:
+    """d(pixel)/d(j1..j6, phi, theta_L, theta_R) of a static LAB point: (2, 9) [px/rad].
+
+    Args:
+        robot: the model.
+        point: (3,) [mm] in LAB.
+        q: (6,) [rad] arm joints.
+        head: (3,) [rad] (phi, theta_L, theta_R).
+        eye: ``"left"`` or ``"right"``.
+
+    Raises:
+        BehindCamera: the point is at or behind the camera's lens plane.
+    """
+    p = as_array(point, "point", (3,))
+    if p.ndim != 1:
+        raise BadInput(f"point must have shape (3,), got {p.shape}")
+    fid = robot.frame_id("cam_" + choice(eye, "eye", EYES))
+    x = robot._config_vector(q, head)
+    # computeJointJacobians runs the forward kinematics (data.oMi); computeFrameJacobian alone
+    # leaves data.oMi stale, and the frame's placement would be wrong.
+    pin.computeJointJacobians(robot.model, robot.data, x)
+    M = pin.updateFramePlacement(robot.model, robot.data, fid)
+    J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL)
+    R, t = M.rotation, M.translation * 1000.0
+    p_c = R.T @ (p - t)
+    J6 = J6[:, robot._vidx]
+    dp = -1000.0 * J6[:3] + _skew(p_c) @ J6[3:]  # [mm/rad]
+    return robot.camera.project_jacobian(p_c) @ dp
+
+
+class GazeRates(NamedTuple):
+    """Head rates and how well they satisfy the four image constraints.
+
+    Attributes:
+        rates: (3,) [rad/s] (phi, theta_L, theta_R) rates.
+        residual: [px/s] the norm of the pixel velocity left in both cameras.
+    """
+
+    rates: np.ndarray
+    residual: float
+
+
+def _stacked(robot: Robot, point: Any, q: Any, head: Any) -> np.ndarray:
+    return np.vstack([image_jacobian(robot, point, q, head, e) for e in EYES])  # (4, 9)
+
+
+def gaze_rates(robot: Robot, point: Any, q: Any, head: Any, qdot: Any) -> GazeRates:
+    """Head rates that keep a fixated point still in both cameras while the arm moves.
+
+    Solves the four image constraints J_head h_dot = -J_arm q_dot (two per camera) by least
+    squares. They are consistent for a fixated point, as both cameras share the pitch axis:
+    ``residual`` is then ~0.
+
+    Args:
+        robot: the model.
+        point: (3,) [mm] the fixated LAB point.
+        q: (6,) [rad] arm joints.
+        head: (3,) [rad] (phi, theta_L, theta_R).
+        qdot: (6,) [rad/s] the arm's joint rates.
+    """
+    qd = as_array(qdot, "qdot", (6,))
+    if qd.ndim != 1:
+        raise BadInput(f"qdot must have shape (6,), got {qd.shape}")
+    J = _stacked(robot, point, q, head)
+    b = -J[:, :6] @ qd
+    rates, *_ = np.linalg.lstsq(J[:, 6:], b, rcond=None)
+    return GazeRates(rates, float(np.linalg.norm(J[:, 6:] @ rates - b)))
+
+
+def arm_rates_for_head(robot: Robot, point: Any, q: Any, head: Any, head_rates: Any) -> np.ndarray:
+    """The "vice-versa": minimum-norm arm rates (6,) [rad/s] that keep the point still.
+
+    For commanded head rates (3,) [rad/s], solves J_arm q_dot = -J_head h_dot (four
+    equations, six unknowns) with the pseudo-inverse.
+    """
+    hd = as_array(head_rates, "head_rates", (3,))
+    if hd.ndim != 1:
+        raise BadInput(f"head_rates must have shape (3,), got {hd.shape}")
+    J = _stacked(robot, point, q, head)
+    return np.linalg.pinv(J[:, :6]) @ (-J[:, 6:] @ hd)
+
+
+class Singularity(NamedTuple):
+    """How near the arm is to its three singularities.
+
+    Attributes:
+        wrist: |sin J5| (0 at the wrist singularity, J4 and J6 aligned).
+        elbow: |sin| of the angle between the upper arm and the elbow-to-wrist line (0 with
+            the arm stretched or folded).
+        shoulder: [mm] the wrist centre's distance, in the arm's plane, from the J1 axis
+            (0 with the wrist centre over the shoulder).
+        near: the names of the singularities within the warning thresholds.
+    """
+
+    wrist: float
+    elbow: float
+    shoulder: float
+    near: tuple[str, ...]
+
+
+def singularity(robot: Robot, q: Any) -> Singularity:
+    """The arm's singularity measures at ``q`` (6,) [rad]."""
+    qa = as_array(q, "q", (6,))
+    if qa.ndim != 1:
+        raise BadInput(f"q must have shape (6,), got {qa.shape}")
+    qr = qa * robot._sense
+    g = robot.geometry
+    L = math.hypot(g["a3"], g["d4"])
+    wrist = abs(math.sin(qr[4]))
+    elbow = abs(g["a3"] * math.sin(qr[2]) + g["d4"] * math.cos(qr[2])) / L
+    b = qr[1] + qr[2]
+    shoulder = abs(g["a2"] * math.cos(qr[1]) - g["a3"] * math.cos(b) + g["d4"] * math.sin(b))
+    near = tuple(
+        n
+        for n, v, lim in (
+            ("wrist", wrist, WRIST_WARN),
+            ("elbow", elbow, ELBOW_WARN),
+            ("shoulder", shoulder, SHOULDER_WARN_MM),
+        )
+        if v < lim
+    )
+    return Singularity(wrist, elbow, shoulder, near)
+
+
+def arm_jacobian(robot: Robot, q: Any, frame: str = "tool", *, warn: bool = True) -> np.ndarray:
+    """The arm's 6x6 Jacobian of a frame in LAB: rows (v [mm/s], w [rad/s]) per joint rate.
+
+    Args:
+        robot: the model.
+        q: (6,) [rad].
+        frame: ``"tool"``, ``"flange"``, or any frame rigid to link 6.
+        warn: emit :class:`SingularityWarning` near the wrist, elbow or shoulder singularity.
+
+    Returns:
+        (6, 6): d(origin velocity in LAB [mm/s]; angular velocity in LAB [rad/s]) / d(q_dot).
+    """
+    fid = robot.frame_id(frame)
+    x = robot._config_vector(q, (0.0, 0.0, 0.0))
+    pin.computeJointJacobians(robot.model, robot.data, x)
+    pin.updateFramePlacement(robot.model, robot.data, fid)
+    J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL_WORLD_ALIGNED)
+    J = J[:, robot._vidx[:6]].copy()
+    J[:3] *= 1000.0
+    if warn:
+        s = singularity(robot, q)
+        if s.near:
+            warnings.warn(
+                f"near the {', '.join(s.near)} singularity: {s}", SingularityWarning, stacklevel=2
+            )
+    return J
+
+
+def manipulability(robot: Robot, q: Any, frame: str = "tool") -> float:
+    """Yoshikawa's measure sqrt(det(J J^T)) = |det J| of the 6x6 arm Jacobian, in SI (m, rad).
+
+    SI keeps the number independent of our mm convention's scaling of the linear rows.
+    """
+    J = arm_jacobian(robot, q, frame, warn=False)
+    J[:3] /= 1000.0
+    return float(abs(np.linalg.det(J)))
+
+
+def remote_tool(robot: Robot, point: Any, q: Any) -> Loc:
+    """A TOOL transform (relative Loc) whose origin is a LAB point and whose axes are FLANGE's.
+
+    With it, VAL's motions about the TOOL origin turn the head about the point while the
+    wrist, not the camera motors, keeps the cameras on it (TR 259 §3.2).
+
+    Args:
+        robot: the model.
+        point: (3,) [mm] in LAB, e.g. a fixated point.
+        q: (6,) [rad] the current arm joints.
+    """
+    p = as_array(point, "point", (3,))
+    T_lab_t6 = robot.placement("t6", q)
+    T_t6_flange = robot.relative("flange", "t6", q)
+    T = T_t6_flange.copy()
+    T[:3, 3] = T_lab_t6[:3, :3].T @ (p - T_lab_t6[:3, 3])
+    out = loc_from_matrix(T)
+    assert isinstance(out, Loc)
+    return out
+
+
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    a = axis / np.linalg.norm(axis)
+    K = _skew(a)
+    R = np.eye(4)
+    R[:3, :3] = np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+    return R
+
+
+def orbit(
+    robot: Robot,
+    q: Any,
+    tool: Any,
+    angles: Any,
+    axis: Any = (0.0, 1.0, 0.0),
+    *,
+    config: str | None = None,
+) -> tuple[list[Loc], np.ndarray]:
+    """Locations and joints that turn the head about the remote TOOL origin (§3.2).
+
+    Each step rotates TOOL about its own origin, about ``axis`` given in TOOL axes, by the
+    cumulative angle; the head motors stay still. Each step's joints are the IK solution
+    nearest the previous step's.
+
+    Args:
+        robot: the model.
+        q: (6,) [rad] the start.
+        tool: the remote TOOL (relative Loc), e.g. from :func:`remote_tool`.
+        angles: (K,) [rad] rotation angles from the start.
+        axis: (3,) the rotation axis in TOOL axes; with :func:`remote_tool`, (0, 1, 0) is
+            FLANGE's Y (down at JntAng = 0): the head circles the point sideways.
+        config: hold this VAL configuration (default: whatever is nearest).
+
+    Returns:
+        The K TOOL locations and their joints (K, 6) [rad].
+
+    Raises:
+        Unreachable: a step the arm cannot reach within its limits.
+    """
+    ang = as_array(angles, "angles", ())
+    ax = as_array(axis, "axis", (3,))
+    if ang.ndim != 1 or ax.ndim != 1 or np.linalg.norm(ax) == 0:
+        raise BadInput("angles must be (K,) and axis a nonzero (3,)")
+    T_start = robot.placement("t6", q) @ matrix_from_loc(tool)
+    q_prev = as_array(q, "q", (6,))
+    locs: list[Loc] = []
+    qs = []
+    for a in ang:  # a path: each step's IK starts from the previous one
+        loc = loc_from_matrix(T_start @ _axis_rotation(ax, float(a)))
+        assert isinstance(loc, Loc)
+        sol = robot.ik_or_raise(loc, tool, near=q_prev, config=config)
+        locs.append(loc)
+        qs.append(sol.q)
+        q_prev = sol.q
+    return locs, np.array(qs).reshape(len(qs), 6)
+
+
+class Stabilisation(NamedTuple):
+    """A simulated gaze-stabilisation run.
+
+    Attributes:
+        t: (K,) [s] sample times.
+        head: (K, 3) [rad] head angles.
+        pixels: (K, 2, 2) [px] the fixated point in the left and right camera.
+        drift: (K,) [px] the worst distance of the point from its start pixel, both cameras.
+    """
+
+    t: np.ndarray
+    head: np.ndarray
+    pixels: np.ndarray
+    drift: np.ndarray
+
+
+def stabilise(
+    robot: Robot,
+    point: Any,
+    qs: Any,
+    qdots: Any,
+    head0: Any,
+    dt: float,
+    *,
+    update_every: int = 1,
+    gain: float = 20.0,
+    compensate: bool = True,
+) -> Stabilisation:
+    """Simulate the head holding a point still while the arm follows a trajectory.
+
+    At every ``update_every``-th sample the controller computes head rates and holds them
+    (zero-order hold) until the next update; the head angles follow them exactly between
+    updates. The rates are the feedforward :func:`gaze_rates` from the arm's rates, plus
+    ``gain`` [1/s] times the head correction that re-centres the point, found from its measured
+    pixel error through the head columns of the image Jacobian (what a tracker would report).
+    ``update_every = 1`` at dt = 1 ms is a 1 kHz loop; ``update_every = 33`` is about the
+    30 Hz of video. Feedforward alone drifts by the hold's O(dt^2) error each step.
+
+    Args:
+        robot: the model.
+        point: (3,) [mm] the fixated LAB point.
+        qs: (K, 6) [rad] the arm's joints at each sample.
+        qdots: (K, 6) [rad/s] the arm's joint rates at each sample.
+        head0: (3,) [rad] the head at the start (e.g. from :meth:`Robot.aim`).
+        dt: [s] the sample interval.
+        update_every: samples between controller updates.
+        gain: [1/s] the image-feedback gain; 0 is feedforward only. Keep gain * update
+            interval below 2 for stability.
+        compensate: False holds the head still (the uncompensated reference).
+    """
+    Q = as_array(qs, "qs", (6,))
+    Qd = as_array(qdots, "qdots", (6,))
+    if Q.ndim != 2 or Qd.shape != Q.shape:
+        raise BadInput(f"qs and qdots must both be (K, 6), got {Q.shape} and {Qd.shape}")
+    if update_every < 1 or not dt > 0 or not gain >= 0:
+        raise BadInput("update_every must be >= 1, dt > 0 and gain >= 0")
+    K = len(Q)
+    head = np.empty((K, 3))
+    px = np.empty((K, 2, 2))
+    h = as_array(head0, "head0", (3,)).copy()
+    rates = np.zeros(3)
+    target = None
+    for k in range(K):  # a time simulation: each step depends on the last
+        head[k] = h
+        for e, eye in enumerate(EYES):
+            px[k, e] = robot.project(point, Q[k], h, eye)
+        if target is None:
+            target = px[0].copy()
+        if compensate and k % update_every == 0:
+            J = _stacked(robot, point, Q[k], h)
+            ff, *_ = np.linalg.lstsq(J[:, 6:], -J[:, :6] @ Qd[k], rcond=None)
+            fb, *_ = np.linalg.lstsq(J[:, 6:], (target - px[k]).ravel(), rcond=None)
+            rates = ff + gain * fb
+        if compensate:
+            h = h + dt * rates
+    drift = np.abs(px - px[0]).max(axis=(1, 2))
+    return Stabilisation(np.arange(K) * dt, head, px, drift)
