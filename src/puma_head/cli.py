@@ -6,48 +6,238 @@ Every error is one line on stderr and a nonzero exit, never a traceback.
 from __future__ import annotations
 
 import argparse
+import csv
+import io
 import json
+import math
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .exceptions import PumaHeadError
+from .exceptions import BadInput, PumaHeadError
 
 EXAMPLES = {
+    "fk": "puma-head fk --arm puma761 --joints 0 0 0 0 0 0 --head 0 0 0",
+    "ik": "puma-head ik --arm puma761 650 190.13 975 90 -90 0",
+    "loc": 'puma-head loc "TRANS(650, 190.13, 975, 90, -90, 0)"\n'
+    "  puma-head loc --matrix 1 0 0 650  0 1 0 190.13  0 0 1 975  0 0 0 1\n"
+    "  printf '650,190.13,975,90,-90,0\\n' | puma-head loc --input - --json",
+    "aim": "puma-head aim --arm puma761 --joints 0 0 0 0 0 0 700 1700 1200",
+    "project": "puma-head project --arm puma761 --joints 0 0 0 0 0 0 --head 0 0 0 700 1700 1200",
+    "triangulate": "puma-head triangulate --arm puma761 --joints 0 0 0 0 0 0 --head 0 0 0 "
+    "271.6 308.8 157.0 308.8",
     "urdf": "puma-head urdf --arm puma761 --out urdf/",
+    "view": "puma-head view --arm puma761 --html out/scene.html",
     "demo": "puma-head demo --out out",
 }
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="puma-head",
-        description="The Rochester Puma and two-camera head (TR 259). Degrees and mm.",
+class CliError(PumaHeadError):
+    """A command-line usage error."""
+
+
+def _six(values: list[str] | None, name: str) -> list[float] | None:
+    if values is None:
+        return None
+    text = " ".join(values)
+    from .val import Loc
+
+    return list(Loc.parse(text)) if "(" in text or len(values) == 1 else _floats(values, 6, name)
+
+
+def _floats(values: list[str], n: int, name: str) -> list[float]:
+    try:
+        out = [float(v) for v in values]
+    except ValueError:
+        raise CliError(f"{name} takes {n} numbers, got {' '.join(values)!r}") from None
+    if len(out) != n:
+        raise CliError(f"{name} takes {n} numbers, got {len(out)}")
+    if not all(math.isfinite(v) for v in out):
+        raise CliError(f"{name} must be finite numbers, got {' '.join(values)}")
+    return out
+
+
+def _read_rows(path: str) -> np.ndarray:
+    """Rows of numbers from a CSV (comma or blank separated) or JSON-lines file, or '-'."""
+    text = sys.stdin.read() if path == "-" else Path(path).read_text(encoding="utf-8")
+    rows: list[list[float]] = []
+    for lineno, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if not s or s.startswith("#"):
+            continue
+        try:
+            if s.startswith("[") or s.startswith("{"):
+                obj = json.loads(s)
+                if isinstance(obj, dict):
+                    obj = next(iter(obj.values())) if len(obj) == 1 else list(obj.values())
+                rows.append([float(v) for v in np.ravel(obj)])
+            elif "TRANS" in s.upper() or "PPOINT" in s.upper():
+                from .val import Loc
+
+                rows.append(list(Loc.parse(s.replace("#PPOINT", "").replace("PPOINT", ""))))
+            else:
+                fields = next(csv.reader(io.StringIO(s))) if "," in s else s.split()
+                rows.append([float(v) for v in fields if v.strip()])
+        except (ValueError, json.JSONDecodeError, StopIteration):
+            if not rows and lineno == 1:
+                continue  # a header line
+            raise CliError(f"{path}:{lineno}: not a row of numbers: {s[:60]!r}") from None
+    if not rows:
+        raise CliError(f"{path}: no rows")
+    widths = {len(r) for r in rows}
+    if len(widths) != 1:
+        raise CliError(f"{path}: rows have different lengths {sorted(widths)}")
+    return np.array(rows)
+
+
+def _robot(a: argparse.Namespace) -> Any:
+    from .model import Robot
+
+    return Robot(a.arm)
+
+
+def _q(a: argparse.Namespace) -> np.ndarray:
+    return np.radians(_floats(a.joints, 6, "--joints"))
+
+
+def _head(a: argparse.Namespace) -> np.ndarray:
+    return np.radians(_floats(a.head, 3, "--head")) if a.head else np.zeros(3)
+
+
+def _fmt_row(vals: Any, digits: int = 3) -> str:
+    return "  ".join(
+        f"{v + 0.0:.{digits}f}".replace("-0." + "0" * digits, "0." + "0" * digits) for v in vals
     )
-    sub = p.add_subparsers(dest="cmd", required=True)
 
-    def add(name: str, help_: str) -> argparse.ArgumentParser:
-        sp = sub.add_parser(
-            name,
-            help=help_,
-            description=help_,
-            epilog="example:\n  " + EXAMPLES[name],
-            formatter_class=argparse.RawDescriptionHelpFormatter,
+
+# ------------------------------------------------------------------------- commands
+def _cmd_fk(a: argparse.Namespace) -> Any:
+    from .model import REPORT_FRAMES, frame_table
+    from .val import NULLTOOL
+
+    robot = _robot(a)
+    tool = _six(a.tool, "--tool") or list(NULLTOOL)
+    robot.set_tool(tool)
+    q, head = _q(a), _head(a)
+    P = robot.placements(q, head)
+    loc = robot.loc(q, tool)
+    if a.json:
+        return {
+            "arm": a.arm,
+            "loc": [round(v, 9) for v in loc],
+            "tool": list(robot.tool),
+            "joints_deg": list(np.degrees(q)),
+            "head_deg": list(np.degrees(head)),
+            "frames": {n: P[n] for n in REPORT_FRAMES},
+        }
+    return f"Loc = {loc}\n\n" + frame_table(P, REPORT_FRAMES)
+
+
+def _cmd_ik(a: argparse.Namespace) -> Any:
+    from .val import NULLTOOL, Loc
+
+    robot = _robot(a)
+    loc = Loc(*_six(a.loc, "the location"))  # type: ignore[misc]
+    tool = _six(a.tool, "--tool") or list(NULLTOOL)
+    near = np.radians(_floats(a.near, 6, "--near")) if a.near else None
+    sols = robot.ik_solutions(loc, tool, config=a.config, near=near)
+    if not sols:
+        robot.ik_or_raise(loc, tool, config=a.config)  # raises, saying why
+    if a.json:
+        return {
+            "loc": list(loc),
+            "solutions": [{"joints_deg": list(np.degrees(s.q)), "config": s.config} for s in sols],
+        }
+    lines = [
+        f"{len(sols)} solution(s) for {loc}:",
+        f"{'j1':>9}{'j2':>9}{'j3':>9}{'j4':>9}{'j5':>9}{'j6':>9}  configuration",
+    ]
+    for s in sols:
+        lines.append("".join(f"{v:9.3f}" for v in np.degrees(s.q)) + "  " + s.config)
+    return "\n".join(lines)
+
+
+def _cmd_loc(a: argparse.Namespace) -> Any:
+    from .val import loc_from_matrix, matrix_from_loc
+
+    if a.input:
+        rows = _read_rows(a.input)
+        if rows.shape[1] == 6:
+            M = matrix_from_loc(rows)
+            if a.json:
+                return {"matrices": M}
+            return "\n\n".join("\n".join(_fmt_row(r, 6) for r in m) for m in M)
+        if rows.shape[1] == 16:
+            L = np.atleast_2d(loc_from_matrix(rows.reshape(-1, 4, 4)))
+            if a.json:
+                return {"locs": L}
+            return "\n".join(_fmt_row(r, 4) for r in L)
+        raise CliError(
+            f"{a.input}: rows must have 6 numbers (a Loc) or 16 (a matrix), got {rows.shape[1]}"
         )
-        sp.add_argument("--arm", default="puma560", choices=("puma560", "puma761"))
-        sp.add_argument("--json", action="store_true", help="machine-readable output")
-        return sp
+    if a.matrix:
+        loc = loc_from_matrix(np.array(_floats(a.matrix, 16, "--matrix")).reshape(4, 4))
+        return {"loc": list(loc)} if a.json else str(loc)
+    if not a.loc:
+        raise CliError("give a Loc (six numbers or TRANS(...)), --matrix, or --input")
+    M = matrix_from_loc(_six(a.loc, "the location"))
+    return {"matrix": M} if a.json else "\n".join(_fmt_row(r, 6) for r in M)
 
-    sp = add("urdf", "write the generated URDF of an arm preset (or all, or the head alone)")
-    sp.add_argument("--out", default="-", help="a folder, or - for stdout")
-    sp.add_argument("--all", action="store_true", help="every preset and the head alone")
-    sp.add_argument("--head-only", action="store_true", help="the head alone, rooted at flange")
 
-    sp = add("demo", "the main job: the Figure 1 state, frames, aiming and stereo")
-    sp.add_argument("--out", default="out", help="folder for scene.html and stereo_noise.png")
-    return p
+def _cmd_aim(a: argparse.Namespace) -> Any:
+    robot = _robot(a)
+    head = robot.aim(_floats(a.point, 3, "the point"), _q(a))
+    deg = np.degrees(head)
+    if a.json:
+        return {"head_deg": list(deg)}
+    return f"altitude {deg[0]:.4f}  azimuth_left {deg[1]:.4f}  azimuth_right {deg[2]:.4f}  [deg]"
+
+
+def _cmd_project(a: argparse.Namespace) -> Any:
+    robot = _robot(a)
+    q, head = _q(a), _head(a)
+    if a.input:
+        pts = _read_rows(a.input)
+        if pts.shape[1] != 3:
+            raise CliError(f"{a.input}: rows must be x, y, z [mm], got {pts.shape[1]} numbers")
+    elif a.point:
+        pts = np.array([_floats(a.point, 3, "the point")])
+    else:
+        raise CliError("give a point X Y Z [mm] or --input FILE")
+    left = robot.project(pts, q, head, "left")
+    right = robot.project(pts, q, head, "right")
+    if a.json:
+        return {"left": left, "right": right}
+    return "\n".join(f"left {_fmt_row(l_)}   right {_fmt_row(r_)}" for l_, r_ in zip(left, right))
+
+
+def _cmd_triangulate(a: argparse.Namespace) -> Any:
+    from .stereo import triangulate
+
+    robot = _robot(a)
+    q, head = _q(a), _head(a)
+    if a.input:
+        px = _read_rows(a.input)
+        if px.shape[1] != 4:
+            raise CliError(f"{a.input}: rows must be xL, yL, xR, yR [px], got {px.shape[1]}")
+    elif a.pixels:
+        px = np.array([_floats(a.pixels, 4, "the pixels")])
+    else:
+        raise CliError("give pixels XL YL XR YR or --input FILE")
+    X = triangulate(
+        px[:, :2],
+        px[:, 2:],
+        robot.placement("cam_left", q, head),
+        robot.placement("cam_right", q, head),
+        method=a.method,
+        camera=robot.camera,
+    )
+    if a.json:
+        return {"points": X}
+    return "\n".join(_fmt_row(x) for x in X)
 
 
 def _cmd_urdf(a: argparse.Namespace) -> Any:
@@ -63,7 +253,7 @@ def _cmd_urdf(a: argparse.Namespace) -> Any:
         jobs = [(f"{a.arm}_head.urdf", a.arm)]
     if a.out == "-":
         if len(jobs) != 1:
-            raise _UsageError("--all writes several files: give --out FOLDER")
+            raise CliError("--all writes several files: give --out FOLDER")
         sys.stdout.write(description.urdf_string(jobs[0][1]))
         return None
     out = Path(a.out)
@@ -72,20 +262,152 @@ def _cmd_urdf(a: argparse.Namespace) -> Any:
     for name, arm in jobs:
         (out / name).write_text(description.urdf_string(arm), encoding="utf-8")
         written.append(str(out / name))
-    return {"written": written}
+    return {"written": written} if a.json else "wrote " + ", ".join(written)
+
+
+def _cmd_view(a: argparse.Namespace) -> Any:
+    from .viz import Scene
+
+    robot = _robot(a)
+    q, head = _q(a), _head(a)
+    fixation = np.array(_floats(a.point, 3, "--point")) if a.point else None
+    if fixation is not None and not a.head:
+        head = robot.aim(fixation, q)
+    scene = Scene(robot)
+    try:
+        scene.show(q, head, fixation=fixation)
+        if a.html:
+            path = scene.save_html(a.html)
+            return {"html": str(path)} if a.json else f"wrote {path}"
+        print(f"viewer at {scene.url()}  (Ctrl-C to stop)", flush=True)
+        end = time.monotonic() + a.seconds if a.seconds else math.inf
+        while time.monotonic() < end:
+            time.sleep(0.2)
+        return None
+    finally:
+        scene.close()
 
 
 def _cmd_demo(a: argparse.Namespace) -> Any:
     from .demo import run
 
-    return run(out=a.out, arm=a.arm if a.arm != "puma560" else "puma761", as_json=a.json)
+    return run(out=a.out, arm=a.arm, as_json=a.json)
 
 
-class _UsageError(PumaHeadError):
-    pass
+COMMANDS = {
+    "fk": _cmd_fk,
+    "ik": _cmd_ik,
+    "loc": _cmd_loc,
+    "aim": _cmd_aim,
+    "project": _cmd_project,
+    "triangulate": _cmd_triangulate,
+    "urdf": _cmd_urdf,
+    "view": _cmd_view,
+    "demo": _cmd_demo,
+}
 
 
-COMMANDS = {"urdf": _cmd_urdf, "demo": _cmd_demo}
+class _ParseError(CliError):
+    def __init__(self, prog: str, message: str) -> None:
+        super().__init__(message)
+        self.prog = prog
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise _ParseError(self.prog, message)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(
+        prog="puma-head",
+        description="The Rochester Puma and two-camera head (TR 259). Degrees and mm.",
+    )
+    sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
+
+    def add(name: str, help_: str, arm: str = "puma560") -> argparse.ArgumentParser:
+        sp = sub.add_parser(
+            name,
+            help=help_,
+            description=help_,
+            epilog="example:\n  " + EXAMPLES[name],
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        sp.add_argument(
+            "--arm",
+            default=arm,
+            choices=("puma560", "puma761"),
+            help=f"the arm preset (default {arm})",
+        )
+        sp.add_argument("--json", action="store_true", help="machine-readable output")
+        return sp
+
+    def joints(sp: argparse.ArgumentParser, required: bool = True) -> None:
+        sp.add_argument(
+            "--joints",
+            nargs=6,
+            metavar="J",
+            required=required,
+            default=None if required else ["0"] * 6,
+            help="arm joints j1..j6 [deg]",
+        )
+
+    def head(sp: argparse.ArgumentParser) -> None:
+        sp.add_argument(
+            "--head",
+            nargs=3,
+            metavar=("ALT", "AZL", "AZR"),
+            help="head altitude and azimuths [deg] (default 0 0 0)",
+        )
+
+    sp = add("fk", "joints and head angles to the TOOL Loc and the frame table")
+    joints(sp)
+    head(sp)
+    sp.add_argument("--tool", nargs="+", metavar="V", help="TOOL transform X Y Z O A T")
+
+    sp = add("ik", "a TOOL Loc to every joint solution, with VAL configurations")
+    sp.add_argument("loc", nargs="+", help="X Y Z O A T [mm, deg], or TRANS(...)")
+    sp.add_argument("--tool", nargs="+", metavar="V", help="TOOL transform X Y Z O A T")
+    sp.add_argument("--config", help='keep only e.g. "LEFTY ABOVE NOFLIP"')
+    sp.add_argument("--near", nargs=6, metavar="J", help="sort by distance to these joints")
+
+    sp = add("loc", "a Loc to its 4x4 matrix, or a matrix to its Loc")
+    sp.add_argument("loc", nargs="*", help="X Y Z O A T [mm, deg], or TRANS(...)")
+    sp.add_argument("--matrix", nargs=16, metavar="M", help="16 numbers, row by row")
+    sp.add_argument("--input", help="CSV or JSON-lines file (or -): rows of 6 or 16 numbers")
+
+    sp = add("aim", "a LAB point to the head angles that centre it in both cameras")
+    joints(sp)
+    sp.add_argument("point", nargs=3, help="X Y Z [mm] in LAB")
+
+    sp = add("project", "LAB points to pixels in both cameras")
+    joints(sp)
+    head(sp)
+    sp.add_argument("point", nargs="*", help="X Y Z [mm] in LAB")
+    sp.add_argument("--input", help="CSV or JSON-lines file (or -): rows x, y, z [mm]")
+
+    sp = add("triangulate", "pixel pairs to LAB points")
+    joints(sp)
+    head(sp)
+    sp.add_argument("pixels", nargs="*", help="XL YL XR YR [px]")
+    sp.add_argument("--input", help="CSV or JSON-lines file (or -): rows xL, yL, xR, yR")
+    sp.add_argument("--method", default="pinv", choices=("pinv", "midpoint", "optimal"))
+
+    sp = add("urdf", "write the generated URDF of an arm preset (or all, or the head alone)")
+    sp.add_argument("--out", default="-", help="a folder, or - for stdout")
+    sp.add_argument("--all", action="store_true", help="every preset and the head alone")
+    sp.add_argument("--head-only", action="store_true", help="the head alone, rooted at flange")
+
+    sp = add("view", "show the robot in a browser (meshcat), or write a static page")
+    joints(sp, required=False)
+    head(sp)
+    sp.add_argument("--point", nargs=3, metavar="X", help="fixate a LAB point [mm]")
+    sp.add_argument("--html", help="write a self-contained page here instead of serving")
+    sp.add_argument("--seconds", type=float, default=0.0, help="serve this long (0: forever)")
+
+    sp = add("demo", "the main job: Figure 1, aiming, projecting, triangulating", "puma761")
+    sp.add_argument("--out", default="out", help="folder for scene.html and stereo_noise.png")
+    return p
 
 
 def _emit(result: Any, as_json: bool) -> None:
@@ -95,8 +417,6 @@ def _emit(result: Any, as_json: bool) -> None:
         print(json.dumps(result, default=_json_default, indent=2))
     elif isinstance(result, str):
         print(result)
-    elif isinstance(result, dict) and "text" in result:
-        print(result["text"])
     else:
         print(json.dumps(result, default=_json_default, indent=2))
 
@@ -104,23 +424,30 @@ def _emit(result: Any, as_json: bool) -> None:
 def _json_default(o: Any) -> Any:
     if isinstance(o, np.ndarray):
         return o.tolist()
-    if isinstance(o, np.floating | np.integer):
+    if isinstance(o, np.floating | np.integer | np.bool_):
         return o.item()
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
-    parser = _parser()
-    args = parser.parse_args(argv)
+    cmd = "puma-head"
     try:
-        result = COMMANDS[args.cmd](args)
-        _emit(result, args.json)
-    except PumaHeadError as exc:
-        print(f"puma-head {args.cmd}: error: {exc}", file=sys.stderr)
+        args = _parser().parse_args(argv)
+        cmd = f"puma-head {args.cmd}"
+        _emit(COMMANDS[args.cmd](args), args.json)
+    except _ParseError as exc:
+        print(f"{exc.prog}: error: {exc} (see {exc.prog} --help)", file=sys.stderr)
         return 2
-    except (OSError, ValueError) as exc:
-        print(f"puma-head {args.cmd}: error: {exc}", file=sys.stderr)
+    except (PumaHeadError, BadInput) as exc:
+        msg = str(exc).replace("\n", " ")
+        print(f"{cmd}: error: {msg}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(
+            f"{cmd}: error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "),
+            file=sys.stderr,
+        )
         return 2
     except KeyboardInterrupt:
         return 130

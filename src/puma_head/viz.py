@@ -5,6 +5,8 @@ Both need the ``[viz]`` extra: ``pip install 'puma-head[viz]'``.
 
 from __future__ import annotations
 
+import contextlib
+import io
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +14,7 @@ import numpy as np
 
 from .exceptions import PumaHeadError
 
-__all__ = ["plot_stereo_noise"]
+__all__ = ["Scene", "plot_stereo_noise"]
 
 
 def _pyplot() -> Any:
@@ -61,3 +63,135 @@ def plot_stereo_noise(study: dict[str, Any], path: str | Path) -> Path:
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return out
+
+
+def _frustum_lines(camera: Any, T_lab_cam: np.ndarray, depth: float) -> np.ndarray:
+    """(3, 2K) [m] line-segment endpoints of a camera's view frustum out to ``depth`` [mm]."""
+    w, h = camera.size
+    corners = np.array([[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]])
+    rays = camera.rays(corners)
+    far = rays / rays[:, 2:3] * depth
+    far_lab = far @ T_lab_cam[:3, :3].T + T_lab_cam[:3, 3]
+    apex = T_lab_cam[:3, 3]
+    segs = []
+    for i in range(4):
+        segs += [apex, far_lab[i], far_lab[i], far_lab[(i + 1) % 4]]
+    return np.array(segs).T / 1000.0
+
+
+class Scene:
+    """A meshcat scene of the robot, built on Pinocchio's ``MeshcatVisualizer``.
+
+    It draws the arm and head visuals, the axes of LAB, FLANGE and both cameras, both view
+    frustums (the 512x512 image corners at ``frustum_depth``), gaze rays to a fixation point,
+    and triangulated points.
+
+    Args:
+        robot: the :class:`~puma_head.Robot` to draw.
+        zmq_url: an existing meshcat server; default starts one on 127.0.0.1.
+    """
+
+    def __init__(self, robot: Any, *, zmq_url: str | None = None) -> None:
+        try:
+            import meshcat
+            from pinocchio.visualize import MeshcatVisualizer
+        except ImportError as exc:  # pragma: no cover - depends on the install
+            raise PumaHeadError("the viewer needs meshcat: pip install 'puma-head[viz]'") from exc
+        self.robot = robot
+        with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL; url() has it
+            self.viewer = meshcat.Visualizer(zmq_url=zmq_url)
+        self._pviz = MeshcatVisualizer(robot.model, robot.visual_model, robot.visual_model)
+        self._pviz.initViewer(viewer=self.viewer)
+        self._pviz.loadViewerModel(rootNodeName="puma_head")
+        self._set_view()
+
+    def _set_view(self) -> None:
+        # Look from the window side (LAB -Y, TR 259 Figure 1), from the right and above.
+        # meshcat's camera node "rotated" is Y-up: its (x, y, z) is LAB's (x, -z, y).
+        target = np.eye(4)
+        target[:3, 3] = (0.5, 0.6, 0.5)
+        self.viewer["/Cameras/default"].set_transform(target)
+        self.viewer["/Cameras/default/rotated/<object>"].set_property("position", [2.2, 1.0, 1.5])
+        floor = np.eye(4)
+        floor[2, 3] = -self.robot.config["physical"]["pedestal_height_mm"] / 1000.0
+        self.viewer["/Grid"].set_transform(floor)
+        self.viewer["/Background"].set_property("top_color", [0.93, 0.95, 0.98])
+        self.viewer["/Background"].set_property("bottom_color", [0.62, 0.66, 0.72])
+
+    def url(self) -> str:
+        """The viewer's address, e.g. ``http://127.0.0.1:7000/static/``."""
+        return str(self.viewer.url())
+
+    def show(
+        self,
+        q: Any,
+        head: Any = (0.0, 0.0, 0.0),
+        *,
+        fixation: Any = None,
+        points: Any = None,
+        frustum_depth: float = 600.0,
+        axes: float = 0.12,
+    ) -> None:
+        """Draw the robot at (q, head) with frames, frustums, gaze rays and points.
+
+        Args:
+            q: (6,) [rad] arm joints.
+            head: (3,) [rad] (phi, theta_L, theta_R).
+            fixation: (3,) [mm] a LAB point: gaze rays are drawn from both lenses to it.
+            points: (N, 3) [mm] LAB points to mark, e.g. triangulated ones.
+            frustum_depth: [mm] how far to draw the view frustums.
+            axes: [m] the length of the frame axes.
+        """
+        import meshcat.geometry as mg
+
+        robot = self.robot
+        x = robot._config_vector(q, head).copy()
+        self._pviz.display(x)
+        P = robot.placements(q, head)
+        for name in ("lab", "flange", "cam_left", "cam_right"):
+            T = P[name].copy()
+            T[:3, 3] /= 1000.0
+            node = self.viewer["frames"][name]
+            node.set_object(mg.triad(axes))
+            node.set_transform(T)
+        for eye, color in (("left", 0x2060D0), ("right", 0xD04020)):
+            lines = _frustum_lines(robot.camera, P[f"cam_{eye}"], frustum_depth)
+            self.viewer["frustums"][eye].set_object(
+                mg.LineSegments(mg.PointsGeometry(lines), mg.LineBasicMaterial(color=color))
+            )
+        if fixation is not None:
+            f = np.asarray(fixation, dtype=float) / 1000.0
+            segs = np.array([P["cam_left"][:3, 3] / 1000.0, f, P["cam_right"][:3, 3] / 1000.0, f]).T
+            self.viewer["gaze"].set_object(
+                mg.LineSegments(mg.PointsGeometry(segs), mg.LineBasicMaterial(color=0x10A050))
+            )
+            self.viewer["fixation"].set_object(
+                mg.Sphere(0.015), mg.MeshLambertMaterial(color=0x10A050)
+            )
+            Tf = np.eye(4)
+            Tf[:3, 3] = f
+            self.viewer["fixation"].set_transform(Tf)
+        if points is not None:
+            pts = np.atleast_2d(np.asarray(points, dtype=float)) / 1000.0
+            self.viewer["points"].set_object(
+                mg.PointsGeometry(pts.T), mg.PointsMaterial(size=0.02, color=0xE0A000)
+            )
+
+    def static_html(self) -> str:
+        """A self-contained HTML page of the current scene (it opens offline)."""
+        return str(self.viewer.static_html())
+
+    def save_html(self, path: str | Path) -> Path:
+        """Write :meth:`static_html` to ``path``; returns the path."""
+        out = Path(path)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(self.static_html(), encoding="utf-8")
+        return out
+
+    def close(self) -> None:
+        """Stop the meshcat server this scene started."""
+        window = getattr(self.viewer, "window", None)
+        server = getattr(window, "server_proc", None)
+        if server is not None:
+            server.kill()
+            server.wait()

@@ -1,0 +1,295 @@
+"""The lab's robot as users drive it: TR 259 §15's Rob_Config, Head_Config and Camera.
+
+:class:`Rig` holds the state (joints, TOOL, head angles) and derives every transform from it,
+so nothing is ever stale. Motion goes through a :class:`Controller`; the only one here is
+:class:`SimulatedController` (the report's "simulated" mode). A real VAL link would be a second
+implementation of the same interface; none exists in this package.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Protocol
+
+import numpy as np
+
+from ._checks import as_array, choice, invert
+from .camera import Camera
+from .exceptions import BadInput
+from .gaze import orbit as _orbit
+from .gaze import remote_tool
+from .model import REPORT_FRAMES, Robot, frame_table
+from .stereo import triangulate
+from .val import NULLTOOL, JntAng, Loc
+
+__all__ = ["Controller", "Rig", "SimulatedController"]
+
+
+class Controller(Protocol):
+    """What the rig needs from a robot controller (the report's purdue/console/simulated)."""
+
+    mode: str
+
+    def move_joints(self, q: np.ndarray) -> None:
+        """Move the arm to joints ``q`` (6,) [rad]; raise to refuse."""
+
+    def move_head(self, head: np.ndarray) -> None:
+        """Move the head to (phi, theta_L, theta_R) (3,) [rad]; raise to refuse."""
+
+
+class SimulatedController:
+    """The simulated controller: it accepts every move and records it."""
+
+    mode = "simulated"
+
+    def __init__(self) -> None:
+        self.log: list[tuple[str, np.ndarray]] = []
+
+    def move_joints(self, q: np.ndarray) -> None:
+        """Record an arm move."""
+        self.log.append(("joints", q.copy()))
+
+    def move_head(self, head: np.ndarray) -> None:
+        """Record a head move."""
+        self.log.append(("head", head.copy()))
+
+
+class Rig:
+    """The robot's state: arm joints, TOOL, head angles, and every derived transform.
+
+    Args:
+        arm: ``"puma560"`` or ``"puma761"`` (the Rochester arm).
+        tool: the TOOL transform, a relative :class:`Loc` (mm, deg).
+        controller: where moves go; default :class:`SimulatedController`.
+
+    Each part carries a "time last modified" in :attr:`modified` (``time.time()`` seconds):
+    ``"joints"``, ``"head"``, ``"tool"``, ``"camera"``.
+    """
+
+    def __init__(
+        self, arm: str = "puma560", tool: Any = NULLTOOL, controller: Controller | None = None
+    ) -> None:
+        self.robot = Robot(arm, tool=tool)
+        self.controller: Controller = controller or SimulatedController()
+        self.camera = Camera()
+        self._q = np.zeros(6)
+        self._head = np.zeros(3)
+        now = time.time()
+        self.modified = {"joints": now, "head": now, "tool": now, "camera": now}
+        self._cache: dict[str, np.ndarray] | None = None
+
+    # ------------------------------------------------------------------ state
+    @property
+    def arm(self) -> str:
+        """The arm preset's name."""
+        return self.robot.arm
+
+    @property
+    def q(self) -> np.ndarray:
+        """(6,) [rad] the arm's joints (a copy)."""
+        return self._q.copy()
+
+    @property
+    def jntang(self) -> JntAng:
+        """The joints as VAL's precision point [deg]."""
+        return JntAng.from_radians(self._q)
+
+    @property
+    def head(self) -> np.ndarray:
+        """(3,) [rad] (phi, theta_L, theta_R) (a copy)."""
+        return self._head.copy()
+
+    @property
+    def tool(self) -> Loc:
+        """The TOOL transform as a relative Loc [mm, deg] (Rob_Tool)."""
+        return self.robot.tool
+
+    @property
+    def loc(self) -> Loc:
+        """The TOOL location VAL would report [mm, deg] (Rob_Location)."""
+        return self.robot.loc(self._q, self.robot.tool)
+
+    def _placements(self) -> dict[str, np.ndarray]:
+        if self._cache is None:
+            self._cache = self.robot.placements(self._q, self._head)
+        return self._cache
+
+    def placement(self, frame: str) -> np.ndarray:
+        """(4, 4) [mm] any frame in LAB at the current state."""
+        self.robot.frame_id(frame)
+        return self._placements()[frame].copy()
+
+    @property
+    def flange(self) -> np.ndarray:
+        """(4, 4) [mm] FLANGE in LAB (Rob_FLANGE)."""
+        return self.placement("flange")
+
+    @property
+    def flange_inv(self) -> np.ndarray:
+        """(4, 4) [mm] LAB in FLANGE (Rob_Fl_Inv)."""
+        return invert(self.placement("flange"))
+
+    def campos(self, eye: str) -> np.ndarray:
+        """(4, 4) [mm] CamPos: the camera in FLANGE (Hd_CamL_Pos, Hd_CamR_Pos)."""
+        return self.robot.campos(self._head, eye)
+
+    def campos_inv(self, eye: str) -> np.ndarray:
+        """(4, 4) [mm] the inverse of CamPos (Hd_CamL_Inv, Hd_CamR_Inv)."""
+        return invert(self.campos(eye))
+
+    def camera_pose(self, eye: str) -> np.ndarray:
+        """(4, 4) [mm] the camera in LAB: FLANGE . CamPos."""
+        return self.placement("cam_" + choice(eye, "eye", ("left", "right")))
+
+    # ------------------------------------------------------------------ motion
+    def _commit_joints(self, q: np.ndarray) -> None:
+        self.controller.move_joints(q)  # may refuse: then nothing below happens
+        self._q = q
+        self._cache = None
+        self.modified["joints"] = time.time()
+
+    def move(self, target: Any, *, config: str | None = None) -> np.ndarray:
+        """Move the arm (Rob_Move) to a :class:`Loc` (TOOL in LAB) or a :class:`JntAng`.
+
+        For a Loc, the IK solution nearest the current joints is taken, or the nearest with
+        VAL configuration ``config`` (e.g. ``"RIGHTY ABOVE"``).
+
+        Returns:
+            (6,) [rad] the new joints.
+
+        Raises:
+            Unreachable: the Loc cannot be reached (within the limits, in that configuration).
+            OutsideLimits: the JntAng is outside the joint limits.
+            BadInput: neither a Loc nor a JntAng.
+        On any error the rig is left exactly as it was.
+        """
+        if isinstance(target, JntAng):
+            q = target.radians
+            self.robot.check_limits(q, self._head)
+        elif isinstance(target, Loc):
+            q = self.robot.ik_or_raise(target, self.robot.tool, near=self._q, config=config).q
+        else:
+            raise BadInput(
+                f"move takes a Loc or a JntAng, got {type(target).__name__}; wrap "
+                "six numbers as Loc(...) [mm, deg] or JntAng(...) [deg]"
+            )
+        self._commit_joints(np.array(q, dtype=float))
+        return self.q
+
+    def move_head(self, alt: float, az_left: float, az_right: float) -> np.ndarray:
+        """Move the head (Head_Move): altitude phi and the two azimuths [rad].
+
+        Raises:
+            OutsideLimits: an angle outside the head's limits; the rig is unchanged.
+        """
+        h = as_array([alt, az_left, az_right], "head", (3,))
+        self.robot.check_limits(self._q, h)
+        self.controller.move_head(h)
+        self._head = h
+        self._cache = None
+        self.modified["head"] = self.modified["camera"] = time.time()
+        return self.head
+
+    def set_tool(self, loc: Any) -> None:
+        """Set the TOOL transform (Rob_Set_Tool), a relative Loc [mm, deg]. Joints stay."""
+        previous = self.robot.tool
+        try:
+            self.robot.set_tool(loc)
+        except Exception:
+            self.robot.set_tool(previous)
+            raise
+        self._cache = None
+        self.modified["tool"] = time.time()
+
+    def look_at(self, point: Any) -> np.ndarray:
+        """Aim both cameras at a LAB point [mm]; returns the head angles (3,) [rad].
+
+        Raises:
+            CannotAim: the point cannot be centred from here; the rig is unchanged.
+        """
+        h = self.robot.aim(point, self._q)
+        return self.move_head(*h)
+
+    def locate(self, px_left: Any, px_right: Any, *, method: str = "pinv") -> np.ndarray:
+        """Triangulate pixel pairs into LAB with the current camera poses.
+
+        Args:
+            px_left: (2,) or (N, 2) [px] in the left camera.
+            px_right: (2,) or (N, 2) [px] in the right camera.
+            method: ``"pinv"``, ``"midpoint"`` or ``"optimal"``.
+
+        Returns:
+            (3,) or (N, 3) [mm] in LAB.
+        """
+        return triangulate(
+            px_left,
+            px_right,
+            self.camera_pose("left"),
+            self.camera_pose("right"),
+            method=method,
+            camera=self.camera,
+        )
+
+    def project(self, point: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Pixels of LAB point(s) [mm] in the left and right cameras at the current state."""
+        return (
+            self.robot.project(point, self._q, self._head, "left"),
+            self.robot.project(point, self._q, self._head, "right"),
+        )
+
+    def orbit(
+        self, point: Any, angles: Any, axis: Any = (0.0, 1.0, 0.0)
+    ) -> tuple[list[Loc], np.ndarray]:
+        """Turn the head about a LAB point with the wrist, the head motors still (§3.2).
+
+        Sets TOOL to the remote point (a TOOL whose origin is ``point``, FLANGE's axes), then
+        moves the arm through the orbit's steps. The whole path is solved first; if any step
+        is unreachable nothing moves and the TOOL is restored.
+
+        Args:
+            point: (3,) [mm] in LAB, e.g. the fixated point.
+            angles: (K,) [rad] rotation angles from the current pose.
+            axis: (3,) the axis in TOOL (FLANGE) axes; (0, 1, 0) circles sideways.
+
+        Returns:
+            The K TOOL locations and the joints (K, 6) [rad] visited.
+        """
+        tool = remote_tool(self.robot, point, self._q)
+        locs, qs = _orbit(self.robot, self._q, tool, angles, axis)
+        self.set_tool(tool)
+        for qk in qs:
+            self._commit_joints(qk.copy())
+        return locs, qs
+
+    # ------------------------------------------------------------------ dumps
+    def __str__(self) -> str:
+        deg = np.degrees
+        P = self._placements()
+        head = deg(self._head)
+        g = self.robot.head_geometry
+        lines = [
+            f"Rig: {self.arm}, controller {self.controller.mode!r}",
+            f"  JntAng [deg]  {self.jntang}",
+            f"  Loc           {self.loc}",
+            f"  TOOL          {self.tool}",
+            f"  Head [deg]    altitude {head[0]:.3f}, azimuth L {head[1]:.3f}, "
+            f"azimuth R {head[2]:.3f}",
+            f"  Camera        f = {self.camera.f} px, s = {self.camera.s}, centre "
+            f"{self.camera.center}, {self.camera.size[0]}x{self.camera.size[1]}",
+            f"  Head consts   NECK {g.neck}, LEFT {g.left}, RIGHT {g.right}, ALT {g.alt}, "
+            f"AZ {g.az} mm",
+            "  Modified      "
+            + ", ".join(
+                f"{k} {time.strftime('%H:%M:%S', time.localtime(v))}.{int(v % 1 * 1000):03d}"
+                for k, v in self.modified.items()
+            ),
+            "",
+            frame_table(P, REPORT_FRAMES),
+        ]
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return (
+            f"Rig(arm={self.arm!r}, q_deg={np.round(np.degrees(self._q), 3).tolist()}, "
+            f"head_deg={np.round(np.degrees(self._head), 3).tolist()}, tool={self.tool})"
+        )
