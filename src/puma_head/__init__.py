@@ -8,6 +8,7 @@ Lengths are in millimetres and angles in radians, except the VAL records :class:
 from .camera import Camera
 from .exceptions import PumaHeadError
 from .model import Robot, base_from_val
+from .rig import Rig
 from .stereo import triangulate, triangulate_views
 from .val import (
     FLANGE_TOOL,
@@ -28,6 +29,7 @@ __all__ = [
     "JntAng",
     "Loc",
     "PumaHeadError",
+    "Rig",
     "Robot",
     "base_from_val",
     "flange_from_loc",

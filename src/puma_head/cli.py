@@ -10,6 +10,7 @@ import csv
 import io
 import json
 import math
+import re
 import sys
 import time
 from pathlib import Path
@@ -314,6 +315,11 @@ class _ParseError(CliError):
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse's own pattern misses exponents: "-6.1e-17" would be taken for an option
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
     def error(self, message: str) -> None:  # type: ignore[override]
         raise _ParseError(self.prog, message)
 

@@ -131,7 +131,8 @@ def triangulate(
     parallel = ~(det > np.sin(min_angle) ** 2 * dll * drr)
 
     if method == "optimal":
-        pl_c, pr_c = _lindstrom(pl, pr, fundamental_matrix(CL, CR, cam))
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            pl_c, pr_c = _lindstrom(pl, pr, fundamental_matrix(CL, CR, cam))
         xl, yl = _normalised(pl_c, cam)
         xr0, yr0 = _normalised(pr_c, cam)
         xr = R[0, 0] * xr0 + R[0, 1] * yr0 + R[0, 2]
@@ -141,10 +142,12 @@ def triangulate(
         drr = xr * xr + yr * yr + zr * zr
         dlr = xl * xr + yl * yr + zr
 
-    if method == "pinv":
-        X = _pinv_left_frame(xl, yl, xr0, yr0, T_lr, cam)
-    else:
-        X = _midpoint(xl, yl, xr, yr, zr, dll, drr, dlr, t)
+    # degenerate pairs give inf/NaN here; they are flagged below, never returned silently
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        if method == "pinv":
+            X = _pinv_left_frame(xl, yl, xr0, yr0, T_lr, cam)
+        else:
+            X = _midpoint(xl, yl, xr, yr, zr, dll, drr, dlr, t)
     # depth in each camera: z in the left frame, and in the right camera's frame
     with np.errstate(invalid="ignore"):
         z_right = (X - t) @ R[:, 2]

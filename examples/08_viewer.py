@@ -1,0 +1,28 @@
+"""The robot in a browser: a meshcat scene written as a self-contained HTML page.
+
+Run: python examples/08_viewer.py [out/scene.html]
+"""
+
+import sys
+
+import numpy as np
+
+from puma_head import Robot
+from puma_head.viz import Scene
+
+
+def main(path: str = "out/scene.html") -> None:
+    robot = Robot("puma761")
+    q = np.radians([10, -35, 75, 0, 35, 0])
+    point = np.array([850.0, 1600.0, 250.0])
+    head = robot.aim(point, q)
+    scene = Scene(robot)
+    try:
+        scene.show(q, head, fixation=point)
+        print(f"wrote {scene.save_html(path)}; a live viewer was at {scene.url()}")
+    finally:
+        scene.close()
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:2])

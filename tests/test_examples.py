@@ -1,0 +1,41 @@
+"""Every example runs headless (a smoke test), as examples/README.md lists them."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("[0-9][0-9]_*.py"))
+
+
+def test_every_example_is_listed() -> None:
+    readme = (EXAMPLES[0].parent / "README.md").read_text()
+    for ex in EXAMPLES:
+        assert f"`{ex.name}`" in readme
+
+
+@pytest.mark.parametrize("script", EXAMPLES, ids=[e.name for e in EXAMPLES])
+def test_example_runs(script: Path, tmp_path: Path) -> None:
+    args = {
+        "05_stereo_noise.py": [str(tmp_path / "noise.png")],
+        "06_gaze_stabilisation.py": [str(tmp_path)],
+        "08_viewer.py": [str(tmp_path / "scene.html")],
+    }.get(script.name, [])
+    res = subprocess.run(
+        [sys.executable, str(script), *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert res.stdout.strip()
+    for name in {
+        "05_stereo_noise.py": ["noise.png"],
+        "06_gaze_stabilisation.py": ["gaze_stabilisation.png", "orbit.html"],
+        "08_viewer.py": ["scene.html"],
+    }.get(script.name, []):
+        assert (tmp_path / name).stat().st_size > 1000

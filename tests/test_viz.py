@@ -1,0 +1,112 @@
+"""The meshcat page, rendered in a real headless Chromium, and the plots."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from puma_head import Robot
+
+pytest.importorskip("meshcat")
+
+
+def chromium() -> str:
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    if os.environ.get("CI"):
+        pytest.fail("CI must have headless Chromium (.ci/run installs Debian's chromium)")
+    pytest.skip("headless Chromium is not installed (apt-get install chromium)")
+
+
+def screenshot(html: Path, png: Path) -> np.ndarray:
+    from PIL import Image
+
+    cmd = [
+        chromium(),
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--enable-unsafe-swiftshader",
+        "--use-angle=swiftshader",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        f"--user-data-dir={png.parent / 'chromium-profile'}",
+        "--window-size=1100,800",
+        "--virtual-time-budget=8000",
+        f"--screenshot={png}",
+        html.resolve().as_uri(),
+    ]
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert png.exists(), res.stderr[-2000:]
+    return np.asarray(Image.open(png).convert("RGB")).astype(int)
+
+
+def scene_page(tmp_path: Path, name: str, hide_robot: bool) -> Path:
+    from puma_head.viz import Scene
+
+    robot = Robot("puma761")
+    q = np.radians([10, -35, 75, 0, 35, 0])
+    point = np.array([850.0, 1600.0, 250.0])
+    scene = Scene(robot)
+    try:
+        scene.show(q, robot.aim(point, q), fixation=point, points=[point])
+        if hide_robot:
+            scene.viewer["puma_head"].set_property("visible", False)
+        return scene.save_html(tmp_path / name)
+    finally:
+        scene.close()
+
+
+@pytest.mark.browser
+def test_the_page_draws_the_robot(tmp_path: Path) -> None:
+    with_robot = scene_page(tmp_path, "scene.html", hide_robot=False)
+    without = scene_page(tmp_path, "empty.html", hide_robot=True)
+    assert "<script" in with_robot.read_text() and "src=" not in with_robot.read_text()[:2000]
+    a = screenshot(with_robot, tmp_path / "scene.png")
+    b = screenshot(without, tmp_path / "empty.png")
+    assert a.shape == (800, 1100, 3)
+    assert a.std() > 5.0, "the page is a blank canvas"
+    drawn = (np.abs(a - b).max(axis=2) > 30).mean()
+    assert drawn > 0.01, f"the robot covers only {drawn:.2%} of the picture"
+    # the arm's cream paint (0.93, 0.90, 0.80) appears, shaded
+    r, g, bl = a[..., 0], a[..., 1], a[..., 2]
+    cream = (r > 150) & (r - bl > 20) & (g - bl > 15) & (np.abs(r - g) < 30)
+    assert cream.mean() > 0.002
+
+
+def test_scene_frustum_is_centred_on_the_gaze() -> None:
+    from puma_head.viz import _frustum_lines
+
+    robot = Robot("puma761")
+    q = np.radians([10, -35, 75, 0, 35, 0])
+    point = np.array([850.0, 1600.0, 250.0])
+    head = robot.aim(point, q)
+    C = robot.placement("cam_left", q, head)
+    far = (_frustum_lines(robot.camera, C, 600.0) * 1000).T[1::4]
+    centre = far.mean(axis=0) - C[:3, 3]
+    gaze = point - C[:3, 3]
+    cos = centre @ gaze / np.linalg.norm(centre) / np.linalg.norm(gaze)
+    assert cos > np.cos(np.radians(0.2))  # within the half-pixel of 255 vs 256
+
+
+def test_stereo_noise_plot_is_written(tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    from puma_head.stereo import noise_study
+    from puma_head.viz import plot_stereo_noise
+
+    path = plot_stereo_noise(
+        noise_study(distances=(1000.0, 2000.0), samples=200), tmp_path / "noise.png"
+    )
+    from PIL import Image
+
+    img = np.asarray(Image.open(path).convert("RGB"))
+    assert img.shape[0] > 300 and img.std() > 10
