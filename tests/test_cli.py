@@ -95,8 +95,9 @@ def test_loc_both_ways_and_batches() -> None:
     assert np.array(out["matrices"]).shape == (2, 4, 4)
     jsonl = "\n".join(json.dumps(np.ravel(M).tolist()) for M in out["matrices"])
     back = json.loads(ok("loc", "--input", "-", "--json", stdin=jsonl))["locs"]
+    # FLANGE_TOOL (0, 0, 0, -180, 0, -90) reads back with O in (-180, 180]: the same matrix
     np.testing.assert_allclose(
-        back, [[650, 190.13, 975, 90, -90, 0], [0, 0, 0, -180, 0, -90]], atol=1e-9
+        back, [[650, 190.13, 975, 90, -90, 0], [0, 0, 0, 180, 0, -90]], atol=1e-9
     )
 
 

@@ -159,7 +159,9 @@ def test_remote_tool_orbit_keeps_the_pixel(robot: Robot, jntang, distance, axis)
     assert len(locs) == 31 and qs.shape == (31, 6)
     worst = 0.0
     for qk, loc in zip(qs, locs):
-        np.testing.assert_allclose(robot.loc(qk, tool), loc, atol=1e-6)  # the joints give it
+        np.testing.assert_allclose(
+            matrix_from_loc(robot.loc(qk, tool)), matrix_from_loc(loc), atol=1e-6
+        )  # the joints give it
         np.testing.assert_allclose(loc[:3], p, atol=1e-6)  # TOOL's origin stays put
         for e, eye in enumerate(("left", "right")):
             worst = max(worst, float(np.abs(robot.project(p, qk, head, eye) - start[e]).max()))

@@ -152,6 +152,15 @@ def test_second_solution_is_the_same_matrix(o, a, t) -> None:
     assert loc.a == pytest.approx(a, abs=1e-7)
 
 
+def test_o_and_t_are_in_the_half_open_interval() -> None:
+    T = matrix_from_loc((0, 0, 0, 180.0, 30.0, 180.0))
+    for loc in (loc_from_matrix(T), loc_from_matrix(T + np.diag([0, -0.0, 0, 0]))):
+        assert -180.0 < loc.o <= 180.0 and -180.0 < loc.t <= 180.0
+    rng = np.random.default_rng(3)
+    L = loc_from_matrix(random_rotations(rng, 5000))
+    assert np.all((L[:, [3, 5]] > -180.0) & (L[:, [3, 5]] <= 180.0))
+
+
 def test_stacks_keep_their_shape(rng: np.random.Generator) -> None:
     locs = rng.uniform(-90, 90, (3, 4, 6))
     M = matrix_from_loc(locs)

@@ -6,14 +6,13 @@ speaks mm and rad, and every pose returned is a fresh (4, 4) copy.
 
 from __future__ import annotations
 
-import itertools
 import math
 from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-from . import description, gaze
+from . import description, gaze, ik
 from ._checks import as_array, check_rigid, choice, invert
 from .camera import Camera
 from .exceptions import BadInput, FrameNotFound, OutsideLimits, Unreachable
@@ -26,8 +25,7 @@ __all__ = ["ARM_JOINTS", "HEAD_JOINTS", "IKSolution", "Robot", "base_from_val"]
 ARM_JOINTS = ("j1", "j2", "j3", "j4", "j5", "j6")
 #: The head's joint names: the shared altitude phi, then theta_L and theta_R.
 HEAD_JOINTS = ("altitude", "azimuth_left", "azimuth_right")
-#: Below this |sin J5| the wrist is singular: only J4 + J6 is determined.
-WRIST_SINGULAR_SIN = 1e-9
+_CONFIG_WORDS = {"LEFTY", "RIGHTY", "ABOVE", "BELOW", "FLIP", "NOFLIP"}
 
 _TWO_PI = 2.0 * math.pi
 _ZERO6 = np.zeros(6)
@@ -129,6 +127,11 @@ class Robot:
             **{n: self.model.frames[i].placement.copy() for n, i in self._root_frames()},
         }
         self.base = np.eye(4)
+        self._base_inv = np.eye(4)
+        self._base_is_identity = True
+        self._sense_list = self._sense.tolist()
+        self._lo_list = self.lower[:6].tolist()
+        self._hi_list = self.upper[:6].tolist()
         if base is not None:
             self.set_base(base)
         self.tool = NULLTOOL
@@ -179,6 +182,8 @@ class Robot:
         for name, i in self._root_frames():
             self.model.frames[i].placement = M * self._base_placements[name]
         self.base = B.copy()
+        self._base_inv = invert(B)
+        self._base_is_identity = bool(np.array_equal(B, np.eye(4)))
 
     # ----------------------------------------------------------------- configurations
     def _config_vector(self, q: Any, head: Any) -> np.ndarray:
@@ -309,7 +314,7 @@ class Robot:
         Returns:
             The solutions; an empty list if there are none.
         """
-        return self._ik(loc, tool, config, near)[0]
+        return [IKSolution(np.array(q), w) for q, w in self._ik(loc, tool, config, near)[0]]
 
     def ik(
         self, loc: Any, tool: Any = NULLTOOL, *, config: str | None = None, near: Any = None
@@ -318,8 +323,8 @@ class Robot:
 
         See :meth:`ik_solutions` for the arguments and the wrist-singularity choice.
         """
-        sols = self.ik_solutions(loc, tool, config=config, near=near)
-        return np.array([s.q for s in sols]).reshape(len(sols), 6)
+        sols = self._ik(loc, tool, config, near)[0]
+        return np.array([q for q, _ in sols]).reshape(len(sols), 6)
 
     def ik_or_raise(
         self, loc: Any, tool: Any = NULLTOOL, *, config: str | None = None, near: Any = None
@@ -333,59 +338,67 @@ class Robot:
         sols, reason, detail = self._ik(loc, tool, config, near)
         if not sols:
             raise Unreachable(loc if not isinstance(loc, np.ndarray) else "matrix", reason, detail)
-        return sols[0]
+        return IKSolution(np.array(sols[0][0]), sols[0][1])
 
     def _ik(
         self, loc: Any, tool: Any, config: str | None, near: Any
-    ) -> tuple[list[IKSolution], str, str]:
-        a = np.asarray(loc, dtype=np.float64)
-        if a.shape == (4, 4):
-            T_lab_tool = as_array(a, "loc", (4, 4))
-            check_rigid(T_lab_tool, "loc")
-        elif a.shape == (6,):
-            T_lab_tool = matrix_from_loc(a)
-        else:
-            raise BadInput(f"loc must be a Loc (6,) or a matrix (4, 4), got shape {a.shape}")
-        T_t6_tool = matrix_from_loc(tool)
-        if T_t6_tool.ndim != 2:
-            raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
-        q_near = None if near is None else as_array(near, "near", (6,))
-        if q_near is not None and q_near.ndim != 1:
-            raise BadInput(f"near must have shape (6,), got {q_near.shape}")
+    ) -> tuple[list[tuple[tuple[float, ...], str]], str, str]:
+        T = self._t6_target(loc, tool)
+        q_near = None
+        if near is not None:
+            q_near = as_array(near, "near", (6,))
+            if q_near.ndim != 1:
+                raise BadInput(f"near must have shape (6,), got {q_near.shape}")
         want = set(config.upper().split()) if config else set()
-        unknown = want - {"LEFTY", "RIGHTY", "ABOVE", "BELOW", "FLIP", "NOFLIP"}
-        if unknown:
+        if want - _CONFIG_WORDS:
             raise BadInput(
-                f"unknown VAL configuration word(s) {sorted(unknown)}; use LEFTY/RIGHTY, "
-                "ABOVE/BELOW, FLIP/NOFLIP"
+                f"unknown VAL configuration word(s) {sorted(want - _CONFIG_WORDS)}; use "
+                "LEFTY/RIGHTY, ABOVE/BELOW, FLIP/NOFLIP"
             )
-        T_base_t6 = invert(self.base) @ T_lab_tool @ invert(T_t6_tool)
-        raw, why = _puma_ik(T_base_t6, self.geometry, 0.0 if q_near is None else q_near[3])
+        g = self.geometry
+        q4_ref = 0.0 if q_near is None else float(q_near[3]) * self._sense_list[3]
+        raw, why = ik.solve(T, g["a2"], g["a3"], g["d3"], g["d4"], g["flange"], q4_ref)
         if not raw:
             return [], "out of reach", why
-        sols: list[IKSolution] = []
-        lo, hi = self.lower[:6], self.upper[:6]
-        for qr, words in raw:
-            q = qr * self._sense
-            choices = []
-            for i in range(6):
-                k0 = math.ceil((lo[i] - 1e-12 - q[i]) / _TWO_PI)
-                k1 = math.floor((hi[i] + 1e-12 - q[i]) / _TWO_PI)
-                choices.append([q[i] + k * _TWO_PI for k in range(k0, k1 + 1)])
-            for combo in itertools.product(*choices):
-                qc = np.clip(np.array(combo), lo, hi)
-                # at the elbow singularity (arm stretched) both elbow branches coincide
-                if not any(np.abs(qc - s.q).max() < 1e-9 for s in sols):
-                    sols.append(IKSolution(qc, words))
+        sols = ik.expand(raw, self._sense_list, self._lo_list, self._hi_list)
         if not sols:
             return [], "outside joint limits", "a solution exists, but none within the limits"
         if want:
-            sols = [s for s in sols if want <= set(s.config.split())]
+            sols = [s for s in sols if want <= set(s[1].split())]
             if not sols:
                 return [], "configuration not available", f"no in-limit solution is {config}"
         if q_near is not None:
-            sols.sort(key=lambda s: float(np.sum((s.q - q_near) ** 2)))
+            qn = q_near.tolist()
+            sols.sort(key=lambda s: sum((a - b) ** 2 for a, b in zip(s[0], qn)))
         return sols, "", ""
+
+    def _t6_target(self, loc: Any, tool: Any) -> Any:
+        """T6 in the Puma's base frame (rows of floats, mm) for a TOOL location and tool."""
+        T_lab_tool: Any
+        if isinstance(loc, tuple) and len(loc) == 6:  # a Loc: the scalar fast path
+            vals = [float(v) for v in loc]
+            if not all(math.isfinite(v) for v in vals):
+                raise BadInput(f"loc must be finite, got {loc}")
+            T_lab_tool = ik.loc_matrix(*vals)
+        else:
+            a = np.asarray(loc, dtype=np.float64)
+            if a.shape == (4, 4):
+                T_lab_tool = as_array(a, "loc", (4, 4))
+                check_rigid(T_lab_tool, "loc")
+                T_lab_tool = T_lab_tool.tolist()
+            elif a.shape == (6,):
+                T_lab_tool = ik.loc_matrix(*as_array(a, "loc", (6,)).tolist())
+            else:
+                raise BadInput(f"loc must be a Loc (6,) or a matrix (4, 4), got shape {a.shape}")
+        tool_key = tuple(tool) if isinstance(tool, tuple) else None
+        if tool_key == tuple(NULLTOOL) and self._base_is_identity:
+            return T_lab_tool
+        T_t6_tool = matrix_from_loc(tool)
+        if T_t6_tool.ndim != 2:
+            raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
+        M = np.eye(4)
+        M[:3] = np.asarray(T_lab_tool)[:3]
+        return (self._base_inv @ M @ invert(T_t6_tool)).tolist()
 
     # ----------------------------------------------------------------- head and cameras
     def campos(self, head: Any, eye: str) -> np.ndarray:
@@ -517,88 +530,6 @@ class Robot:
             gm = pin.buildGeomFromUrdfString(self.model, self.urdf, pin.GeometryType.VISUAL)
             self._visual_model = gm
         return self._visual_model
-
-
-def _puma_ik(
-    T: np.ndarray, g: dict[str, float], q4_ref: float
-) -> tuple[list[tuple[np.ndarray, str]], str]:
-    """Closed-form IK of T6 in the base frame, (4, 4) [mm], for right-handed joint senses.
-
-    The wrist centre is p = T6 origin - flange . z6. With J1 about Z and J2, J3 about Y, in
-    link 1's frame p = (X1, d3, Z1) with
-        X1 = a2 c2 - a3 c23 + d4 s23,   Z1 = -a2 s2 + a3 s23 + d4 c23,
-    and R6 = Rz(q1) Ry(q2 + q3) . Rz(q4) Ry(q5) Rz(q6).
-    """
-    a2, a3, d3, d4, fl = g["a2"], g["a3"], g["d3"], g["d4"], g["flange"]
-    R = T[:3, :3]
-    px, py, pz = T[:3, 3] - fl * R[:, 2]
-    r2 = px * px + py * py
-    if r2 < d3 * d3 - 1e-9:
-        return [], (
-            f"the wrist centre is {math.sqrt(r2):.1f} mm from the J1 axis, inside the "
-            f"shoulder offset d3 = {d3} mm"
-        )
-    L2 = a3 * a3 + d4 * d4
-    out: list[tuple[np.ndarray, str]] = []
-    why = ""
-    for arm in (1.0, -1.0):
-        X1 = arm * math.sqrt(max(r2 - d3 * d3, 0.0))
-        q1 = math.atan2(py, px) - math.atan2(d3, X1)
-        u, w = X1, pz
-        rho = math.hypot(u, w)
-        K = (u * u + w * w + a2 * a2 - L2) / (2.0 * a2)
-        if rho < 1e-12 or abs(K) > rho * (1.0 + 1e-12):
-            reach = math.sqrt(r2 - d3 * d3 + pz * pz)
-            why = (
-                f"the wrist centre is {reach:.1f} mm from the shoulder; the arm reaches "
-                f"{abs(a2 - math.sqrt(L2)):.1f} to {a2 + math.sqrt(L2):.1f} mm"
-            )
-            continue
-        gamma = math.atan2(w, u)
-        acos_k = math.acos(max(-1.0, min(1.0, K / rho)))
-        c1, s1 = math.cos(q1), math.sin(q1)
-        for elbow in (1.0, -1.0):
-            q2 = -gamma + elbow * acos_k
-            c2, s2 = math.cos(q2), math.sin(q2)
-            du, dw = u - a2 * c2, w + a2 * s2
-            beta = math.atan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
-            q3 = beta - q2
-            # VAL's ABOVE: the elbow above the shoulder-wrist line, seen with the wrist in front.
-            eu, ew = arm * a2 * c2, -a2 * s2
-            above = (abs(u) * ew - w * eu) > 0.0
-            # Wrist: R36 = Rz(q4) Ry(q5) Rz(q6) (ZYZ).
-            cb, sb = math.cos(beta), math.sin(beta)
-            R03 = np.array([[c1 * cb, -s1, c1 * sb], [s1 * cb, c1, s1 * sb], [-sb, 0.0, cb]])
-            W = R03.T @ R
-            s5 = math.hypot(W[0, 2], W[1, 2])
-            for flip in (False, True):
-                if s5 < WRIST_SINGULAR_SIN:
-                    if flip:
-                        continue
-                    q4 = q4_ref
-                    q46 = (
-                        math.atan2(W[1, 0], W[0, 0])
-                        if W[2, 2] > 0
-                        else math.atan2(-W[1, 0], -W[0, 0])
-                    )
-                    q6 = q46 - q4 if W[2, 2] > 0 else q4 - q46
-                    q5 = 0.0 if W[2, 2] > 0 else math.pi
-                else:
-                    sgn = -1.0 if flip else 1.0
-                    q5 = math.atan2(sgn * s5, W[2, 2])
-                    q4 = math.atan2(sgn * W[1, 2], sgn * W[0, 2])
-                    q6 = math.atan2(sgn * W[2, 1], -sgn * W[2, 0])
-                words = " ".join(
-                    (
-                        "LEFTY" if arm > 0 else "RIGHTY",
-                        "ABOVE" if above else "BELOW",
-                        "FLIP" if q5 < 0 else "NOFLIP",
-                    )
-                )
-                q = np.array([q1, q2, q3, q4, q5, q6])
-                q = (q + math.pi) % _TWO_PI - math.pi
-                out.append((q, words))
-    return out, why
 
 
 def _axis_name(v: np.ndarray) -> str:

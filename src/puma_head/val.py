@@ -181,7 +181,7 @@ def loc_from_matrix(T: Any) -> Any:
     ``atan2(D21, -D20)``. A is returned in [-90, 90] deg; the other solution is
     (O + 180, 180 - A, T + 180). At the singularity A = +-90 deg (|cos A| < 1e-12), only O - T
     or O + T is determined: T is set to 0 and O reproduces the matrix, so that INIT reads back
-    as (650, 190.13, 975, 90, -90, 0).
+    as (650, 190.13, 975, 90, -90, 0). O and T are in (-180, 180].
 
     Args:
         T: (4, 4) or (..., 4, 4) [mm], rigid.
@@ -207,7 +207,10 @@ def loc_from_matrix(T: Any) -> Any:
     out[..., 3] = np.degrees(o)
     out[..., 4] = np.clip(np.degrees(a), -90.0, 90.0)  # degrees(pi/2) is 90.00000000000001
     out[..., 5] = np.degrees(t)
-    out[..., 3:] += 0.0  # -0.0 -> 0.0, so that printed records never show "-0"
+    # O and T in (-180, 180]: atan2's -180 (from a -0.0) reads as 180, and -0.0 as 0
+    for k in (3, 5):
+        out[..., k] = np.where(out[..., k] <= -180.0 + 1e-9, out[..., k] + 360.0, out[..., k])
+    out[..., 3:] += 0.0
     if out.ndim == 1:
         return Loc(*(float(x) for x in out))
     return out
