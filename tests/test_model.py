@@ -125,6 +125,23 @@ def test_placement_equals_placements(robot: Robot, rng: np.random.Generator) -> 
         np.testing.assert_allclose(robot.placement(name, q, head), P[name], atol=1e-12)
 
 
+def test_mm_placements_equal_the_si_model(robot: Robot, rng: np.random.Generator) -> None:
+    """The boundary's mm copy of the model agrees with the SI ``robot.model`` everywhere."""
+    import pinocchio as pin
+
+    for tool in (None, (10.0, -20.0, 300.0, 30.0, 40.0, 50.0)):
+        r = Robot(robot.arm, tool=tool) if tool else robot
+        data = r.model.createData()
+        for _ in range(20):
+            q, head = random_q(r, rng), random_head(r, rng)
+            pin.framesForwardKinematics(r.model, data, np.concatenate([q, head]))
+            P = r.placements(q, head)
+            for name in r.frames:
+                M = data.oMf[r.frame_id(name)].homogeneous
+                M[:3, 3] *= 1000.0
+                np.testing.assert_allclose(P[name], M, atol=1e-9)
+
+
 def test_placements_are_copies(robot: Robot) -> None:
     T = robot.placement("flange", ZERO)
     T[:] = 0.0

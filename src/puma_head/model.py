@@ -67,12 +67,6 @@ def _se3_from_mm(T: np.ndarray) -> pin.SE3:
     return pin.SE3(np.ascontiguousarray(T[:3, :3]), T[:3, 3] / 1000.0)
 
 
-def _mm_from_se3(M: pin.SE3) -> np.ndarray:
-    T = M.homogeneous
-    T[:3, 3] *= 1000.0
-    return T
-
-
 class Robot:
     """A Puma arm with the Rochester head, as a Pinocchio model.
 
@@ -150,6 +144,21 @@ class Robot:
             if f.parentJoint == 0 and f.name not in ("universe", "lab")
         ]
 
+    def _rebuild_mm_model(self) -> None:
+        """A private copy of the model in millimetres, for forward kinematics at the boundary.
+
+        Placements then come out of Pinocchio in mm with no per-call conversion. ``model``
+        stays SI; this copy is rebuilt whenever the TOOL or BASE changes it.
+        """
+        mm = pin.Model(self.model)
+        for i in range(mm.njoints):
+            M = mm.jointPlacements[i]
+            mm.jointPlacements[i] = pin.SE3(M.rotation, M.translation * 1000.0)
+        for f in mm.frames:
+            f.placement = pin.SE3(f.placement.rotation, f.placement.translation * 1000.0)
+        self._mm_model = mm
+        self._mm_data = mm.createData()
+
     def set_tool(self, tool: Any) -> None:
         """Set the TOOL transform (relative to T6) that places the ``tool`` frame.
 
@@ -163,6 +172,7 @@ class Robot:
         self.model.frames[self._fid["tool"]].placement = self._t6_joint_placement * _se3_from_mm(T)
         self.tool = Loc(*(float(v) for v in np.asarray(tool, dtype=float)))
         self._T_t6_tool = T
+        self._rebuild_mm_model()
 
     def set_base(self, base: Any) -> None:
         """Set VAL's BASE: the Puma's base frame in LAB, (4, 4) [mm], a rotation about Z only.
@@ -182,28 +192,32 @@ class Robot:
         for name, i in self._root_frames():
             self.model.frames[i].placement = M * self._base_placements[name]
         self.base = B.copy()
+        self._rebuild_mm_model()
         self._base_inv = invert(B)
         self._base_is_identity = bool(np.array_equal(B, np.eye(4)))
 
     # ----------------------------------------------------------------- configurations
     def _config_vector(self, q: Any, head: Any) -> np.ndarray:
-        qa = np.asarray(q, dtype=np.float64)
-        ha = np.asarray(head, dtype=np.float64)
+        qa = q if type(q) is np.ndarray else np.asarray(q, dtype=np.float64)
+        ha = head if type(head) is np.ndarray else np.asarray(head, dtype=np.float64)
         if qa.shape != (6,):
             raise BadInput(f"q must have shape (6,) [rad], got {qa.shape}")
         if ha.shape != (3,):
             raise BadInput(
                 f"head must have shape (3,) [rad] (phi, theta_L, theta_R), got {ha.shape}"
             )
-        if not (np.isfinite(qa).all() and np.isfinite(ha).all()):
-            raise BadInput(f"q and head must be finite, got q={qa}, head={ha}")
         x = self._q
-        if self._identity_order:
-            x[:6] = qa
-            x[6:] = ha
-        else:
-            x[self._qidx[:6]] = qa
-            x[self._qidx[6:]] = ha
+        try:
+            if self._identity_order:
+                x[:6] = qa
+                x[6:] = ha
+            else:
+                x[self._qidx[:6]] = qa
+                x[self._qidx[6:]] = ha
+        except (TypeError, ValueError):
+            raise BadInput(f"q and head must be numbers, got {q!r} and {head!r}") from None
+        if not math.isfinite(x.sum()):  # one check for NaN and inf in all nine
+            raise BadInput(f"q and head must be finite, got q={qa}, head={ha}")
         return x
 
     def check_limits(self, q: Any, head: Any = (0.0, 0.0, 0.0)) -> None:
@@ -245,8 +259,8 @@ class Robot:
         """
         fid = self.frame_id(frame)
         x = self._config_vector(q, head)
-        pin.forwardKinematics(self.model, self.data, x)
-        return _mm_from_se3(pin.updateFramePlacement(self.model, self.data, fid))
+        pin.forwardKinematics(self._mm_model, self._mm_data, x)
+        return pin.updateFramePlacement(self._mm_model, self._mm_data, fid).homogeneous
 
     def placements(self, q: Any, head: Any = (0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
         """Every frame's pose in LAB, from one forward-kinematics call.
@@ -259,18 +273,18 @@ class Robot:
             ``{name: (4, 4) [mm]}`` for every name in :attr:`frames`.
         """
         x = self._config_vector(q, head)
-        pin.framesForwardKinematics(self.model, self.data, x)
-        oMf = self.data.oMf
-        return {n: _mm_from_se3(oMf[i]) for n, i in self._fid.items()}
+        pin.framesForwardKinematics(self._mm_model, self._mm_data, x)
+        oMf = self._mm_data.oMf
+        return {n: oMf[i].homogeneous for n, i in self._fid.items()}
 
     def relative(self, frame: str, to: str, q: Any, head: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
         """(4, 4) [mm] T_to_frame: ``frame``'s pose expressed in frame ``to``."""
         a, b = self.frame_id(frame), self.frame_id(to)
         x = self._config_vector(q, head)
-        pin.forwardKinematics(self.model, self.data, x)
-        Ma = pin.updateFramePlacement(self.model, self.data, a)
-        Mb = pin.updateFramePlacement(self.model, self.data, b)
-        return _mm_from_se3(Mb.actInv(Ma))
+        pin.forwardKinematics(self._mm_model, self._mm_data, x)
+        Ma = pin.updateFramePlacement(self._mm_model, self._mm_data, a)
+        Mb = pin.updateFramePlacement(self._mm_model, self._mm_data, b)
+        return Mb.actInv(Ma).homogeneous
 
     def loc(self, q: Any, tool: Any = NULLTOOL) -> Loc:
         """The :class:`Loc` VAL would report for TOOL at arm joints ``q`` (6,) [rad].
