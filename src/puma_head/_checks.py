@@ -45,24 +45,28 @@ def as_array(x: Any, name: str, tail: tuple[int, ...], *, min_batch_dims: int = 
     return a
 
 
-def check_rigid(T: np.ndarray, name: str = "matrix", tol: float = RIGID_TOL) -> None:
-    """Raise NotRigid unless every (4,4) in ``T`` is a proper rigid transform.
-
-    The rotation block must be orthonormal with determinant +1 (to ``tol``), and the bottom row
-    must be (0, 0, 0, 1).
-    """
+def rigid_errors(T: np.ndarray) -> tuple[float, float, float]:
+    """(bottom row, max |R^T R - I|, max |det R - 1|) over every (4, 4) in ``T``."""
     R = T[..., :3, :3]
-    err_orth = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(initial=0.0)
+    err_orth = float(np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(initial=0.0))
     det = np.linalg.det(R) if R.size else np.ones(0)
     err_det = float(np.abs(det - 1.0).max(initial=0.0))
     err_row = float(np.abs(T[..., 3, :] - (0.0, 0.0, 0.0, 1.0)).max(initial=0.0))
+    return err_row, err_orth, err_det
+
+
+def raise_if_not_rigid(
+    name: str, errors: tuple[float, float, float], tol: float = RIGID_TOL
+) -> None:
+    """Raise :class:`NotRigid` with the measured error if any of ``errors`` exceeds ``tol``."""
+    err_row, err_orth, err_det = errors
     if err_row > tol:
         raise NotRigid(f"{name} is not homogeneous: bottom row off by {err_row:.3g}", err_row)
-    if float(err_orth) > tol:
+    if err_orth > tol:
         raise NotRigid(
             f"{name} is not rigid: rotation block not orthonormal, max|R^T R - I| = "
-            f"{float(err_orth):.3g} (tolerance {tol:g})",
-            float(err_orth),
+            f"{err_orth:.3g} (tolerance {tol:g})",
+            err_orth,
         )
     if err_det > tol:
         raise NotRigid(
@@ -70,6 +74,15 @@ def check_rigid(T: np.ndarray, name: str = "matrix", tol: float = RIGID_TOL) -> 
             f"{err_det:.3g} (tolerance {tol:g})",
             err_det,
         )
+
+
+def check_rigid(T: np.ndarray, name: str = "matrix", tol: float = RIGID_TOL) -> None:
+    """Raise NotRigid unless every (4,4) in ``T`` is a proper rigid transform.
+
+    The rotation block must be orthonormal with determinant +1 (to ``tol``), and the bottom row
+    must be (0, 0, 0, 1).
+    """
+    raise_if_not_rigid(name, rigid_errors(T), tol)
 
 
 def choice(value: Any, name: str, options: tuple[str, ...]) -> str:

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _kernels
 from ._checks import as_array
 from .description import head_config
 from .exceptions import BadInput, BehindCamera
@@ -101,19 +102,26 @@ class Camera:
             BehindCamera: some z <= 0, naming their indices (unless ``return_mask``).
         """
         p = as_array(points, "points", (3,))
-        z = p[..., 2]
-        valid = z > 0.0
+        if p.ndim == 2 and _kernels.enabled(len(p)):
+            out, valid = _kernels.project(p, self.f, self.fy, *self.center)
+        else:
+            out, valid = self._project_numpy(p)
         if not return_mask and not valid.all():
             raise BehindCamera(
                 f"point(s) at or behind the lens plane (z <= 0): index {_indices(~valid)}",
                 np.flatnonzero(~valid),
             )
+        return (out, valid) if return_mask else out
+
+    def _project_numpy(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        z = p[..., 2]
+        valid = z > 0.0
         with np.errstate(divide="ignore", invalid="ignore"):
             inv = np.where(valid, 1.0 / np.where(valid, z, 1.0), np.nan)
-        out = np.empty(p.shape[:-1] + (2,))
+        out = np.empty((*p.shape[:-1], 2))
         out[..., 0] = self.f * p[..., 0] * inv + self.center[0]
         out[..., 1] = self.fy * p[..., 1] * inv + self.center[1]
-        return (out, valid) if return_mask else out
+        return out, valid
 
     def rays(self, pixels: Any) -> np.ndarray:
         """Unit viewing directions of pixels, in the camera frame.

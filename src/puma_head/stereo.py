@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _kernels
 from ._checks import as_array, check_rigid, choice, invert
 from .camera import Camera
 from .exceptions import BadInput, BehindCamera, ParallelRays
@@ -116,43 +117,16 @@ def triangulate(
     cam = camera or Camera()
     CL, CR = _pose(campos_left, "campos_left"), _pose(campos_right, "campos_right")
     T_lr = invert(CL) @ CR  # the right camera in the left camera's frame
-    R, t = T_lr[:3, :3], T_lr[:3, 3]
-
-    xl, yl = _normalised(pl, cam)
-    xr0, yr0 = _normalised(pr, cam)
-    # u_R rotated into the left camera's frame (§12), unnormalised: R (xr, yr, 1)
-    xr = R[0, 0] * xr0 + R[0, 1] * yr0 + R[0, 2]
-    yr = R[1, 0] * xr0 + R[1, 1] * yr0 + R[1, 2]
-    zr = R[2, 0] * xr0 + R[2, 1] * yr0 + R[2, 2]
-    dll = xl * xl + yl * yl + 1.0
-    drr = xr * xr + yr * yr + zr * zr
-    dlr = xl * xr + yl * yr + zr
-    det = dll * drr - dlr * dlr  # = |d_L|^2 |d_R|^2 sin^2(angle)
-    parallel = ~(det > np.sin(min_angle) ** 2 * dll * drr)
-
-    if method == "optimal":
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            pl_c, pr_c = _lindstrom(pl, pr, fundamental_matrix(CL, CR, cam))
-        xl, yl = _normalised(pl_c, cam)
-        xr0, yr0 = _normalised(pr_c, cam)
-        xr = R[0, 0] * xr0 + R[0, 1] * yr0 + R[0, 2]
-        yr = R[1, 0] * xr0 + R[1, 1] * yr0 + R[1, 2]
-        zr = R[2, 0] * xr0 + R[2, 1] * yr0 + R[2, 2]
-        dll = xl * xl + yl * yl + 1.0
-        drr = xr * xr + yr * yr + zr * zr
-        dlr = xl * xr + yl * yr + zr
-
-    # degenerate pairs give inf/NaN here; they are flagged below, never returned silently
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        if method == "pinv":
-            X = _pinv_left_frame(xl, yl, xr0, yr0, T_lr, cam)
-        else:
-            X = _midpoint(xl, yl, xr, yr, zr, dll, drr, dlr, t)
-    # depth in each camera: z in the left frame, and in the right camera's frame
-    with np.errstate(invalid="ignore"):
-        z_right = (X - t) @ R[:, 2]
-        behind = ~((X[:, 2] > 0) & (z_right > 0))
-    behind &= ~parallel
+    sin2 = np.sin(min_angle) ** 2
+    if method != "optimal" and _kernels.enabled(len(pl)):
+        X_out, parallel, behind = _kernels.triangulate(
+            pl, pr, cam, CL, T_lr, invert(T_lr), sin2, method == "pinv"
+        )
+        X = None  # in the left camera's frame: only the covariance needs it
+    else:
+        X, parallel, behind = _triangulate_left_frame(pl, pr, cam, T_lr, CL, CR, method, sin2)
+        with np.errstate(invalid="ignore", over="ignore"):
+            X_out = _transform(CL, X)
 
     if on_degenerate == "raise":
         if parallel.any():
@@ -167,12 +141,15 @@ def triangulate(
                 np.flatnonzero(behind),
             )
     valid = ~(parallel | behind)
-    X_out = X @ CL[:3, :3].T + CL[:3, 3]
     out: list[Any] = []
     if on_degenerate == "nan":
         X_out[~valid] = np.nan
     out.append(X_out[0] if single else X_out)
     if return_cov:
+        if X is None:
+            X = _transform(invert(CL), X_out)
+        xl, yl = _normalised(pl, cam)
+        xr0, yr0 = _normalised(pr, cam)
         J = _jacobian(method, X, xl, yl, xr0, yr0, T_lr, cam)  # (N, 3, 4) in the left frame
         Rl = CL[:3, :3]
         J = np.einsum("ij,njk->nik", Rl, J)
@@ -183,6 +160,54 @@ def triangulate(
     if on_degenerate == "nan":
         out.append(valid[0] if single else valid)
     return out[0] if len(out) == 1 else tuple(out)
+
+
+def _transform(T: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """Apply a (4, 4) transform to points (N, 3), column by column (no BLAS call)."""
+    out = np.empty_like(X)
+    for k in range(3):
+        out[:, k] = T[k, 0] * X[:, 0] + T[k, 1] * X[:, 1] + T[k, 2] * X[:, 2] + T[k, 3]
+    return out
+
+
+def _directions(pl: np.ndarray, pr: np.ndarray, cam: Camera, R: np.ndarray) -> tuple:
+    """Both rays in the left camera's frame, unnormalised, and their dot products.
+
+    d_L = (x_L, y_L, 1) and d_R = R (x_R, y_R, 1) (§12's u_R rotated for verged cameras).
+    Returns x_L, y_L, x_R, y_R (ray units, right camera), d_R's three components, d_L.d_L,
+    d_R.d_R and d_L.d_R.
+    """
+    xl, yl = _normalised(pl, cam)
+    xr0, yr0 = _normalised(pr, cam)
+    xr = R[0, 0] * xr0 + R[0, 1] * yr0 + R[0, 2]
+    yr = R[1, 0] * xr0 + R[1, 1] * yr0 + R[1, 2]
+    zr = R[2, 0] * xr0 + R[2, 1] * yr0 + R[2, 2]
+    dll = xl * xl + yl * yl + 1.0
+    drr = xr * xr + yr * yr + zr * zr
+    dlr = xl * xr + yl * yr + zr
+    return xl, yl, xr0, yr0, xr, yr, zr, dll, drr, dlr
+
+
+def _triangulate_left_frame(pl, pr, cam, T_lr, CL, CR, method, sin2):
+    """The numpy path: (X in the left camera's frame, parallel, behind), each per pair."""
+    R, t = T_lr[:3, :3], T_lr[:3, 3]
+    xl, yl, xr0, yr0, xr, yr, zr, dll, drr, dlr = _directions(pl, pr, cam, R)
+    # d_L x d_R vanishes for parallel rays: |d_L x d_R|^2 = dll drr - dlr^2
+    parallel = ~(dll * drr - dlr * dlr > sin2 * dll * drr)
+    if method == "optimal":
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            pl_c, pr_c = _lindstrom(pl, pr, fundamental_matrix(CL, CR, cam))
+        xl, yl, xr0, yr0, xr, yr, zr, dll, drr, dlr = _directions(pl_c, pr_c, cam, R)
+    # degenerate pairs give inf/NaN here; they are flagged, never returned silently
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        if method == "pinv":
+            X = _pinv_left_frame(xl, yl, xr0, yr0, T_lr, cam)
+        else:
+            X = _midpoint(xl, yl, xr, yr, zr, dll, drr, dlr, t)
+        # depth in each camera: z in the left frame, and in the right camera's frame
+        z_right = (X - t) @ R[:, 2]
+        behind = ~((X[:, 2] > 0) & (z_right > 0)) & ~parallel
+    return X, parallel, behind
 
 
 def _midpoint(xl, yl, xr, yr, zr, dll, drr, dlr, t) -> np.ndarray:

@@ -20,7 +20,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ._checks import as_array, check_rigid, invert
+from . import _kernels
+from ._checks import as_array, check_rigid, invert, raise_if_not_rigid
 from .exceptions import BadInput
 
 __all__ = [
@@ -153,6 +154,8 @@ def matrix_from_loc(loc: Any) -> np.ndarray:
         BadInput: wrong shape, NaN or inf.
     """
     v = as_array(loc, "loc", (6,))
+    if v.ndim > 1 and _kernels.enabled(v.size // 6):
+        return _kernels.matrix_from_loc(v.reshape(-1, 6)).reshape((*v.shape[:-1], 4, 4))
     o, a, t = np.radians(v[..., 3]), np.radians(v[..., 4]), np.radians(v[..., 5])
     so, co = np.sin(o), np.cos(o)
     sa, ca = np.sin(a), np.cos(a)
@@ -194,6 +197,10 @@ def loc_from_matrix(T: Any) -> Any:
         NotRigid: the rotation is not orthonormal with det +1 (the message gives the error).
     """
     D = as_array(T, "T", (4, 4))
+    if D.ndim > 2 and _kernels.enabled(D.size // 16):
+        flat, errors = _kernels.loc_from_matrix(D.reshape(-1, 4, 4), SINGULAR_COS_A)
+        raise_if_not_rigid("T", (float(errors[2]), float(errors[0]), float(errors[1])))
+        return flat.reshape((*D.shape[:-2], 6))
     check_rigid(D, "T")
     d20, d21, d22 = D[..., 2, 0], D[..., 2, 1], D[..., 2, 2]
     ca = np.hypot(d20, d21)

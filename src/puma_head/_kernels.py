@@ -1,0 +1,280 @@
+"""Optional compiled kernels (numba) for the big batches; numpy stays the reference.
+
+Each public batch function here mirrors a numpy path in ``val``, ``camera`` or ``stereo`` and
+must agree with it to rounding (tests/test_kernels.py). They are used only for batches of at
+least :data:`MIN_BATCH` when numba is installed (``pip install 'puma-head[fast]'``) and
+``PUMA_HEAD_NUMBA`` is not ``0``. numba is imported, and each kernel compiled, on first use:
+``import puma_head`` never pays for it.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import os
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+#: Batches smaller than this use numpy: compiled code would not pay for its call overhead.
+MIN_BATCH = 20_000
+
+
+@functools.cache
+def _have_numba() -> bool:
+    if os.environ.get("PUMA_HEAD_NUMBA", "1") == "0":
+        return False
+    return importlib.util.find_spec("numba") is not None
+
+
+def enabled(n: int) -> bool:
+    """True if a batch of ``n`` should use the compiled kernels."""
+    return n >= MIN_BATCH and _have_numba()
+
+
+@functools.cache
+def _jit() -> Any:
+    import numba
+
+    return numba
+
+
+def _compile(name: str) -> Callable[..., Any]:
+    return _kernels()[name]
+
+
+@functools.cache
+def _kernels() -> dict[str, Callable[..., Any]]:
+    nb = _jit()
+    njit = functools.partial(nb.njit, cache=True, fastmath=False, parallel=True)
+    prange = nb.prange
+
+    @njit
+    def matrix_from_loc(v: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - jit
+        d2r = np.pi / 180.0
+        for i in prange(v.shape[0]):
+            so, co = np.sin(v[i, 3] * d2r), np.cos(v[i, 3] * d2r)
+            sa, ca = np.sin(v[i, 4] * d2r), np.cos(v[i, 4] * d2r)
+            st, ct = np.sin(v[i, 5] * d2r), np.cos(v[i, 5] * d2r)
+            out[i, 0, 0] = co * st - so * sa * ct
+            out[i, 0, 1] = co * ct + so * sa * st
+            out[i, 0, 2] = so * ca
+            out[i, 0, 3] = v[i, 0]
+            out[i, 1, 0] = so * st + co * sa * ct
+            out[i, 1, 1] = so * ct - co * sa * st
+            out[i, 1, 2] = -co * ca
+            out[i, 1, 3] = v[i, 1]
+            out[i, 2, 0] = -ca * ct
+            out[i, 2, 1] = ca * st
+            out[i, 2, 2] = -sa
+            out[i, 2, 3] = v[i, 2]
+            out[i, 3, 0] = 0.0
+            out[i, 3, 1] = 0.0
+            out[i, 3, 2] = 0.0
+            out[i, 3, 3] = 1.0
+
+    @njit
+    def loc_from_matrix(
+        D: np.ndarray, singular: float, out: np.ndarray, err: np.ndarray
+    ) -> None:  # pragma: no cover - jit
+        r2d = 180.0 / np.pi
+        n = D.shape[0]
+        e_orth = np.zeros(n)
+        e_det = np.zeros(n)
+        e_row = np.zeros(n)
+        for i in prange(n):
+            m = 0.0
+            for a in range(3):
+                for b in range(3):
+                    s = 0.0
+                    for k in range(3):
+                        s += D[i, k, a] * D[i, k, b]
+                    if a == b:
+                        s -= 1.0
+                    m = max(m, abs(s))
+            e_orth[i] = m
+            det = (
+                D[i, 0, 0] * (D[i, 1, 1] * D[i, 2, 2] - D[i, 1, 2] * D[i, 2, 1])
+                - D[i, 0, 1] * (D[i, 1, 0] * D[i, 2, 2] - D[i, 1, 2] * D[i, 2, 0])
+                + D[i, 0, 2] * (D[i, 1, 0] * D[i, 2, 1] - D[i, 1, 1] * D[i, 2, 0])
+            )
+            e_det[i] = abs(det - 1.0)
+            e_row[i] = max(abs(D[i, 3, 0]), abs(D[i, 3, 1]), abs(D[i, 3, 2]), abs(D[i, 3, 3] - 1.0))
+            d20, d21, d22 = D[i, 2, 0], D[i, 2, 1], D[i, 2, 2]
+            ca = np.hypot(d20, d21)
+            t = 0.0 if ca < singular else np.arctan2(d21, -d20)
+            st, ct = np.sin(t), np.cos(t)
+            a_ = np.arctan2(-d22, st * d21 - ct * d20)
+            o = np.arctan2(st * D[i, 1, 0] + ct * D[i, 1, 1], st * D[i, 0, 0] + ct * D[i, 0, 1])
+            out[i, 0], out[i, 1], out[i, 2] = D[i, 0, 3], D[i, 1, 3], D[i, 2, 3]
+            od, ad, td = o * r2d, a_ * r2d, t * r2d
+            if od <= -180.0 + 1e-9:
+                od += 360.0
+            if td <= -180.0 + 1e-9:
+                td += 360.0
+            out[i, 3] = od + 0.0
+            out[i, 4] = min(max(ad, -90.0), 90.0) + 0.0
+            out[i, 5] = td + 0.0
+        err[0] = e_orth.max() if n else 0.0
+        err[1] = e_det.max() if n else 0.0
+        err[2] = e_row.max() if n else 0.0
+
+    @njit
+    def project(
+        p: np.ndarray, f: float, fy: float, cx: float, cy: float, out: np.ndarray, valid: np.ndarray
+    ) -> None:  # pragma: no cover - jit
+        for i in prange(p.shape[0]):
+            z = p[i, 2]
+            if z > 0.0:
+                valid[i] = True
+                out[i, 0] = f * p[i, 0] / z + cx
+                out[i, 1] = fy * p[i, 1] / z + cy
+            else:
+                valid[i] = False
+                out[i, 0] = np.nan
+                out[i, 1] = np.nan
+
+    @njit
+    def triangulate(
+        pl: np.ndarray,
+        pr: np.ndarray,
+        f: float,
+        fy: float,
+        cx: float,
+        cy: float,
+        R: np.ndarray,
+        t: np.ndarray,
+        Tr: np.ndarray,
+        min_sin2: float,
+        pinv: bool,
+        CL: np.ndarray,
+        X: np.ndarray,
+        parallel: np.ndarray,
+        behind: np.ndarray,
+    ) -> None:  # pragma: no cover - jit
+        f2, fy2 = f * f, fy * fy
+        for i in prange(pl.shape[0]):
+            xl = (pl[i, 0] - cx) / f
+            yl = (pl[i, 1] - cy) / fy
+            xr0 = (pr[i, 0] - cx) / f
+            yr0 = (pr[i, 1] - cy) / fy
+            xr = R[0, 0] * xr0 + R[0, 1] * yr0 + R[0, 2]
+            yr = R[1, 0] * xr0 + R[1, 1] * yr0 + R[1, 2]
+            zr = R[2, 0] * xr0 + R[2, 1] * yr0 + R[2, 2]
+            dll = xl * xl + yl * yl + 1.0
+            drr = xr * xr + yr * yr + zr * zr
+            dlr = xl * xr + yl * yr + zr
+            det = dll * drr - dlr * dlr
+            par = not (det > min_sin2 * dll * drr)
+            parallel[i] = par
+            if pinv:
+                u0 = f * (xr0 * Tr[2, 0] - Tr[0, 0])
+                u1 = f * (xr0 * Tr[2, 1] - Tr[0, 1])
+                u2 = f * (xr0 * Tr[2, 2] - Tr[0, 2])
+                w0 = fy * (yr0 * Tr[2, 0] - Tr[1, 0])
+                w1 = fy * (yr0 * Tr[2, 1] - Tr[1, 1])
+                w2 = fy * (yr0 * Tr[2, 2] - Tr[1, 2])
+                bu = f * (Tr[0, 3] - xr0 * Tr[2, 3])
+                bw = fy * (Tr[1, 3] - yr0 * Tr[2, 3])
+                a = f2 + u0 * u0 + w0 * w0
+                b = u0 * u1 + w0 * w1
+                c = -f2 * xl + u0 * u2 + w0 * w2
+                d = fy2 + u1 * u1 + w1 * w1
+                e = -fy2 * yl + u1 * u2 + w1 * w2
+                g = f2 * xl * xl + fy2 * yl * yl + u2 * u2 + w2 * w2
+                r0 = u0 * bu + w0 * bw
+                r1 = u1 * bu + w1 * bw
+                r2 = u2 * bu + w2 * bw
+                A00 = d * g - e * e
+                A01 = c * e - b * g
+                A02 = b * e - c * d
+                A11 = a * g - c * c
+                A12 = b * c - a * e
+                A22 = a * d - b * b
+                den = a * A00 + b * A01 + c * A02
+                inv = 1.0 / den if den != 0.0 else np.nan
+                x0 = (A00 * r0 + A01 * r1 + A02 * r2) * inv
+                x1 = (A01 * r0 + A11 * r1 + A12 * r2) * inv
+                x2 = (A02 * r0 + A12 * r1 + A22 * r2) * inv
+            else:
+                bl = xl * t[0] + yl * t[1] + t[2]
+                br = xr * t[0] + yr * t[1] + zr * t[2]
+                inv = 1.0 / det if det != 0.0 else np.nan
+                a_l = (drr * bl - dlr * br) * inv
+                a_r = (dlr * bl - dll * br) * inv
+                x0 = 0.5 * (a_l * xl + t[0] + a_r * xr)
+                x1 = 0.5 * (a_l * yl + t[1] + a_r * yr)
+                x2 = 0.5 * (a_l + t[2] + a_r * zr)
+            z_r = (x0 - t[0]) * R[0, 2] + (x1 - t[1]) * R[1, 2] + (x2 - t[2]) * R[2, 2]
+            behind[i] = (not par) and not (x2 > 0.0 and z_r > 0.0)
+            # to the frame the CamPos are in: CL (x0, x1, x2, 1)
+            for k in range(3):
+                X[i, k] = CL[k, 0] * x0 + CL[k, 1] * x1 + CL[k, 2] * x2 + CL[k, 3]
+
+    return {
+        "matrix_from_loc": matrix_from_loc,
+        "loc_from_matrix": loc_from_matrix,
+        "project": project,
+        "triangulate": triangulate,
+    }
+
+
+def matrix_from_loc(v: np.ndarray) -> np.ndarray:
+    """(N, 6) [mm, deg] -> (N, 4, 4): the compiled ``val.matrix_from_loc``."""
+    out = np.empty((v.shape[0], 4, 4))
+    _compile("matrix_from_loc")(np.ascontiguousarray(v), out)
+    return out
+
+
+def loc_from_matrix(D: np.ndarray, singular: float) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 4, 4) -> ((N, 6), [orthonormality, det, bottom-row] errors): compiled."""
+    out = np.empty((D.shape[0], 6))
+    err = np.zeros(3)
+    _compile("loc_from_matrix")(np.ascontiguousarray(D), singular, out, err)
+    return out, err
+
+
+def project(
+    p: np.ndarray, f: float, fy: float, cx: float, cy: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 3) camera-frame points -> ((N, 2) pixels, (N,) valid): compiled."""
+    out = np.empty((p.shape[0], 2))
+    valid = np.empty(p.shape[0], dtype=np.bool_)
+    _compile("project")(np.ascontiguousarray(p), f, fy, cx, cy, out, valid)
+    return out, valid
+
+
+def triangulate(
+    pl: np.ndarray,
+    pr: np.ndarray,
+    cam: Any,
+    CL: np.ndarray,
+    T_lr: np.ndarray,
+    T_rl: np.ndarray,
+    min_sin2: float,
+    pinv: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pinv or midpoint: (X in the frame of the CamPos, parallel, behind), compiled."""
+    n = pl.shape[0]
+    X = np.empty((n, 3))
+    par = np.empty(n, dtype=np.bool_)
+    beh = np.empty(n, dtype=np.bool_)
+    _compile("triangulate")(
+        np.ascontiguousarray(pl),
+        np.ascontiguousarray(pr),
+        cam.f,
+        cam.fy,
+        cam.center[0],
+        cam.center[1],
+        np.ascontiguousarray(T_lr[:3, :3]),
+        np.ascontiguousarray(T_lr[:3, 3]),
+        np.ascontiguousarray(T_rl),
+        min_sin2,
+        pinv,
+        np.ascontiguousarray(CL),
+        X,
+        par,
+        beh,
+    )
+    return X, par, beh

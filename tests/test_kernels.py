@@ -1,0 +1,94 @@
+"""The compiled (numba) batch kernels agree with the numpy reference paths."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from puma_head import _kernels, loc_from_matrix, matrix_from_loc
+from puma_head.camera import Camera
+from puma_head.exceptions import BehindCamera, NotRigid, ParallelRays
+from puma_head.head import aim_in_flange, campos_from_angles
+from puma_head.stereo import triangulate
+
+pytest.importorskip("numba")
+
+
+def both(monkeypatch: pytest.MonkeyPatch, fn):
+    monkeypatch.setattr(_kernels, "enabled", lambda n: False)
+    ref = fn()
+    monkeypatch.setattr(_kernels, "enabled", lambda n: True)
+    fast = fn()
+    return ref, fast
+
+
+def test_matrix_and_loc_kernels(monkeypatch: pytest.MonkeyPatch, rng: np.random.Generator) -> None:
+    locs = np.column_stack([rng.uniform(-2000, 2000, (3000, 3)), rng.uniform(-180, 180, (3000, 3))])
+    locs[:10, 4] = 90.0  # the singularity
+    locs[10:20, 4] = -90.0
+    ref, fast = both(monkeypatch, lambda: matrix_from_loc(locs.reshape(30, 100, 6)))
+    assert fast.shape == (30, 100, 4, 4)
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-12)
+    ref, fast = both(monkeypatch, lambda: loc_from_matrix(ref))
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-9)
+
+
+def test_loc_kernel_reports_non_rigid(monkeypatch: pytest.MonkeyPatch) -> None:
+    M = np.tile(np.eye(4), (5, 1, 1))
+    M[3, 0, 1] = 0.3
+    monkeypatch.setattr(_kernels, "enabled", lambda n: True)
+    with pytest.raises(NotRigid, match=r"not orthonormal, max\|R\^T R - I\| = 0\.3"):
+        loc_from_matrix(M)
+    M[3, 0, 1] = 0.0
+    M[2] = np.diag([1.0, 1.0, -1.0, 1.0])
+    with pytest.raises(NotRigid, match=r"reflection or scaled, \|det R - 1\| = 2"):
+        loc_from_matrix(M)
+
+
+def test_project_kernel(monkeypatch: pytest.MonkeyPatch, rng: np.random.Generator) -> None:
+    cam = Camera()
+    pts = np.column_stack([rng.uniform(-500, 500, (1000, 2)), rng.uniform(100, 4000, 1000)])
+    ref, fast = both(monkeypatch, lambda: cam.project(pts))
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-9)
+    pts[7, 2] = -3.0
+    ref, fast = both(monkeypatch, lambda: cam.project(pts, return_mask=True))
+    np.testing.assert_array_equal(fast[1], ref[1])
+    assert np.isnan(fast[0][7]).all()
+    with pytest.raises(BehindCamera, match="index 7"):
+        cam.project(pts)
+
+
+@pytest.mark.parametrize("method", ["pinv", "midpoint"])
+def test_triangulate_kernel(method: str, monkeypatch: pytest.MonkeyPatch,
+                            rng: np.random.Generator) -> None:
+    cam = Camera()
+    a = aim_in_flange([69.85, -149.2, 1500.0])
+    CL, CR = campos_from_angles(a[0], a[1], "left"), campos_from_angles(a[0], a[2], "right")
+    P = np.column_stack([rng.uniform(-300, 300, (2000, 2)), rng.uniform(500, 4000, 2000)])
+    pl = cam.project((P - CL[:3, 3]) @ CL[:3, :3]) + rng.normal(0, 0.5, (2000, 2))
+    pr = cam.project((P - CR[:3, 3]) @ CR[:3, :3]) + rng.normal(0, 0.5, (2000, 2))
+    ref, fast = both(monkeypatch, lambda: triangulate(pl, pr, CL, CR, method=method))
+    np.testing.assert_allclose(fast, ref, rtol=1e-9, atol=1e-7)
+    # degenerate rows: flagged the same way on both paths
+    pl2, pr2 = pl.copy(), pr.copy()
+    C0 = campos_from_angles(0.0, 0.0, "left")
+    C1 = campos_from_angles(0.0, 0.0, "right")
+    pr2[5] = pl2[5]
+    ref, fast = both(monkeypatch, lambda: triangulate(pl2, pr2, C0, C1, method=method,
+                                                      on_degenerate="nan"))
+    np.testing.assert_array_equal(fast[1], ref[1])
+    assert not fast[1][5]
+    monkeypatch.setattr(_kernels, "enabled", lambda n: True)
+    with pytest.raises(ParallelRays, match="pair index 5"):
+        triangulate(pl2, pr2, C0, C1, method=method)
+
+
+def test_kernels_are_used_only_for_big_batches(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("PUMA_HEAD_NUMBA", raising=False)
+    _kernels._have_numba.cache_clear()
+    assert not _kernels.enabled(10)
+    assert _kernels.enabled(_kernels.MIN_BATCH)
+    monkeypatch.setenv("PUMA_HEAD_NUMBA", "0")
+    _kernels._have_numba.cache_clear()
+    assert not _kernels.enabled(10**7)
+    _kernels._have_numba.cache_clear()
