@@ -59,8 +59,9 @@ def test_project_kernel(monkeypatch: pytest.MonkeyPatch, rng: np.random.Generato
 
 
 @pytest.mark.parametrize("method", ["pinv", "midpoint"])
-def test_triangulate_kernel(method: str, monkeypatch: pytest.MonkeyPatch,
-                            rng: np.random.Generator) -> None:
+def test_triangulate_kernel(
+    method: str, monkeypatch: pytest.MonkeyPatch, rng: np.random.Generator
+) -> None:
     cam = Camera()
     a = aim_in_flange([69.85, -149.2, 1500.0])
     CL, CR = campos_from_angles(a[0], a[1], "left"), campos_from_angles(a[0], a[2], "right")
@@ -74,8 +75,9 @@ def test_triangulate_kernel(method: str, monkeypatch: pytest.MonkeyPatch,
     C0 = campos_from_angles(0.0, 0.0, "left")
     C1 = campos_from_angles(0.0, 0.0, "right")
     pr2[5] = pl2[5]
-    ref, fast = both(monkeypatch, lambda: triangulate(pl2, pr2, C0, C1, method=method,
-                                                      on_degenerate="nan"))
+    ref, fast = both(
+        monkeypatch, lambda: triangulate(pl2, pr2, C0, C1, method=method, on_degenerate="nan")
+    )
     np.testing.assert_array_equal(fast[1], ref[1])
     assert not fast[1][5]
     monkeypatch.setattr(_kernels, "enabled", lambda n: True)

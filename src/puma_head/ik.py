@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-__all__ = ["WRIST_SINGULAR_SIN", "expand", "loc_matrix", "solve"]
+__all__ = ["WRIST_SINGULAR_SIN", "loc_matrix", "solve"]
 
 #: Below this |sin J5| the wrist is singular: only J4 + J6 (or J4 - J6) is determined.
 WRIST_SINGULAR_SIN = 1e-9
@@ -53,31 +53,66 @@ def solve(
     d4: float,
     flange: float,
     q4_ref: float = 0.0,
-) -> tuple[list[tuple[list[float], str]], str]:
-    """Every geometric solution for T6 in the base frame (rows of a 3x4 or 4x4, mm).
+    sense: Sequence[float] = (1.0,) * 6,
+    lo: Sequence[float] = (-math.inf,) * 6,
+    hi: Sequence[float] = (math.inf,) * 6,
+) -> tuple[list[tuple[tuple[float, ...], str]], int, str]:
+    """Every solution within [lo, hi] for T6 in the base frame (rows of a 3x4 or 4x4, mm).
+
+    Each joint angle is shifted by whole turns into its limits (with infinite limits, into
+    [-pi, pi)); a joint whose range spans more than a turn (J6) yields both turns. Branches
+    whose shoulder or elbow angles fit no turn are dropped before their wrists are solved.
+
+    Args:
+        T: T6 in the base frame, rows of floats [mm].
+        a2: shoulder to elbow [mm].
+        a3: the forearm offset [mm].
+        d3: the shoulder offset [mm].
+        d4: elbow to wrist centre [mm].
+        flange: wrist centre to T6 [mm].
+        q4_ref: [rad] J4 at the wrist singularity (only J4 + J6 is determined there).
+        sense: each joint's sign (+1 right-handed about its axis).
+        lo: the lower joint limits [rad].
+        hi: the upper joint limits [rad].
 
     Returns:
-        ``([(q, config), ...], why)``: q as six floats [rad] (any turn; :func:`expand` puts
-        them within the limits), VAL's configuration words, and, if there is no solution, why.
+        ``(solutions, n_geometric, why)``: the in-limit solutions as (six floats [rad], VAL's
+        configuration words); how many geometric solutions exist regardless of limits; and,
+        if there is none, why.
     """
+    atan2, cos, sin, floor = math.atan2, math.cos, math.sin, math.floor
+    tau, inv_tau, eps = _TWO_PI, 1.0 / _TWO_PI, 1e-12
+    lows = [v if math.isfinite(v) else -_PI for v in lo]
+    span6 = hi[5] - lo[5] >= tau - eps
+
+    def fit(i: int, v: float) -> float | None:
+        # the turn of sense * v in [low - eps, low + 2 pi), if it is within the limits
+        low, high = lows[i], hi[i]
+        v *= sense[i]
+        w = v - tau * floor((v - low + eps) * inv_tau)
+        if w > high:
+            return high if w <= high + eps else None
+        return low if w < low else w
+
     r00, r01, r02, tx = T[0][0], T[0][1], T[0][2], T[0][3]
     r10, r11, r12, ty = T[1][0], T[1][1], T[1][2], T[1][3]
     r20, r21, r22, tz = T[2][0], T[2][1], T[2][2], T[2][3]
     px, py, pz = tx - flange * r02, ty - flange * r12, tz - flange * r22
     r2 = px * px + py * py
     if r2 < d3 * d3 - 1e-9:
-        return [], (
+        why = (
             f"the wrist centre is {math.sqrt(r2):.1f} mm from the J1 axis, inside the "
             f"shoulder offset d3 = {d3} mm"
         )
+        return [], 0, why
     L2 = a3 * a3 + d4 * d4
     X = math.sqrt(max(r2 - d3 * d3, 0.0))
-    out: list[tuple[list[float], str]] = []
+    out: list[tuple[tuple[float, ...], str]] = []
+    n_geo = 0
     why = ""
-    base = math.atan2(py, px)
+    base = atan2(py, px)
     for arm in (1.0, -1.0):
         u = arm * X
-        q1 = base - math.atan2(d3, u)
         rho = math.hypot(u, pz)
         K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
         if rho < 1e-12 or abs(K) > rho * (1.0 + 1e-12):
@@ -87,78 +122,61 @@ def solve(
                 f"{a2 + math.sqrt(L2):.1f} mm"
             )
             continue
-        gamma = math.atan2(pz, u)
+        q1 = base - atan2(d3, u)
+        gamma = atan2(pz, u)
         acos_k = math.acos(max(-1.0, min(1.0, K / rho)))
-        c1, s1 = math.cos(q1), math.sin(q1)
-        # R1^T R: rotate the target back by q1 about Z
+        elbows = (1.0, -1.0) if acos_k > 1e-12 else (1.0,)  # stretched: one elbow
+        n_geo += 2 * len(elbows)
+        j1 = fit(0, q1)
+        if j1 is None:
+            continue
+        c1, s1 = cos(q1), sin(q1)
+        # R1^T R: the target turned back by q1 about Z
         m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
         m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
-        # stretched or folded (acos_k = 0): the two elbow branches are one solution
-        for elbow in (1.0, -1.0) if acos_k > 1e-12 else (1.0,):
+        shoulder = "LEFTY" if arm > 0 else "RIGHTY"
+        for elbow in elbows:
             q2 = -gamma + elbow * acos_k
-            c2, s2 = math.cos(q2), math.sin(q2)
+            c2, s2 = cos(q2), sin(q2)
             du, dw = u - a2 * c2, pz + a2 * s2
-            beta = math.atan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
-            q3 = beta - q2
+            beta = atan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
+            j2, j3 = fit(1, q2), fit(2, beta - q2)
+            if j2 is None or j3 is None:
+                continue
             # VAL's ABOVE: the elbow above the shoulder-wrist line, seen with the wrist in front
-            above = (abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > 0.0
-            cb, sb = math.cos(beta), math.sin(beta)
+            above = "ABOVE" if (abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > 0.0 else "BELOW"
+            cb, sb = cos(beta), sin(beta)
             # W = Ry(beta)^T (R1^T R) = Rz(q4) Ry(q5) Rz(q6)
             w02 = cb * m02 - sb * r22
             w12 = m12
             w22 = sb * m02 + cb * r22
-            w20 = sb * m00 + cb * r20
-            w21 = sb * m01 + cb * r21
             s5 = math.hypot(w02, w12)
-            shoulder = "LEFTY" if arm > 0 else "RIGHTY"
-            elbow_word = "ABOVE" if above else "BELOW"
             if s5 < WRIST_SINGULAR_SIN:
-                w00 = cb * m00 - sb * r20
-                w10 = m10
-                q4 = q4_ref
+                w00, w10 = cb * m00 - sb * r20, m10
                 if w22 > 0:  # J5 = 0: R36 = Rz(q4 + q6)
-                    q5, q6 = 0.0, math.atan2(w10, w00) - q4
+                    wrists = [(q4_ref, 0.0, atan2(w10, w00) - q4_ref)]
                 else:  # J5 = 180 deg: R36 = Rz(q4 - q6) Ry(180)
-                    q5, q6 = _PI, q4 - math.atan2(-w10, -w00)
-                out.append(([q1, q2, q3, q4, q5, q6], f"{shoulder} {elbow_word} NOFLIP"))
-                continue
-            for sgn in (1.0, -1.0):
-                q5 = math.atan2(sgn * s5, w22)
-                q4 = math.atan2(sgn * w12, sgn * w02)
-                q6 = math.atan2(sgn * w21, -sgn * w20)
-                flip = "FLIP" if q5 < 0 else "NOFLIP"
-                out.append(([q1, q2, q3, q4, q5, q6], f"{shoulder} {elbow_word} {flip}"))
-    return out, why
-
-
-def expand(
-    raw: list[tuple[list[float], str]],
-    sense: Sequence[float],
-    lo: Sequence[float],
-    hi: Sequence[float],
-) -> list[tuple[tuple[float, ...], str]]:
-    """Apply joint senses and every 2 pi shift that lands within [lo, hi] (at most two turns)."""
-    out: list[tuple[tuple[float, ...], str]] = []
-    wide = [i for i in range(6) if hi[i] - lo[i] >= _TWO_PI - 1e-12]
-    tau = _TWO_PI
-    for q, words in raw:
-        first = []
-        for i in range(6):
-            low = lo[i]
-            w = low + (q[i] * sense[i] - low) % tau  # the smallest shift at or above lo
-            if w - tau >= low - 1e-12:  # a hair below lo
-                w = low
-            if w > hi[i]:
-                if w > hi[i] + 1e-12:
-                    break
-                w = hi[i]
-            first.append(w)
-        else:
-            combos = [tuple(first)]
-            for i in wide:  # joints spanning more than a turn (J6) have a second shift
-                v = first[i] + tau
-                if v <= hi[i] + 1e-12:
-                    v = v if v <= hi[i] else hi[i]
-                    combos += [c[:i] + (v,) + c[i + 1 :] for c in combos]
-            out.extend((c, words) for c in combos)
-    return out
+                    wrists = [(q4_ref, _PI, q4_ref - atan2(-w10, -w00))]
+            else:
+                w20, w21 = sb * m00 + cb * r20, sb * m01 + cb * r21
+                q4 = atan2(w12, w02)
+                q5 = atan2(s5, w22)
+                q6 = atan2(w21, -w20)
+                # the flipped wrist: (q4 + pi, -q5, q6 + pi)
+                wrists = [(q4, q5, q6), (q4 + _PI, -q5, q6 + _PI)]
+            for q4, q5, q6 in wrists:
+                j5 = fit(4, q5)
+                if j5 is None:
+                    continue
+                j4 = fit(3, q4)
+                if j4 is None:
+                    continue
+                j6 = fit(5, q6)
+                if j6 is None:
+                    continue
+                # VAL's FLIP: J5 negative, in the joints' own senses
+                words = f"{shoulder} {above} {'FLIP' if j5 < 0 else 'NOFLIP'}"
+                out.append(((j1, j2, j3, j4, j5, j6), words))
+                if span6 and j6 + tau <= hi[5] + eps:  # J6 spans more than a turn
+                    out.append(((j1, j2, j3, j4, j5, min(j6 + tau, hi[5])), words))
+    return out, n_geo, why

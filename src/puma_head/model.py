@@ -371,10 +371,20 @@ class Robot:
             )
         g = self.geometry
         q4_ref = 0.0 if q_near is None else float(q_near[3]) * self._sense_list[3]
-        raw, why = ik.solve(T, g["a2"], g["a3"], g["d3"], g["d4"], g["flange"], q4_ref)
-        if not raw:
+        sols, n_geometric, why = ik.solve(
+            T,
+            g["a2"],
+            g["a3"],
+            g["d3"],
+            g["d4"],
+            g["flange"],
+            q4_ref,
+            self._sense_list,
+            self._lo_list,
+            self._hi_list,
+        )
+        if not n_geometric:
             return [], "out of reach", why
-        sols = ik.expand(raw, self._sense_list, self._lo_list, self._hi_list)
         if not sols:
             return [], "outside joint limits", "a solution exists, but none within the limits"
         if want:

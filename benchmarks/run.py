@@ -1,0 +1,358 @@
+"""puma-head's benchmark suite: our calls and the peers' side by side, in one process.
+
+Each comparison interleaves ours and the peer's, round by round, and keeps the best round
+(the least disturbed by the rest of the machine). Ratios are peer time / ours unless the goal
+says otherwise. Writes benchmarks/RESULTS.md.
+
+Run: make bench   (or: python benchmarks/run.py [--quick])
+"""
+
+from __future__ import annotations
+
+import datetime
+import gc
+import os
+import platform
+import subprocess
+import sys
+import time
+import tracemalloc
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+QUICK = "--quick" in sys.argv
+N_BIG = 100_000 if QUICK else 1_000_000
+ROUNDS = 3 if QUICK else 7
+
+
+def per_call(fn: Callable[[], object], n: int) -> float:
+    t = time.perf_counter()
+    for _ in range(n):
+        fn()
+    return (time.perf_counter() - t) / n
+
+
+def interleaved(
+    ours: Callable[[], object],
+    peer: Callable[[], object],
+    n_ours: int,
+    n_peer: int,
+    rounds: int = ROUNDS,
+) -> tuple[float, float]:
+    """Best-of-rounds seconds per call for (ours, peer), alternating which goes first."""
+    ours(), peer()  # warm up (and compile)
+    best_o = best_p = float("inf")
+    for r in range(rounds):
+        pair = [(ours, n_ours, "o"), (peer, n_peer, "p")]
+        for fn, n, who in pair if r % 2 == 0 else pair[::-1]:
+            t = per_call(fn, n)
+            if who == "o":
+                best_o = min(best_o, t)
+            else:
+                best_p = min(best_p, t)
+    return best_o, best_p
+
+
+def peak_mb(fn: Callable[[], object]) -> float:
+    gc.collect()
+    tracemalloc.start()
+    fn()
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return peak / 2**20
+
+
+def fmt_t(s: float) -> str:
+    if s < 1e-3:
+        return f"{s * 1e6:.2f} µs"
+    if s < 1:
+        return f"{s * 1e3:.1f} ms"
+    return f"{s:.2f} s"
+
+
+def cpu_name() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def version(mod: str) -> str:
+    try:
+        from importlib.metadata import version as v
+
+        return v(mod)
+    except Exception:
+        return "not installed"
+
+
+def main() -> None:
+    import cv2
+    import pinocchio as pin
+    import roboticstoolbox as rtb
+    from scipy.spatial.transform import Rotation
+
+    import puma_head as ph
+    from puma_head import _kernels
+    from puma_head.head import aim_in_flange, campos_from_angles
+    from puma_head.stereo import triangulate
+
+    rows: list[tuple[str, str, str, str, str, bool | None]] = []
+
+    def row(what, ours, peer, ratio_text, goal, ok):
+        rows.append((what, ours, peer, ratio_text, goal, ok))
+        mark = "" if ok is None else ("pass" if ok else "SHORT")
+        print(f"{what:<58} {ours:>12} {peer:>14} {ratio_text:>10}  {goal:<16} {mark}", flush=True)
+
+    robot = ph.Robot("puma560")
+    q = np.radians([10.0, -30.0, 60.0, 5.0, 20.0, 0.0])
+    puma = rtb.models.DH.Puma560()
+    # single-call forward kinematics
+    o, p = interleaved(lambda: robot.placement("flange", q), lambda: puma.fkine(q), 20000, 2000)
+    row(
+        "Robot.placement vs roboticstoolbox Puma560.fkine",
+        fmt_t(o),
+        fmt_t(p),
+        f"{p / o:.1f}x",
+        ">= 20x faster",
+        p / o >= 20,
+    )
+    x = np.concatenate([q, np.zeros(3)])
+    m, d = robot.model, robot.data
+    o, p = interleaved(
+        lambda: robot.placement("flange", q),
+        lambda: pin.framesForwardKinematics(m, d, x),
+        20000,
+        20000,
+    )
+    row(
+        "Robot.placement vs raw framesForwardKinematics (overhead)",
+        fmt_t(o),
+        fmt_t(p),
+        f"{o / p:.1f}x its time",
+        "<= 10x its time",
+        o / p <= 10,
+    )
+    o, p = interleaved(lambda: robot.placements(q), lambda: puma.fkine(q), 5000, 2000)
+    row(
+        "Robot.placements (all 22 frames) vs Puma560.fkine",
+        fmt_t(o),
+        fmt_t(p),
+        f"{p / o:.1f}x",
+        "(reported)",
+        None,
+    )
+    # inverse kinematics
+    loc = robot.loc(q)
+    T = puma.fkine(q)
+    o, p = interleaved(lambda: robot.ik(loc), lambda: puma.ikine_a(T, "lun"), 5000, 300)
+    row(
+        f"Robot.ik (all {len(robot.ik(loc))} solutions) vs Puma560.ikine_a (one)",
+        fmt_t(o),
+        fmt_t(p),
+        f"{p / o:.1f}x",
+        ">= 10x faster",
+        p / o >= 10,
+    )
+    row("Robot.ik, one location, all solutions", fmt_t(o), "", "", "< 25 µs", o < 25e-6)
+    # aiming
+    Tf = robot.placement("flange", q)
+    point = Tf[:3, :3] @ np.array([60.0, -120.0, 1500.0]) + Tf[:3, 3]
+    o, p = interleaved(
+        lambda: robot.aim(point, q), lambda: robot.placement("flange", q), 20000, 20000
+    )
+    row(
+        "Robot.aim vs one Robot.placement",
+        fmt_t(o),
+        fmt_t(p),
+        f"{o / p:.2f}x its time",
+        "<= 3x its time",
+        o / p <= 3,
+    )
+
+    rng = np.random.default_rng(0)
+    # Loc <-> matrix on N_BIG records, against SciPy. VAL's OAT is R0 . Rx(-O) Ry(A) Rz(T):
+    # intrinsic "XYZ" Euler angles (-O, A, T), premultiplied by R0 = Rz(-90) Ry(90).
+    locs = np.column_stack(
+        [rng.uniform(-1000, 1000, (N_BIG, 3)), rng.uniform(-180, 180, (N_BIG, 3))]
+    )
+    eul = np.column_stack([-locs[:, 3], locs[:, 4], locs[:, 5]])
+    R0 = Rotation.from_euler("ZY", [-90, 90], degrees=True).as_matrix()
+    check = R0 @ Rotation.from_euler("XYZ", eul[:1000], degrees=True).as_matrix()
+    assert np.abs(check - ph.matrix_from_loc(locs[:1000])[:, :3, :3]).max() < 1e-12
+    o, p = interleaved(
+        lambda: ph.matrix_from_loc(locs),
+        lambda: Rotation.from_euler("XYZ", eul, degrees=True).as_matrix(),
+        1,
+        1,
+    )
+    row(
+        f"matrix_from_loc ({N_BIG:,}) vs SciPy from_euler().as_matrix()",
+        fmt_t(o),
+        fmt_t(p),
+        f"{p / o:.1f}x",
+        ">= 5x faster",
+        p / o >= 5,
+    )
+    M = ph.matrix_from_loc(locs)
+    R = np.ascontiguousarray(M[:, :3, :3])
+    o, p = interleaved(
+        lambda: ph.loc_from_matrix(M),
+        lambda: Rotation.from_matrix(R).as_euler("XYZ", degrees=True),
+        1,
+        1,
+    )
+    row(
+        f"loc_from_matrix ({N_BIG:,}, rigidity checked) vs SciPy from_matrix().as_euler()",
+        fmt_t(o),
+        fmt_t(p),
+        f"{p / o:.1f}x",
+        "(reported)",
+        None,
+    )
+    # projection
+    cam = ph.Camera()
+    pts = np.column_stack([rng.uniform(-800, 800, (N_BIG, 2)), rng.uniform(300, 5000, N_BIG)])
+    pts3 = pts.reshape(-1, 1, 3)
+    K = cam.K
+    zero = np.zeros(3)
+    o, p = interleaved(
+        lambda: cam.project(pts), lambda: cv2.projectPoints(pts3, zero, zero, K, None), 1, 1
+    )
+    row(
+        f"Camera.project ({N_BIG:,}) vs cv2.projectPoints",
+        fmt_t(o),
+        fmt_t(p),
+        f"{p / o:.1f}x",
+        "(reported)",
+        None,
+    )
+    # triangulation
+    a = aim_in_flange([69.85, -149.2, 1500.0])
+    CL, CR = campos_from_angles(a[0], a[1], "left"), campos_from_angles(a[0], a[2], "right")
+    P = np.column_stack([rng.uniform(-300, 300, (N_BIG, 2)), rng.uniform(600, 4000, N_BIG)])
+    pl = cam.project((P - CL[:3, 3]) @ CL[:3, :3]) + rng.normal(0, 0.5, (N_BIG, 2))
+    pr = cam.project((P - CR[:3, 3]) @ CR[:3, :3]) + rng.normal(0, 0.5, (N_BIG, 2))
+    P1, P2 = K @ np.linalg.inv(CL)[:3], K @ np.linalg.inv(CR)[:3]
+    plT, prT = np.ascontiguousarray(pl.T), np.ascontiguousarray(pr.T)
+    for method, goal in (("pinv", 20), ("midpoint", 20), ("optimal", None)):
+        o, p = interleaved(
+            lambda m=method: triangulate(pl, pr, CL, CR, method=m),
+            lambda: cv2.triangulatePoints(P1, P2, plT, prT),
+            1,
+            1,
+            rounds=max(3, ROUNDS // 2),
+        )
+        row(
+            f"triangulate {method} ({N_BIG:,}) vs cv2.triangulatePoints",
+            fmt_t(o),
+            fmt_t(p),
+            f"{p / o:.1f}x",
+            f">= {goal}x faster" if goal else "(reported)",
+            (p / o >= goal) if goal else None,
+        )
+    # batched aim and project through the chain
+    pts_lab = P @ Tf[:3, :3].T + Tf[:3, 3]
+    head = robot.aim(point, q)
+    o, _ = interleaved(lambda: robot.aim(pts_lab, q, return_mask=True), lambda: None, 1, 1)
+    row(f"Robot.aim, batched ({N_BIG:,} points)", fmt_t(o), "", "", "well under 1 s", o < 0.5)
+    o, _ = interleaved(lambda: robot.project(pts_lab, q, head, "left"), lambda: None, 1, 1)
+    row(f"Robot.project, batched ({N_BIG:,} points)", fmt_t(o), "", "", "well under 1 s", o < 0.5)
+    # peak memory
+    peaks = {
+        "matrix_from_loc": peak_mb(lambda: ph.matrix_from_loc(locs)),
+        "loc_from_matrix": peak_mb(lambda: ph.loc_from_matrix(M)),
+        "Camera.project": peak_mb(lambda: cam.project(pts)),
+        "triangulate pinv": peak_mb(lambda: triangulate(pl, pr, CL, CR, method="pinv")),
+        "triangulate midpoint": peak_mb(lambda: triangulate(pl, pr, CL, CR, method="midpoint")),
+        "triangulate optimal": peak_mb(lambda: triangulate(pl, pr, CL, CR, method="optimal")),
+        "Robot.aim (batched)": peak_mb(lambda: robot.aim(pts_lab, q, return_mask=True)),
+    }
+    worst = max(peaks, key=lambda k: peaks[k])
+    row(
+        f"peak memory, worst batched call on {N_BIG:,} ({worst})",
+        f"{peaks[worst]:.0f} MB",
+        "",
+        "",
+        "< 2 GB",
+        peaks[worst] < 2048,
+    )
+    # import and construction, in fresh processes
+    env = dict(os.environ)
+
+    def fresh(code: str) -> float:
+        best = float("inf")
+        for _ in range(5):
+            out = subprocess.run(
+                [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+            ).stdout
+            best = min(best, float(out.strip().splitlines()[-1]))
+        return best
+
+    t_import = fresh(
+        "import time; t = time.perf_counter(); import puma_head; print(time.perf_counter() - t)"
+    )
+    t_robot = fresh(
+        "import time, puma_head; t = time.perf_counter(); puma_head.Robot('puma761');"
+        " print(time.perf_counter() - t)"
+    )
+    row("import puma_head (fresh process)", fmt_t(t_import), "", "", "< 0.5 s", t_import < 0.5)
+    row(
+        "Robot() construction (fresh process, xacro included)",
+        fmt_t(t_robot),
+        "",
+        "",
+        "< 1 s",
+        t_robot < 1.0,
+    )
+
+    # ------------------------------------------------------------------ RESULTS.md
+    versions = {
+        m: version(m)
+        for m in (
+            "puma-head",
+            "numpy",
+            "pin",
+            "roboticstoolbox-python",
+            "scipy",
+            "opencv-python-headless",
+            "numba",
+        )
+    }
+    lines = [
+        "# Benchmark results",
+        "",
+        "Written by `benchmarks/run.py` (`make bench`). Ours and the peer's calls run in one "
+        "process, interleaved round by round; each figure is the best round. Ratios are the "
+        'peer\'s time over ours unless the goal says "its time".',
+        "",
+        f"- date: {datetime.datetime.now().astimezone().isoformat(timespec='seconds')}",
+        f"- machine: {cpu_name()}, {os.cpu_count()} cores, {platform.system()} "
+        f"{platform.release()}",
+        f"- Python {platform.python_version()}; "
+        + ", ".join(f"{k} {v}" for k, v in versions.items()),
+        f"- batches: {N_BIG:,}; rounds: {ROUNDS}; numba kernels: "
+        f"{'on' if _kernels.enabled(N_BIG) else 'off'} (for batches >= {_kernels.MIN_BATCH:,})",
+        f"- OPENBLAS_CORETYPE={os.environ.get('OPENBLAS_CORETYPE', '(unset)')}",
+        "",
+        "| what | ours | peer | ratio | goal | mark |",
+        "|---|---|---|---|---|---|",
+    ]
+    for what, o_, p_, r_, g_, ok in rows:
+        mark = "" if ok is None else ("pass" if ok else "**short**")
+        lines.append(f"| {what} | {o_} | {p_} | {r_} | {g_} | {mark} |")
+    lines += ["", "Peak memory of each batched call (tracemalloc, numpy's allocations):", ""]
+    lines += [f"- {k}: {v:.0f} MB" for k, v in peaks.items()]
+    out = HERE / ("RESULTS-quick.md" if QUICK else "RESULTS.md")
+    out.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    print(f"\nwrote {out}")
+
+
+if __name__ == "__main__":
+    main()
