@@ -257,6 +257,43 @@ def main() -> None:
             f">= {goal}x faster" if goal else "(reported)",
             (p / o >= goal) if goal else None,
         )
+    # the same batches on the numpy fallback (no numba), for users without the [fast] extra
+    enabled = _kernels.enabled
+    _kernels.enabled = lambda n: False  # type: ignore[assignment]
+    try:
+        o, p = interleaved(
+            lambda: ph.matrix_from_loc(locs),
+            lambda: Rotation.from_euler("XYZ", eul, degrees=True).as_matrix(),
+            1,
+            1,
+            rounds=3,
+        )
+        row(
+            f"  numpy fallback: matrix_from_loc ({N_BIG:,}) vs SciPy",
+            fmt_t(o),
+            fmt_t(p),
+            f"{p / o:.1f}x",
+            "(reported)",
+            None,
+        )
+        for method in ("pinv", "midpoint"):
+            o, p = interleaved(
+                lambda m=method: triangulate(pl, pr, CL, CR, method=m),
+                lambda: cv2.triangulatePoints(P1, P2, plT, prT),
+                1,
+                1,
+                rounds=3,
+            )
+            row(
+                f"  numpy fallback: triangulate {method} ({N_BIG:,}) vs cv2",
+                fmt_t(o),
+                fmt_t(p),
+                f"{p / o:.1f}x",
+                "(reported)",
+                None,
+            )
+    finally:
+        _kernels.enabled = enabled  # type: ignore[assignment]
     # batched aim and project through the chain
     pts_lab = P @ Tf[:3, :3].T + Tf[:3, 3]
     head = robot.aim(point, q)

@@ -164,19 +164,38 @@ def solve(
                 q6 = atan2(w21, -w20)
                 # the flipped wrist: (q4 + pi, -q5, q6 + pi)
                 wrists = [(q4, q5, q6), (q4 + _PI, -q5, q6 + _PI)]
+            # the three wrist joints fitted inline: this loop is IK's hot path
+            l3, l4, l5 = lows[3], lows[4], lows[5]
+            h3, h4, h5 = hi[3], hi[4], hi[5]
+            s3, s4, s5_ = sense[3], sense[4], sense[5]
             for q4, q5, q6 in wrists:
-                j5 = fit(4, q5)
-                if j5 is None:
-                    continue
-                j4 = fit(3, q4)
-                if j4 is None:
-                    continue
-                j6 = fit(5, q6)
-                if j6 is None:
-                    continue
+                j5 = q5 * s4
+                j5 -= tau * floor((j5 - l4 + eps) * inv_tau)
+                if j5 > h4:
+                    if j5 > h4 + eps:
+                        continue
+                    j5 = h4
+                elif j5 < l4:
+                    j5 = l4
+                j4 = q4 * s3
+                j4 -= tau * floor((j4 - l3 + eps) * inv_tau)
+                if j4 > h3:
+                    if j4 > h3 + eps:
+                        continue
+                    j4 = h3
+                elif j4 < l3:
+                    j4 = l3
+                j6 = q6 * s5_
+                j6 -= tau * floor((j6 - l5 + eps) * inv_tau)
+                if j6 > h5:
+                    if j6 > h5 + eps:
+                        continue
+                    j6 = h5
+                elif j6 < l5:
+                    j6 = l5
                 # VAL's FLIP: J5 negative, in the joints' own senses
                 words = f"{shoulder} {above} {'FLIP' if j5 < 0 else 'NOFLIP'}"
                 out.append(((j1, j2, j3, j4, j5, j6), words))
-                if span6 and j6 + tau <= hi[5] + eps:  # J6 spans more than a turn
-                    out.append(((j1, j2, j3, j4, j5, min(j6 + tau, hi[5])), words))
+                if span6 and j6 + tau <= h5 + eps:  # J6 spans more than a turn
+                    out.append(((j1, j2, j3, j4, j5, min(j6 + tau, h5)), words))
     return out, n_geo, why

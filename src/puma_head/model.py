@@ -126,6 +126,17 @@ class Robot:
         self._sense_list = self._sense.tolist()
         self._lo_list = self.lower[:6].tolist()
         self._hi_list = self.upper[:6].tolist()
+        g = self.geometry
+        self._ik_args = (
+            g["a2"],
+            g["a3"],
+            g["d3"],
+            g["d4"],
+            g["flange"],
+            self._sense_list,
+            self._lo_list,
+            self._hi_list,
+        )
         if base is not None:
             self.set_base(base)
         self.tool = NULLTOOL
@@ -363,8 +374,8 @@ class Robot:
             q_near = as_array(near, "near", (6,))
             if q_near.ndim != 1:
                 raise BadInput(f"near must have shape (6,), got {q_near.shape}")
-        want = set(config.upper().split()) if config else set()
-        if want - _CONFIG_WORDS:
+        want = set(config.upper().split()) if config else None
+        if want and want - _CONFIG_WORDS:
             raise BadInput(
                 f"unknown VAL configuration word(s) {sorted(want - _CONFIG_WORDS)}; use "
                 "LEFTY/RIGHTY, ABOVE/BELOW, FLIP/NOFLIP"
@@ -400,10 +411,13 @@ class Robot:
         """T6 in the Puma's base frame (rows of floats, mm) for a TOOL location and tool."""
         T_lab_tool: Any
         if isinstance(loc, tuple) and len(loc) == 6:  # a Loc: the scalar fast path
-            vals = [float(v) for v in loc]
-            if not all(math.isfinite(v) for v in vals):
+            try:
+                x, y, z, o, a_, t = (float(v) for v in loc)
+            except (TypeError, ValueError):
+                raise BadInput(f"loc must be six numbers, got {loc!r}") from None
+            if not math.isfinite(x + y + z + o + a_ + t):
                 raise BadInput(f"loc must be finite, got {loc}")
-            T_lab_tool = ik.loc_matrix(*vals)
+            T_lab_tool = ik.loc_matrix(x, y, z, o, a_, t)
         else:
             a = np.asarray(loc, dtype=np.float64)
             if a.shape == (4, 4):
