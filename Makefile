@@ -2,24 +2,28 @@
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
-STAMP := $(VENV)/.installed
+DEMO_STAMP := $(VENV)/.installed-viz
+TEST_STAMP := $(VENV)/.installed-test
 
-.PHONY: demo test lint bench urdf clean venv
+.PHONY: demo test lint bench urdf clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
-$(STAMP): $(BIN)/python pyproject.toml
+# the demo needs the package and its viewer/plot extra only
+$(DEMO_STAMP): $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install --quiet -e '.[viz]'
+	touch $(DEMO_STAMP)
+
+$(TEST_STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,viz]'
-	touch $(STAMP)
+	touch $(TEST_STAMP) $(DEMO_STAMP)
 
-venv: $(STAMP)
-
-demo: $(STAMP)
+demo: $(DEMO_STAMP)
 	$(BIN)/puma-head demo --out out
 
-lint: $(STAMP)
+lint: $(TEST_STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
@@ -27,10 +31,10 @@ lint: $(STAMP)
 test: lint
 	$(BIN)/python -m pytest -q
 
-urdf: $(STAMP)
-	$(BIN)/python -m puma_head.cli urdf --all --out urdf
+urdf: $(DEMO_STAMP)
+	$(BIN)/puma-head urdf --all --out urdf
 
-bench: $(STAMP)
+bench: $(TEST_STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[bench]'
 	$(BIN)/python benchmarks/run.py
 

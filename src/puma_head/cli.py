@@ -94,6 +94,18 @@ def _read_rows(path: str) -> np.ndarray:
     return np.array(rows)
 
 
+def _batch(path: str | None, values: list[str] | None, n: int, row: str, one: str) -> np.ndarray:
+    """(N, n) rows from --input PATH, or the one row given on the command line."""
+    if path:
+        rows = _read_rows(path)
+        if rows.shape[1] != n:
+            raise CliError(f"{path}: rows must be {row}, got {rows.shape[1]} numbers")
+        return rows
+    if values:
+        return np.array([_floats(values, n, one)])
+    raise CliError(f"give {one} or --input FILE")
+
+
 def _robot(a: argparse.Namespace) -> Any:
     from .model import Robot
 
@@ -200,14 +212,7 @@ def _cmd_aim(a: argparse.Namespace) -> Any:
 def _cmd_project(a: argparse.Namespace) -> Any:
     robot = _robot(a)
     q, head = _q(a), _head(a)
-    if a.input:
-        pts = _read_rows(a.input)
-        if pts.shape[1] != 3:
-            raise CliError(f"{a.input}: rows must be x, y, z [mm], got {pts.shape[1]} numbers")
-    elif a.point:
-        pts = np.array([_floats(a.point, 3, "the point")])
-    else:
-        raise CliError("give a point X Y Z [mm] or --input FILE")
+    pts = _batch(a.input, a.point, 3, "x, y, z [mm]", "a point X Y Z [mm]")
     left = robot.project(pts, q, head, "left")
     right = robot.project(pts, q, head, "right")
     if a.json:
@@ -220,14 +225,7 @@ def _cmd_triangulate(a: argparse.Namespace) -> Any:
 
     robot = _robot(a)
     q, head = _q(a), _head(a)
-    if a.input:
-        px = _read_rows(a.input)
-        if px.shape[1] != 4:
-            raise CliError(f"{a.input}: rows must be xL, yL, xR, yR [px], got {px.shape[1]}")
-    elif a.pixels:
-        px = np.array([_floats(a.pixels, 4, "the pixels")])
-    else:
-        raise CliError("give pixels XL YL XR YR or --input FILE")
+    px = _batch(a.input, a.pixels, 4, "xL, yL, xR, yR [px]", "pixels XL YL XR YR")
     X = triangulate(
         px[:, :2],
         px[:, 2:],

@@ -17,7 +17,7 @@ from ._checks import as_array, check_rigid, choice, invert
 from .camera import Camera
 from .exceptions import BadInput, FrameNotFound, OutsideLimits, Unreachable
 from .head import EYES, HeadGeometry, aim_in_flange, aim_one_in_flange
-from .val import NULLTOOL, Loc, matrix_from_loc
+from .val import NULLTOOL, Loc, loc_from_matrix, matrix_from_loc
 
 __all__ = ["ARM_JOINTS", "HEAD_JOINTS", "IKSolution", "Robot", "base_from_val"]
 
@@ -305,8 +305,6 @@ class Robot:
             tool: the TOOL transform in force (relative Loc, mm and deg).
         """
         T_lab_t6 = self.placement("t6", q)
-        from .val import loc_from_matrix
-
         out = loc_from_matrix(T_lab_t6 @ matrix_from_loc(tool))
         assert isinstance(out, Loc)
         return out
