@@ -29,6 +29,9 @@ _CONFIG_WORDS = {"LEFTY", "RIGHTY", "ABOVE", "BELOW", "FLIP", "NOFLIP"}
 
 _TWO_PI = 2.0 * math.pi
 _ZERO6 = np.zeros(6)
+#: The default head angles (0, 0, 0) [rad], an array so that calls skip a conversion.
+HEAD_ZERO = np.zeros(3)
+HEAD_ZERO.flags.writeable = False
 
 
 class IKSolution(NamedTuple):
@@ -227,11 +230,11 @@ class Robot:
                 x[self._qidx[6:]] = ha
         except (TypeError, ValueError):
             raise BadInput(f"q and head must be numbers, got {q!r} and {head!r}") from None
-        if not math.isfinite(x.sum()):  # one check for NaN and inf in all nine
+        if not math.isfinite(sum(x.tolist())):  # one check for NaN and inf in all nine
             raise BadInput(f"q and head must be finite, got q={qa}, head={ha}")
         return x
 
-    def check_limits(self, q: Any, head: Any = (0.0, 0.0, 0.0)) -> None:
+    def check_limits(self, q: Any, head: Any = HEAD_ZERO) -> None:
         """Raise :class:`OutsideLimits` unless ``q`` (6,) and ``head`` (3,) [rad] are in limits."""
         x = np.concatenate([as_array(q, "q", (6,)).ravel(), as_array(head, "head", (3,)).ravel()])
         if x.shape != (9,):
@@ -257,7 +260,7 @@ class Robot:
             raise FrameNotFound(str(frame), self.frames) from None
 
     # ----------------------------------------------------------------- forward kinematics
-    def placement(self, frame: str, q: Any, head: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
+    def placement(self, frame: str, q: Any, head: Any = HEAD_ZERO) -> np.ndarray:
         """One frame's pose in LAB.
 
         Args:
@@ -273,7 +276,7 @@ class Robot:
         pin.forwardKinematics(self._mm_model, self._mm_data, x)
         return pin.updateFramePlacement(self._mm_model, self._mm_data, fid).homogeneous
 
-    def placements(self, q: Any, head: Any = (0.0, 0.0, 0.0)) -> dict[str, np.ndarray]:
+    def placements(self, q: Any, head: Any = HEAD_ZERO) -> dict[str, np.ndarray]:
         """Every frame's pose in LAB, from one forward-kinematics call.
 
         Args:
@@ -288,7 +291,7 @@ class Robot:
         oMf = self._mm_data.oMf
         return {n: oMf[i].homogeneous for n, i in self._fid.items()}
 
-    def relative(self, frame: str, to: str, q: Any, head: Any = (0.0, 0.0, 0.0)) -> np.ndarray:
+    def relative(self, frame: str, to: str, q: Any, head: Any = HEAD_ZERO) -> np.ndarray:
         """(4, 4) [mm] T_to_frame: ``frame``'s pose expressed in frame ``to``."""
         a, b = self.frame_id(frame), self.frame_id(to)
         x = self._config_vector(q, head)
@@ -593,7 +596,7 @@ def frame_table(placements: dict[str, np.ndarray], names: Any = None) -> str:
     lines = [
         "  ".join(
             c.ljust(w) if i == 0 or i > 3 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))
-        )
+        ).rstrip()
         for r in rows
     ]
     lines.insert(1, "-" * len(lines[0]))
