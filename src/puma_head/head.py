@@ -231,8 +231,13 @@ def aim_one_in_flange(x: float, y: float, z: float, g: HeadGeometry) -> np.ndarr
     xl, xr = x - g.left, x - g.right
     if not zr > 0.0 or math.hypot(xl, zr) <= g.az or math.hypot(xr, zr) <= g.az:
         return None
-    out = (phi, math.atan2(xl, zr), math.atan2(xr, zr))
-    for v, lo, hi in zip(out, g.lower, g.upper):
-        if not lo - 1e-12 <= v <= hi + 1e-12:
-            return None
-    return np.array(out)
+    th_l, th_r = math.atan2(xl, zr), math.atan2(xr, zr)
+    lo, hi = g.lower, g.upper
+    eps = 1e-12
+    if not (
+        lo[0] - eps <= phi <= hi[0] + eps
+        and lo[1] - eps <= th_l <= hi[1] + eps
+        and lo[2] - eps <= th_r <= hi[2] + eps
+    ):
+        return None
+    return np.array((phi, th_l, th_r))

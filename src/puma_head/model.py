@@ -511,14 +511,17 @@ class Robot:
                 lens, or outside the head's limits; the message says which.
         """
         T = self.placement("flange", q)
-        if not return_mask and np.shape(point) == (3,):
-            x, y, z = point
-            px, py, pz = float(x) - T[0, 3], float(y) - T[1, 3], float(z) - T[2, 3]
-            R = T[:3, :3]
+        if not return_mask and np.ndim(point) == 1 and len(point) == 3:
+            # one point: scalar floats, no numpy temporaries (the cost of one placement)
+            (a, b, c, tx), (d, e, f, ty), (g, h, i, tz), _ = T.tolist()
+            try:
+                px, py, pz = float(point[0]) - tx, float(point[1]) - ty, float(point[2]) - tz
+            except (TypeError, ValueError):
+                px = py = pz = math.nan
             out = aim_one_in_flange(
-                px * R[0, 0] + py * R[1, 0] + pz * R[2, 0],
-                px * R[0, 1] + py * R[1, 1] + pz * R[2, 1],
-                px * R[0, 2] + py * R[1, 2] + pz * R[2, 2],
+                px * a + py * d + pz * g,
+                px * b + py * e + pz * h,
+                px * c + py * f + pz * i,
                 self.head_geometry,
             )
             if out is not None:
