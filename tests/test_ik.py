@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from puma_head import NULLTOOL, Loc, Robot, base_from_val, matrix_from_loc
 from puma_head.exceptions import BadInput, OutsideLimits, Unreachable
@@ -273,3 +275,22 @@ def test_ik_returns_the_same_solutions_as_roboticstoolbox(rtb_puma, robots, rng)
             else:
                 assert not match
         assert {o.config for o in ours} == theirs
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6))
+def test_ik_property_every_solution_reaches_the_pose(fractions) -> None:
+    """Hypothesis: for any in-limit joints, IK finds them and every answer reaches the pose.
+
+    ``near=q`` keeps J4 at the wrist singularity (J5 = 0), where only J4 + J6 is determined.
+    """
+    robot = _ROBOTS["puma761" if fractions[0] > 0.5 else "puma560"]
+    q = robot.lower[:6] + np.asarray(fractions) * (robot.upper[:6] - robot.lower[:6])
+    T = robot.placement("t6", q)
+    sols = robot.ik(robot.loc(q), near=q)
+    assert len(sols) and np.abs(sols[0] - q).max() < 1e-6
+    for s in sols:
+        assert np.abs(robot.placement("t6", s) - T).max() < 1e-6
+
+
+_ROBOTS = {a: Robot(a) for a in ("puma560", "puma761")}

@@ -185,6 +185,15 @@ def test_flange_from_loc_equals_the_model(robot: Robot, rng: np.random.Generator
             np.testing.assert_allclose(T, robot.placement("flange", q), atol=1e-9)
 
 
+def test_flange_from_loc_takes_a_stack(robot: Robot, rng: np.random.Generator) -> None:
+    qs = random_q(robot, rng, 30)
+    locs = np.array([robot.loc(q) for q in qs])
+    T = flange_from_loc(locs.reshape(5, 6, 6))
+    assert T.shape == (5, 6, 4, 4)
+    for k, q in enumerate(qs):
+        np.testing.assert_allclose(T.reshape(-1, 4, 4)[k], robot.placement("flange", q), atol=1e-9)
+
+
 def test_flange_tool_makes_tool_the_flange(robot: Robot, rng: np.random.Generator) -> None:
     robot2 = Robot(robot.arm, tool=FLANGE_TOOL)
     q = random_q(robot, rng)

@@ -27,7 +27,6 @@ ARM_JOINTS = ("j1", "j2", "j3", "j4", "j5", "j6")
 HEAD_JOINTS = ("altitude", "azimuth_left", "azimuth_right")
 _CONFIG_WORDS = {"LEFTY", "RIGHTY", "ABOVE", "BELOW", "FLIP", "NOFLIP"}
 
-_TWO_PI = 2.0 * math.pi
 _ZERO6 = np.zeros(6)
 #: The default head angles (0, 0, 0) [rad], an array so that calls skip a conversion.
 HEAD_ZERO = np.zeros(3)
