@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 CMD = [sys.executable, "-m", "puma_head.cli"]
 
@@ -248,3 +250,59 @@ def test_view_serves_and_prints_its_url() -> None:
     res = run("view", "--seconds", "0.5")
     assert res.returncode == 0, res.stderr
     assert "viewer at http://127.0.0.1:" in res.stdout
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(
+        st.sampled_from(
+            [
+                "fk",
+                "ik",
+                "loc",
+                "aim",
+                "project",
+                "triangulate",
+                "--joints",
+                "--head",
+                "--tool",
+                "--json",
+                "--arm",
+                "puma761",
+                "--matrix",
+                "--method",
+                "pinv",
+                "0",
+                "1.5",
+                "-90",
+                "nan",
+                "inf",
+                "1e400",
+                "x",
+                "TRANS(1,2,3,4,5,6)",
+                "700",
+                "1700",
+                "1200",
+                "255",
+            ]
+        ),
+        min_size=1,
+        max_size=14,
+    )
+)
+def test_cli_never_shows_a_traceback(argv: list[str]) -> None:
+    """Whatever is typed: exit 0 or 2, and at most one line on stderr."""
+    import contextlib
+    import io
+
+    from puma_head.cli import main
+
+    err, out = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+        try:
+            code = main(argv)
+        except SystemExit as exc:  # argparse's --help
+            code = int(exc.code or 0)
+    assert code in (0, 2), (argv, err.getvalue())
+    assert "Traceback" not in err.getvalue()
+    assert len(err.getvalue().strip().splitlines()) <= 1

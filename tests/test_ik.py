@@ -156,6 +156,8 @@ def test_configuration_not_available(robot: Robot) -> None:
             robot.ik_or_raise(loc, config=sorted(missing)[0])
     with pytest.raises(BadInput, match="unknown VAL configuration word"):
         robot.ik(loc, config="LEFTY SIDEWAYS")
+    with pytest.raises(BadInput, match="config must be a string of VAL words, got int"):
+        robot.ik(loc, config=3)
 
 
 def test_ik_bad_input(robot: Robot) -> None:

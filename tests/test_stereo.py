@@ -214,3 +214,17 @@ def test_noise_study_reproduces_the_reports_figures() -> None:
     assert s["x_err_1deg"][1] == pytest.approx(14.4, abs=0.5)  # report: ~20 mm
     assert s["depth_err_1deg"][1] > 300  # what the report does not say
     assert np.all(np.diff(s["depth_std_cov"]) > 0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"min_angle": -1.0}, r"min_angle must be in \[0, pi/2\)"),
+        ({"sigma": float("nan")}, "sigma must be a finite, non-negative number"),
+        ({"on_degenerate": "ignore"}, "on_degenerate must be one of 'raise', 'nan'"),
+    ],
+)
+def test_bad_options(kwargs, match: str) -> None:
+    CL, CR = rig(True)
+    with pytest.raises(BadInput, match=match):
+        triangulate([300.0, 255.0], [200.0, 255.0], CL, CR, **kwargs)

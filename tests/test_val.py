@@ -241,6 +241,8 @@ def test_loc_parse_errors(text: str, match: str) -> None:
 def test_jntang_parse_error() -> None:
     with pytest.raises(BadInput, match="as a JntAng"):
         JntAng.parse("#PPOINT(1, 2)")
+    with pytest.raises(BadInput, match="Loc.parse takes text, got int"):
+        Loc.parse(650)
 
 
 @pytest.mark.parametrize(

@@ -455,6 +455,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    except Exception as exc:  # a bug: still one line, but say so
+        print(
+            f"{cmd}: internal error ({type(exc).__name__}): {exc}; please report it",
+            file=sys.stderr,
+        )
+        return 70
     return 0
 
 

@@ -374,6 +374,8 @@ class Robot:
             q_near = as_array(near, "near", (6,))
             if q_near.ndim != 1:
                 raise BadInput(f"near must have shape (6,), got {q_near.shape}")
+        if config is not None and not isinstance(config, str):
+            raise BadInput(f"config must be a string of VAL words, got {type(config).__name__}")
         want = set(config.upper().split()) if config else None
         if want and want - _CONFIG_WORDS:
             raise BadInput(

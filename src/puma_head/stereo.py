@@ -9,6 +9,7 @@ the numbers small and the normal equations well scaled.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -108,6 +109,10 @@ def triangulate(
     """
     choice(method, "method", METHODS)
     choice(on_degenerate, "on_degenerate", ("raise", "nan"))
+    if not (isinstance(min_angle, int | float) and 0.0 <= min_angle < np.pi / 2):
+        raise BadInput(f"min_angle must be in [0, pi/2) [rad], got {min_angle!r}")
+    if not (isinstance(sigma, int | float) and math.isfinite(sigma) and sigma >= 0.0):
+        raise BadInput(f"sigma must be a finite, non-negative number [px], got {sigma!r}")
     single = np.ndim(px_left) == 1 and np.ndim(px_right) == 1
     pl, pr = _pixels(px_left, "px_left"), _pixels(px_right, "px_right")
     if pl.shape != pr.shape:

@@ -41,6 +41,8 @@ _NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 
 
 def _parse_six(text: str, keyword: str, cls_name: str) -> list[float]:
+    if not isinstance(text, str):
+        raise BadInput(f"{cls_name}.parse takes text, got {type(text).__name__}")
     pattern = rf"^\s*(?:{keyword})?\s*\(?\s*(.*?)\s*\)?\s*$"
     m = re.match(pattern, text, flags=re.IGNORECASE)
     body = m.group(1) if m else ""
