@@ -173,8 +173,9 @@ class Scene:
             self.viewer["fixation"].set_transform(Tf)
         if points is not None:
             pts = np.atleast_2d(np.asarray(points, dtype=float)) / 1000.0
+            amber = np.tile(np.array([[0.88], [0.63], [0.0]]), (1, len(pts)))
             self.viewer["points"].set_object(
-                mg.PointsGeometry(pts.T), mg.PointsMaterial(size=0.02, color=0xE0A000)
+                mg.PointsGeometry(pts.T, color=amber), mg.PointsMaterial(size=0.02)
             )
 
     def static_html(self) -> str:
