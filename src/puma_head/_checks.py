@@ -100,3 +100,15 @@ def invert(T: np.ndarray) -> np.ndarray:
     out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
     out[..., 3, 3] = 1.0
     return out
+
+
+def indices_text(mask: np.ndarray, limit: int = 10) -> str:
+    """The indices where ``mask`` is true, for an error message: "1, 2, ... (37 in all)"."""
+    idx = np.flatnonzero(mask)
+    s = ", ".join(str(i) for i in idx[:limit])
+    return s + (f", ... ({idx.size} in all)" if idx.size > limit else "")
+
+
+def skew(p: np.ndarray) -> np.ndarray:
+    """(3, 3) [p]x, the cross-product matrix of a 3-vector p: [p]x v = p x v."""
+    return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])

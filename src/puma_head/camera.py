@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from . import _kernels
-from ._checks import as_array
+from ._checks import as_array, indices_text
 from .description import head_config
 from .exceptions import BadInput, BehindCamera
 
@@ -30,12 +30,6 @@ MEASURED_PIXELS_PER_DEGREE = (
     float(_CAM["x_pixels_per_degree"]),
     float(_CAM["y_pixels_per_degree"]),
 )
-
-
-def _indices(mask: np.ndarray, limit: int = 10) -> str:
-    idx = np.flatnonzero(mask)
-    s = ", ".join(str(i) for i in idx[:limit])
-    return s + (f", ... ({idx.size} in all)" if idx.size > limit else "")
 
 
 class Camera:
@@ -108,7 +102,7 @@ class Camera:
             out, valid = self._project_numpy(p)
         if not return_mask and not valid.all():
             raise BehindCamera(
-                f"point(s) at or behind the lens plane (z <= 0): index {_indices(~valid)}",
+                f"point(s) at or behind the lens plane (z <= 0): index {indices_text(~valid)}",
                 np.flatnonzero(~valid),
             )
         return (out, valid) if return_mask else out

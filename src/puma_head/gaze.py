@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from ._checks import as_array, choice
+from ._checks import as_array, choice, skew
 from .exceptions import BadInput, SingularityWarning
 from .head import EYES
 from .val import Loc, loc_from_matrix, matrix_from_loc
@@ -45,10 +45,6 @@ WRIST_WARN = math.sin(math.radians(5.0))
 ELBOW_WARN = math.sin(math.radians(5.0))
 #: The wrist centre closer than this [mm] to the shoulder singularity warns.
 SHOULDER_WARN_MM = 50.0
-
-
-def _skew(p: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
 
 
 def image_jacobian(robot: Robot, point: Any, q: Any, head: Any, eye: str) -> np.ndarray:
@@ -77,7 +73,7 @@ def image_jacobian(robot: Robot, point: Any, q: Any, head: Any, eye: str) -> np.
     R, t = M.rotation, M.translation * 1000.0
     p_c = R.T @ (p - t)
     J6 = J6[:, robot._vidx]
-    dp = -1000.0 * J6[:3] + _skew(p_c) @ J6[3:]  # [mm/rad]
+    dp = -1000.0 * J6[:3] + skew(p_c) @ J6[3:]  # [mm/rad]
     return robot.camera.project_jacobian(p_c) @ dp
 
 
@@ -236,7 +232,7 @@ def remote_tool(robot: Robot, point: Any, q: Any) -> Loc:
 
 def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     a = axis / np.linalg.norm(axis)
-    K = _skew(a)
+    K = skew(a)
     R = np.eye(4)
     R[:3, :3] = np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
     return R

@@ -16,6 +16,7 @@ Both cameras get the same phi: their CamAxis points lie on the one pitch axis.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -55,6 +56,11 @@ class HeadGeometry:
     upper: tuple[float, float, float]
 
     @classmethod
+    def default(cls) -> HeadGeometry:
+        """The head of ``urdf/config/rochester_head.yaml``, parsed once per process."""
+        return _default_geometry()
+
+    @classmethod
     def from_config(cls) -> HeadGeometry:
         """Read ``urdf/config/rochester_head.yaml``."""
         cfg = head_config()
@@ -75,6 +81,11 @@ class HeadGeometry:
         return self.left if choice(eye, "eye", EYES) == "left" else self.right
 
 
+@functools.cache
+def _default_geometry() -> HeadGeometry:
+    return HeadGeometry.from_config()
+
+
 def campos_from_angles(
     phi: Any, theta: Any, eye: str, geometry: HeadGeometry | None = None
 ) -> np.ndarray:
@@ -92,7 +103,7 @@ def campos_from_angles(
     Returns:
         (..., 4, 4) [mm].
     """
-    g = geometry or HeadGeometry.from_config()
+    g = geometry or HeadGeometry.default()
     ph = np.asarray(phi, dtype=float)
     th = np.asarray(theta, dtype=float)
     ph, th = np.broadcast_arrays(ph, th)
@@ -129,7 +140,7 @@ def angles_from_campos(
         NotAHeadPose: no (phi, theta) of this eye gives T (e.g. a rolled camera or a wrong
             offset); the message gives the distance.
     """
-    g = geometry or HeadGeometry.from_config()
+    g = geometry or HeadGeometry.default()
     E = as_array(T, "CamPos", (4, 4))
     check_rigid(E, "CamPos")
     phi = np.arctan2(E[..., 2, 1], E[..., 1, 1])
@@ -162,7 +173,7 @@ def aim_in_flange(
         CannotAim: a point within |ALT_OFFSET| of the pitch axis, behind the head, closer
             than the lens, or needing head angles outside the limits.
     """
-    g = geometry or HeadGeometry.from_config()
+    g = geometry or HeadGeometry.default()
     p = as_array(points, "point", (3,))
     y = p[..., 1] - g.neck  # from the pitch axis, which holds both CamAxis points
     z = p[..., 2]

@@ -146,7 +146,7 @@ class Robot:
         self.data = self.model.createData()
         self._q = pin.neutral(self.model)
         self.camera = Camera()
-        self.head_geometry = HeadGeometry.from_config()
+        self.head_geometry = HeadGeometry.default()
         self._identity_order = bool(np.all(self._qidx == np.arange(self.model.nq)))
 
     # ----------------------------------------------------------------- TOOL and BASE

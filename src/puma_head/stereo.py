@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import _kernels
-from ._checks import as_array, check_rigid, choice, invert
+from ._checks import as_array, check_rigid, choice, indices_text, invert, skew
 from .camera import Camera
 from .exceptions import BadInput, BehindCamera, ParallelRays
 
@@ -24,12 +24,6 @@ __all__ = ["METHODS", "fundamental_matrix", "triangulate", "triangulate_views"]
 METHODS = ("pinv", "midpoint", "optimal")
 #: Default smallest angle between two rays [rad] that still gives a depth (about 0.2").
 MIN_RAY_ANGLE = 1e-6
-
-
-def _indices(mask: np.ndarray, limit: int = 10) -> str:
-    idx = np.flatnonzero(mask)
-    s = ", ".join(str(i) for i in idx[:limit])
-    return s + (f", ... ({idx.size} in all)" if idx.size > limit else "")
 
 
 def _pose(T: Any, name: str) -> np.ndarray:
@@ -55,7 +49,7 @@ def fundamental_matrix(
     T_lr = invert(_pose(campos_left, "campos_left")) @ _pose(campos_right, "campos_right")
     R_rl = T_lr[:3, :3].T  # left-camera coordinates to right-camera coordinates
     t_rl = -R_rl @ T_lr[:3, 3]
-    tx = np.array([[0, -t_rl[2], t_rl[1]], [t_rl[2], 0, -t_rl[0]], [-t_rl[1], t_rl[0], 0]])
+    tx = skew(t_rl)
     Kinv = np.linalg.inv(cam.K)
     return Kinv.T @ (tx @ R_rl) @ Kinv
 
@@ -137,12 +131,12 @@ def triangulate(
         if parallel.any():
             raise ParallelRays(
                 f"rays (nearly) parallel, closer than {min_angle:g} rad: pair index "
-                f"{_indices(parallel)}",
+                f"{indices_text(parallel)}",
                 np.flatnonzero(parallel),
             )
         if behind.any():
             raise BehindCamera(
-                f"point(s) triangulate behind a camera: pair index {_indices(behind)}",
+                f"point(s) triangulate behind a camera: pair index {indices_text(behind)}",
                 np.flatnonzero(behind),
             )
     valid = ~(parallel | behind)
@@ -473,7 +467,7 @@ def noise_study(
     """
     from .head import HeadGeometry, aim_in_flange, campos_from_angles
 
-    g = HeadGeometry.from_config()
+    g = HeadGeometry.default()
     cam = Camera()
     rng = np.random.default_rng(seed)
     d = np.asarray(distances, dtype=float)
