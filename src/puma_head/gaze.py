@@ -60,21 +60,33 @@ def image_jacobian(robot: Robot, point: Any, q: Any, head: Any, eye: str) -> np.
     Raises:
         BehindCamera: the point is at or behind the camera's lens plane.
     """
+    J, _ = _image_jacobians(robot, point, q, head, (choice(eye, "eye", EYES),))
+    return J
+
+
+def _image_jacobians(
+    robot: Robot, point: Any, q: Any, head: Any, eyes: tuple[str, ...] = EYES
+) -> tuple[np.ndarray, np.ndarray]:
+    """Stacked image Jacobians (2E, 9) and pixels (E, 2) of the eyes, from one kinematics pass.
+
+    ``computeJointJacobians`` runs the forward kinematics (data.oMi) once for every eye;
+    ``computeFrameJacobian`` alone leaves data.oMi stale, and the frame placements wrong.
+    """
     p = as_array(point, "point", (3,))
     if p.ndim != 1:
         raise BadInput(f"point must have shape (3,), got {p.shape}")
-    fid = robot.frame_id("cam_" + choice(eye, "eye", EYES))
     x = robot._config_vector(q, head)
-    # computeJointJacobians runs the forward kinematics (data.oMi); computeFrameJacobian alone
-    # leaves data.oMi stale, and the frame's placement would be wrong.
     pin.computeJointJacobians(robot.model, robot.data, x)
-    M = pin.updateFramePlacement(robot.model, robot.data, fid)
-    J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL)
-    R, t = M.rotation, M.translation * 1000.0
-    p_c = R.T @ (p - t)
-    J6 = J6[:, robot._vidx]
-    dp = -1000.0 * J6[:3] + skew(p_c) @ J6[3:]  # [mm/rad]
-    return robot.camera.project_jacobian(p_c) @ dp
+    rows, pixels = [], []
+    for eye in eyes:
+        fid = robot.frame_id("cam_" + eye)
+        M = pin.updateFramePlacement(robot.model, robot.data, fid)
+        J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL)[:, robot._vidx]
+        p_c = M.rotation.T @ (p - M.translation * 1000.0)
+        dp = -1000.0 * J6[:3] + skew(p_c) @ J6[3:]  # [mm/rad]
+        rows.append(robot.camera.project_jacobian(p_c) @ dp)
+        pixels.append(robot.camera.project(p_c))
+    return np.vstack(rows), np.array(pixels)
 
 
 class GazeRates(NamedTuple):
@@ -87,10 +99,6 @@ class GazeRates(NamedTuple):
 
     rates: np.ndarray
     residual: float
-
-
-def _stacked(robot: Robot, point: Any, q: Any, head: Any) -> np.ndarray:
-    return np.vstack([image_jacobian(robot, point, q, head, e) for e in EYES])  # (4, 9)
 
 
 def gaze_rates(robot: Robot, point: Any, q: Any, head: Any, qdot: Any) -> GazeRates:
@@ -110,7 +118,7 @@ def gaze_rates(robot: Robot, point: Any, q: Any, head: Any, qdot: Any) -> GazeRa
     qd = as_array(qdot, "qdot", (6,))
     if qd.ndim != 1:
         raise BadInput(f"qdot must have shape (6,), got {qd.shape}")
-    J = _stacked(robot, point, q, head)
+    J, _ = _image_jacobians(robot, point, q, head)
     b = -J[:, :6] @ qd
     rates, *_ = np.linalg.lstsq(J[:, 6:], b, rcond=None)
     return GazeRates(rates, float(np.linalg.norm(J[:, 6:] @ rates - b)))
@@ -125,7 +133,7 @@ def arm_rates_for_head(robot: Robot, point: Any, q: Any, head: Any, head_rates: 
     hd = as_array(head_rates, "head_rates", (3,))
     if hd.ndim != 1:
         raise BadInput(f"head_rates must have shape (3,), got {hd.shape}")
-    J = _stacked(robot, point, q, head)
+    J, _ = _image_jacobians(robot, point, q, head)
     return np.linalg.pinv(J[:, :6]) @ (-J[:, 6:] @ hd)
 
 
@@ -350,12 +358,10 @@ def stabilise(
     target = None
     for k in range(K):  # a time simulation: each step depends on the last
         head[k] = h
-        for e, eye in enumerate(EYES):
-            px[k, e] = robot.project(point, Q[k], h, eye)
+        J, px[k] = _image_jacobians(robot, point, Q[k], h)
         if target is None:
             target = px[0].copy()
         if compensate and k % update_every == 0:
-            J = _stacked(robot, point, Q[k], h)
             ff, *_ = np.linalg.lstsq(J[:, 6:], -J[:, :6] @ Qd[k], rcond=None)
             fb, *_ = np.linalg.lstsq(J[:, 6:], (target - px[k]).ravel(), rcond=None)
             rates = ff + gain * fb

@@ -131,7 +131,8 @@ class Rig:
 
     def campos(self, eye: str) -> np.ndarray:
         """(4, 4) [mm] CamPos: the camera in FLANGE (Hd_CamL_Pos, Hd_CamR_Pos)."""
-        return self.robot.campos(self._head, eye)
+        P = self._placements()
+        return invert(P["flange"]) @ P["cam_" + choice(eye, "eye", ("left", "right"))]
 
     def campos_inv(self, eye: str) -> np.ndarray:
         """(4, 4) [mm] the inverse of CamPos (Hd_CamL_Inv, Hd_CamR_Inv)."""
