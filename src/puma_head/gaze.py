@@ -81,7 +81,7 @@ def _image_jacobians(
     for eye in eyes:
         fid = robot.frame_id("cam_" + eye)
         M = pin.updateFramePlacement(robot.model, robot.data, fid)
-        J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL)[:, robot._vidx]
+        J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL)  # v = (q, head)
         p_c = M.rotation.T @ (p - M.translation * 1000.0)
         dp = -1000.0 * J6[:3] + skew(p_c) @ J6[3:]  # [mm/rad]
         rows.append(robot.camera.project_jacobian(p_c) @ dp)
@@ -196,7 +196,7 @@ def arm_jacobian(robot: Robot, q: Any, frame: str = "tool", *, warn: bool = True
     pin.computeJointJacobians(robot.model, robot.data, x)
     pin.updateFramePlacement(robot.model, robot.data, fid)
     J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL_WORLD_ALIGNED)
-    J = J[:, robot._vidx[:6]].copy()
+    J = J[:, :6].copy()  # the arm's columns
     J[:3] *= 1000.0
     if warn:
         s = singularity(robot, q)

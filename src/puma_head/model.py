@@ -109,11 +109,12 @@ class Robot:
         self.frames: tuple[str, ...] = tuple(self._fid)
         names = ARM_JOINTS + HEAD_JOINTS
         self.joint_names = names
-        ids = [self.model.getJointId(n) for n in names]
-        self._qidx = np.array([self.model.joints[i].idx_q for i in ids])
-        self._vidx = np.array([self.model.joints[i].idx_v for i in ids])
-        self.lower = np.array([self.model.lowerPositionLimit[i] for i in self._qidx])
-        self.upper = np.array([self.model.upperPositionLimit[i] for i in self._qidx])
+        # Pinocchio orders joints depth-first; our description gives j1..j6, altitude,
+        # azimuth_left, azimuth_right, so its q and v vectors are exactly (q, head).
+        order = [self.model.joints[self.model.getJointId(n)].idx_q for n in names]
+        assert order == list(range(9)) and self.model.nv == 9, order
+        self.lower = self.model.lowerPositionLimit.copy()
+        self.upper = self.model.upperPositionLimit.copy()
         k = self.config["kinematics"]
         self.geometry = {n: float(k[f"{n}_mm"]) for n in ("a2", "a3", "d3", "d4", "flange")}
         self._sense = np.array([float(self.config["joints"][j]["sense"]) for j in ARM_JOINTS])
@@ -147,7 +148,6 @@ class Robot:
         self._q = pin.neutral(self.model)
         self.camera = Camera()
         self.head_geometry = HeadGeometry.default()
-        self._identity_order = bool(np.all(self._qidx == np.arange(self.model.nq)))
 
     # ----------------------------------------------------------------- TOOL and BASE
     def _root_frames(self) -> list[tuple[str, int]]:
@@ -221,12 +221,8 @@ class Robot:
             )
         x = self._q
         try:
-            if self._identity_order:
-                x[:6] = qa
-                x[6:] = ha
-            else:
-                x[self._qidx[:6]] = qa
-                x[self._qidx[6:]] = ha
+            x[:6] = qa
+            x[6:] = ha
         except (TypeError, ValueError):
             raise BadInput(f"q and head must be numbers, got {q!r} and {head!r}") from None
         if not math.isfinite(sum(x.tolist())):  # one check for NaN and inf in all nine
