@@ -132,3 +132,10 @@ def test_pixels_per_degree_model_versus_measured() -> None:
     five = np.radians([5.0, 5.0])
     diff = CAM.pixels_from_angles_measured(five) - CAM.pixels_from_angles(five)
     assert 2.0 < diff[0] < 4.0 and 2.0 < diff[1] < 4.5
+
+
+def test_bad_camera_construction() -> None:
+    with pytest.raises(BadInput, match="size positive"):
+        Camera(size=(512, 0))
+    with pytest.raises(BadInput, match=r"center must have shape \(2,\)"):
+        Camera(center=(1.0, 2.0, 3.0))

@@ -189,6 +189,19 @@ def test_urdf_to_stdout_and_folder(tmp_path: Path) -> None:
             "invalid choice",
         ),
         (["nonsense"], None, "invalid choice"),
+        (["loc", "--input", "-"], "# only a comment\n", "-: no rows"),
+        (["loc"], None, r"give a Loc \(six numbers or TRANS\(\.\.\.\)\), --matrix, or --input"),
+        (
+            ["project", "--joints", "0", "0", "0", "0", "0", "0"],
+            None,
+            "give a point X Y Z .mm. or --input FILE",
+        ),
+        (
+            ["triangulate", "--joints", "0", "0", "0", "0", "0", "0", "--input", "-"],
+            "1,2,3\n",
+            r"rows must be xL, yL, xR, yR \[px\], got 3 numbers",
+        ),
+        (["urdf", "--all"], None, "--all writes several files: give --out FOLDER"),
     ],
 )
 def test_bad_input_is_one_line_and_nonzero(args, stdin, match: str) -> None:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import shutil
 import subprocess
 import sys
@@ -185,4 +184,3 @@ def test_wheel_carries_the_description(tmp_path: Path) -> None:
     )
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "TRANS(650, 190.13, 975, 90, -90, 0)"
-    assert io.StringIO(res.stdout).read()

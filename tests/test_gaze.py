@@ -41,6 +41,7 @@ def full_chain_fd(robot: Robot, p, q, head, eye, h=1e-6) -> np.ndarray:
 
 
 def test_image_jacobian_matches_finite_differences(robot: Robot, rng: np.random.Generator) -> None:
+    checked = 0
     for _ in range(40):
         q, head = random_q(robot, rng), random_head(robot, rng) * 0.5
         T = robot.placement("cam_left", q, head)
@@ -53,6 +54,8 @@ def test_image_jacobian_matches_finite_differences(robot: Robot, rng: np.random.
             fd = full_chain_fd(robot, p, q, head, eye)
             assert J.shape == (2, 9)
             assert np.abs(J - fd).max() <= 1e-6 * np.abs(J).max()
+            checked += 1
+    assert checked >= 60  # most of the 80 (pose, eye) pairs see the point
     # the left eye's pixels do not depend on the right azimuth, and vice versa
     p, head = fixation(robot, np.radians([0, -30, 60, 0, 20, 0]))
     q = np.radians([0, -30, 60, 0, 20, 0])
@@ -203,3 +206,14 @@ def test_gaze_bad_input(robot: Robot) -> None:
         robot.image_jacobian([0.0, -2000.0, 0.0], q, np.zeros(3), "left")
     with pytest.raises(BadInput, match="axis a nonzero"):
         orbit(robot, q, Loc(0, 0, 500, 90, -90, 0), [0.0, 0.1], axis=(0, 0, 0))
+
+
+def test_gaze_shapes_are_checked(robot: Robot) -> None:
+    q = np.radians([5, -35, 70, 10, 25, -5])
+    p, head = fixation(robot, q)
+    with pytest.raises(BadInput, match=r"head_rates must have shape \(3,\)"):
+        arm_rates_for_head(robot, p, q, head, np.zeros(2))
+    with pytest.raises(BadInput, match=r"qs and qdots must both be \(K, 6\)"):
+        stabilise(robot, p, np.zeros((5, 6)), np.zeros((4, 6)), head, dt=1e-3)
+    with pytest.raises(BadInput, match="eye must be one of 'left', 'right'"):
+        robot.image_jacobian(p, q, head, "cyclops")

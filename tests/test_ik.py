@@ -151,9 +151,9 @@ def test_configuration_not_available(robot: Robot) -> None:
         for b in ("ABOVE", "BELOW")
         for c in ("FLIP", "NOFLIP")
     } - have
-    if missing:
-        with pytest.raises(Unreachable, match="configuration not available"):
-            robot.ik_or_raise(loc, config=sorted(missing)[0])
+    assert missing  # J5 = +30 deg: the LEFTY FLIP wrists fall outside the limits
+    with pytest.raises(Unreachable, match="configuration not available"):
+        robot.ik_or_raise(loc, config=sorted(missing)[0])
     with pytest.raises(BadInput, match="unknown VAL configuration word"):
         robot.ik(loc, config="LEFTY SIDEWAYS")
     with pytest.raises(BadInput, match="config must be a string of VAL words, got int"):
@@ -296,3 +296,19 @@ def test_ik_property_every_solution_reaches_the_pose(fractions) -> None:
 
 
 _ROBOTS = {a: Robot(a) for a in ("puma560", "puma761")}
+
+
+def test_base_and_tool_bad_input(robot: Robot) -> None:
+    from puma_head.exceptions import NotRigid
+
+    sheared = np.eye(4)
+    sheared[0, 1] = 0.2
+    with pytest.raises(NotRigid, match="base is not rigid"):
+        Robot(robot.arm, base=sheared)
+    with pytest.raises(BadInput, match=r"base must have shape \(4, 4\)"):
+        Robot(robot.arm, base=np.stack([np.eye(4)] * 2))
+    r = Robot(robot.arm)
+    with pytest.raises(BadInput, match=r"tool must be one Loc of shape \(6,\)"):
+        r.set_tool(np.zeros((2, 6)))
+    with pytest.raises(BadInput, match=r"tool must be one Loc of shape \(6,\)"):
+        r.ik(r.loc(np.zeros(6)), tool=np.zeros((2, 6)))

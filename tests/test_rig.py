@@ -169,3 +169,10 @@ def test_state_dump(rig: Rig) -> None:
     ):
         assert needle in text
     assert "Rig(arm='puma761'" in repr(rig)
+
+
+def test_rig_bad_eye(rig: Rig) -> None:
+    with pytest.raises(BadInput, match="eye must be one of 'left', 'right', got 'both'"):
+        rig.camera_pose("both")
+    with pytest.raises(BadInput, match="eye must be one of"):
+        rig.campos("both")

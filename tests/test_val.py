@@ -281,3 +281,8 @@ def test_loc_from_matrix_rejects_non_rigid() -> None:
         loc_from_matrix(np.full((4, 4), np.nan))
     # NotRigid is a BadInput is a ValueError: users can catch either.
     assert issubclass(NotRigid, ValueError)
+
+
+def test_flange_from_loc_takes_one_tool() -> None:
+    with pytest.raises(BadInput, match=r"tool must be one Loc of shape \(6,\)"):
+        flange_from_loc(INIT, tool=np.zeros((2, 6)))
