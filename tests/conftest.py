@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from puma_head import Robot
 
@@ -62,3 +65,24 @@ def Tr(x: float, y: float, z: float) -> np.ndarray:
     T = np.eye(4)
     T[:3, 3] = (x, y, z)
     return T
+
+
+# ------------------------------------------------------------------------- Hypothesis
+# "dev" (local default): a fresh random search each run, failures kept in .hypothesis/.
+# "ci" (when CI is set): derandomised, so a submission cannot go red by luck of the draw,
+#   with twice the examples and no database.
+# "stress": random, no database, twenty times the examples (see docs/testing.md).
+# PUMA_HEAD_HYPOTHESIS=dev|ci|stress overrides the choice.
+_SCALE = {"dev": 1, "ci": 2, "stress": 20}
+settings.register_profile("dev", deadline=None)
+settings.register_profile("ci", deadline=None, derandomize=True, database=None, print_blob=True)
+settings.register_profile("stress", deadline=None, database=None, print_blob=True)
+PROFILE = os.environ.get("PUMA_HEAD_HYPOTHESIS") or ("ci" if os.environ.get("CI") else "dev")
+if PROFILE not in _SCALE:
+    raise ValueError(f"PUMA_HEAD_HYPOTHESIS must be one of {sorted(_SCALE)}, got {PROFILE!r}")
+settings.load_profile(PROFILE)
+
+
+def examples(n: int) -> int:
+    """A property test's example count, scaled by the Hypothesis profile."""
+    return n * _SCALE[PROFILE]

@@ -11,6 +11,8 @@ from puma_head.camera import MEASURED_PIXELS_PER_DEGREE, Camera
 from puma_head.description import head_config
 from puma_head.exceptions import BadInput, BehindCamera
 
+from .conftest import examples
+
 CAM = Camera()
 
 
@@ -40,7 +42,7 @@ def test_axes_right_and_down() -> None:
 coords = st.floats(-3000, 3000, allow_nan=False)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300))
 @given(coords, coords, st.floats(1.0, 5000.0))
 def test_project_and_rays_are_inverse(x: float, y: float, z: float) -> None:
     p = np.array([x, y, z])
@@ -48,7 +50,7 @@ def test_project_and_rays_are_inverse(x: float, y: float, z: float) -> None:
     np.testing.assert_allclose(ray, p / np.linalg.norm(p), atol=1e-9)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200))
 @given(st.floats(-1000, 1500), st.floats(-1000, 1500))
 def test_rays_then_project_returns_the_pixel(u: float, v: float) -> None:
     px = np.array([u, v])

@@ -13,6 +13,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from .conftest import examples
+
 CMD = [sys.executable, "-m", "puma_head.cli"]
 
 
@@ -265,7 +267,7 @@ def test_view_serves_and_prints_its_url() -> None:
     assert "viewer at http://127.0.0.1:" in res.stdout
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=examples(60), suppress_health_check=[HealthCheck.too_slow])
 @given(
     st.lists(
         st.sampled_from(

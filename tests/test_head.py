@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from puma_head import Robot
 from puma_head.exceptions import BadInput, CannotAim, NotRigid
@@ -17,7 +19,7 @@ from puma_head.head import (
     campos_from_angles,
 )
 
-from .conftest import Rx, Ry, Tr, random_head, random_q
+from .conftest import Rx, Ry, Tr, examples, random_head, random_q
 
 G = HeadGeometry.from_config()
 
@@ -98,10 +100,52 @@ def test_batched_aim_equals_single(robot: Robot, rng: np.random.Generator) -> No
     np.testing.assert_allclose(px_l, [[255.0, 255.0]], atol=1e-6)
 
 
-def test_both_cameras_share_phi_and_verge(rng: np.random.Generator) -> None:
+def _pixel(p_f: np.ndarray, phi: float, theta: float, eye: str) -> np.ndarray:
+    from puma_head.camera import Camera
+
+    C = campos_from_angles(phi, theta, eye)
+    return Camera().project((p_f - C[:3, 3]) @ C[:3, :3])
+
+
+def test_one_shared_phi_centres_the_point_in_both_eyes(rng: np.random.Generator) -> None:
+    """The platform has one pitch: the phi aim returns must centre the point in each eye."""
+    P = np.column_stack(
+        [rng.uniform(-400, 600, 300), rng.uniform(-900, 600, 300), rng.uniform(400, 4000, 300)]
+    )
+    A = aim_in_flange(P)
+    for p, (phi, th_l, th_r) in zip(P, A):
+        np.testing.assert_allclose(_pixel(p, phi, th_l, "left"), [255, 255], atol=1e-7)
+        np.testing.assert_allclose(_pixel(p, phi, th_r, "right"), [255, 255], atol=1e-7)
     a = aim_in_flange([69.85, 0.0, 1500.0])  # straight ahead between the eyes
     assert a[1] == pytest.approx(-a[2])  # symmetric vergence
     assert a[1] > 0  # the left eye turns right, toward the midline
+
+
+@settings(max_examples=examples(300))
+@given(
+    st.floats(-1500.0, 1500.0),
+    st.floats(-1500.0, 1500.0),
+    st.floats(-500.0, 5000.0),
+    st.sampled_from(["scalar", "batch"]),
+)
+def test_aim_property_centres_or_says_why(x: float, y: float, z: float, path: str) -> None:
+    """Hypothesis: any FLANGE point is either centred in both eyes or refused by CannotAim."""
+    p = np.array([x, y, z])
+    robot = _PUMA761
+    q = np.zeros(6)
+    T = robot.placement("flange", q)
+    p_lab = T[:3, :3] @ p + T[:3, 3]
+    try:
+        a = robot.aim(p_lab, q) if path == "scalar" else robot.aim(p_lab[None], q)[0]
+    except CannotAim as exc:
+        assert exc.reason
+        return
+    assert np.all(a >= robot.lower[6:]) and np.all(a <= robot.upper[6:])
+    for eye, k in (("left", 1), ("right", 2)):
+        np.testing.assert_allclose(_pixel(p, a[0], a[k], eye), [255, 255], atol=1e-6)
+
+
+_PUMA761 = Robot("puma761")
 
 
 def printed_section_10(p: np.ndarray, eye: str) -> tuple[float, float]:
@@ -160,6 +204,75 @@ def test_aim_closer_than_the_lens() -> None:
         aim_in_flange((G.left, G.neck, 20.0))
     with pytest.raises(CannotAim, match="closer to a camera's yaw axis than its lens"):
         aim_in_flange(p)
+
+
+@pytest.mark.parametrize("eye", ["left", "right"])
+def test_closer_than_the_lens_is_measured_in_the_eyes_own_plane(
+    robots: dict[str, Robot], eye: str
+) -> None:
+    """FLANGE z = 70 mm is beyond AZ_OFFSET, but the eye's own z after the pitch is 25.7 mm.
+
+    On the pitch axis's level, h = 70 > |ALT|: phi turns the platform by asin(65.1 / 70), and
+    the point lies sqrt(70^2 - 65.1^2) = 25.7 mm in front of the yaw axis, inside the 34.9 mm
+    to the lens. Checking FLANGE z (70) instead would aim the eye at a point behind its lens.
+    """
+    p_f = np.array([G.eye_x(eye), G.neck, 70.0])
+    assert p_f[2] > G.az and math.sqrt(70.0**2 - G.alt**2) < G.az
+    match = "closer to a camera's yaw axis than its lens"
+    with pytest.raises(CannotAim, match=match):
+        aim_in_flange(p_f)
+    robot = robots["puma761"]
+    q = np.radians([0, -30, 60, 0, 20, 0])
+    T = robot.placement("flange", q)
+    p = T[:3, :3] @ p_f + T[:3, 3]
+    with pytest.raises(CannotAim, match=match):
+        robot.aim(p, q)  # the scalar path
+    with pytest.raises(CannotAim, match=match):
+        robot.aim(p[None], q)  # the batch path
+    # With the default limits the other eye would also have to turn ~80 deg; widen them, so
+    # that only the lens check stands between this point and a (wrong) answer.
+    import dataclasses
+
+    wide = Robot("puma761")
+    wide.head_geometry = dataclasses.replace(G, lower=(-3.0,) * 3, upper=(3.0,) * 3)
+    p_f = np.array([G.eye_x(eye), G.neck - 30.0, 62.0])  # phi ~ -45 deg, own z ~ 22 mm
+    p = T[:3, :3] @ p_f + T[:3, 3]
+    for point in (p, p[None]):
+        with pytest.raises(CannotAim, match=match):
+            wide.aim(point, q)
+
+
+@pytest.mark.parametrize("rel", [-1e-9, 0.0, 1e-15, 1e-12, 1e-9, 1e-6, 1e-3])
+def test_aim_as_h_approaches_alt_offset(robots: dict[str, Robot], rel: float) -> None:
+    """h -> |ALT| from either side: a clear CannotAim (never NaN, a warning or a ValueError)."""
+    d = abs(G.alt)
+    h = d * (1.0 + rel)
+    for ang in (0.0, 0.3, -0.3):  # directions around the pitch axis, in front of the head
+        p_f = np.array([G.left, G.neck - h * math.sin(ang), h * math.cos(ang)])
+        with pytest.raises(CannotAim, match=r"ALT_OFFSET|closer to a camera's yaw axis"):
+            aim_in_flange(p_f)
+        angles, valid = aim_in_flange(p_f[None], return_mask=True)
+        assert not valid[0] and np.isnan(angles).all()
+        robot = robots["puma761"]
+        T = robot.placement("flange", np.zeros(6))
+        with pytest.raises(CannotAim):
+            robot.aim(T[:3, :3] @ p_f + T[:3, 3], np.zeros(6))
+
+
+def test_aim_just_beyond_the_lens_still_centres() -> None:
+    """The nearest aimable points: the eye's own depth just past AZ_OFFSET.
+
+    So close, the other eye would turn ~80 deg: widen the limits to see the geometry alone.
+    """
+    import dataclasses
+
+    wide = dataclasses.replace(G, lower=(-3.0, -3.0, -3.0), upper=(3.0, 3.0, 3.0))
+    for eye in ("left", "right"):
+        for zr in (G.az + 1e-6, G.az + 1e-3, G.az + 1.0):
+            p_f = np.array([G.eye_x(eye), G.neck + G.alt, zr])  # phi = 0 looks at it
+            a = aim_in_flange(p_f, wide)
+            k = 1 if eye == "left" else 2
+            np.testing.assert_allclose(_pixel(p_f, a[0], a[k], eye), [255, 255], atol=1e-6)
 
 
 def test_aim_bad_input(robot: Robot) -> None:

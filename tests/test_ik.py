@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from puma_head import NULLTOOL, Loc, Robot, base_from_val, matrix_from_loc
 from puma_head.exceptions import BadInput, OutsideLimits, Unreachable
 
-from .conftest import random_q
+from .conftest import examples, random_q
 
 
 def wrap(a: np.ndarray) -> np.ndarray:
@@ -279,23 +281,157 @@ def test_ik_returns_the_same_solutions_as_roboticstoolbox(rtb_puma, robots, rng)
         assert {o.config for o in ours} == theirs
 
 
-@settings(max_examples=200, deadline=None)
-@given(st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6))
-def test_ik_property_every_solution_reaches_the_pose(fractions) -> None:
-    """Hypothesis: for any in-limit joints, IK finds them and every answer reaches the pose.
+_ROBOTS = {a: Robot(a) for a in ("puma560", "puma761")}
+
+
+def _assert_fk_ik_fk(robot: Robot, q: np.ndarray) -> None:
+    """IK of FK(q) contains q, stays inside the limits, and every answer reaches the pose.
 
     ``near=q`` keeps J4 at the wrist singularity (J5 = 0), where only J4 + J6 is determined.
     """
-    robot = _ROBOTS["puma761" if fractions[0] > 0.5 else "puma560"]
-    q = robot.lower[:6] + np.asarray(fractions) * (robot.upper[:6] - robot.lower[:6])
     T = robot.placement("t6", q)
     sols = robot.ik(robot.loc(q), near=q)
-    assert len(sols) and np.abs(sols[0] - q).max() < 1e-6
+    assert len(sols), f"no solution for in-limit q = {np.degrees(q).tolist()} deg"
+    assert np.abs(sols[0] - q).max() < 1e-6, np.degrees(q).tolist()
+    assert np.all(sols >= robot.lower[:6]) and np.all(sols <= robot.upper[:6])
     for s in sols:
-        assert np.abs(robot.placement("t6", s) - T).max() < 1e-6
+        T_s = robot.placement("t6", s)
+        assert np.abs(T_s[:3, 3] - T[:3, 3]).max() < 1e-6
+        assert np.abs(T_s[:3, :3] - T[:3, :3]).max() < 1e-9
 
 
-_ROBOTS = {a: Robot(a) for a in ("puma560", "puma761")}
+@settings(max_examples=examples(200))
+@given(st.sampled_from(sorted(_ROBOTS)), st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6))
+# found by the random search: the 761's wrist centre on the shoulder singularity with J1 at
+# its limit (r^2 - d3^2 ~ 7e-12 mm^2 made J1 2e-8 rad too large, and it was thrown out)
+@example("puma761", [1.0, 0.5, 0.5, 0.0, 0.0, 0.0])
+def test_ik_property_every_solution_reaches_the_pose(arm: str, fractions) -> None:
+    """Hypothesis: for any in-limit joints, IK finds them and every answer reaches the pose."""
+    robot = _ROBOTS[arm]
+    q = robot.lower[:6] + np.asarray(fractions) * (robot.upper[:6] - robot.lower[:6])
+    _assert_fk_ik_fk(robot, q)
+
+
+def test_the_shrunk_example_is_found_and_clipped_into_the_limits() -> None:
+    robot = _ROBOTS["puma761"]
+    q = np.radians([160, -90, 90, -110, -100, -266])
+    sol = robot.ik_or_raise(robot.loc(q), near=q)
+    np.testing.assert_allclose(sol.q, q, atol=1e-9)
+    robot.check_limits(sol.q)  # clipped: exactly within, not 1e-9 past
+
+
+def _box_edges(robot: Robot) -> np.ndarray:
+    """Every corner of the joint box, and five points along each of its 192 edges."""
+    lo, hi = robot.lower[:6], robot.upper[:6]
+    rows = [np.where(bits, hi, lo) for bits in itertools.product((0, 1), repeat=6)]
+    for i in range(6):
+        for bits in itertools.product((0, 1), repeat=5):
+            corner = np.where(np.insert(np.array(bits), i, 0), hi, lo)
+            for f in (0.1, 0.3, 0.5, 0.7, 0.9):
+                q = corner.copy()
+                q[i] = lo[i] + f * (hi[i] - lo[i])
+                rows.append(q)
+    return np.array(rows)
+
+
+def _at_one_limit(robot: Robot, rng: np.random.Generator, n: int = 40) -> np.ndarray:
+    """Each joint exactly at each of its limits, the others random."""
+    rows = []
+    for i in range(6):
+        for bound in (robot.lower[i], robot.upper[i]):
+            q = random_q(robot, rng, n)
+            q[:, i] = bound
+            rows.append(q)
+    return np.concatenate(rows)
+
+
+def _wrist_straight(robot: Robot, rng: np.random.Generator, n: int = 200) -> np.ndarray:
+    q = random_q(robot, rng, n)
+    q[:, 4] = 0.0
+    q[: n // 4, 3] = robot.lower[3]  # J4 at a limit too
+    q[n // 4 : n // 2, 5] = robot.upper[5]
+    return q
+
+
+def _elbow_stretched(robot: Robot, rng: np.random.Generator, n: int = 200) -> np.ndarray:
+    g = robot.geometry
+    q = random_q(robot, rng, n)
+    q[:, 2] = np.pi / 2 + np.arctan2(g["a3"], g["d4"])  # wrist centre in line with the upper arm
+    q[: n // 4, 1] = robot.lower[1]
+    q[n // 4 : n // 2, 1] = robot.upper[1]
+    return q[(q[:, 2] >= robot.lower[2]) & (q[:, 2] <= robot.upper[2])]
+
+
+def _on_shoulder_circle(robot: Robot, rng: np.random.Generator, n: int = 400) -> np.ndarray:
+    """The wrist centre on the shoulder-offset circle (u = 0: LEFTY and RIGHTY meet).
+
+    In link 1's frame the wrist centre's reach is a2 c2 - a3 c23 + d4 s23; set it to 0.
+    """
+    g = robot.geometry
+    L, off = np.hypot(g["a3"], g["d4"]), np.arctan2(g["a3"], g["d4"])
+    q = random_q(robot, rng, n)
+    q[: n // 8, 0] = robot.upper[0]
+    q[n // 8 : n // 4, 0] = robot.lower[0]
+    # and the wrist in a corner of its limits, where J1's rounding would push it out
+    corner = rng.integers(0, 2, (n // 2, 3)).astype(bool)
+    q[: n // 2, 3:] = np.where(corner, robot.upper[3:6], robot.lower[3:6])
+    v = -g["a2"] * np.cos(q[:, 1]) / L
+    q, v = q[np.abs(v) <= 1], v[np.abs(v) <= 1]
+    rows = []
+    for branch in (np.arcsin(v), np.pi - np.arcsin(v)):  # d4 s23 - a3 c23 = L sin(q23 - off)
+        qb = q.copy()
+        q3 = (branch + off - qb[:, 1] + np.pi) % (2 * np.pi) - np.pi
+        qb[:, 2] = np.where(q3 < robot.lower[2], q3 + 2 * np.pi, q3)
+        rows.append(qb[(qb[:, 2] >= robot.lower[2]) & (qb[:, 2] <= robot.upper[2])])
+    return np.concatenate(rows)
+
+
+def _t6_on_the_j1_axis(robot: Robot, rng: np.random.Generator, n: int = 100) -> np.ndarray:
+    """Joints that put T6's origin on the J1 axis (x = y = 0), found by IK itself.
+
+    Only an arm whose flange is longer than its shoulder offset d3 can do it (the 761); the
+    560's wrist centre would have to come inside d3, which IK says.
+    """
+    g = robot.geometry
+    if g["flange"] < g["d3"]:
+        with pytest.raises(Unreachable, match="inside the shoulder offset d3"):
+            robot.ik_or_raise(Loc(0.0, 0.0, 500.0, 0.0, 0.0, 0.0))
+        n = 0
+    rows = []
+    for _ in range(n):
+        z = rng.uniform(200, 900)
+        o, a, t = rng.uniform(-180, 180), rng.uniform(-89, 89), rng.uniform(-180, 180)
+        rows += list(robot.ik(Loc(0.0, 0.0, z, o, a, t)))
+    return np.array(rows).reshape(-1, 6)
+
+
+@pytest.mark.parametrize(
+    "family",
+    [
+        "box_edges",
+        "at_one_limit",
+        "wrist_straight",
+        "elbow_stretched",
+        "on_shoulder_circle",
+        "t6_on_the_j1_axis",
+    ],
+)
+def test_ik_finds_every_in_limit_configuration_at_the_edges(
+    robot: Robot, rng: np.random.Generator, family: str
+) -> None:
+    """Deterministic: the corners, edges and singularities where the random search is lucky."""
+    make = {
+        "box_edges": lambda: _box_edges(robot),
+        "at_one_limit": lambda: _at_one_limit(robot, rng),
+        "wrist_straight": lambda: _wrist_straight(robot, rng),
+        "elbow_stretched": lambda: _elbow_stretched(robot, rng),
+        "on_shoulder_circle": lambda: _on_shoulder_circle(robot, rng),
+        "t6_on_the_j1_axis": lambda: _t6_on_the_j1_axis(robot, rng),
+    }[family]
+    qs = make()
+    assert len(qs) >= (0 if family == "t6_on_the_j1_axis" and robot.arm == "puma560" else 40)
+    for q in qs:
+        _assert_fk_ik_fk(robot, q)
 
 
 def test_base_and_tool_bad_input(robot: Robot) -> None:

@@ -126,10 +126,16 @@ def test_covariance_predicts_the_monte_carlo_scatter(method: str, rng: np.random
     pr = project(CR, p) + rng.normal(0, sigma, (n, 2))
     X = triangulate(pl, pr, CL, CR, method=method)
     mc = np.cov((X - p).T)
-    # compare along the predicted principal axes: the standard deviations within 10 %
+    # Along the predicted principal axes, the sample variance of n draws has a relative
+    # standard error of sqrt(2 / (n - 1)) = 1.0 %; allow four of them, plus 1 % for the
+    # first-order model's own error at this noise (depth error ~0.6 % of the depth).
     w, V = np.linalg.eigh(cov[0])
-    mc_std = np.sqrt(np.einsum("ij,jk,ki->i", V.T, mc, V))
-    np.testing.assert_allclose(mc_std, np.sqrt(w), rtol=0.10)
+    mc_var = np.einsum("ij,jk,ki->i", V.T, mc, V)
+    rtol = 4 * np.sqrt(2 / (n - 1)) + 0.01
+    np.testing.assert_allclose(mc_var, w, rtol=rtol)
+    # and the cross terms vanish in that basis: the covariance's axes are the scatter's
+    off = V.T @ mc @ V - np.diag(mc_var)
+    assert np.abs(off).max() < rtol * np.sqrt(np.outer(w, w)).max()
 
 
 def test_fundamental_matrix_epipolar_constraint(rng: np.random.Generator) -> None:
@@ -206,13 +212,30 @@ def test_report_noise_claim_is_reproduced() -> None:
 
 
 def test_noise_study_reproduces_the_reports_figures() -> None:
+    """§11 at 2 m: "~20 mm" of depth per pixel and "~20 mm" of x per degree of azimuth.
+
+    "~20" is read as 20 mm within 25 % (15 to 25 mm): the figures the report's analysis
+    would have given, to the one significant figure it quotes. What it does not say, and the
+    docs do: one degree of azimuth moves the depth by 350 mm (+1 deg) or 537 mm (-1 deg).
+    """
     from puma_head.stereo import noise_study
 
-    s = noise_study(distances=(1000.0, 2000.0, 3000.0), sigma=1.0, samples=4000)
-    np.testing.assert_allclose(s["depth_std_mc"], s["depth_std_cov"], rtol=0.1)
-    assert s["depth_per_px"][1] == pytest.approx(24.3, abs=0.5)  # report: ~20 mm
-    assert s["x_err_1deg"][1] == pytest.approx(14.4, abs=0.5)  # report: ~20 mm
-    assert s["depth_err_1deg"][1] > 300  # what the report does not say
+    n = 4000
+    s = noise_study(distances=(1000.0, 2000.0, 3000.0), sigma=1.0, samples=n)
+    # the sample std of n draws has a relative standard error of 1 / sqrt(2 (n - 1)) = 1.1 %
+    np.testing.assert_allclose(
+        s["depth_std_mc"], s["depth_std_cov"], rtol=4 / np.sqrt(2 * (n - 1)) + 0.01
+    )
+    at_2m = {k: s[k][1] for k in s if isinstance(s[k], np.ndarray)}
+    assert 15.0 <= at_2m["depth_per_px"] <= 25.0  # the report's ~20 mm holds
+    assert 15.0 <= at_2m["x_per_deg"] <= 25.0  # linearised, ~17.5 mm/deg: ~20 mm holds
+    for sign in ("plus", "minus"):  # each sign alone is 14.4 and 22.2 mm
+        assert 10.0 <= at_2m[f"x_err_1deg_{sign}"] <= 30.0
+    assert at_2m["x_err_1deg_plus"] == pytest.approx(14.4, abs=0.05)
+    assert at_2m["x_err_1deg_minus"] == pytest.approx(22.2, abs=0.05)
+    assert at_2m["depth_err_1deg_plus"] == pytest.approx(350.0, abs=1.0)  # docs/tr259-errata
+    assert at_2m["depth_err_1deg_minus"] == pytest.approx(537.0, abs=1.0)
+    assert at_2m["depth_per_deg"] == pytest.approx(423.0, abs=1.0)
     assert np.all(np.diff(s["depth_std_cov"]) > 0)
 
 
@@ -228,3 +251,130 @@ def test_bad_options(kwargs, match: str) -> None:
     CL, CR = rig(True)
     with pytest.raises(BadInput, match=match):
         triangulate([300.0, 255.0], [200.0, 255.0], CL, CR, **kwargs)
+
+
+def _verged_in(az: float = 0.9) -> tuple[np.ndarray, np.ndarray]:
+    """Cameras turned toward each other: the left eye right, the right eye left [rad]."""
+    return campos_from_angles(0.0, az, "left"), campos_from_angles(0.0, -az, "right")
+
+
+def _pinhole(C: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """Pixels by the bare pinhole formula, with no check: a point behind images flipped."""
+    c = (p - C[:3, 3]) @ C[:3, :3]
+    return np.column_stack([CAM.f * c[:, 0] / c[:, 2] + 255.0, CAM.fy * c[:, 1] / c[:, 2] + 255.0])
+
+
+@pytest.mark.parametrize("n", [1, 20_000])  # the numpy path, and the compiled one if present
+@pytest.mark.parametrize("method", METHODS)
+def test_a_point_behind_the_right_camera_only(method: str, n: int) -> None:
+    """500 mm behind the right camera and well in front of the left one: flagged."""
+    CL, CR = _verged_in()
+    p = CR[:3, 3] - 500.0 * CR[:3, 2] + 30.0 * CR[:3, 1]
+    assert ((p - CL[:3, 3]) @ CL[:3, 2]) > 150.0  # in front of the left camera
+    P = np.repeat(p[None], n, axis=0)
+    pl, pr = _pinhole(CL, P), _pinhole(CR, P)
+    with pytest.raises(BehindCamera, match="triangulate behind a camera: pair index 0"):
+        triangulate(pl, pr, CL, CR, method=method)
+    X, valid = triangulate(pl, pr, CL, CR, method=method, on_degenerate="nan")
+    assert not valid.any() and np.isnan(X).all()
+    # the mirror case: behind the left camera only
+    q = CL[:3, 3] - 500.0 * CL[:3, 2] + 30.0 * CL[:3, 1]
+    Q = np.repeat(q[None], n, axis=0)
+    with pytest.raises(BehindCamera, match="pair index 0"):
+        triangulate(_pinhole(CL, Q), _pinhole(CR, Q), CL, CR, method=method)
+
+
+def _report_pinv(pl: np.ndarray, pr: np.ndarray, CL: np.ndarray, CR: np.ndarray) -> np.ndarray:
+    """§11 written out as printed, independently: four rows per point, f and f s, lstsq."""
+    f, fs = CAM.f, CAM.f * CAM.s
+    out = []
+    for (xl, yl), (xr, yr) in zip(pl - 255.0, pr - 255.0):
+        rows, rhs = [], []
+        for C, xt, yt in ((CL, xl, yl), (CR, xr, yr)):
+            T = np.linalg.inv(C)  # world -> camera
+            rows.append([xt * T[2, j] - f * T[0, j] for j in range(3)])
+            rhs.append(f * T[0, 3] - xt * T[2, 3])
+            rows.append([yt * T[2, j] - fs * T[1, j] for j in range(3)])
+            rhs.append(fs * T[1, 3] - yt * T[2, 3])
+        out.append(np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0])
+    return np.array(out)
+
+
+@pytest.mark.parametrize("n", [300, 20_000])
+@pytest.mark.parametrize("verged", [False, True])
+def test_pinv_is_the_reports_four_equations_on_noisy_pixels(
+    verged: bool, n: int, rng: np.random.Generator
+) -> None:
+    """The rows' weights (f for x, f s for y) matter only when the pixels disagree."""
+    CL, CR = rig(verged)
+    P = scene(rng, n)
+    pl = project(CL, P) + rng.normal(0, 1.0, (n, 2))
+    pr = project(CR, P) + rng.normal(0, 1.0, (n, 2))
+    ours = triangulate(pl, pr, CL, CR, method="pinv")
+    k = slice(0, n, max(1, n // 300))  # the reference loops in Python: check 300 of them
+    ref = _report_pinv(pl[k], pr[k], CL, CR)
+    np.testing.assert_allclose(ours[k], ref, rtol=1e-9, atol=1e-7)
+    # and the weighting is not a no-op: unit weights give another answer
+    assert np.abs(ours - P).max() > 1.0
+
+
+def test_views_weight_their_rows_like_pinv_on_noisy_pixels(rng: np.random.Generator) -> None:
+    CL, CR = rig(True)
+    P = scene(rng, 300)
+    noisy = [project(C, P) + rng.normal(0, 1.0, (300, 2)) for C in (CL, CR)]
+    np.testing.assert_allclose(
+        triangulate_views(np.stack(noisy), np.stack([CL, CR])),
+        triangulate(noisy[0], noisy[1], CL, CR, method="pinv"),
+        rtol=1e-9,
+        atol=1e-7,
+    )
+    # three views: all six rows of the report's equations, by an independent lstsq
+    shift = np.eye(4)
+    shift[0, 3] = 200.0
+    C3 = shift @ CL
+    p3 = project(C3, P) + rng.normal(0, 1.0, (300, 2))
+    f, fs = CAM.f, CAM.fy
+    for i in range(0, 300, 30):
+        rows, rhs = [], []
+        for C, (xt, yt) in ((CL, noisy[0][i] - 255), (CR, noisy[1][i] - 255), (C3, p3[i] - 255)):
+            T = np.linalg.inv(C)
+            rows += [xt * T[2, :3] - f * T[0, :3], yt * T[2, :3] - fs * T[1, :3]]
+            rhs += [f * T[0, 3] - xt * T[2, 3], fs * T[1, 3] - yt * T[2, 3]]
+        ref = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0]
+        got = triangulate_views(
+            np.stack([noisy[0][i : i + 1], noisy[1][i : i + 1], p3[i : i + 1]]),
+            np.stack([CL, CR, C3]),
+        )[0]
+        np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-7)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_rays_at_the_parallel_threshold(method: str) -> None:
+    """Just above min_angle a depth comes back; at or below it, ParallelRays, never inf."""
+    CL, CR = rig(False)
+    base = np.array([[300.0, 280.0]])
+    for angle, ok in ((1e-4, True), (2e-6, True), (5e-7, False), (0.0, False)):
+        # the right ray turned by `angle` toward the left about Y: it meets the left ray far out
+        pr = base - [CAM.f * np.tan(angle), 0.0]
+        if ok:
+            X = triangulate(base, pr, CL, CR, method=method)
+            assert np.isfinite(X).all() and X[0, 2] > 1000.0
+        else:
+            with pytest.raises(ParallelRays, match="pair index 0"):
+                triangulate(base, pr, CL, CR, method=method)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_point_on_a_lens_plane(method: str) -> None:
+    """A point on the right camera's lens plane (z = 0 there): not a point in front of it."""
+    CL, CR = _verged_in()
+    p = CR[:3, 3] + 400.0 * CR[:3, 0]  # beside the right lens, in its lens plane
+    assert ((p - CL[:3, 3]) @ CL[:3, 2]) > 0.0
+    pl = project(CL, p[None])
+    # the right camera sees it at infinity; the nearest finite pixel: far off to the side
+    pr = np.array([[255.0 + CAM.f * 1e6, 255.0]])
+    X, valid = triangulate(pl, pr, CL, CR, method=method, on_degenerate="nan")
+    if valid[0]:  # a finite answer must then be in front of both cameras
+        assert ((X[0] - CR[:3, 3]) @ CR[:3, 2]) > 0 and ((X[0] - CL[:3, 3]) @ CL[:3, 2]) > 0
+    else:
+        assert np.isnan(X).all()

@@ -19,7 +19,7 @@ from puma_head import (
 )
 from puma_head.exceptions import BadInput, NotRigid
 
-from .conftest import Rx, Ry, Rz, Tr, random_q
+from .conftest import Rx, Ry, Rz, Tr, examples, random_q
 
 INIT = Loc(650.0, 190.13, 975.0, 90.0, -90.0, 0.0)
 deg = np.radians
@@ -127,7 +127,7 @@ def test_singularity_picks_t_zero() -> None:
 angles = st.floats(-180, 180, allow_nan=False)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300))
 @given(
     st.floats(-2000, 2000),
     st.floats(-2000, 2000),
@@ -142,7 +142,7 @@ def test_loc_matrix_loc_round_trip_as_matrices(x, y, z, o, a, t) -> None:
     assert np.abs(matrix_from_loc(loc) - T).max() < 1e-9
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200))
 @given(angles, st.floats(-89.9, 89.9), angles)
 def test_second_solution_is_the_same_matrix(o, a, t) -> None:
     T = matrix_from_loc((0, 0, 0, o, a, t))

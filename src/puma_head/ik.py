@@ -17,10 +17,31 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-__all__ = ["WRIST_SINGULAR_SIN", "loc_matrix", "solve"]
+__all__ = [
+    "ELBOW_SNAP",
+    "LIMIT_TOL",
+    "SHOULDER_SNAP_MM",
+    "WRIST_SINGULAR_SIN",
+    "loc_matrix",
+    "solve",
+]
 
 #: Below this |sin J5| the wrist is singular: only J4 + J6 (or J4 - J6) is determined.
 WRIST_SINGULAR_SIN = 1e-9
+#: [rad] A joint this far past a limit is taken to be at it, and the returned angle is clipped
+#: into the limits. Away from the singularities below the solver is accurate to ~1e-14 rad, so
+#: 1e-9 rad is rounding with a wide margin, and far below anything VAL can command (its
+#: encoders resolve ~1e-4 rad).
+LIMIT_TOL = 1e-9
+#: [mm] A wrist centre this close to the shoulder-offset circle (|p_xy| = d3, the shoulder
+#: singularity) is taken to be on it. There the arm's reach u = sqrt(|p_xy|^2 - d3^2) turns
+#: rounding of ~1e-12 mm into ~1e-5 mm (and J1 into ~1e-8 rad), so it is set to 0 exactly; the
+#: pose then moves by at most this much.
+SHOULDER_SNAP_MM = 1e-11
+#: |cos| of the shoulder-elbow-wrist angle this close to 1 is the stretched (or folded) elbow
+#: singularity: acos would turn rounding into ~1e-8 rad, so the angle is set to 0 (or pi).
+#: The pose then moves by ~1e-12 mm.
+ELBOW_SNAP = 1e-14
 _TWO_PI = 2.0 * math.pi
 _PI = math.pi
 
@@ -62,6 +83,9 @@ def solve(
     Each joint angle is shifted by whole turns into its limits (with infinite limits, into
     [-pi, pi)); a joint whose range spans more than a turn (J6) yields both turns. Branches
     whose shoulder or elbow angles fit no turn are dropped before their wrists are solved.
+    A joint within :data:`LIMIT_TOL` of a limit is clipped onto it. At the shoulder and
+    elbow singularities rounding is snapped away (:data:`SHOULDER_SNAP_MM`,
+    :data:`ELBOW_SNAP`), so an in-limit pose at a singularity is always found.
 
     Args:
         T: T6 in the base frame, rows of floats [mm].
@@ -81,7 +105,7 @@ def solve(
         if there is none, why.
     """
     atan2, cos, sin, floor = math.atan2, math.cos, math.sin, math.floor
-    tau, inv_tau, eps = _TWO_PI, 1.0 / _TWO_PI, 1e-12
+    tau, inv_tau, eps = _TWO_PI, 1.0 / _TWO_PI, LIMIT_TOL
     lows = [v if math.isfinite(v) else -_PI for v in lo]
     span6 = hi[5] - lo[5] >= tau - eps
 
@@ -99,14 +123,16 @@ def solve(
     r20, r21, r22, tz = T[2][0], T[2][1], T[2][2], T[2][3]
     px, py, pz = tx - flange * r02, ty - flange * r12, tz - flange * r22
     r2 = px * px + py * py
-    if r2 < d3 * d3 - 1e-9:
+    # |p_xy|^2 - d3^2 = 2 d3 (|p_xy| - d3) near the circle: snap a radial distance of rounding
+    delta, snap = r2 - d3 * d3, 2.0 * abs(d3) * SHOULDER_SNAP_MM
+    if delta < -snap:
         why = (
             f"the wrist centre is {math.sqrt(r2):.1f} mm from the J1 axis, inside the "
             f"shoulder offset d3 = {d3} mm"
         )
         return [], 0, why
     L2 = a3 * a3 + d4 * d4
-    X = math.sqrt(max(r2 - d3 * d3, 0.0))
+    X = math.sqrt(delta) if delta > snap else 0.0
     out: list[tuple[tuple[float, ...], str]] = []
     n_geo = 0
     why = ""
@@ -115,7 +141,7 @@ def solve(
         u = arm * X
         rho = math.hypot(u, pz)
         K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
-        if rho < 1e-12 or abs(K) > rho * (1.0 + 1e-12):
+        if rho < 1e-12 or abs(K) > rho * (1.0 + 1e-12):  # beyond reach by more than rounding
             why = (
                 f"the wrist centre is {math.sqrt(r2 - d3 * d3 + pz * pz):.1f} mm from the "
                 f"shoulder; the arm reaches {abs(a2 - math.sqrt(L2)):.1f} to "
@@ -124,8 +150,13 @@ def solve(
             continue
         q1 = base - atan2(d3, u)
         gamma = atan2(pz, u)
-        acos_k = math.acos(max(-1.0, min(1.0, K / rho)))
-        elbows = (1.0, -1.0) if acos_k > 1e-12 else (1.0,)  # stretched: one elbow
+        c = K / rho
+        if c >= 1.0 - ELBOW_SNAP:  # stretched: one elbow
+            acos_k, elbows = 0.0, (1.0,)
+        elif c <= ELBOW_SNAP - 1.0:  # folded back: one elbow
+            acos_k, elbows = _PI, (1.0,)
+        else:
+            acos_k, elbows = math.acos(c), (1.0, -1.0)
         n_geo += 2 * len(elbows)
         j1 = fit(0, q1)
         if j1 is None:

@@ -462,8 +462,12 @@ def noise_study(
         A mapping of arrays (one entry per distance): ``distance`` [mm];
         ``depth_std_cov``, ``depth_std_mc``, ``x_std_cov``, ``x_std_mc`` [mm] for ``sigma``
         px on all four pixel coordinates; ``depth_per_px`` [mm], the depth error from 1 px in
-        the left x^ alone; ``x_err_1deg`` and ``depth_err_1deg`` [mm] for 1 degree of left
-        azimuth error; plus ``baseline`` [mm] and the settings.
+        the left x^ alone (half the spread of +-1 px); for 1 degree of left azimuth error,
+        ``x_err_1deg_plus`` / ``x_err_1deg_minus`` and ``depth_err_1deg_plus`` /
+        ``depth_err_1deg_minus`` [mm] (the eye believes theta_L + 1 deg, or - 1 deg: the
+        error is not symmetric) and the linearised slopes ``x_per_deg`` and ``depth_per_deg``
+        [mm/deg]; ``x_err_1deg`` and ``depth_err_1deg`` are the + 1 deg values; plus
+        ``baseline`` [mm] and the settings.
     """
     from .head import HeadGeometry, aim_in_flange, campos_from_angles
 
@@ -480,6 +484,12 @@ def noise_study(
         "depth_per_px",
         "x_err_1deg",
         "depth_err_1deg",
+        "x_err_1deg_plus",
+        "x_err_1deg_minus",
+        "depth_err_1deg_plus",
+        "depth_err_1deg_minus",
+        "x_per_deg",
+        "depth_per_deg",
     )
     res: dict[str, Any] = {k: np.empty(d.shape) for k in keys}
     for i, z in enumerate(d):
@@ -504,11 +514,20 @@ def noise_study(
         up = triangulate(pl + (1.0, 0.0), pr, CL, CR, method=method, camera=cam)
         down = triangulate(pl - (1.0, 0.0), pr, CL, CR, method=method, camera=cam)
         res["depth_per_px"][i] = 0.5 * abs(up[2] - down[2])
-        # the report's "one degree error in azimuth": the left eye believes theta_L + 1 deg
-        CLe = campos_from_angles(a[0], a[1] + np.radians(1.0), "left", g)
-        Xe = triangulate(pl, pr, CLe, CR, method=method, camera=cam)
-        res["x_err_1deg"][i] = abs(Xe[0] - p[0])
-        res["depth_err_1deg"][i] = abs(Xe[2] - p[2])
+        # the report's "one degree error in azimuth": the left eye believes theta_L +- 1 deg;
+        # 1e-4 deg either side gives the linearised slope at the true azimuth
+        h = 1e-4
+        errs = {}
+        for deg in (1.0, -1.0, h, -h):
+            CLe = campos_from_angles(a[0], a[1] + np.radians(deg), "left", g)
+            errs[deg] = triangulate(pl, pr, CLe, CR, method=method, camera=cam) - p
+        for sign, deg in (("plus", 1.0), ("minus", -1.0)):
+            res[f"x_err_1deg_{sign}"][i] = abs(errs[deg][0])
+            res[f"depth_err_1deg_{sign}"][i] = abs(errs[deg][2])
+        slope = (errs[h] - errs[-h]) / (2 * h)
+        res["x_per_deg"][i], res["depth_per_deg"][i] = abs(slope[0]), abs(slope[2])
+        res["x_err_1deg"][i] = res["x_err_1deg_plus"][i]
+        res["depth_err_1deg"][i] = res["depth_err_1deg_plus"][i]
     res.update(
         distance=d,
         baseline=g.right - g.left,
