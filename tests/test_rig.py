@@ -21,6 +21,32 @@ class RefusingController:
         raise Unreachable("head", "controller refused")
 
 
+class RefusesTheNth:
+    """Refuses the n-th call of any kind (and, with ``after``, every call after it)."""
+
+    mode = "refusing later"
+
+    def __init__(self, n: int, *, tool: bool = True, after: bool = False) -> None:
+        self.n, self.calls, self.log, self.after = n, 0, [], after
+        if not tool:
+            self.set_tool = None  # a controller that has no TOOL command
+
+    def _call(self, kind, value):
+        self.calls += 1
+        if self.calls == self.n or (self.after and self.calls > self.n):
+            raise Unreachable(kind, f"controller refused call {self.calls}")
+        self.log.append((kind, value))
+
+    def move_joints(self, q):
+        self._call("joints", np.array(q))
+
+    def move_head(self, head):
+        self._call("head", np.array(head))
+
+    def set_tool(self, tool):  # noqa: F811 - shadowed per instance when tool=False
+        self._call("tool", tool)
+
+
 def snapshot(rig: Rig):
     return (
         rig.q.copy(),
@@ -124,6 +150,92 @@ def test_a_refusing_controller_leaves_the_rig_unchanged() -> None:
     with pytest.raises(Unreachable, match="controller refused"):
         rig.move_head(0.1, 0, 0)
     assert_same(before, snapshot(rig))
+
+
+def _orbit_args(rig: Rig):
+    p = rig.flange[:3, :3] @ np.array([69.85, -200.0, 1200.0]) + rig.flange[:3, 3]
+    return p, np.radians(np.linspace(0, 30, 7))
+
+
+@pytest.mark.parametrize("refuse_at", [1, 2, 4, 8])
+def test_orbit_is_all_or_nothing_when_the_controller_refuses_midway(refuse_at: int) -> None:
+    """The controller takes the TOOL, then steps; refusing any of them changes nothing."""
+    ctl = RefusesTheNth(10**9)
+    rig = Rig("puma761", controller=ctl)
+    rig.move(JntAng(0, -40, 80, 0, 30, 0))
+    p, angles = _orbit_args(rig)
+    rig.look_at(p)
+    start, tool = rig.q, rig.tool
+    before = snapshot(rig)
+    ctl.n, ctl.calls, ctl.log = refuse_at, 0, []
+    with pytest.raises(Unreachable, match=f"controller refused call {refuse_at}"):
+        rig.orbit(p, angles, axis=(1, 0, 0))
+    assert_same(before, snapshot(rig))
+    # and the controller was taken back: the last arm move it accepted is the start, and the
+    # last TOOL it accepted is the old one
+    joints = [v for k, v in ctl.log if k == "joints"]
+    tools = [v for k, v in ctl.log if k == "tool"]
+    if joints:
+        np.testing.assert_array_equal(joints[-1], start)
+    if len(tools) > 1:
+        assert tools[-1] == tool
+
+
+def test_orbit_without_a_tool_command_steps_back_along_its_path() -> None:
+    ctl = RefusesTheNth(10**9, tool=False)
+    rig = Rig("puma761", controller=ctl)
+    rig.move(JntAng(0, -40, 80, 0, 30, 0))
+    p, angles = _orbit_args(rig)
+    rig.look_at(p)
+    before = snapshot(rig)
+    ctl.n, ctl.calls, ctl.log = 4, 0, []  # steps 1-3 taken, the 4th refused
+    with pytest.raises(Unreachable, match="controller refused call 4"):
+        rig.orbit(p, angles, axis=(1, 0, 0))
+    assert_same(before, snapshot(rig))
+    sent = np.array([v for _, v in ctl.log])
+    assert len(sent) == 3 + 3  # three steps out, then back through steps 2, 1 and the start
+    np.testing.assert_array_equal(sent[3], sent[1])
+    np.testing.assert_array_equal(sent[4], sent[0])
+    np.testing.assert_array_equal(sent[5], before[0])
+
+
+def test_a_controller_that_also_refuses_the_way_back() -> None:
+    from puma_head.exceptions import ControllerOutOfSync
+
+    ctl = RefusesTheNth(10**9, tool=False, after=True)
+    rig = Rig("puma761", controller=ctl)
+    rig.move(JntAng(0, -40, 80, 0, 30, 0))
+    p, angles = _orbit_args(rig)
+    rig.look_at(p)
+    before = snapshot(rig)
+    ctl.n, ctl.calls, ctl.log = 3, 0, []  # refuses the 3rd step and everything after
+    with pytest.raises(ControllerOutOfSync, match=r"refused step 3 of 7, and then the way back"):
+        rig.orbit(p, angles, axis=(1, 0, 0))
+    assert_same(before, snapshot(rig))
+
+
+@pytest.mark.parametrize(
+    "action",
+    [
+        lambda r: r.move(JntAng(20, -30, 60, 5, 20, 0)),
+        lambda r: r.move(r.robot.loc(np.radians([20, -30, 60, 5, 20, 0]))),
+        lambda r: r.move_head(0.1, 0.05, -0.05),
+        lambda r: r.set_tool(FLANGE_TOOL),
+        lambda r: r.look_at(r.flange[:3, :3] @ np.array([69.85, -200.0, 1200.0]) + r.flange[:3, 3]),
+    ],
+)
+def test_every_operation_is_all_or_nothing_with_a_refusing_controller(action) -> None:
+    ctl = RefusesTheNth(10**9)
+    rig = Rig("puma761", controller=ctl)
+    rig.move(JntAng(10, -30, 60, 5, 20, 0))
+    before = snapshot(rig)
+    ctl.n, ctl.calls = 1, 0
+    with pytest.raises(Unreachable, match="controller refused call 1"):
+        action(rig)
+    assert_same(before, snapshot(rig))
+    ctl.n = 10**9
+    action(rig)  # and it works once the controller accepts
+    assert ctl.log
 
 
 def test_look_at_then_locate(rig: Rig, rng: np.random.Generator) -> None:

@@ -113,5 +113,13 @@ class ParallelRays(PumaHeadError):
         self.indices = [int(i) for i in indices]
 
 
+class ControllerOutOfSync(PumaHeadError):
+    """A controller refused a move, and then refused the way back to where the rig was.
+
+    The rig keeps the state it had before the move; the message says where the arm was last
+    sent, which is where the controller may now be.
+    """
+
+
 class SingularityWarning(UserWarning):
     """The arm is near a wrist, elbow or shoulder singularity."""

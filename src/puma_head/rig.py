@@ -15,7 +15,7 @@ import numpy as np
 
 from ._checks import as_array, choice, invert
 from .camera import Camera
-from .exceptions import BadInput
+from .exceptions import BadInput, ControllerOutOfSync
 from .gaze import orbit as _orbit
 from .gaze import remote_tool
 from .model import REPORT_FRAMES, Robot, frame_table
@@ -26,7 +26,15 @@ __all__ = ["Controller", "Rig", "SimulatedController"]
 
 
 class Controller(Protocol):
-    """What the rig needs from a robot controller (the report's purdue/console/simulated)."""
+    """What the rig needs from a robot controller (the report's purdue/console/simulated).
+
+    Two more methods are optional, and used when present:
+
+    - ``set_tool(tool: Loc)``: VAL's TOOL command; raise to refuse.
+    - ``move_path(qs: (K, 6) [rad])``: move through every row, or refuse the whole path
+      before moving (all-or-nothing). Without it the rig sends the rows one by one, and if
+      the controller refuses row k it sends the arm back through rows k-1 ... 0 to the start.
+    """
 
     mode: str
 
@@ -43,7 +51,7 @@ class SimulatedController:
     mode = "simulated"
 
     def __init__(self) -> None:
-        self.log: list[tuple[str, np.ndarray]] = []
+        self.log: list[tuple[str, Any]] = []
 
     def move_joints(self, q: np.ndarray) -> None:
         """Record an arm move."""
@@ -52,6 +60,14 @@ class SimulatedController:
     def move_head(self, head: np.ndarray) -> None:
         """Record a head move."""
         self.log.append(("head", head.copy()))
+
+    def set_tool(self, tool: Loc) -> None:
+        """Record a TOOL change."""
+        self.log.append(("tool", tool))
+
+    def move_path(self, qs: np.ndarray) -> None:
+        """Record every step of a path (all of it: the simulation refuses nothing)."""
+        self.log.extend(("joints", q.copy()) for q in qs)
 
 
 class Rig:
@@ -149,6 +165,42 @@ class Rig:
         self._cache = None
         self.modified["joints"] = time.time()
 
+    def _send_tool(self, tool: Loc) -> None:
+        send = getattr(self.controller, "set_tool", None)
+        if send is not None:
+            send(tool)
+
+    def _send_path(self, qs: np.ndarray) -> None:
+        """Send a path to the controller, all of it or (in effect) none of it.
+
+        With ``move_path`` the controller takes it whole. Otherwise step by step; on a refusal
+        the arm is sent back through the steps it took, to where it started, and the refusal
+        is raised. If the way back is refused too, :class:`ControllerOutOfSync` says where
+        the arm was last sent.
+        """
+        whole = getattr(self.controller, "move_path", None)
+        if whole is not None:
+            whole(qs.copy())
+            return
+        done = 0
+        try:
+            for qk in qs:
+                self.controller.move_joints(qk.copy())
+                done += 1
+        except Exception:
+            back = [*qs[: max(done - 1, 0)][::-1], self._q] if done else []
+            for k, qk in enumerate(back):
+                try:
+                    self.controller.move_joints(np.array(qk, dtype=float))
+                except Exception as undo:
+                    raise ControllerOutOfSync(
+                        f"the controller refused step {done + 1} of {len(qs)}, and then the "
+                        f"way back at step {k + 1} of {len(back)}: the arm was last sent to "
+                        f"{np.degrees(back[k - 1] if k else qs[done - 1]).round(3).tolist()} "
+                        f"deg; the rig still holds the start"
+                    ) from undo
+            raise
+
     def move(self, target: Any, *, config: str | None = None) -> np.ndarray:
         """Move the arm (Rob_Move) to a :class:`Loc` (TOOL in LAB) or a :class:`JntAng`.
 
@@ -192,10 +244,16 @@ class Rig:
         return self.head
 
     def set_tool(self, loc: Any) -> None:
-        """Set the TOOL transform (Rob_Set_Tool), a relative Loc [mm, deg]. Joints stay."""
+        """Set the TOOL transform (Rob_Set_Tool), a relative Loc [mm, deg]. Joints stay.
+
+        Raises:
+            BadInput: not one finite Loc; the rig is unchanged.
+            Exception: whatever the controller raises to refuse it; the rig is unchanged.
+        """
         previous = self.robot.tool
+        self.robot.set_tool(loc)  # validates before it changes anything
         try:
-            self.robot.set_tool(loc)
+            self._send_tool(self.robot.tool)
         except Exception:
             self.robot.set_tool(previous)
             raise
@@ -244,8 +302,10 @@ class Rig:
         """Turn the head about a LAB point with the wrist, the head motors still (§3.2).
 
         Sets TOOL to the remote point (a TOOL whose origin is ``point``, FLANGE's axes), then
-        moves the arm through the orbit's steps. The whole path is solved first; if any step
-        is unreachable nothing moves and the TOOL is restored.
+        moves the arm through the orbit's steps. All-or-nothing: the whole path is solved
+        first, and if any step is unreachable nothing moves. If the controller refuses the TOOL
+        or any step, the arm is sent back to the start, the TOOL restored, and the refusal
+        raised: the rig is unchanged.
 
         Args:
             point: (3,) [mm] in LAB, e.g. the fixated point.
@@ -257,9 +317,17 @@ class Rig:
         """
         tool = remote_tool(self.robot, point, self._q)
         locs, qs = _orbit(self.robot, self._q, tool, angles, axis)
-        self.set_tool(tool)
-        for qk in qs:
-            self._commit_joints(qk.copy())
+        previous = self.robot.tool
+        self._send_tool(tool)
+        try:
+            self._send_path(qs)
+        except Exception:
+            self._send_tool(previous)
+            raise
+        self.robot.set_tool(tool)
+        self._q = qs[-1].copy()
+        self._cache = None
+        self.modified["joints"] = self.modified["tool"] = time.time()
         return locs, qs
 
     # ------------------------------------------------------------------ dumps
