@@ -67,7 +67,9 @@ def test_project_agrees_with_opencv(rng: np.random.Generator) -> None:
 
 def test_behind_the_lens_raises_or_masks() -> None:
     pts = np.array([[0, 0, 1000.0], [0, 0, 0.0], [10, 10, -5.0]])
-    with pytest.raises(BehindCamera, match=r"at or behind the lens plane \(z <= 0\): index 1, 2"):
+    with pytest.raises(
+        BehindCamera, match=r"at or behind the lens plane \(z <= 1e-06 mm\): index 1, 2"
+    ):
         CAM.project(pts)
     px, valid = CAM.project(pts, return_mask=True)
     assert valid.tolist() == [True, False, False]
@@ -103,7 +105,7 @@ def test_projection_jacobian_matches_finite_differences(rng: np.random.Generator
         e[k] = h
         fd = (CAM.project(pts + e) - CAM.project(pts - e)) / (2 * h)
         np.testing.assert_allclose(J[:, :, k], fd, rtol=1e-7, atol=1e-9)
-    with pytest.raises(BehindCamera, match="needs z > 0"):
+    with pytest.raises(BehindCamera, match="needs z > 1e-06 mm"):
         CAM.project_jacobian([0, 0, -1.0])
 
 

@@ -176,11 +176,6 @@ def test_urdf_to_stdout_and_folder(tmp_path: Path) -> None:
             "cannot aim",
         ),
         (
-            ["project", "--joints", "0", "0", "0", "0", "0", "0", "400", "-1000", "700"],
-            None,
-            "behind the lens plane",
-        ),
-        (
             ["triangulate", "--joints", "0", "0", "0", "0", "0", "0", "255", "255", "255", "255"],
             None,
             "parallel",
@@ -191,7 +186,7 @@ def test_urdf_to_stdout_and_folder(tmp_path: Path) -> None:
             "invalid choice",
         ),
         (["nonsense"], None, "invalid choice"),
-        (["loc", "--input", "-"], "# only a comment\n", "-: no rows"),
+        (["loc", "--input", "-"], "# only a comment\n", "stdin: no rows"),
         (["loc"], None, r"give a Loc \(six numbers or TRANS\(\.\.\.\)\), --matrix, or --input"),
         (
             ["project", "--joints", "0", "0", "0", "0", "0", "0"],
@@ -218,22 +213,40 @@ def test_bad_input_is_one_line_and_nonzero(args, stdin, match: str) -> None:
     assert lines[0].startswith("puma-head")
 
 
+def shell(command: str, cwd: Path, timeout: float = 120) -> subprocess.CompletedProcess:
+    """Run a command line as a user types it, with this venv's ``puma-head`` first on PATH."""
+    import os
+
+    bindir = str(Path(sys.executable).parent)
+    command = command.replace(".venv/bin/puma-head", "puma-head")
+    env = {**os.environ, "PATH": bindir + os.pathsep + os.environ.get("PATH", "")}
+    return subprocess.run(
+        ["bash", "-o", "pipefail", "-c", command],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
 @pytest.mark.parametrize(
     "cmd", ["fk", "ik", "loc", "aim", "project", "triangulate", "urdf", "view", "demo"]
 )
-def test_help_shows_a_working_example(cmd: str) -> None:
+def test_help_shows_a_working_example(cmd: str, tmp_path: Path) -> None:
+    """Every example line in every --help runs exactly as shown (in a scratch folder)."""
     from puma_head.cli import EXAMPLES
 
     out = ok(cmd, "--help")
-    assert "example:" in out and EXAMPLES[cmd].splitlines()[0] in out
-    if cmd in ("view", "demo"):
-        return  # exercised by their own tests
-    example = EXAMPLES[cmd].splitlines()[0].split()[1:]
-    if cmd == "loc":
-        example = ["loc", "TRANS(650, 190.13, 975, 90, -90, 0)"]
-    if cmd == "urdf":
-        example = ["urdf", "--arm", "puma761"]
-    assert run(*example).returncode == 0
+    assert "example:" in out
+    for line in EXAMPLES[cmd].splitlines():
+        line = line.strip()
+        assert line in out
+        if cmd == "demo" and shutil.which("chromium") is None:
+            pass  # the demo needs no browser; it runs anyway
+        res = shell(line, tmp_path)
+        assert res.returncode == 0, (line, res.stderr)
+        assert "Traceback" not in res.stderr
 
 
 def test_view_writes_a_static_page(tmp_path: Path) -> None:
@@ -321,3 +334,215 @@ def test_cli_never_shows_a_traceback(argv: list[str]) -> None:
     assert code in (0, 2), (argv, err.getvalue())
     assert "Traceback" not in err.getvalue()
     assert len(err.getvalue().strip().splitlines()) <= 1
+
+
+# ------------------------------------------------------------------ the CLI as people use it
+PROJ = ["project", "--arm", "puma761", "--joints", "0", "0", "0", "0", "0", "0"]
+
+
+def test_a_csv_header_is_recognised_only_if_it_has_no_numbers() -> None:
+    good = "650,190.13,975,90,-90,0\n"
+    out = json.loads(ok("loc", "--input", "-", "--json", stdin="x,y,z,o,a,t\n" + good))
+    assert len(out["matrices"]) == 1
+    # a bad first line is an error naming it, never a header skipped in silence
+    for first, why in (
+        ("650,190.13,oops,90,-90,0", "'oops' is not a number"),
+        ("x,1,2,3,4,5", "'x' is not a number"),
+    ):
+        res = run("loc", "--input", "-", stdin=first + "\n" + good)
+        assert res.returncode == 2 and res.stdout == ""
+        assert f"stdin:1: not a row of numbers: {first!r} ({why})" in res.stderr
+    # an only line that is wrong says what was wrong, not "no rows"
+    res = run("loc", "--input", "-", stdin="650,190.13,975,90,-90\n")
+    assert res.returncode == 2 and "rows must have 6 numbers (a Loc) or 16" in res.stderr
+    res = run("loc", "--input", "-", stdin="650;190.13;975;90;-90;zero\n")
+    assert res.returncode == 2 and "stdin:1: not a row of numbers" in res.stderr
+    res = run("loc", "--input", "-", stdin="x,y,z,o,a,t\n")
+    assert res.returncode == 2 and "stdin: a header but no rows" in res.stderr
+
+
+def test_semicolons_a_bom_and_crlf_as_excel_writes_them(tmp_path: Path) -> None:
+    rows = ["650;190.13;975;90;-90;0", "600;190.13;975;90;-90;0"]
+    f = tmp_path / "excel.csv"
+    f.write_bytes(("\ufeff" + "x;y;z;o;a;t\r\n" + "\r\n".join(rows) + "\r\n").encode("utf-8"))
+    out = json.loads(ok("loc", "--input", str(f), "--json"))
+    assert len(out["matrices"]) == 2  # the header skipped, no data row dropped
+    assert out["matrices"][1][0][3] == pytest.approx(600.0)
+    # a semicolon first row is data, not a header
+    f.write_text("\n".join(rows) + "\n", encoding="utf-8")
+    assert len(json.loads(ok("loc", "--input", str(f), "--json"))["matrices"]) == 2
+
+
+@pytest.mark.parametrize("data", [b"\x89PNG\r\n\x1a\n\x00\x00", b"\xff\xfe6\x005\x000\x00"])
+def test_binary_input_is_a_one_line_error(tmp_path: Path, data: bytes) -> None:
+    f = tmp_path / "image.png"
+    f.write_bytes(data)
+    for args, stdin in ((["loc", "--input", str(f)], None), (["loc", "--input", "-"], data)):
+        res = subprocess.run([*CMD, *args], capture_output=True, input=stdin, timeout=60)
+        err = res.stderr.decode()
+        assert res.returncode == 2, err
+        assert len(err.strip().splitlines()) == 1 and "internal error" not in err
+        assert "binary file" in err or "not UTF-8 text" in err
+
+
+def test_a_closed_pipe_ends_quietly(tmp_path: Path) -> None:
+    f = tmp_path / "many.csv"
+    f.write_text("650,190.13,975,90,-90,0\n" * 20000, encoding="utf-8")
+    res = shell(f"puma-head loc --input {f} | head -1", tmp_path)
+    assert res.stdout.strip() == "1.000000  0.000000  0.000000  650.000000"
+    assert res.stderr == ""  # no BrokenPipeError, no "Exception ignored"
+    assert res.returncode in (0, 141)  # pipefail: our 141 is SIGPIPE's, as for any Unix tool
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["fk", "--joints", "0", "90", "0", "0", "0", "0"],
+        [*PROJ[:2], *PROJ[2:4], "0", "90", "0", "0", "0", "0", "700", "1700", "1200"],
+        [
+            "project",
+            "--joints",
+            "0",
+            "0",
+            "0",
+            "0",
+            "0",
+            "0",
+            "--head",
+            "0",
+            "75",
+            "0",
+            "1",
+            "2",
+            "3",
+        ],
+        ["view", "--joints", "0", "90", "0", "0", "0", "0", "--html", "x.html"],
+        ["aim", "--joints", "0", "90", "0", "0", "0", "0", "700", "1700", "1200"],
+    ],
+)
+def test_out_of_limit_angles_are_refused_unless_no_limits(args: list[str], tmp_path: Path) -> None:
+    res = subprocess.run([*CMD, *args], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert res.returncode == 2
+    assert "outside joint limits" in res.stderr and "--no-limits allows it" in res.stderr
+    assert ("j2=90.000 deg not in [-225.0, 45.0]" in res.stderr) or (
+        "azimuth_left=75.000 deg not in [-60.0, 60.0]" in res.stderr
+    )
+    if args[0] == "aim":
+        return  # at j2 = 90 the head faces away: aim then says why it cannot
+    res = subprocess.run(
+        [*CMD, *args, "--no-limits"], capture_output=True, text=True, cwd=tmp_path, timeout=120
+    )
+    assert res.returncode == 0, res.stderr
+
+
+def test_project_flags_points_behind_the_lens_and_outside_the_image() -> None:
+    # 1: straight ahead; 2: behind both cameras; 3: on the left camera's lens; 4: far to the side
+    rows = "700,1700,1200\n700,-1000,1200\n637.3,225.03,1189.3\n5000,1700,1200\n"
+    text = ok(*PROJ, "--input", "-", stdin=rows).splitlines()
+    assert "outside" not in text[0] and "behind" not in text[0]
+    assert text[1] == "left at or behind the lens   right at or behind the lens"
+    assert text[2].startswith("left at or behind the lens")
+    assert "(outside the 512x512 image)" in text[3]
+    assert "e+" not in "".join(text)  # never a pixel like -2.8e18
+    out = json.loads(ok(*PROJ, "--input", "-", "--json", stdin=rows))
+    assert out["in_front"]["left"] == [True, False, False, True]
+    assert out["in_image"]["left"] == [True, False, False, False]
+    assert out["left"][1] is None and out["left"][2] is None
+    from puma_head import Robot
+
+    expect = Robot("puma761").project([700, 1700, 1200], np.zeros(6), np.zeros(3), "left")
+    assert out["left"][0] == pytest.approx(expect.tolist(), abs=1e-9)
+
+
+def test_triangulating_rays_along_the_baseline_is_parallel_rays() -> None:
+    """Eyes turned to face each other, each pixel looking at the other lens (to 0.01 px)."""
+    res = run(
+        "triangulate", "--arm", "puma761", "--joints", *["0"] * 6, "--head", "0", "60", "-60",
+        "821.1", "255", "-311.1", "255",
+    )  # fmt: skip
+    assert res.returncode == 2 and "rays (nearly) parallel" in res.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "match"),
+    [
+        (["loc", "TRANS(650, 190.13, 975, 90, -90, 0"], "the closing bracket is missing"),
+        (["loc", "nan", "0", "0", "0", "0", "0"], "must be finite"),
+        (["loc", "inf", "0", "0", "0", "0", "0"], "must be finite"),
+        (["loc", "TRANS(nan, 0, 0, 0, 0, 0)"], "must be finite"),
+        (["loc", "TRANS(inf, 0, 0, 0, 0, 0)"], "must be finite"),
+        (["loc", "1", "2", "3", "4", "5", "6", "--input", "-"], "not a Loc and --input"),
+        (["loc", "1", "2", "3", "4", "5", "6", "--matrix", *["0"] * 16], "not a Loc and --matrix"),
+        ([*PROJ, "1", "2", "3", "--input", "-"], "not both"),
+    ],
+)
+def test_ambiguous_or_malformed_input_is_an_error(args: list[str], match: str) -> None:
+    res = run(*args, stdin="1,2,3\n")
+    assert res.returncode == 2 and match in res.stderr, res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_ik_prints_no_negative_zero_and_tells_j6_turns_apart() -> None:
+    out = ok("ik", "--arm", "puma761", "650", "190.13", "975", "90", "-90", "0")
+    assert "-0.000" not in out
+    rows = out.splitlines()[2:]
+    twins = [r for r in rows if "RIGHTY ABOVE NOFLIP" in r]
+    assert len(twins) == 2 and sum("J6-360" in r for r in twins) == 1
+    js = json.loads(
+        ok("ik", "--arm", "puma761", "--json", "650", "190.13", "975", "90", "-90", "0")
+    )
+    turns = {(s["config"], s["j6_turn"]) for s in js["solutions"]}
+    assert len(turns) == len(js["solutions"])  # every solution named apart
+
+
+def test_version() -> None:
+    from importlib.metadata import version
+
+    assert ok("--version").strip() == f"puma-head {version('puma-head')}"
+
+
+def _readme_commands() -> list[str]:
+    """Every puma-head command in the README: fenced shell lines and inline code."""
+    import re
+
+    text = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
+    cmds = []
+    for block in re.findall(r"```sh\n(.*?)```", text, flags=re.S):
+        for line in block.splitlines():
+            line = line.split("  # ")[0].strip()
+            if "puma-head" in line:
+                cmds.append(line)
+    prose = re.sub(r"```.*?```", "", text, flags=re.S)
+    cmds += [c for c in re.findall(r"`([^`\n]*puma-head [^`\n]*)`", prose) if c not in cmds]
+    return [c for c in cmds if not c.startswith(("make ", "pip "))]
+
+
+def test_the_readme_lists_commands() -> None:
+    cmds = _readme_commands()
+    assert len(cmds) >= 12 and any(c.startswith("printf") for c in cmds)
+
+
+@pytest.mark.parametrize("command", _readme_commands())
+def test_every_readme_command_runs_as_shown(command: str, tmp_path: Path) -> None:
+    if " view " in command and "--html" not in command:
+        pytest.importorskip("meshcat")
+        proc = subprocess.Popen(
+            [
+                "bash",
+                "-c",
+                command.replace(".venv/bin/puma-head", f"{sys.executable} -m puma_head.cli"),
+            ],
+            cwd=tmp_path,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        try:
+            assert proc.stdout is not None
+            assert "viewer at http" in proc.stdout.readline()  # it serves until Ctrl-C
+        finally:
+            proc.kill()
+            proc.wait(timeout=30)
+        return
+    res = shell(command, tmp_path)
+    assert res.returncode == 0, (command, res.stderr)

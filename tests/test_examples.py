@@ -39,3 +39,40 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "08_viewer.py": ["scene.html"],
     }.get(script.name, []):
         assert (tmp_path / name).stat().st_size > 1000
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_readme_python_prints_what_its_comments_say() -> None:
+    """The README's ten lines run, and each ``print(...)  # value`` prints that value."""
+    import contextlib
+    import io
+    import re
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    code = re.search(r"```python\n(.*?)```", text, flags=re.S).group(1)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, "README.md", "exec"), {})
+    printed = out.getvalue().splitlines()
+    promised = [line.split("  # ", 1)[1] for line in code.splitlines() if line.startswith("print(")]
+    assert len(printed) == len(promised) == 3
+    for got, says in zip(printed, promised):
+        assert says.startswith(got), (got, says)
+
+
+def test_the_readme_xacro_command_runs_as_shown() -> None:
+    import re
+    import shutil
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    cmds = re.findall(r"`(xacro [^`]+)`", text)
+    assert cmds
+    xacro = shutil.which("xacro", path=str(Path(sys.executable).parent)) or "xacro"
+    for cmd in cmds:
+        res = subprocess.run(
+            [xacro, *cmd.split()[1:]], cwd=ROOT, capture_output=True, text=True, timeout=120
+        )
+        assert res.returncode == 0, res.stderr
+        assert "<robot" in res.stdout and 'name="cam_left"' in res.stdout

@@ -131,6 +131,10 @@ def test_stabilisation_holds_the_point_within_a_pixel(robot: Robot) -> None:
     # feedforward alone already removes almost all of it; feedback takes out the hold's drift
     assert ff.drift.max() < 0.1 * off.drift.max()
     assert on.drift.max() < ff.drift.max()
+    # drift is the distance in the image (both axes at once), the larger eye's
+    d = np.hypot(*(off.pixels - off.pixels[0]).transpose(2, 0, 1))
+    np.testing.assert_allclose(off.drift, d.max(axis=1))
+    assert np.all(off.drift >= np.abs(off.pixels - off.pixels[0]).max(axis=(1, 2)))
 
 
 def test_video_rate_stabilisation_is_worse_than_1khz(robot: Robot) -> None:
@@ -202,7 +206,7 @@ def test_gaze_bad_input(robot: Robot) -> None:
         gaze_rates(robot, [0, 0, 2000.0], q, np.zeros(3), np.zeros(5))
     with pytest.raises(BadInput, match=r"point must have shape \(3,\)"):
         robot.image_jacobian(np.zeros((2, 3)), q, np.zeros(3), "left")
-    with pytest.raises(BehindCamera, match="needs z > 0"):
+    with pytest.raises(BehindCamera, match="needs z > 1e-06 mm"):
         robot.image_jacobian([0.0, -2000.0, 0.0], q, np.zeros(3), "left")
     with pytest.raises(BadInput, match="axis a nonzero"):
         orbit(robot, q, Loc(0, 0, 500, 90, -90, 0), [0.0, 0.1], axis=(0, 0, 0))

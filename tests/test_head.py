@@ -148,29 +148,39 @@ def test_aim_property_centres_or_says_why(x: float, y: float, z: float, path: st
 _PUMA761 = Robot("puma761")
 
 
-def printed_section_10(p: np.ndarray, eye: str) -> tuple[float, float]:
-    """TR 259 §10 as printed: coordinates from the FLANGE origin, d = ALT_OFFSET signed."""
+def section_10(p: np.ndarray, eye: str, d: float, from_cam_axis: bool) -> tuple[float, float]:
+    """TR 259 §10's formulas, with (x, y, z) from FLANGE's origin or from the eye's CamAxis."""
     x, y, z = p
+    if from_cam_axis:
+        x, y = x - G.eye_x(eye), y - G.neck
     h = math.hypot(z, y)
-    phi = math.atan2(-y, z) - math.asin(G.alt / h)
+    phi = math.atan2(-y, z) - math.asin(d / h)
     return phi, math.atan2(x, z * math.cos(phi) - y * math.sin(phi))
 
 
-def test_the_printed_section_10_misses() -> None:
+@pytest.mark.parametrize(
+    ("d", "from_cam_axis", "phi_deg", "miss_left", "miss_right"),
+    [
+        (65.1, False, -2.49, (8.2, 128.0), (-102.1, 128.6)),  # as printed
+        (-65.1, False, 2.49, (8.7, 241.8), (-102.6, 243.1)),  # with the signed constant
+        (-65.1, True, -3.21, (0.0, 111.7), (0.0, 111.7)),
+        (65.1, True, -8.16, (0.0, 0.0), (0.0, 0.0)),  # corrected: what aim does
+    ],
+)
+def test_the_printed_section_10_misses(d, from_cam_axis, phi_deg, miss_left, miss_right) -> None:
+    """The errata's §10 table: the error is the origin of (x, y, z), not the sign of d."""
     from puma_head.camera import Camera
 
     cam = Camera()
-    p = np.array([69.85, 0.0, 1500.0])
-    misses = []
-    for eye in ("left", "right"):
-        phi, theta = printed_section_10(p, eye)
+    p = np.array([69.85, 0.0, 1500.0])  # 1.5 m ahead, midway between the eyes
+    for eye, miss in (("left", miss_left), ("right", miss_right)):
+        phi, theta = section_10(p, eye, d, from_cam_axis)
+        assert math.degrees(phi) == pytest.approx(phi_deg, abs=0.01)
         T = campos_from_angles(phi, theta, eye)
         px = cam.project(T[:3, :3].T @ (p - T[:3, 3]))
-        misses.append(np.abs(px - 255.0).max())
-    assert min(misses) > 200  # pixels: the point is not even in the picture's centre region
-    a = aim_in_flange(p)
-    assert math.degrees(a[0]) == pytest.approx(-8.16, abs=0.01)
-    assert math.degrees(printed_section_10(p, "left")[0]) == pytest.approx(2.49, abs=0.01)
+        np.testing.assert_allclose(px - 255.0, miss, atol=0.06)
+    if from_cam_axis and d > 0:
+        np.testing.assert_allclose(aim_in_flange(p)[0], math.radians(phi_deg), atol=2e-4)
 
 
 @pytest.mark.parametrize(
@@ -268,7 +278,7 @@ def test_aim_just_beyond_the_lens_still_centres() -> None:
 
     wide = dataclasses.replace(G, lower=(-3.0, -3.0, -3.0), upper=(3.0, 3.0, 3.0))
     for eye in ("left", "right"):
-        for zr in (G.az + 1e-6, G.az + 1e-3, G.az + 1.0):
+        for zr in (G.az + 1e-4, G.az + 1e-3, G.az + 1.0):
             p_f = np.array([G.eye_x(eye), G.neck + G.alt, zr])  # phi = 0 looks at it
             a = aim_in_flange(p_f, wide)
             k = 1 if eye == "left" else 2

@@ -43,7 +43,7 @@ class RefusesTheNth:
     def move_head(self, head):
         self._call("head", np.array(head))
 
-    def set_tool(self, tool):  # noqa: F811 - shadowed per instance when tool=False
+    def set_tool(self, tool):  # shadowed per instance when tool=False
         self._call("tool", tool)
 
 
@@ -288,3 +288,21 @@ def test_rig_bad_eye(rig: Rig) -> None:
         rig.camera_pose("both")
     with pytest.raises(BadInput, match="eye must be one of"):
         rig.campos("both")
+
+
+def test_section_15_fields(rig: Rig) -> None:
+    """Ca_Focus_Dist, Ca_Fstop, Hd_Nose and Rob_Speed, with the report's focus distance."""
+    assert rig.camera.focus_distance == 1340.0 and rig.camera.fstop is None
+    np.testing.assert_array_equal(rig.nose, np.zeros(3))
+    assert rig.speed == 100.0
+    rig.speed = 25
+    assert rig.speed == 25.0
+    for bad in (0, -5, 150, np.nan):
+        with pytest.raises(BadInput, match=r"speed is a percentage in \(0, 100\]|finite"):
+            rig.speed = bad
+    assert rig.speed == 25.0
+    from puma_head import Camera
+
+    with pytest.raises(BadInput, match="focus_distance and fstop must be positive"):
+        Camera(focus_distance=-1.0)
+    assert Camera(fstop=2.8).fstop == 2.8

@@ -229,7 +229,8 @@ def test_text_forms_round_trip() -> None:
     [
         ("TRANS(1, 2, 3)", "expected TRANS"),
         ("TRANS(1, 2, 3, 4, 5, x)", "cannot parse"),
-        ("TRANS(1, 2, 3, 4, 5, nan)", "cannot parse"),
+        ("TRANS(1, 2, 3, 4, 5, nan)", "Loc must be finite, got nan"),
+        ("TRANS(1, 2, 3, 4, 5, 6", "the closing bracket is missing"),
         ("", "cannot parse"),
     ],
 )

@@ -2,8 +2,8 @@
 
 Each public batch function here mirrors a numpy path in ``val``, ``camera`` or ``stereo`` and
 must agree with it to rounding (tests/test_kernels.py). They are used only for batches of at
-least :data:`MIN_BATCH` when numba is installed (``pip install 'puma-head[fast]'``) and
-``PUMA_HEAD_NUMBA`` is not ``0``. numba is imported, and each kernel compiled, on first use:
+least :data:`MIN_BATCH` when numba is installed (``pip install -e '.[fast]'`` in a checkout)
+and ``PUMA_HEAD_NUMBA`` is not ``0``. numba is imported, and each kernel compiled, on first use:
 ``import puma_head`` never pays for it.
 """
 
@@ -122,11 +122,18 @@ def _kernels() -> dict[str, Callable[..., Any]]:
 
     @njit
     def project(
-        p: np.ndarray, f: float, fy: float, cx: float, cy: float, out: np.ndarray, valid: np.ndarray
+        p: np.ndarray,
+        f: float,
+        fy: float,
+        cx: float,
+        cy: float,
+        zmin: float,
+        out: np.ndarray,
+        valid: np.ndarray,
     ) -> None:  # pragma: no cover - jit
         for i in prange(p.shape[0]):
             z = p[i, 2]
-            if z > 0.0:
+            if z > zmin:
                 valid[i] = True
                 out[i, 0] = f * p[i, 0] / z + cx
                 out[i, 1] = fy * p[i, 1] / z + cy
@@ -236,12 +243,12 @@ def loc_from_matrix(D: np.ndarray, singular: float) -> tuple[np.ndarray, np.ndar
 
 
 def project(
-    p: np.ndarray, f: float, fy: float, cx: float, cy: float
+    p: np.ndarray, f: float, fy: float, cx: float, cy: float, zmin: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 3) camera-frame points -> ((N, 2) pixels, (N,) valid): compiled."""
+    """(N, 3) camera-frame points -> ((N, 2) pixels, (N,) valid, z > zmin): compiled."""
     out = np.empty((p.shape[0], 2))
     valid = np.empty(p.shape[0], dtype=np.bool_)
-    _compile("project")(np.ascontiguousarray(p), f, fy, cx, cy, out, valid)
+    _compile("project")(np.ascontiguousarray(p), f, fy, cx, cy, zmin, out, valid)
     return out, valid
 
 

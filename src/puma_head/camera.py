@@ -20,7 +20,13 @@ from ._checks import as_array, indices_text
 from .description import head_config
 from .exceptions import BadInput, BehindCamera
 
-__all__ = ["MEASURED_PIXELS_PER_DEGREE", "Camera"]
+__all__ = ["MEASURED_PIXELS_PER_DEGREE", "MIN_DEPTH", "Camera"]
+
+#: [mm] Points nearer the lens plane than this are "at the lens": they have no pixel. Rounding
+#: in a placement leaves ~1e-13 mm where the exact depth is 0, and 1 / z would then give a
+#: pixel of ~1e18; 1e-6 mm is far below any depth a pixel means (at 1e-6 mm a point 1 nm off
+#: the axis is already 1000 px from the centre).
+MIN_DEPTH = 1e-6
 
 _CAM = head_config()["camera"]
 
@@ -39,7 +45,12 @@ class Camera:
         f: effective focal length [px] (CAM_F).
         s: aspect ratio y/x (CAM_S).
         center: (cx, cy) [px], PhysPixel's shift.
-        size: (width, height) [px] of the image.
+        size: (width, height) [px] of the image. 512 x 512 is our reading: the report gives
+            only the centre, 255.
+        focus_distance: [mm] §15's ``Ca_Focus_Dist``; default the report's "standard focus
+            distance" of 134 cm (§13.2), at which f and the pixels per degree were measured.
+        fstop: §15's ``Ca_Fstop``; ``None`` (the report gives no value). Neither enters the
+            pinhole model: they record the lens setting the intrinsics belong to.
     """
 
     def __init__(
@@ -48,6 +59,9 @@ class Camera:
         s: float = float(_CAM["s"]),
         center: Any = tuple(_CAM["center_px"]),
         size: Any = tuple(_CAM["image_size_px"]),
+        *,
+        focus_distance: float = 1340.0,
+        fstop: float | None = None,
     ) -> None:
         vals = as_array([f, s], "f and s", (2,))
         if vals[0] <= 0 or vals[1] <= 0:
@@ -59,6 +73,15 @@ class Camera:
         self.f, self.s = float(vals[0]), float(vals[1])
         self.center = (float(c[0]), float(c[1]))
         self.size = (int(sz[0]), int(sz[1]))
+        extra = as_array(
+            [focus_distance, 1.0 if fstop is None else fstop], "focus and f-stop", (2,)
+        )
+        if np.any(extra <= 0):
+            raise BadInput(
+                f"focus_distance and fstop must be positive, got {focus_distance}, {fstop}"
+            )
+        self.focus_distance = float(extra[0])
+        self.fstop = None if fstop is None else float(extra[1])
 
     def __repr__(self) -> str:
         return f"Camera(f={self.f}, s={self.s}, center={self.center}, size={self.size})"
@@ -86,30 +109,33 @@ class Camera:
 
         Args:
             points: (3,) or (N, 3) [mm] in the camera frame.
-            return_mask: if True, points at or behind the lens plane give NaN pixels and the
-                call returns ``(pixels, valid)``; if False (default) they raise.
+            return_mask: if True, points at or behind the lens plane (z <= :data:`MIN_DEPTH`)
+                give NaN pixels and the call returns ``(pixels, valid)``; if False (default)
+                they raise.
 
         Returns:
             (2,) or (N, 2) [px] (x^ right, y^ down), and with ``return_mask`` a bool (N,).
 
         Raises:
-            BehindCamera: some z <= 0, naming their indices (unless ``return_mask``).
+            BehindCamera: some z <= :data:`MIN_DEPTH`, naming their indices (unless
+                ``return_mask``).
         """
         p = as_array(points, "points", (3,))
         if p.ndim == 2 and _kernels.enabled(len(p)):
-            out, valid = _kernels.project(p, self.f, self.fy, *self.center)
+            out, valid = _kernels.project(p, self.f, self.fy, *self.center, MIN_DEPTH)
         else:
             out, valid = self._project_numpy(p)
         if not return_mask and not valid.all():
             raise BehindCamera(
-                f"point(s) at or behind the lens plane (z <= 0): index {indices_text(~valid)}",
+                f"point(s) at or behind the lens plane (z <= {MIN_DEPTH:g} mm): index "
+                f"{indices_text(~valid)}",
                 np.flatnonzero(~valid),
             )
         return (out, valid) if return_mask else out
 
     def _project_numpy(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         z = p[..., 2]
-        valid = z > 0.0
+        valid = z > MIN_DEPTH
         with np.errstate(divide="ignore", invalid="ignore"):
             inv = np.where(valid, 1.0 / np.where(valid, z, 1.0), np.nan)
         out = np.empty((*p.shape[:-1], 2))
@@ -143,8 +169,11 @@ class Camera:
     def project_jacobian(self, points: Any) -> np.ndarray:
         """d(pixel)/d(point): (N, 2, 3) [px/mm] at camera-frame points (N, 3) [mm], z > 0."""
         p = as_array(points, "points", (3,))
-        if not np.all(p[..., 2] > 0):
-            raise BehindCamera("project_jacobian needs z > 0", np.flatnonzero(p[..., 2] <= 0))
+        if not np.all(p[..., 2] > MIN_DEPTH):
+            raise BehindCamera(
+                f"project_jacobian needs z > {MIN_DEPTH:g} mm",
+                np.flatnonzero(p[..., 2] <= MIN_DEPTH),
+            )
         x, y, z = p[..., 0], p[..., 1], p[..., 2]
         J = np.zeros(p.shape[:-1] + (2, 3))
         J[..., 0, 0] = self.f / z

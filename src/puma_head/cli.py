@@ -6,10 +6,12 @@ Every error is one line on stderr and a nonzero exit, never a traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import io
 import json
 import math
+import os
 import re
 import sys
 import time
@@ -30,7 +32,7 @@ EXAMPLES = {
     "project": "puma-head project --arm puma761 --joints 0 0 0 0 0 0 --head 0 0 0 700 1700 1200",
     "triangulate": "puma-head triangulate --arm puma761 --joints 0 0 0 0 0 0 --head 0 0 0 "
     "271.6 308.8 157.0 308.8",
-    "urdf": "puma-head urdf --arm puma761 --out urdf/",
+    "urdf": "puma-head urdf --arm puma761 --out out/urdf",
     "view": "puma-head view --arm puma761 --html out/scene.html",
     "demo": "puma-head demo --out out",
 }
@@ -61,41 +63,95 @@ def _floats(values: list[str], n: int, name: str) -> list[float]:
     return out
 
 
+def _read_text(path: str) -> str:
+    """The text of a file (or stdin for '-'), UTF-8 with or without a BOM (as Excel writes)."""
+    data = sys.stdin.buffer.read() if path == "-" else Path(path).read_bytes()
+    name = "stdin" if path == "-" else path
+    if b"\x00" in data:
+        raise CliError(
+            f"{name}: a binary file, not CSV or JSON lines (byte {data.index(0)} is NUL)"
+        )
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise CliError(
+            f"{name}: not UTF-8 text (byte {exc.start} is 0x{data[exc.start]:02x}); "
+            "give CSV or JSON lines"
+        ) from None
+
+
+def _is_number(field: str) -> bool:
+    try:
+        float(field)
+    except ValueError:
+        return False
+    return True
+
+
+def _fields(s: str) -> list[str]:
+    """A line's fields: comma-, semicolon- (European Excel) or blank-separated."""
+    for sep in (",", ";"):
+        if sep in s:
+            return [v.strip() for v in next(csv.reader(io.StringIO(s), delimiter=sep))]
+    return s.split()
+
+
 def _read_rows(path: str) -> np.ndarray:
-    """Rows of numbers from a CSV (comma or blank separated) or JSON-lines file, or '-'."""
-    text = sys.stdin.read() if path == "-" else Path(path).read_text(encoding="utf-8")
+    """Rows of numbers from a CSV or JSON-lines file, or '-' for stdin.
+
+    A first line is a header only if none of its fields is a number; any other line that is
+    not a row of finite numbers is an error naming its line. No row is ever dropped.
+    """
+    from .val import Loc
+
+    text = _read_text(path)
+    name = "stdin" if path == "-" else path
     rows: list[list[float]] = []
+    header = False
     for lineno, line in enumerate(text.splitlines(), 1):
         s = line.strip()
         if not s or s.startswith("#"):
             continue
-        try:
-            if s.startswith("[") or s.startswith("{"):
+        where = f"{name}:{lineno}"
+        if s.startswith("[") or s.startswith("{"):
+            try:
                 obj = json.loads(s)
                 if isinstance(obj, dict):
-                    obj = next(iter(obj.values())) if len(obj) == 1 else list(obj.values())
-                rows.append([float(v) for v in np.ravel(obj)])
-            elif "TRANS" in s.upper() or "PPOINT" in s.upper():
-                from .val import Loc
-
-                rows.append(list(Loc.parse(s.replace("#PPOINT", "").replace("PPOINT", ""))))
-            else:
-                fields = next(csv.reader(io.StringIO(s))) if "," in s else s.split()
-                rows.append([float(v) for v in fields if v.strip()])
-        except (ValueError, json.JSONDecodeError, StopIteration):
-            if not rows and lineno == 1:
-                continue  # a header line
-            raise CliError(f"{path}:{lineno}: not a row of numbers: {s[:60]!r}") from None
+                    obj = list(obj.values())
+                vals = [float(v) for v in np.ravel(np.asarray(obj, dtype=object))]
+            except (ValueError, TypeError, json.JSONDecodeError) as exc:
+                raise CliError(f"{where}: not a JSON row of numbers ({exc}): {s[:60]!r}") from None
+        elif "TRANS" in s.upper() or "PPOINT" in s.upper():
+            try:
+                vals = list(Loc.parse(re.sub(r"#?PPOINT", "", s, flags=re.IGNORECASE)))
+            except BadInput as exc:
+                raise CliError(f"{where}: {exc}") from None
+        else:
+            fields = [v for v in _fields(s) if v]
+            bad = [v for v in fields if not _is_number(v)]
+            if bad:
+                if not rows and not header and len(bad) == len(fields):
+                    header = True  # a header: no field of it is a number
+                    continue
+                raise CliError(
+                    f"{where}: not a row of numbers: {s[:60]!r} ({bad[0][:20]!r} is not a number)"
+                )
+            vals = [float(v) for v in fields]
+        if not all(math.isfinite(v) for v in vals):
+            raise CliError(f"{where}: numbers must be finite, got {s[:60]!r}")
+        rows.append(vals)
     if not rows:
-        raise CliError(f"{path}: no rows")
+        raise CliError(f"{name}: a header but no rows" if header else f"{name}: no rows")
     widths = {len(r) for r in rows}
     if len(widths) != 1:
-        raise CliError(f"{path}: rows have different lengths {sorted(widths)}")
+        raise CliError(f"{name}: rows have different lengths {sorted(widths)}")
     return np.array(rows)
 
 
 def _batch(path: str | None, values: list[str] | None, n: int, row: str, one: str) -> np.ndarray:
     """(N, n) rows from --input PATH, or the one row given on the command line."""
+    if path and values:
+        raise CliError(f"give {one} or --input FILE, not both")
     if path:
         rows = _read_rows(path)
         if rows.shape[1] != n:
@@ -117,13 +173,30 @@ def _q(a: argparse.Namespace) -> np.ndarray:
 
 
 def _head(a: argparse.Namespace) -> np.ndarray:
-    return np.radians(_floats(a.head, 3, "--head")) if a.head else np.zeros(3)
+    head = getattr(a, "head", None)  # aim has no --head
+    return np.radians(_floats(head, 3, "--head")) if head else np.zeros(3)
+
+
+def _state(a: argparse.Namespace, robot: Any) -> tuple[np.ndarray, np.ndarray]:
+    """--joints and --head [deg] as radians, refused outside the limits unless --no-limits."""
+    from .exceptions import OutsideLimits
+
+    q, head = _q(a), _head(a)
+    if not getattr(a, "no_limits", False):
+        try:
+            robot.check_limits(q, head)
+        except OutsideLimits as exc:
+            raise OutsideLimits(f"{exc} (VAL refuses it; --no-limits allows it)") from None
+    return q, head
+
+
+def _num(v: float, digits: int = 3) -> str:
+    """A number to ``digits`` decimals, never "-0.000"."""
+    return f"{round(float(v), digits) + 0.0:.{digits}f}"
 
 
 def _fmt_row(vals: Any, digits: int = 3) -> str:
-    return "  ".join(
-        f"{v + 0.0:.{digits}f}".replace("-0." + "0" * digits, "0." + "0" * digits) for v in vals
-    )
+    return "  ".join(_num(v, digits) for v in vals)
 
 
 # ------------------------------------------------------------------------- commands
@@ -134,7 +207,7 @@ def _cmd_fk(a: argparse.Namespace) -> Any:
     robot = _robot(a)
     tool = _six(a.tool, "--tool") or list(NULLTOOL)
     robot.set_tool(tool)
-    q, head = _q(a), _head(a)
+    q, head = _state(a, robot)
     P = robot.placements(q, head)
     loc = robot.loc(q, tool)
     if a.json:
@@ -159,23 +232,33 @@ def _cmd_ik(a: argparse.Namespace) -> Any:
     sols = robot.ik_solutions(loc, tool, config=a.config, near=near)
     if not sols:
         robot.ik_or_raise(loc, tool, config=a.config)  # raises, saying why
+    # J6 spans more than a turn: a solution and its twin 360 deg away share the VAL words, so
+    # say which turn each is (0 for J6 in (-180, 180], else +-1)
+    turns = [round((s.q[5] - math.remainder(s.q[5], 2 * math.pi)) / (2 * math.pi)) for s in sols]
     if a.json:
         return {
             "loc": list(loc),
-            "solutions": [{"joints_deg": list(np.degrees(s.q)), "config": s.config} for s in sols],
+            "solutions": [
+                {"joints_deg": list(np.degrees(s.q)), "config": s.config, "j6_turn": k}
+                for s, k in zip(sols, turns)
+            ],
         }
     lines = [
         f"{len(sols)} solution(s) for {loc}:",
         f"{'j1':>9}{'j2':>9}{'j3':>9}{'j4':>9}{'j5':>9}{'j6':>9}  configuration",
     ]
-    for s in sols:
-        lines.append("".join(f"{v:9.3f}" for v in np.degrees(s.q)) + "  " + s.config)
+    for s, k in zip(sols, turns):
+        turn = f"  J6{k * 360:+d}" if k else ""
+        lines.append("".join(f"{_num(v):>9}" for v in np.degrees(s.q)) + "  " + s.config + turn)
     return "\n".join(lines)
 
 
 def _cmd_loc(a: argparse.Namespace) -> Any:
     from .val import loc_from_matrix, matrix_from_loc
 
+    given = [n for n, v in (("a Loc", a.loc), ("--matrix", a.matrix), ("--input", a.input)) if v]
+    if len(given) > 1:
+        raise CliError(f"give one of a Loc, --matrix or --input, not {' and '.join(given)}")
     if a.input:
         rows = _read_rows(a.input)
         if rows.shape[1] == 6:
@@ -202,7 +285,8 @@ def _cmd_loc(a: argparse.Namespace) -> Any:
 
 def _cmd_aim(a: argparse.Namespace) -> Any:
     robot = _robot(a)
-    head = robot.aim(_floats(a.point, 3, "the point"), _q(a))
+    q, _ = _state(a, robot)
+    head = robot.aim(_floats(a.point, 3, "the point"), q)
     deg = np.degrees(head)
     if a.json:
         return {"head_deg": list(deg)}
@@ -211,21 +295,41 @@ def _cmd_aim(a: argparse.Namespace) -> Any:
 
 def _cmd_project(a: argparse.Namespace) -> Any:
     robot = _robot(a)
-    q, head = _q(a), _head(a)
+    q, head = _state(a, robot)
     pts = _batch(a.input, a.point, 3, "x, y, z [mm]", "a point X Y Z [mm]")
-    left = robot.project(pts, q, head, "left")
-    right = robot.project(pts, q, head, "right")
+    eyes = {}
+    for eye in ("left", "right"):
+        px, in_front = robot.project(pts, q, head, eye, return_mask=True)
+        eyes[eye] = (px, in_front, in_front & robot.camera.in_image(np.nan_to_num(px, nan=-1.0)))
     if a.json:
-        return {"left": left, "right": right}
-    return "\n".join(f"left {_fmt_row(l_)}   right {_fmt_row(r_)}" for l_, r_ in zip(left, right))
+        return {
+            **{
+                e: [p.tolist() if f else None for p, f in zip(px, fr)]
+                for e, (px, fr, _) in eyes.items()
+            },
+            "in_front": {e: fr for e, (_, fr, _) in eyes.items()},
+            "in_image": {e: inside for e, (_, _, inside) in eyes.items()},
+        }
+    w, h = robot.camera.size
+
+    def cell(px: np.ndarray, in_front: bool, inside: bool) -> str:
+        if not in_front:
+            return "at or behind the lens"
+        return _fmt_row(px) + ("" if inside else f" (outside the {w}x{h} image)")
+
+    return "\n".join(
+        "   ".join(f"{e} {cell(eyes[e][0][i], eyes[e][1][i], eyes[e][2][i])}" for e in eyes)
+        for i in range(len(pts))
+    )
 
 
 def _cmd_triangulate(a: argparse.Namespace) -> Any:
     from .stereo import triangulate
 
     robot = _robot(a)
-    q, head = _q(a), _head(a)
+    q, head = _state(a, robot)
     px = _batch(a.input, a.pixels, 4, "xL, yL, xR, yR [px]", "pixels XL YL XR YR")
+    min_angle = math.radians(a.min_angle) if a.min_angle is not None else 1.0 / robot.camera.f
     X = triangulate(
         px[:, :2],
         px[:, 2:],
@@ -233,6 +337,7 @@ def _cmd_triangulate(a: argparse.Namespace) -> Any:
         robot.placement("cam_right", q, head),
         method=a.method,
         camera=robot.camera,
+        min_angle=min_angle,
     )
     if a.json:
         return {"points": X}
@@ -268,7 +373,7 @@ def _cmd_view(a: argparse.Namespace) -> Any:
     from .viz import Scene
 
     robot = _robot(a)
-    q, head = _q(a), _head(a)
+    q, head = _state(a, robot)
     fixation = np.array(_floats(a.point, 3, "--point")) if a.point else None
     if fixation is not None and not a.head:
         head = robot.aim(fixation, q)
@@ -306,6 +411,15 @@ COMMANDS = {
 }
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("puma-head")
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return "unknown (not installed)"
+
+
 class _ParseError(CliError):
     def __init__(self, prog: str, message: str) -> None:
         super().__init__(message)
@@ -327,6 +441,7 @@ def _parser() -> argparse.ArgumentParser:
         prog="puma-head",
         description="The Rochester Puma and two-camera head (TR 259). Degrees and mm.",
     )
+    p.add_argument("--version", action="version", version=f"puma-head {_version()}")
     sub = p.add_subparsers(dest="cmd", required=True, parser_class=_Parser)
 
     def add(name: str, help_: str, arm: str = "puma560") -> argparse.ArgumentParser:
@@ -354,6 +469,11 @@ def _parser() -> argparse.ArgumentParser:
             required=required,
             default=None if required else ["0"] * 6,
             help="arm joints j1..j6 [deg]",
+        )
+        sp.add_argument(
+            "--no-limits",
+            action="store_true",
+            help="allow joint and head angles outside the limits (VAL would refuse them)",
         )
 
     def head(sp: argparse.ArgumentParser) -> None:
@@ -396,6 +516,13 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("pixels", nargs="*", help="XL YL XR YR [px]")
     sp.add_argument("--input", help="CSV or JSON-lines file (or -): rows xL, yL, xR, yR")
     sp.add_argument("--method", default="pinv", choices=("pinv", "midpoint", "optimal"))
+    sp.add_argument(
+        "--min-angle",
+        type=float,
+        metavar="DEG",
+        help="rays closer than this to parallel are refused [deg] (default: one pixel, "
+        "atan(1/f) = 0.058 deg: below it the depth is not in the images)",
+    )
 
     sp = add("urdf", "write the generated URDF of an arm preset (or all, or the head alone)")
     sp.add_argument("--out", default="-", help="a folder, or - for stdout")
@@ -440,6 +567,13 @@ def main(argv: list[str] | None = None) -> int:
         args = _parser().parse_args(argv)
         cmd = f"puma-head {args.cmd}"
         _emit(COMMANDS[args.cmd](args), args.json)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        # the reader went away (`| head -1`): stop quietly, as Unix tools do on SIGPIPE, and
+        # keep Python from complaining again when it flushes stdout at exit
+        with contextlib.suppress(OSError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + 13
     except _ParseError as exc:
         print(f"{exc.prog}: error: {exc} (see {exc.prog} --help)", file=sys.stderr)
         return 2

@@ -90,7 +90,7 @@ class CannotAim(PumaHeadError):
 
 
 class BehindCamera(PumaHeadError):
-    """A point lies at or behind a camera's lens plane (z <= 0 in the camera frame).
+    """A point lies at or behind a camera's lens plane (z <= 1e-6 mm in the camera frame).
 
     Attributes:
         indices: The indices of the offending points in the batch.

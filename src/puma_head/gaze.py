@@ -301,7 +301,8 @@ class Stabilisation(NamedTuple):
         t: (K,) [s] sample times.
         head: (K, 3) [rad] head angles.
         pixels: (K, 2, 2) [px] the fixated point in the left and right camera.
-        drift: (K,) [px] the worst distance of the point from its start pixel, both cameras.
+        drift: (K,) [px] the point's distance from its start pixel, the larger of the two
+            cameras' (Euclidean, in the image).
     """
 
     t: np.ndarray
@@ -367,5 +368,5 @@ def stabilise(
             rates = ff + gain * fb
         if compensate:
             h = h + dt * rates
-    drift = np.abs(px - px[0]).max(axis=(1, 2))
+    drift = np.linalg.norm(px - px[0], axis=-1).max(axis=1)
     return Stabilisation(np.arange(K) * dt, head, px, drift)

@@ -10,7 +10,8 @@ point (FLANGE minus (EYE_X, NECK, 0)),
     h = sqrt(y^2 + z^2),   phi = atan2(-y, z) - asin(|ALT| / h),
     theta = atan2(x, z cos(phi) - y sin(phi)).
 
-The report measures from the FLANGE origin and uses the signed ALT_OFFSET; both miss.
+The report's formula is this one, with d = 65.1 mm the distance from the pitch axis to the camera
+axis, but with (x, y, z) measured from the FLANGE origin: that misses by ~128 px (errata, §10).
 Both cameras get the same phi: their CamAxis points lie on the one pitch axis.
 """
 

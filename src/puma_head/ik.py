@@ -151,6 +151,7 @@ def solve(
         q1 = base - atan2(d3, u)
         gamma = atan2(pz, u)
         c = K / rho
+        elbows: tuple[float, ...]
         if c >= 1.0 - ELBOW_SNAP:  # stretched: one elbow
             acos_k, elbows = 0.0, (1.0,)
         elif c <= ELBOW_SNAP - 1.0:  # folded back: one elbow

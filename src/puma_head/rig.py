@@ -80,6 +80,11 @@ class Rig:
 
     Each part carries a "time last modified" in :attr:`modified` (``time.time()`` seconds):
     ``"joints"``, ``"head"``, ``"tool"``, ``"camera"``.
+
+    Attributes:
+        nose: (3,) [mm] §15's ``Hd_Nose``, the end of the head's nose in FLANGE; zero by
+            default (the report gives no value).
+        camera: the :class:`Camera`, with §15's ``Ca_Focus_Dist`` and ``Ca_Fstop``.
     """
 
     def __init__(
@@ -93,6 +98,20 @@ class Rig:
         now = time.time()
         self.modified = {"joints": now, "head": now, "tool": now, "camera": now}
         self._cache: dict[str, np.ndarray] | None = None
+        self.nose = np.zeros(3)
+        self._speed = 100.0
+
+    @property
+    def speed(self) -> float:
+        """VAL's ``SPEED`` [percent of the monitor speed], §15's ``Rob_Speed[0]``; default 100."""
+        return self._speed
+
+    @speed.setter
+    def speed(self, percent: float) -> None:
+        v = as_array([percent], "speed", (1,))[0]
+        if not 0.0 < v <= 100.0:
+            raise BadInput(f"speed is a percentage in (0, 100], got {percent!r}")
+        self._speed = float(v)
 
     # ------------------------------------------------------------------ state
     @property

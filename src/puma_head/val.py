@@ -37,17 +37,20 @@ __all__ = [
 #: Below this |cos A| a matrix is at the O/T singularity (A = +-90 deg) and T is set to 0.
 SINGULAR_COS_A = 1e-12
 
-_NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+_NUM = r"[-+]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|nan|inf|infinity)"
 
 
 def _parse_six(text: str, keyword: str, cls_name: str) -> list[float]:
     if not isinstance(text, str):
         raise BadInput(f"{cls_name}.parse takes text, got {type(text).__name__}")
-    pattern = rf"^\s*(?:{keyword})?\s*\(?\s*(.*?)\s*\)?\s*$"
+    pattern = rf"^\s*(?:{keyword})?\s*(\()?\s*(.*?)\s*(\))?\s*$"
     m = re.match(pattern, text, flags=re.IGNORECASE)
-    body = m.group(1) if m else ""
+    body = m.group(2) if m else ""
+    if m and bool(m.group(1)) != bool(m.group(3)):
+        missing = "closing" if m.group(1) else "opening"
+        raise BadInput(f"cannot parse {text!r} as a {cls_name}: the {missing} bracket is missing")
     parts = [p for p in re.split(r"[\s,]+", body) if p]
-    if len(parts) != 6 or not all(re.fullmatch(_NUM, p) for p in parts):
+    if len(parts) != 6 or not all(re.fullmatch(_NUM, p, re.IGNORECASE) for p in parts):
         raise BadInput(
             f"cannot parse {text!r} as a {cls_name}: expected {keyword.split('|')[0]}(a, b, c, d, "
             "e, f) with six numbers"

@@ -1,6 +1,7 @@
 """Looking at the robot: plots (matplotlib) and the 3-D scene (meshcat, via Pinocchio).
 
-Both need the ``[viz]`` extra: ``pip install 'puma-head[viz]'``.
+Both need the ``[viz]`` extra: ``pip install -e '.[viz]'`` in a puma-head checkout
+(``make demo`` does it).
 """
 
 from __future__ import annotations
@@ -21,7 +22,10 @@ def _pyplot() -> Any:
     try:
         import matplotlib
     except ImportError as exc:  # pragma: no cover - depends on the install
-        raise PumaHeadError("plots need matplotlib: pip install 'puma-head[viz]'") from exc
+        raise PumaHeadError(
+            "plots need matplotlib: pip install -e '.[viz]' in the puma-head checkout "
+            "(make demo does it)"
+        ) from exc
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -96,7 +100,10 @@ class Scene:
             import meshcat
             from pinocchio.visualize import MeshcatVisualizer
         except ImportError as exc:  # pragma: no cover - depends on the install
-            raise PumaHeadError("the viewer needs meshcat: pip install 'puma-head[viz]'") from exc
+            raise PumaHeadError(
+                "the viewer needs meshcat: pip install -e '.[viz]' in the puma-head checkout "
+                "(make demo does it)"
+            ) from exc
         self.robot = robot
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL; url() has it
             self.viewer = meshcat.Visualizer(zmq_url=zmq_url)
