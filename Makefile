@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 DEMO_STAMP := $(VENV)/.installed-viz
 TEST_STAMP := $(VENV)/.installed-test
 
-.PHONY: demo test lint bench urdf clean
+.PHONY: demo test lint bench urdf mutate stress clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -34,9 +34,27 @@ test: lint
 urdf: $(DEMO_STAMP)
 	$(BIN)/puma-head urdf --all --out urdf
 
+# writes out/bench/RESULTS.md; benchmarks/RESULTS.md is updated by hand, from a quiet run
 bench: $(TEST_STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[bench]'
-	$(BIN)/python benchmarks/run.py
+	$(BIN)/python benchmarks/run.py --out out/bench
+
+# mutation testing over val, ik, head, camera, stereo, gaze (not in CI: about an hour);
+# the survivors and the verdict on each are in docs/testing.md
+mutate: $(TEST_STAMP)
+	$(BIN)/python -m pip install --quiet 'mutmut==3.8.1'
+	rm -rf mutants
+	PUMA_HEAD_NUMBA=0 CI=true $(BIN)/mutmut run --max-children 2 || true
+	$(BIN)/mutmut results
+
+# the property tests' random search, 20 runs in a row, each with a fresh database and twenty
+# times the examples (docs/testing.md)
+STRESS_TESTS := tests/test_ik.py tests/test_head.py tests/test_stereo.py tests/test_val.py tests/test_camera.py
+stress: $(TEST_STAMP)
+	for i in $$(seq 1 20); do \
+	  PUMA_HEAD_HYPOTHESIS=stress $(BIN)/python -m pytest -q -p no:cacheprovider \
+	    -m hypothesis $(STRESS_TESTS) || exit 1; \
+	done
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) out mutants .pytest_cache .mypy_cache .ruff_cache

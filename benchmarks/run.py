@@ -2,9 +2,10 @@
 
 Each comparison interleaves ours and the peer's, round by round, and keeps the best round
 (the least disturbed by the rest of the machine). Ratios are peer time / ours unless the goal
-says otherwise. Writes benchmarks/RESULTS.md.
+says otherwise. Writes out/bench/RESULTS.md (copy it over benchmarks/RESULTS.md, on purpose,
+to publish a quiet run: the tracked file is never rewritten by a run).
 
-Run: make bench   (or: python benchmarks/run.py [--quick])
+Run: make bench   (or: python benchmarks/run.py [--quick] [--out FOLDER])
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
+OUT = HERE.parent / "out" / "bench"
 QUICK = "--quick" in sys.argv
 N_BIG = 100_000 if QUICK else 1_000_000
 ROUNDS = 3 if QUICK else 7
@@ -273,8 +275,8 @@ def main() -> None:
             fmt_t(o),
             fmt_t(p),
             f"{p / o:.1f}x",
-            "(reported)",
-            None,
+            ">= 5x faster",
+            p / o >= 5,
         )
         for method in ("pinv", "midpoint"):
             o, p = interleaved(
@@ -289,8 +291,8 @@ def main() -> None:
                 fmt_t(o),
                 fmt_t(p),
                 f"{p / o:.1f}x",
-                "(reported)",
-                None,
+                ">= 5x faster",
+                p / o >= 5,
             )
     finally:
         _kernels.enabled = enabled  # type: ignore[assignment]
@@ -386,7 +388,9 @@ def main() -> None:
         lines.append(f"| {what} | {o_} | {p_} | {r_} | {g_} | {mark} |")
     lines += ["", "Peak memory of each batched call (tracemalloc, numpy's allocations):", ""]
     lines += [f"- {k}: {v:.0f} MB" for k, v in peaks.items()]
-    out = HERE / ("RESULTS-quick.md" if QUICK else "RESULTS.md")
+    folder = Path(sys.argv[sys.argv.index("--out") + 1]) if "--out" in sys.argv else OUT
+    folder.mkdir(parents=True, exist_ok=True)
+    out = folder / ("RESULTS-quick.md" if QUICK else "RESULTS.md")
     out.write_text("\n".join(lines) + "\n", encoding="utf-8")
     print(f"\nwrote {out}")
 

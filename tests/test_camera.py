@@ -143,3 +143,30 @@ def test_bad_camera_construction() -> None:
         Camera(size=(512, 0))
     with pytest.raises(BadInput, match=r"center must have shape \(2,\)"):
         Camera(center=(1.0, 2.0, 3.0))
+
+
+# ------------------------------------------------------------------ found by mutation testing
+def test_an_off_centre_principal_point_is_used_on_each_axis(rng) -> None:
+    """cx != cy: x uses cx and y uses cy, in every conversion (a default of 255, 255 hides it)."""
+    cam = Camera(center=(240.0, 270.0))
+    p = np.column_stack([rng.uniform(-300, 300, (50, 2)), rng.uniform(500, 3000, 50)])
+    px = cam.project(p)
+    np.testing.assert_allclose(px[:, 0], cam.f * p[:, 0] / p[:, 2] + 240.0)
+    np.testing.assert_allclose(px[:, 1], cam.fy * p[:, 1] / p[:, 2] + 270.0)
+    np.testing.assert_allclose(cam.rays(px), p / np.linalg.norm(p, axis=1, keepdims=True))
+    ang = cam.angles_from_pixels(px)
+    np.testing.assert_allclose(ang, np.arctan(p[:, :2] / p[:, 2:]) * [1, 1], atol=0)
+    np.testing.assert_allclose(cam.pixels_from_angles(ang), px, atol=1e-9)
+    np.testing.assert_allclose(cam.angles_from_pixels([240.0, 270.0]), [0.0, 0.0])
+    m = cam.angles_from_pixels_measured([[240.0 + 17.75, 270.0 + 22.79]])
+    np.testing.assert_allclose(np.degrees(m), [[1.0, 1.0]])
+    np.testing.assert_allclose(cam.pixels_from_angles_measured(m), [[257.75, 292.79]])
+    assert cam.angles_from_pixels(px).shape == (50, 2)
+
+
+def test_wide_angles_convert_and_the_image_edge_is_exclusive() -> None:
+    cam = Camera()
+    a = np.radians([[70.0, -80.0]])  # far outside the image, still a ray in front
+    np.testing.assert_allclose(cam.angles_from_pixels(cam.pixels_from_angles(a)), a)
+    edges = [[0.0, 0.0], [511.999, 511.999], [512.0, 10.0], [10.0, 512.0], [-0.001, 10.0]]
+    assert cam.in_image(edges).tolist() == [True, True, False, False, False]

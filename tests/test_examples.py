@@ -76,3 +76,24 @@ def test_the_readme_xacro_command_runs_as_shown() -> None:
         )
         assert res.returncode == 0, res.stderr
         assert "<robot" in res.stdout and 'name="cam_left"' in res.stdout
+
+
+def test_docs_link_only_to_files_in_the_repo() -> None:
+    import re
+
+    for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        text = page.read_text(encoding="utf-8")
+        for target in re.findall(r"\]\(([^)#]+)(?:#[^)]*)?\)", text):
+            if target.startswith(("http://", "https://")):
+                continue
+            assert (page.parent / target).exists(), f"{page.name} links to missing {target}"
+        assert "../shared" not in text, page.name
+
+
+def test_the_contract_page_is_the_contract() -> None:
+    shared = ROOT.parent / "shared" / "API.md"
+    if not shared.exists():
+        pytest.skip("no ../shared/API.md beside this checkout")
+    assert (ROOT / "docs" / "contract.md").read_text(encoding="utf-8") == shared.read_text(
+        encoding="utf-8"
+    )

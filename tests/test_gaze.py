@@ -221,3 +221,68 @@ def test_gaze_shapes_are_checked(robot: Robot) -> None:
         stabilise(robot, p, np.zeros((5, 6)), np.zeros((4, 6)), head, dt=1e-3)
     with pytest.raises(BadInput, match="eye must be one of 'left', 'right'"):
         robot.image_jacobian(p, q, head, "cyclops")
+
+
+# ------------------------------------------------------------------ found by mutation testing
+def test_singularity_measures_are_the_geometry(robot: Robot, rng: np.random.Generator) -> None:
+    """Each measure against FK: |sin J5|, the elbow angle's sine, the wrist centre's reach."""
+    g = robot.geometry
+    for q in random_q(robot, rng, 50):
+        s = robot.singularity(q)
+        T = robot.placement("t6", q)
+        wc = T[:3, 3] - g["flange"] * T[:3, 2]  # the wrist centre
+        reach = np.sqrt(max(wc[0] ** 2 + wc[1] ** 2 - g["d3"] ** 2, 0.0))
+        assert s.shoulder == pytest.approx(reach, abs=1e-6)
+        elbow = robot.placement("link3", q)[:3, 3]
+        shoulder = robot.placement("link2", q)[:3, 3]
+        u, w = elbow - shoulder, wc - elbow
+        # the shoulder frame sits d3 off the arm's plane: measure in the plane (remove J2's axis)
+        axis = robot.placement("link2", q)[:3, 1]
+        u, w = u - (u @ axis) * axis, w - (w @ axis) * axis
+        sin_e = np.linalg.norm(np.cross(u, w)) / (np.linalg.norm(u) * np.linalg.norm(w))
+        assert s.elbow == pytest.approx(sin_e, abs=1e-9)
+        assert s.wrist == pytest.approx(abs(np.sin(q[4])), abs=1e-12)
+
+
+def test_manipulability_is_det_of_the_si_jacobian(robot: Robot, rng: np.random.Generator) -> None:
+    import pinocchio as pin
+
+    from puma_head.gaze import manipulability
+
+    for q in random_q(robot, rng, 10):
+        x = np.concatenate([q, np.zeros(3)])
+        fid = robot.frame_id("tool")
+        pin.computeJointJacobians(robot.model, robot.data, x)
+        pin.updateFramePlacement(robot.model, robot.data, fid)
+        J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL_WORLD_ALIGNED)[:, :6]
+        assert manipulability(robot, q) == pytest.approx(abs(np.linalg.det(J)), rel=1e-9)
+
+
+def test_orbit_steps_are_continuous_and_any_axis_length_works(robots) -> None:
+    robot = robots["puma761"]
+    q = np.radians([-150, -130, 80, 6, 40, -120])  # RIGHTY: not the first solution IK lists
+    assert np.abs(robot.ik(robot.loc(q))[0] - q).max() > 0.1
+    T = robot.placement("flange", q)
+    p = T[:3, :3] @ np.array([69.85, -200.0, 1200.0]) + T[:3, 3]
+    tool = remote_tool(robot, p, q)
+    angles = np.radians(np.linspace(0, 30, 31))
+    locs, qs = orbit(robot, q, tool, angles, axis=(1, 0, 0))
+    _, qs2 = orbit(robot, q, tool, angles, axis=(3.0, 0, 0))  # not a unit vector
+    np.testing.assert_allclose(qs2, qs, atol=1e-9)
+    steps = np.abs(np.diff(np.vstack([q, qs]), axis=0)).max(axis=1)
+    assert steps.max() < np.radians(15)  # each step the nearest solution: no jump of branch
+    cfg = {robot.ik_solutions(loc, tool, near=qk)[0].config for loc, qk in zip(locs, qs)}
+    assert len(cfg) == 1
+
+
+def test_stabilisation_reports_its_time_and_head_path(robot: Robot) -> None:
+    q0, qs, qdots = sweep(robot, duration=0.1)
+    p, head = fixation(robot, q0)
+    on = stabilise(robot, p, qs, qdots, head, dt=1e-3)
+    np.testing.assert_allclose(on.t, np.arange(len(qs)) * 1e-3)
+    np.testing.assert_allclose(on.head[0], head)
+    assert on.head.shape == (len(qs), 3) and np.abs(on.head[-1] - head).max() > 1e-4
+    # every reported head angle is the one that gives the reported pixels
+    k = len(qs) // 2
+    for e, eye in enumerate(("left", "right")):
+        np.testing.assert_allclose(robot.project(p, qs[k], on.head[k], eye), on.pixels[k, e])

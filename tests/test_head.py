@@ -306,3 +306,13 @@ def test_rays_pass_through_the_projected_point(robot: Robot, rng: np.random.Gene
     np.testing.assert_allclose(origin, T[:3, 3])
     v = p - origin
     np.testing.assert_allclose(d, v / np.linalg.norm(v, axis=1, keepdims=True), atol=1e-9)
+
+
+def test_the_head_constants_are_section_13s() -> None:
+    """Read from the YAML inside the test (the module-level copy was read before any mutant)."""
+    g = HeadGeometry.from_config()
+    assert (g.neck, g.left, g.right, g.alt, g.az) == (-149.2, -12.7, 152.4, -65.1, 34.9)
+    np.testing.assert_allclose(g.lower, np.radians([-60.0] * 3))
+    np.testing.assert_allclose(g.upper, np.radians([60.0] * 3))
+    assert g.eye_x("left") == -12.7 and g.eye_x("right") == 152.4
+    assert HeadGeometry.default() == g

@@ -448,3 +448,98 @@ def test_base_and_tool_bad_input(robot: Robot) -> None:
         r.set_tool(np.zeros((2, 6)))
     with pytest.raises(BadInput, match=r"tool must be one Loc of shape \(6,\)"):
         r.ik(r.loc(np.zeros(6)), tool=np.zeros((2, 6)))
+
+
+# ------------------------------------------------------------------ the solver on its own
+def _solve(robot: Robot, q: np.ndarray, **kw):
+    """ik.solve for FK(q), T6 in the base frame (rows of a 3x4)."""
+    from puma_head import ik
+
+    g = robot.geometry
+    T = robot.placement("t6", q)[:3].tolist()
+    return ik.solve(T, g["a2"], g["a3"], g["d3"], g["d4"], g["flange"], **kw)
+
+
+def _same_pose(robot: Robot, a: np.ndarray, b: np.ndarray) -> bool:
+    return bool(np.abs(robot.placement("t6", a) - robot.placement("t6", b)).max() < 1e-6)
+
+
+def test_without_limits_every_branch_gives_its_eight_solutions(
+    robot: Robot, rng: np.random.Generator
+) -> None:
+    """No limits: eight geometric solutions, each angle in [-pi, pi), the original among them."""
+    for q in rng.uniform(-np.pi, np.pi, (300, 6)):
+        sols, reachable, _ = _solve(robot, q, q4_ref=q[3])
+        assert reachable and len(sols) == 8
+        Q = np.array([s for s, _ in sols])
+        assert np.all(Q >= -np.pi - 1e-12) and np.all(Q < np.pi + 1e-12)
+        assert np.min(np.abs(wrap(Q - q)).max(axis=1)) < 1e-6
+        assert all(_same_pose(robot, s, q) for s in Q)
+        assert len({w for _, w in sols}) == 8  # every VAL configuration once
+
+
+def test_the_wrist_folded_back_and_the_elbow_folded_back(robot: Robot) -> None:
+    """J5 = 180 deg (the other wrist singularity) and the elbow folded onto the upper arm:
+    branches the joint limits never reach, exact without them."""
+    g = robot.geometry
+    folded = np.pi / 2 + np.arctan2(g["a3"], g["d4"]) - np.pi
+    for q in (
+        np.array([0.3, -0.4, 0.9, 0.5, np.pi, -0.7]),  # J5 = 180
+        np.array([0.3, -0.4, folded, 0.5, 0.6, -0.7]),  # elbow folded: one elbow
+    ):
+        sols, _, _ = _solve(robot, q, q4_ref=q[3])
+        Q = np.array([s for s, _ in sols])
+        assert np.min(np.abs(wrap(Q - q)).max(axis=1)) < 1e-6, np.degrees(q)
+        assert all(_same_pose(robot, s, q) for s in Q)
+        dup = np.abs(wrap(Q[:, None] - Q[None])).max(axis=2) + np.eye(len(Q))
+        assert dup.min() > 1e-9  # no solution twice
+    assert len(_solve(robot, np.array([0.3, -0.4, folded, 0.5, 0.6, -0.7]))[0]) == 4
+
+
+def test_joint_senses_negate_the_joints(robot: Robot, rng: np.random.Generator) -> None:
+    """A joint whose YAML sense is -1 returns minus the right-handed angle, for every joint."""
+    for i in range(6):
+        sense = [1.0] * 6
+        sense[i] = -1.0
+        for q in rng.uniform(-3.0, 3.0, (20, 6)):
+            plus = np.array([s for s, _ in _solve(robot, q, q4_ref=q[3])[0]])
+            minus = np.array([s for s, _ in _solve(robot, q, q4_ref=-q[3], sense=sense)[0]])
+            flip = np.where(np.arange(6) == i, -1.0, 1.0)
+            np.testing.assert_allclose(
+                wrap(np.sort(minus * flip, axis=0)), wrap(np.sort(plus, axis=0)), atol=1e-9
+            )
+
+
+def test_a_joint_a_hair_past_its_limit_is_clipped_onto_it(robot: Robot) -> None:
+    q = np.radians([20.0, -60.0, 120.0, 30.0, 40.0, 50.0])
+    lo, hi = [-3.0] * 6, [3.0] * 6  # less than a turn: no other turn can stand in
+    for i, side in ((0, "lo"), (5, "hi"), (4, "hi"), (1, "lo")):
+        lo_i, hi_i = list(lo), list(hi)
+        if side == "lo":
+            lo_i[i] = q[i] + 5e-10  # q is 5e-10 rad below the lower limit: within LIMIT_TOL
+        else:
+            hi_i[i] = q[i] - 5e-10
+        sols = [s for s, _ in _solve(robot, q, q4_ref=q[3], lo=lo_i, hi=hi_i)[0]]
+        near = min(sols, key=lambda s: np.abs(wrap(np.array(s) - q)).max())
+        assert near[i] == (lo_i[i] if side == "lo" else hi_i[i])  # exactly on the limit
+        # and 1e-8 rad past it is out
+        if side == "lo":
+            lo_i[i] = q[i] + 1e-8
+        else:
+            hi_i[i] = q[i] - 1e-8
+        sols = [s for s, _ in _solve(robot, q, q4_ref=q[3], lo=lo_i, hi=hi_i)[0]]
+        assert all(np.abs(wrap(np.array(s) - q)).max() > 1e-9 for s in sols)
+
+
+def test_out_of_reach_says_the_arms_reach(robots: dict[str, Robot]) -> None:
+    for arm, span in (("puma761", "50.0 to 1250.0 mm"), ("puma560", "1.7 to 865.3 mm")):
+        with pytest.raises(Unreachable, match=f"the arm reaches {span}"):
+            robots[arm].ik_or_raise(Loc(5000, 0, 0, 0, 0, 0))
+
+
+def test_a_straight_wrist_is_noflip(robot: Robot) -> None:
+    """VAL's FLIP is J5 < 0: at J5 = 0 exactly the wrist is NOFLIP."""
+    q = np.radians([10, -40, 100, 25, 0, 30])
+    sols = robot.ik_solutions(robot.loc(q), near=q)
+    straight = [s for s in sols if abs(s.q[4]) < 1e-12]
+    assert straight and all(s.config.endswith("NOFLIP") for s in straight)

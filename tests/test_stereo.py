@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from puma_head import Robot
 from puma_head.camera import Camera
 from puma_head.exceptions import BadInput, BehindCamera, ParallelRays
 from puma_head.head import aim_in_flange, campos_from_angles
 from puma_head.stereo import METHODS, fundamental_matrix, triangulate, triangulate_views
+
+from .conftest import examples
 
 CAM = Camera()
 
@@ -378,3 +382,128 @@ def test_a_point_on_a_lens_plane(method: str) -> None:
         assert ((X[0] - CR[:3, 3]) @ CR[:3, 2]) > 0 and ((X[0] - CL[:3, 3]) @ CL[:3, 2]) > 0
     else:
         assert np.isnan(X).all()
+
+
+@settings(max_examples=examples(150))
+@given(
+    st.floats(-0.9, 0.9),
+    st.floats(-1.0, 1.0),
+    st.floats(-1.0, 1.0),
+    st.floats(-1.0, 1.0),
+    st.floats(-1.0, 1.0),
+    st.floats(200.0, 6000.0),
+    st.sampled_from(METHODS),
+)
+def test_stereo_property_exact_pixels_give_the_point(
+    phi: float, th_l: float, th_r: float, u: float, v: float, depth: float, method: str
+) -> None:
+    """Hypothesis: any head pose and any point seen by both eyes triangulates back exactly, or
+    is refused as parallel rays; never a wrong point, a NaN or a warning."""
+    CL, CR = campos_from_angles(phi, th_l, "left"), campos_from_angles(phi, th_r, "right")
+    p = CL[:3, 3] + depth * (CL[:3, :3] @ np.array([u * 0.25, v * 0.25, 1.0]))
+    in_front = [((p - C[:3, 3]) @ C[:3, 2]) > 1.0 for C in (CL, CR)]
+    assume(all(in_front))
+    pl, pr = project(CL, p[None]), project(CR, p[None])
+    try:
+        X = triangulate(pl, pr, CL, CR, method=method)
+    except ParallelRays:
+        # refused only where the rays really are within the threshold of parallel
+        dl, dr = p - CL[:3, 3], p - CR[:3, 3]
+        s = np.linalg.norm(np.cross(dl, dr)) / (np.linalg.norm(dl) * np.linalg.norm(dr))
+        assert s < 1e-5
+        return
+    scale = max(1.0, np.linalg.norm(p - CL[:3, 3]) / 1000.0) ** 2
+    np.testing.assert_allclose(X[0], p, atol=1e-6 * scale)
+
+
+# ------------------------------------------------------------------ found by mutation testing
+def _fd_jacobian(pl, pr, CL, CR, method, h=1e-4):
+    """dX/d(x^_L, y^_L, x^_R, y^_R) by central differences of triangulate itself."""
+    J = np.empty((len(pl), 3, 4))
+    for k in range(4):
+        d = np.zeros(4)
+        d[k] = h
+        up = triangulate(pl + d[:2], pr + d[2:], CL, CR, method=method)
+        down = triangulate(pl - d[:2], pr - d[2:], CL, CR, method=method)
+        J[:, :, k] = (up - down) / (2 * h)
+    return J
+
+
+@pytest.mark.parametrize(
+    ("method", "noisy"), [("pinv", True), ("midpoint", True), ("optimal", False)]
+)
+def test_the_covariance_is_the_methods_own_first_order_spread(
+    method: str, noisy: bool, rng: np.random.Generator
+) -> None:
+    """cov = sigma^2 J J^T with J the derivative of this method's estimate, checked by finite
+    differences at noisy pixels too, where the residual of the equations is not zero."""
+    CL, CR = rig(True)
+    P = scene(rng, 20)
+    pl, pr = project(CL, P), project(CR, P)
+    if noisy:
+        pl, pr = pl + rng.normal(0, 2.0, pl.shape), pr + rng.normal(0, 2.0, pr.shape)
+    _, cov = triangulate(pl, pr, CL, CR, method=method, return_cov=True, sigma=1.5)
+    J = _fd_jacobian(pl, pr, CL, CR, method)
+    ref = 1.5**2 * np.einsum("nik,njk->nij", J, J)
+    np.testing.assert_allclose(cov, ref, rtol=1e-5, atol=1e-6 * np.abs(ref).max())
+
+
+def test_optimal_corrects_the_pixels_as_opencv_does(rng: np.random.Generator) -> None:
+    """Lindstrom's niter2 against OpenCV's correctMatches (Hartley-Sturm, the exact optimum)."""
+    cv2 = pytest.importorskip("cv2")
+    from puma_head.stereo import _lindstrom
+
+    CL, CR = rig(True)
+    P = scene(rng, 200)
+    pl = project(CL, P) + rng.normal(0, 1.5, (200, 2))
+    pr = project(CR, P) + rng.normal(0, 1.5, (200, 2))
+    F = fundamental_matrix(CL, CR)
+    ours_l, ours_r = _lindstrom(pl, pr, F)
+    # OpenCV's F maps points1 to lines in image 2: x2^T F x1 = 0, as ours (x_R^T F x_L = 0)
+    cv_l, cv_r = cv2.correctMatches(F, pl[None], pr[None])
+    np.testing.assert_allclose(ours_l, cv_l[0], atol=1e-6)
+    np.testing.assert_allclose(ours_r, cv_r[0], atol=1e-6)
+    xl = np.column_stack([ours_l, np.ones(200)])
+    xr = np.column_stack([ours_r, np.ones(200)])
+    assert np.abs(np.einsum("ni,ij,nj->n", xr, F, xl)).max() < 1e-9
+
+
+def test_optimal_on_a_big_batch_is_still_optimal(rng: np.random.Generator) -> None:
+    """20 000 pairs (the compiled kernels' size): the optimal method stays optimal."""
+    CL, CR = rig(True)
+    n = 20_000
+    P = scene(rng, n)
+    pl = project(CL, P) + rng.normal(0, 1.0, (n, 2))
+    pr = project(CR, P) + rng.normal(0, 1.0, (n, 2))
+    big = triangulate(pl, pr, CL, CR, method="optimal")
+    small = np.vstack(
+        [
+            triangulate(pl[i : i + 500], pr[i : i + 500], CL, CR, method="optimal")
+            for i in range(0, n, 500)
+        ]
+    )
+    np.testing.assert_allclose(big, small, rtol=1e-12, atol=1e-9)
+    assert not np.allclose(big, triangulate(pl, pr, CL, CR, method="midpoint"), atol=1e-3)
+
+
+def test_noise_study_reports_every_field(rng: np.random.Generator) -> None:
+    from puma_head.stereo import noise_study
+
+    s = noise_study(distances=(1000.0, 2000.0), sigma=0.5, samples=3000, verged=False)
+    assert s["sigma"] == 0.5 and s["samples"] == 3000 and s["verged"] is False
+    assert s["method"] == "pinv" and s["baseline"] == pytest.approx(165.1)
+    np.testing.assert_array_equal(s["distance"], [1000.0, 2000.0])
+    # lateral spread: the covariance predicts the Monte Carlo (SE of a std: 1 / sqrt(2 n))
+    np.testing.assert_allclose(s["x_std_mc"], s["x_std_cov"], rtol=4 / np.sqrt(6000) + 0.01)
+    assert np.all(s["x_std_cov"] < s["depth_std_cov"])
+    np.testing.assert_array_equal(s["x_err_1deg"], s["x_err_1deg_plus"])
+    np.testing.assert_array_equal(s["depth_err_1deg"], s["depth_err_1deg_plus"])
+    # sigma scales the spreads linearly
+    s2 = noise_study(distances=(1000.0, 2000.0), sigma=1.0, samples=3000, verged=False)
+    np.testing.assert_allclose(s2["depth_std_cov"], 2 * s["depth_std_cov"], rtol=1e-9)
+
+
+def test_views_need_two_and_say_how_many_they_got() -> None:
+    CL, _ = rig(True)
+    with pytest.raises(BadInput, match="need at least two views, got 1$"):
+        triangulate_views(np.zeros((1, 4, 2)), np.stack([CL]))

@@ -287,3 +287,15 @@ def test_loc_from_matrix_rejects_non_rigid() -> None:
 def test_flange_from_loc_takes_one_tool() -> None:
     with pytest.raises(BadInput, match=r"tool must be one Loc of shape \(6,\)"):
         flange_from_loc(INIT, tool=np.zeros((2, 6)))
+
+
+def test_text_forms_print_no_negative_zero_and_parse_either_case() -> None:
+    assert str(Loc(-0.0001, 0.0004, -1e-9, 90, -90, 0)) == "TRANS(0, 0, 0, 90, -90, 0)"
+    assert str(Loc(1.5, -2.25, 0.125, 10.1, 0, -0.0)) == "TRANS(1.5, -2.25, 0.125, 10.1, 0, 0)"
+    assert JntAng.parse("#ppoint(0, -90, 90, 0, 0, 0)") == JntAng(0, -90, 90, 0, 0, 0)
+    with pytest.raises(BadInput, match="Loc must be finite, got nan"):
+        Loc.parse("TRANS(NaN, 0, 0, 0, 0, 0)")
+    with pytest.raises(BadInput, match="the opening bracket is missing"):
+        Loc.parse("TRANS 1, 2, 3, 4, 5, 6)")
+    with pytest.raises(BadInput, match=r"as a JntAng: expected #PPOINT\(a, b, c, d, e, f\)"):
+        JntAng.parse("#PPOINT(1, 2)")

@@ -10,6 +10,15 @@ from .exceptions import BadInput, NotRigid
 
 #: Tolerance on the orthonormality of a rotation, max |R^T R - I| and |det R - 1|.
 RIGID_TOL = 1e-6
+#: Rows per block in the numpy batch paths. Their element-wise formulas are bound by memory
+#: traffic, not arithmetic: in blocks whose temporaries stay in the CPU's cache they run 2-3x
+#: faster than over a million-row array at once (benchmarks/RESULTS.md).
+BLOCK = 16384
+
+
+def blocks(n: int, size: int = BLOCK) -> list[slice]:
+    """Slices that cover ``range(n)`` in cache-sized blocks (a loop over ~n/16384 blocks)."""
+    return [slice(i, min(i + size, n)) for i in range(0, n, size)]
 
 
 def _first_bad(a: np.ndarray) -> str:

@@ -20,6 +20,7 @@ from collections.abc import Sequence
 __all__ = [
     "ELBOW_SNAP",
     "LIMIT_TOL",
+    "REACH_TOL_MM",
     "SHOULDER_SNAP_MM",
     "WRIST_SINGULAR_SIN",
     "loc_matrix",
@@ -38,6 +39,10 @@ LIMIT_TOL = 1e-9
 #: rounding of ~1e-12 mm into ~1e-5 mm (and J1 into ~1e-8 rad), so it is set to 0 exactly; the
 #: pose then moves by at most this much.
 SHOULDER_SNAP_MM = 1e-11
+#: [mm] A wrist centre this little beyond the arm's reach (or inside its least reach) is taken
+#: to be on the boundary: rounding, not a pose. Absolute, since the folded 560 reaches down to
+#: 1.7 mm from the shoulder, where a relative test would turn rounding into "out of reach".
+REACH_TOL_MM = 1e-9
 #: |cos| of the shoulder-elbow-wrist angle this close to 1 is the stretched (or folded) elbow
 #: singularity: acos would turn rounding into ~1e-8 rad, so the angle is set to 0 (or pi).
 #: The pose then moves by ~1e-12 mm.
@@ -77,7 +82,7 @@ def solve(
     sense: Sequence[float] = (1.0,) * 6,
     lo: Sequence[float] = (-math.inf,) * 6,
     hi: Sequence[float] = (math.inf,) * 6,
-) -> tuple[list[tuple[tuple[float, ...], str]], int, str]:
+) -> tuple[list[tuple[tuple[float, ...], str]], bool, str]:
     """Every solution within [lo, hi] for T6 in the base frame (rows of a 3x4 or 4x4, mm).
 
     Each joint angle is shifted by whole turns into its limits (with infinite limits, into
@@ -100,14 +105,15 @@ def solve(
         hi: the upper joint limits [rad].
 
     Returns:
-        ``(solutions, n_geometric, why)``: the in-limit solutions as (six floats [rad], VAL's
-        configuration words); how many geometric solutions exist regardless of limits; and,
-        if there is none, why.
+        ``(solutions, reachable, why)``: the in-limit solutions as (six floats [rad], VAL's
+        configuration words); whether any geometric solution exists regardless of limits;
+        and, if none does, why.
     """
     atan2, cos, sin, floor = math.atan2, math.cos, math.sin, math.floor
     tau, inv_tau, eps = _TWO_PI, 1.0 / _TWO_PI, LIMIT_TOL
     lows = [v if math.isfinite(v) else -_PI for v in lo]
-    span6 = hi[5] - lo[5] >= tau - eps
+    # J6's range spans more than a turn: each solution also comes a turn away (finite limits)
+    span6 = math.isfinite(lo[5] + hi[5]) and hi[5] - lo[5] >= tau - eps
 
     def fit(i: int, v: float) -> float | None:
         # the turn of sense * v in [low - eps, low + 2 pi), if it is within the limits
@@ -130,18 +136,18 @@ def solve(
             f"the wrist centre is {math.sqrt(r2):.1f} mm from the J1 axis, inside the "
             f"shoulder offset d3 = {d3} mm"
         )
-        return [], 0, why
+        return [], False, why
     L2 = a3 * a3 + d4 * d4
     X = math.sqrt(delta) if delta > snap else 0.0
     out: list[tuple[tuple[float, ...], str]] = []
-    n_geo = 0
+    reachable = False
     why = ""
     base = atan2(py, px)
     for arm in (1.0, -1.0):
         u = arm * X
         rho = math.hypot(u, pz)
         K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
-        if rho < 1e-12 or abs(K) > rho * (1.0 + 1e-12):  # beyond reach by more than rounding
+        if rho < 1e-12 or abs(K) > rho + REACH_TOL_MM:  # beyond reach by more than rounding
             why = (
                 f"the wrist centre is {math.sqrt(r2 - d3 * d3 + pz * pz):.1f} mm from the "
                 f"shoulder; the arm reaches {abs(a2 - math.sqrt(L2)):.1f} to "
@@ -150,7 +156,7 @@ def solve(
             continue
         q1 = base - atan2(d3, u)
         gamma = atan2(pz, u)
-        c = K / rho
+        c = max(-1.0, min(1.0, K / rho))
         elbows: tuple[float, ...]
         if c >= 1.0 - ELBOW_SNAP:  # stretched: one elbow
             acos_k, elbows = 0.0, (1.0,)
@@ -158,7 +164,7 @@ def solve(
             acos_k, elbows = _PI, (1.0,)
         else:
             acos_k, elbows = math.acos(c), (1.0, -1.0)
-        n_geo += 2 * len(elbows)
+        reachable = True
         j1 = fit(0, q1)
         if j1 is None:
             continue
@@ -230,4 +236,4 @@ def solve(
                 out.append(((j1, j2, j3, j4, j5, j6), words))
                 if span6 and j6 + tau <= h5 + eps:  # J6 spans more than a turn
                     out.append(((j1, j2, j3, j4, j5, min(j6 + tau, h5)), words))
-    return out, n_geo, why
+    return out, reachable, why

@@ -380,7 +380,7 @@ class Robot:
             )
         g = self.geometry
         q4_ref = 0.0 if q_near is None else float(q_near[3]) * self._sense_list[3]
-        sols, n_geometric, why = ik.solve(
+        sols, reachable, why = ik.solve(
             T,
             g["a2"],
             g["a3"],
@@ -392,7 +392,7 @@ class Robot:
             self._lo_list,
             self._hi_list,
         )
-        if not n_geometric:
+        if not reachable:
             return [], "out of reach", why
         if not sols:
             return [], "outside joint limits", "a solution exists, but none within the limits"

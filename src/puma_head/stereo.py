@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import _kernels
-from ._checks import as_array, check_rigid, choice, indices_text, invert, skew
+from ._checks import as_array, blocks, check_rigid, choice, indices_text, invert, skew
 from .camera import Camera
 from .exceptions import BadInput, BehindCamera, ParallelRays
 
@@ -123,9 +123,15 @@ def triangulate(
         )
         X = None  # in the left camera's frame: only the covariance needs it
     else:
-        X, parallel, behind = _triangulate_left_frame(pl, pr, cam, T_lr, CL, CR, method, sin2)
-        with np.errstate(invalid="ignore", over="ignore"):
-            X_out = _transform(CL, X)
+        n = len(pl)
+        X, X_out = np.empty((n, 3)), np.empty((n, 3))
+        parallel, behind = np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+        for s in blocks(n):  # cache-sized blocks: these formulas are bound by memory traffic
+            X[s], parallel[s], behind[s] = _triangulate_left_frame(
+                pl[s], pr[s], cam, T_lr, CL, CR, method, sin2
+            )
+            with np.errstate(invalid="ignore", over="ignore"):
+                X_out[s] = _transform(CL, X[s])
 
     if on_degenerate == "raise":
         if parallel.any():

@@ -21,7 +21,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from . import _kernels
-from ._checks import as_array, check_rigid, invert, raise_if_not_rigid
+from ._checks import BLOCK, as_array, blocks, check_rigid, invert, raise_if_not_rigid
 from .exceptions import BadInput
 
 __all__ = [
@@ -52,8 +52,8 @@ def _parse_six(text: str, keyword: str, cls_name: str) -> list[float]:
     parts = [p for p in re.split(r"[\s,]+", body) if p]
     if len(parts) != 6 or not all(re.fullmatch(_NUM, p, re.IGNORECASE) for p in parts):
         raise BadInput(
-            f"cannot parse {text!r} as a {cls_name}: expected {keyword.split('|')[0]}(a, b, c, d, "
-            "e, f) with six numbers"
+            f"cannot parse {text!r} as a {cls_name}: expected "
+            f"{keyword.replace('#?', '#')}(a, b, c, d, e, f) with six numbers"
         )
     vals = [float(p) for p in parts]
     return vals
@@ -159,8 +159,19 @@ def matrix_from_loc(loc: Any) -> np.ndarray:
         BadInput: wrong shape, NaN or inf.
     """
     v = as_array(loc, "loc", (6,))
-    if v.ndim > 1 and _kernels.enabled(v.size // 6):
+    n = v.size // 6
+    if v.ndim > 1 and _kernels.enabled(n):
         return _kernels.matrix_from_loc(v.reshape(-1, 6)).reshape((*v.shape[:-1], 4, 4))
+    if v.ndim > 1 and n > BLOCK:
+        flat, out = v.reshape(-1, 6), np.empty((n, 4, 4))
+        for s in blocks(n):
+            out[s] = _matrix_from_loc(flat[s])
+        return out.reshape((*v.shape[:-1], 4, 4))
+    return _matrix_from_loc(v)
+
+
+def _matrix_from_loc(v: np.ndarray) -> np.ndarray:
+    """The numpy formula of :func:`matrix_from_loc`, on checked (..., 6) rows."""
     o, a, t = np.radians(v[..., 3]), np.radians(v[..., 4]), np.radians(v[..., 5])
     so, co = np.sin(o), np.cos(o)
     sa, ca = np.sin(a), np.cos(a)
