@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from .conftest import examples
 
 CMD = [sys.executable, "-m", "puma_head.cli"]
+REPO = Path(__file__).resolve().parents[1]
 
 
 def run(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess:
@@ -149,11 +150,14 @@ def test_aim_project_triangulate_round_trip(tmp_path: Path) -> None:
 def test_urdf_to_stdout_and_folder(tmp_path: Path) -> None:
     assert ok("urdf", "--arm", "puma761").startswith("<?xml")
     ok("urdf", "--all", "--out", str(tmp_path))
-    assert sorted(p.name for p in tmp_path.iterdir()) == [
-        "puma560_head.urdf",
-        "puma761_head.urdf",
-        "rochester_head.urdf",
-    ]
+    stems = ["puma560", "puma560_head", "puma761", "puma761_head", "rochester_head"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        f"{s}.{ext}" for s in stems for ext in ("srdf", "urdf")
+    )
+    for f in tmp_path.iterdir():  # what `make urdf` writes is what is committed
+        assert f.read_text(encoding="utf-8") == (REPO / "urdf" / f.name).read_text(encoding="utf-8")
+    bare = ok("urdf", "--arm", "puma560", "--no-head")
+    assert '<link name="flange">' in bare and "cam_left" not in bare
 
 
 @pytest.mark.parametrize(

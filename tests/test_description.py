@@ -16,17 +16,13 @@ from puma_head import Robot, description
 from .conftest import random_head, random_q
 
 REPO = Path(__file__).resolve().parents[1]
-COMMITTED = {
-    "puma560_head.urdf": "puma560",
-    "puma761_head.urdf": "puma761",
-    "rochester_head.urdf": None,
-}
+COMMITTED = description.URDF_FILES
 
 
 @pytest.mark.parametrize("name", sorted(COMMITTED))
 def test_committed_urdf_is_up_to_date(name: str) -> None:
     committed = (REPO / "urdf" / name).read_text(encoding="utf-8")
-    assert committed == description.urdf_string(COMMITTED[name]), (
+    assert committed == description.urdf_string(*COMMITTED[name]), (
         f"urdf/{name} is stale: run `make urdf`"
     )
 
@@ -81,14 +77,22 @@ def _pin_placements(robot: Robot, q: np.ndarray, head: np.ndarray) -> dict[str, 
     return {k: v for k, v in P.items() if k != "tool"}
 
 
-@pytest.mark.parametrize("arm", ["puma560", "puma761"])
-def test_yourdfpy_agrees_with_pinocchio(arm: str, rng: np.random.Generator) -> None:
+ROBOT_FILES = [(f, a, h) for f, (a, h) in COMMITTED.items() if a is not None]
+
+
+def _random_state(robot: Robot, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    return random_q(robot, rng), (random_head(robot, rng) if robot.has_head else np.zeros(3))
+
+
+@pytest.mark.parametrize(("file", "arm", "head"), ROBOT_FILES)
+def test_yourdfpy_agrees_with_pinocchio(file, arm, head, rng: np.random.Generator) -> None:
     yourdfpy = pytest.importorskip("yourdfpy")
-    robot = Robot(arm)
-    u = yourdfpy.URDF.load(str(REPO / "urdf" / f"{arm}_head.urdf"), load_meshes=False)
+    robot = Robot(arm, head=head)
+    u = yourdfpy.URDF.load(str(REPO / "urdf" / file), load_meshes=False)
+    assert u.validate()
     worst = 0.0
     for _ in range(200):
-        q, head = random_q(robot, rng), random_head(robot, rng)
+        q, head = _random_state(robot, rng)
         u.update_cfg(dict(zip(robot.joint_names, np.concatenate([q, head]))))
         for name, T in _pin_placements(robot, q, head).items():
             T_y = u.get_transform(frame_to=name, frame_from="lab")
@@ -100,17 +104,17 @@ def test_yourdfpy_agrees_with_pinocchio(arm: str, rng: np.random.Generator) -> N
     assert worst < 1e-9
 
 
-@pytest.mark.parametrize("arm", ["puma560", "puma761"])
-def test_mujoco_agrees_with_pinocchio(arm: str, rng: np.random.Generator) -> None:
+@pytest.mark.parametrize(("file", "arm", "head"), ROBOT_FILES)
+def test_mujoco_agrees_with_pinocchio(file, arm, head, rng: np.random.Generator) -> None:
     mujoco = pytest.importorskip("mujoco")
-    robot = Robot(arm)
-    m = mujoco.MjModel.from_xml_path(str(REPO / "urdf" / f"{arm}_head.urdf"))
+    robot = Robot(arm, head=head)
+    m = mujoco.MjModel.from_xml_path(str(REPO / "urdf" / file))
     d = mujoco.MjData(m)
     adr = [m.joint(n).qposadr[0] for n in robot.joint_names]
     worst = 0.0
     for _ in range(200):
-        q, head = random_q(robot, rng), random_head(robot, rng)
-        d.qpos[adr] = np.concatenate([q, head])
+        q, head = _random_state(robot, rng)
+        d.qpos[adr] = np.concatenate([q, head])[: len(adr)]
         mujoco.mj_kinematics(m, d)
         for name, T in _pin_placements(robot, q, head).items():
             b = m.body(name).id

@@ -15,6 +15,16 @@
     </inertial>
   </xacro:macro>
 
+  <!-- A pure frame's inertial: explicitly none, so that no tool invents one (PyBullet gives a
+       link without <inertial> 1 kg and a unit inertia). -->
+  <xacro:macro name="zero_inertial">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </xacro:macro>
+
   <xacro:macro name="puma_joint_axis" params="spec">
     <xacro:if value="${spec['axis'] == 'x'}"><axis xyz="${spec['sense']} 0 0"/></xacro:if>
     <xacro:if value="${spec['axis'] == 'y'}"><axis xyz="0 ${spec['sense']} 0"/></xacro:if>
@@ -57,6 +67,11 @@
         <geometry><cylinder radius="${rp}" length="${hp - 2 * rc}"/></geometry>
         <material name="puma_grey"><color rgba="0.55 0.56 0.58 1"/></material>
       </visual>
+      <collision>
+        <origin xyz="0 0 ${-hp / 2 - rc}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${rp}" length="${hp - 2 * rc}"/></geometry>
+      </collision>
+      <xacro:zero_inertial/>
     </link>
 
     <joint name="j1" type="revolute">
@@ -73,11 +88,19 @@
         <geometry><cylinder radius="${rc}" length="${1.5 * rc}"/></geometry>
         <material name="puma_cream"><color rgba="0.93 0.90 0.80 1"/></material>
       </visual>
+      <collision>
+        <origin xyz="0 0 ${-rc / 2 - rc / 4}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${rc}" length="${1.5 * rc}"/></geometry>
+      </collision>
       <visual>
         <origin xyz="0 ${-rc / 2} 0" rpy="${pi / 2} 0 0"/>
         <geometry><cylinder radius="${rc}" length="${rc}"/></geometry>
         <material name="puma_cream"/>
       </visual>
+      <collision>
+        <origin xyz="0 ${-rc / 2} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${rc}" length="${rc}"/></geometry>
+      </collision>
       <xacro:puma_box_inertial mass="${m['link1']}" x="0" y="0" z="${-rc / 2}"
                                sx="${2 * rc}" sy="${2 * rc}" sz="${2 * rc}"/>
     </link>
@@ -96,11 +119,19 @@
         <geometry><cylinder radius="${wu / 2}" length="${d3}"/></geometry>
         <material name="puma_cream"/>
       </visual>
+      <collision>
+        <origin xyz="0 ${d3 / 2} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${wu / 2}" length="${d3}"/></geometry>
+      </collision>
       <visual>
         <origin xyz="${a2 / 2} ${d3} 0" rpy="0 0 0"/>
         <geometry><box size="${a2} ${0.6 * wu} ${wu}"/></geometry>
         <material name="puma_cream"/>
       </visual>
+      <collision>
+        <origin xyz="${a2 / 2} ${d3} 0" rpy="0 0 0"/>
+        <geometry><box size="${a2} ${0.6 * wu} ${wu}"/></geometry>
+      </collision>
       <xacro:puma_box_inertial mass="${m['link2']}" x="${a2 / 2}" y="${d3}" z="0"
                                sx="${a2}" sy="${0.6 * wu}" sz="${wu}"/>
     </link>
@@ -120,11 +151,19 @@
         <geometry><cylinder radius="${0.55 * wu}" length="${0.7 * wu}"/></geometry>
         <material name="puma_cream"/>
       </visual>
+      <collision>
+        <origin xyz="0 0 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${0.55 * wu}" length="${0.7 * wu}"/></geometry>
+      </collision>
       <visual>
         <origin xyz="${-a3} 0 ${0.25 * d4}" rpy="0 0 0"/>
         <geometry><cylinder radius="${1.2 * rf}" length="${0.5 * d4}"/></geometry>
         <material name="puma_cream"/>
       </visual>
+      <collision>
+        <origin xyz="${-a3} 0 ${0.25 * d4}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${1.2 * rf}" length="${0.5 * d4}"/></geometry>
+      </collision>
       <xacro:puma_box_inertial mass="${m['link3']}" x="${-a3}" y="0" z="${0.25 * d4}"
                                sx="${2 * rf}" sy="${2 * rf}" sz="${0.5 * d4}"/>
     </link>
@@ -136,13 +175,20 @@
       <xacro:puma_joint_axis spec="${jt['j4']}"/>
       <xacro:puma_joint_limit spec="${jt['j4']}"/>
     </joint>
-    <!-- link4: the outer forearm, turning about its own axis (+Z at zero). -->
+    <!-- link4: the outer forearm, turning about its own axis (+Z at zero). It stops 1.1 rw
+         short of the wrist centre, where link5's wrist housing begins: a forearm drawn to the
+         wrist centre would strike the flange whenever J5 bent past ~60 deg, which a Puma's
+         forked wrist does not. -->
     <link name="link4">
       <visual>
-        <origin xyz="0 0 ${0.25 * d4}" rpy="0 0 0"/>
-        <geometry><cylinder radius="${rf}" length="${0.5 * d4}"/></geometry>
+        <origin xyz="0 0 ${(0.5 * d4 - 1.1 * rw) / 2}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${rf}" length="${0.5 * d4 - 1.1 * rw}"/></geometry>
         <material name="puma_cream"/>
       </visual>
+      <collision>
+        <origin xyz="0 0 ${(0.5 * d4 - 1.1 * rw) / 2}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${rf}" length="${0.5 * d4 - 1.1 * rw}"/></geometry>
+      </collision>
       <xacro:puma_box_inertial mass="${m['link4']}" x="0" y="0" z="${0.25 * d4}"
                                sx="${2 * rf}" sy="${2 * rf}" sz="${0.5 * d4}"/>
     </link>
@@ -161,6 +207,10 @@
         <geometry><cylinder radius="${rw}" length="${2.2 * rw}"/></geometry>
         <material name="puma_grey"/>
       </visual>
+      <collision>
+        <origin xyz="0 0 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${rw}" length="${2.2 * rw}"/></geometry>
+      </collision>
       <xacro:puma_box_inertial mass="${m['link5']}" x="0" y="0" z="0"
                                sx="${2 * rw}" sy="${2 * rw}" sz="${2 * rw}"/>
     </link>
@@ -179,6 +229,15 @@
         <geometry><cylinder radius="${0.6 * rw}" length="${k['flange_mm'] / 1000.0}"/></geometry>
         <material name="puma_grey"/>
       </visual>
+      <!-- collision: the plate beyond z = 0.8 rw. Nearer the wrist centre the plate is inside
+           link5's wrist cylinder (x^2 + z^2 <= (0.6 rw)^2 + (0.8 rw)^2 = rw^2), which covers it;
+           starting at 0 its end face would touch link4's, rigidly, in every configuration. -->
+      <collision>
+        <origin xyz="0 0 ${(k['flange_mm'] / 1000.0 + 0.8 * rw) / 2}" rpy="0 0 0"/>
+        <geometry>
+          <cylinder radius="${0.6 * rw}" length="${k['flange_mm'] / 1000.0 - 0.8 * rw}"/>
+        </geometry>
+      </collision>
       <xacro:puma_box_inertial mass="${m['link6']}" x="0" y="0" z="${k['flange_mm'] / 2000.0}"
                                sx="${1.2 * rw}" sy="${1.2 * rw}" sz="${k['flange_mm'] / 1000.0}"/>
     </link>

@@ -5,6 +5,7 @@
 <!-- =================================================================================== -->
 <!-- A Unimation Puma with the Rochester two-camera head (TR 259).
      xacro puma_head.urdf.xacro arm:=puma560   (or arm:=puma761, the Rochester lab's arm)
+     xacro puma_head.urdf.xacro arm:=puma560 head:=false   (the bare arm, up to flange)
      SI units (m, rad), REP 103. Frames are named as in TR 259 §3 and §5. -->
 <robot name="puma_head">
   <!-- MuJoCo's URDF import: keep every fixed link as a body, keep visuals (STYLE.md habit 6). -->
@@ -13,7 +14,13 @@
   </mujoco>
   <!-- lab: TR 259 §3.1. Origin where J1 meets J2. Seen from the observation window, X points
        right along the window, Y away toward the far wall, Z up. -->
-  <link name="lab"/>
+  <link name="lab">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- VAL's BASE (TR 259 §3.1): identity here; puma_head.Robot(base=...) moves it. -->
   <joint name="base" type="fixed">
     <parent link="lab"/>
@@ -31,6 +38,17 @@
         <color rgba="0.55 0.56 0.58 1"/>
       </material>
     </visual>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 -0.5800000000000001"/>
+      <geometry>
+        <cylinder length="0.64" radius="0.15"/>
+      </geometry>
+    </collision>
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
   </link>
   <joint name="j1" type="revolute">
     <parent link="base_link"/>
@@ -50,6 +68,12 @@
         <color rgba="0.93 0.90 0.80 1"/>
       </material>
     </visual>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 -0.0975"/>
+      <geometry>
+        <cylinder length="0.195" radius="0.13"/>
+      </geometry>
+    </collision>
     <visual>
       <origin rpy="1.5707963267948966 0 0" xyz="0 -0.065 0"/>
       <geometry>
@@ -57,6 +81,12 @@
       </geometry>
       <material name="puma_cream"/>
     </visual>
+    <collision>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 -0.065 0"/>
+      <geometry>
+        <cylinder length="0.13" radius="0.13"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 -0.065"/>
       <mass value="60.0"/>
@@ -79,6 +109,12 @@
       </geometry>
       <material name="puma_cream"/>
     </visual>
+    <collision>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.095065 0"/>
+      <geometry>
+        <cylinder length="0.19013" radius="0.085"/>
+      </geometry>
+    </collision>
     <visual>
       <origin rpy="0 0 0" xyz="0.325 0.19013 0"/>
       <geometry>
@@ -86,6 +122,12 @@
       </geometry>
       <material name="puma_cream"/>
     </visual>
+    <collision>
+      <origin rpy="0 0 0" xyz="0.325 0.19013 0"/>
+      <geometry>
+        <box size="0.65 0.10200000000000001 0.17"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0.325 0.19013 0"/>
       <mass value="70.0"/>
@@ -109,6 +151,12 @@
       </geometry>
       <material name="puma_cream"/>
     </visual>
+    <collision>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.119" radius="0.09350000000000001"/>
+      </geometry>
+    </collision>
     <visual>
       <origin rpy="0 0 0" xyz="-0.0 0 0.15"/>
       <geometry>
@@ -116,6 +164,12 @@
       </geometry>
       <material name="puma_cream"/>
     </visual>
+    <collision>
+      <origin rpy="0 0 0" xyz="-0.0 0 0.15"/>
+      <geometry>
+        <cylinder length="0.3" radius="0.084"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="-0.0 0 0.15"/>
       <mass value="25.0"/>
@@ -129,15 +183,24 @@
     <axis xyz="0 0 1"/>
     <limit effort="80.0" lower="-1.9198621771937625" upper="2.9670597283903604" velocity="4.363323129985824"/>
   </joint>
-  <!-- link4: the outer forearm, turning about its own axis (+Z at zero). -->
+  <!-- link4: the outer forearm, turning about its own axis (+Z at zero). It stops 1.1 rw
+         short of the wrist centre, where link5's wrist housing begins: a forearm drawn to the
+         wrist centre would strike the flange whenever J5 bent past ~60 deg, which a Puma's
+         forked wrist does not. -->
   <link name="link4">
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.15"/>
+      <origin rpy="0 0 0" xyz="0 0 0.11699999999999999"/>
       <geometry>
-        <cylinder length="0.3" radius="0.07"/>
+        <cylinder length="0.23399999999999999" radius="0.07"/>
       </geometry>
       <material name="puma_cream"/>
     </visual>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 0.11699999999999999"/>
+      <geometry>
+        <cylinder length="0.23399999999999999" radius="0.07"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0.15"/>
       <mass value="3.0"/>
@@ -160,6 +223,12 @@
       </geometry>
       <material name="puma_grey"/>
     </visual>
+    <collision>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0 0"/>
+      <geometry>
+        <cylinder length="0.132" radius="0.06"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <mass value="1.5"/>
@@ -182,6 +251,15 @@
       </geometry>
       <material name="puma_grey"/>
     </visual>
+    <!-- collision: the plate beyond z = 0.8 rw. Nearer the wrist centre the plate is inside
+           link5's wrist cylinder (x^2 + z^2 <= (0.6 rw)^2 + (0.8 rw)^2 = rw^2), which covers it;
+           starting at 0 its end face would touch link4's, rigidly, in every configuration. -->
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 0.2115"/>
+      <geometry>
+        <cylinder length="0.327" radius="0.036"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0.1875"/>
       <mass value="0.5"/>
@@ -196,7 +274,13 @@
     <child link="t6"/>
     <origin rpy="0 0 0" xyz="0 0 0.375"/>
   </joint>
-  <link name="t6"/>
+  <link name="t6">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- nulltool: VAL's default TOOL, the relative Loc (0,0,0,90,-90,0), which is the identity.
        At JntAng = 0 its axes are LAB's. -->
   <joint name="nulltool_joint" type="fixed">
@@ -204,7 +288,27 @@
     <child link="nulltool"/>
     <origin rpy="0 0 0" xyz="0 0 0"/>
   </joint>
-  <link name="nulltool"/>
+  <link name="nulltool">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- tool: TR 259 §3.2's TOOL, T6 . the TOOL transform. NULLTOOL here; puma_head.Robot(tool=...)
+       and Robot.set_tool move it (VAL's TOOL command). -->
+  <joint name="tool_joint" type="fixed">
+    <parent link="t6"/>
+    <child link="tool"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="tool">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- flange: TR 259 §3.3, T6 . Rot_x(-90) (the TOOL Loc (0,0,0,-180,0,-90), A8 of §5).
        At JntAng = 0: X along LAB X (right), Y along LAB -Z (down), Z along LAB +Y (the head's
        view, away from the window). -->
@@ -213,14 +317,34 @@
     <child link="flange"/>
     <origin rpy="-1.5707963267948966 0 0" xyz="0 0 0"/>
   </joint>
-  <link name="flange"/>
+  <link name="flange">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- the mount: the head's FLANGE frame in `parent` -->
+  <joint name="head_mount" type="fixed">
+    <parent link="flange"/>
+    <child link="head_base"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="head_base">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- A9: Tr(0,NECK_OFFSET,0). -->
   <joint name="neck_joint" type="fixed">
-    <parent link="flange"/>
+    <parent link="head_base"/>
     <child link="neck"/>
     <origin rpy="0 0 0" xyz="0 -0.1492 0"/>
   </joint>
-  <!-- neck: on the pitch (altitude) axis, which is its X; axes as FLANGE. -->
+  <!-- neck: on the pitch (altitude) axis, which is its X; axes as FLANGE. Its bar runs from
+         the head base up to the pitch axis, behind the platform. -->
   <link name="neck">
     <visual>
       <origin rpy="0 0 0" xyz="0.06985000000000001 0.0746 -0.03"/>
@@ -231,6 +355,17 @@
         <color rgba="0.75 0.76 0.78 1"/>
       </material>
     </visual>
+    <collision>
+      <origin rpy="0 0 0" xyz="0.06985000000000001 0.0746 -0.03"/>
+      <geometry>
+        <box size="0.05 0.1492 0.05"/>
+      </geometry>
+    </collision>
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0.3"/>
+      <inertia ixx="0.000619016" ixy="0" ixz="0" iyy="0.00012500000000000003" iyz="0" izz="0.000619016"/>
+    </inertial>
   </link>
   <!-- A10: Tr(LEFT_OFFSET,0,0) and Tr(RIGHT_OFFSET,0,0). CamAxis L and R: the last head
          points rigid to FLANGE; axes as FLANGE. -->
@@ -239,13 +374,25 @@
     <child link="cam_axis_left"/>
     <origin rpy="0 0 0" xyz="-0.0127 0 0"/>
   </joint>
-  <link name="cam_axis_left"/>
+  <link name="cam_axis_left">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <joint name="cam_axis_right_joint" type="fixed">
     <parent link="neck"/>
     <child link="cam_axis_right"/>
     <origin rpy="0 0 0" xyz="0.1524 0 0"/>
   </joint>
-  <link name="cam_axis_right"/>
+  <link name="cam_axis_right">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- A11: Rot_x(phi), one altitude for both cameras. Positive altitude turns the optic axes
          toward -Y (up). -->
   <joint name="altitude" type="revolute">
@@ -263,15 +410,31 @@
       <geometry>
         <cylinder length="0.24509999999999998" radius="0.012"/>
       </geometry>
-      <material name="head_alu"/>
+      <material name="head_alu">
+        <color rgba="0.75 0.76 0.78 1"/>
+      </material>
     </visual>
     <visual>
       <origin rpy="0 0 0" xyz="0.06985000000000001 -0.03509999999999999 0"/>
       <geometry>
         <box size="0.24509999999999998 0.012 0.07"/>
       </geometry>
-      <material name="head_alu"/>
+      <material name="head_alu">
+        <color rgba="0.75 0.76 0.78 1"/>
+      </material>
     </visual>
+    <collision>
+      <origin rpy="0 1.5707963267948966 0" xyz="0.06985000000000001 -0.032549999999999996 0"/>
+      <geometry>
+        <cylinder length="0.24509999999999998" radius="0.012"/>
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0 0 0" xyz="0.06985000000000001 -0.03509999999999999 0"/>
+      <geometry>
+        <box size="0.24509999999999998 0.012 0.07"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <mass value="1.2"/>
@@ -284,9 +447,13 @@
     <child link="yaw_axis_left"/>
     <origin rpy="0 0 0" xyz="-0.0127 -0.06509999999999999 0"/>
   </joint>
-  <!-- yaw_axis_<side>: on the camera's yaw (azimuth) axis, which is its Y; axes as the
-         platform's. -->
-  <link name="yaw_axis_left"/>
+  <link name="yaw_axis_left">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- A13: Rot_y(theta). Positive azimuth turns the optic axis toward +X (right). -->
   <joint name="azimuth_left" type="revolute">
     <parent link="yaw_axis_left"/>
@@ -315,6 +482,19 @@
         <color rgba="0.15 0.35 0.75 1"/>
       </material>
     </visual>
+    <!-- collision: the body and the lens, as drawn -->
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 -0.0401"/>
+      <geometry>
+        <box size="0.05 0.05 0.09"/>
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 0.0199"/>
+      <geometry>
+        <cylinder length="0.03" radius="0.016"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <mass value="0.45"/>
@@ -327,18 +507,54 @@
     <child link="cam_left"/>
     <origin rpy="0 0 0" xyz="0 0 0.0349"/>
   </joint>
-  <!-- cam_<side>: CamPos. Origin at the lens's front principal point; Z along the optic
-         axis, X right, Y down (TR 259 §4). The same axes as a ROS optical frame. -->
-  <link name="cam_left"/>
+  <link name="cam_left">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- cam_<side>_optical_frame: the REP 103 name for the same pose (Z forward, X right,
+         Y down), for ROS camera drivers and image_geometry. -->
+  <joint name="cam_left_optical_joint" type="fixed">
+    <parent link="cam_left"/>
+    <child link="cam_left_optical_frame"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="cam_left_optical_frame">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- cam_<side>_link: REP 103's body frame at the same point, X forward (the optic axis),
+         Y left, Z up. -->
+  <joint name="cam_left_link_joint" type="fixed">
+    <parent link="cam_left"/>
+    <child link="cam_left_link"/>
+    <origin rpy="1.5707963267948966 -1.5707963267948966 0" xyz="0 0 0"/>
+  </joint>
+  <link name="cam_left_link">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- A10 . A12 (Tr(EYE_X,0,0) . Tr(0,ALT,0)), after the shared altitude. -->
   <joint name="yaw_axis_right_joint" type="fixed">
     <parent link="head_platform"/>
     <child link="yaw_axis_right"/>
     <origin rpy="0 0 0" xyz="0.1524 -0.06509999999999999 0"/>
   </joint>
-  <!-- yaw_axis_<side>: on the camera's yaw (azimuth) axis, which is its Y; axes as the
-         platform's. -->
-  <link name="yaw_axis_right"/>
+  <link name="yaw_axis_right">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- A13: Rot_y(theta). Positive azimuth turns the optic axis toward +X (right). -->
   <joint name="azimuth_right" type="revolute">
     <parent link="yaw_axis_right"/>
@@ -367,6 +583,19 @@
         <color rgba="0.15 0.35 0.75 1"/>
       </material>
     </visual>
+    <!-- collision: the body and the lens, as drawn -->
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 -0.0401"/>
+      <geometry>
+        <box size="0.05 0.05 0.09"/>
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 0.0199"/>
+      <geometry>
+        <cylinder length="0.03" radius="0.016"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <mass value="0.45"/>
@@ -379,7 +608,39 @@
     <child link="cam_right"/>
     <origin rpy="0 0 0" xyz="0 0 0.0349"/>
   </joint>
-  <!-- cam_<side>: CamPos. Origin at the lens's front principal point; Z along the optic
-         axis, X right, Y down (TR 259 §4). The same axes as a ROS optical frame. -->
-  <link name="cam_right"/>
+  <link name="cam_right">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- cam_<side>_optical_frame: the REP 103 name for the same pose (Z forward, X right,
+         Y down), for ROS camera drivers and image_geometry. -->
+  <joint name="cam_right_optical_joint" type="fixed">
+    <parent link="cam_right"/>
+    <child link="cam_right_optical_frame"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="cam_right_optical_frame">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- cam_<side>_link: REP 103's body frame at the same point, X forward (the optic axis),
+         Y left, Z up. -->
+  <joint name="cam_right_link_joint" type="fixed">
+    <parent link="cam_right"/>
+    <child link="cam_right_link"/>
+    <origin rpy="1.5707963267948966 -1.5707963267948966 0" xyz="0 0 0"/>
+  </joint>
+  <link name="cam_right_link">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
 </robot>

@@ -1,14 +1,15 @@
 <?xml version="1.0"?>
 <!-- A Unimation Puma with the Rochester two-camera head (TR 259).
      xacro puma_head.urdf.xacro arm:=puma560   (or arm:=puma761, the Rochester lab's arm)
+     xacro puma_head.urdf.xacro arm:=puma560 head:=false   (the bare arm, up to flange)
      SI units (m, rad), REP 103. Frames are named as in TR 259 §3 and §5. -->
 <robot name="puma_head" xmlns:xacro="http://www.ros.org/wiki/xacro">
   <xacro:arg name="arm" default="puma560"/>
+  <xacro:arg name="head" default="true"/>
   <xacro:include filename="puma.xacro"/>
   <xacro:include filename="rochester_head.xacro"/>
 
   <xacro:property name="arm_config" value="${xacro.load_yaml('config/' + '$(arg arm)' + '.yaml')}"/>
-  <xacro:property name="head_config" value="${xacro.load_yaml('config/rochester_head.yaml')}"/>
   <xacro:property name="flange_length" value="${arm_config['kinematics']['flange_mm'] / 1000.0}"/>
 
   <!-- MuJoCo's URDF import: keep every fixed link as a body, keep visuals (STYLE.md habit 6). -->
@@ -18,7 +19,7 @@
 
   <!-- lab: TR 259 §3.1. Origin where J1 meets J2. Seen from the observation window, X points
        right along the window, Y away toward the far wall, Z up. -->
-  <link name="lab"/>
+  <link name="lab"><xacro:zero_inertial/></link>
 
   <xacro:puma parent="lab" config="${arm_config}"/>
 
@@ -30,7 +31,7 @@
     <child link="t6"/>
     <origin xyz="0 0 ${flange_length}" rpy="0 0 0"/>
   </joint>
-  <link name="t6"/>
+  <link name="t6"><xacro:zero_inertial/></link>
 
   <!-- nulltool: VAL's default TOOL, the relative Loc (0,0,0,90,-90,0), which is the identity.
        At JntAng = 0 its axes are LAB's. -->
@@ -39,7 +40,16 @@
     <child link="nulltool"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
-  <link name="nulltool"/>
+  <link name="nulltool"><xacro:zero_inertial/></link>
+
+  <!-- tool: TR 259 §3.2's TOOL, T6 . the TOOL transform. NULLTOOL here; puma_head.Robot(tool=...)
+       and Robot.set_tool move it (VAL's TOOL command). -->
+  <joint name="tool_joint" type="fixed">
+    <parent link="t6"/>
+    <child link="tool"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
+  <link name="tool"><xacro:zero_inertial/></link>
 
   <!-- flange: TR 259 §3.3, T6 . Rot_x(-90) (the TOOL Loc (0,0,0,-180,0,-90), A8 of §5).
        At JntAng = 0: X along LAB X (right), Y along LAB -Z (down), Z along LAB +Y (the head's
@@ -49,7 +59,11 @@
     <child link="flange"/>
     <origin xyz="0 0 0" rpy="${-pi / 2} 0 0"/>
   </joint>
-  <link name="flange"/>
+  <link name="flange"><xacro:zero_inertial/></link>
 
-  <xacro:rochester_head parent="flange" config="${head_config}"/>
+  <xacro:if value="$(arg head)">
+    <xacro:rochester_head parent="flange">
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+    </xacro:rochester_head>
+  </xacro:if>
 </robot>

@@ -9,14 +9,34 @@
   <mujoco>
     <compiler discardvisual="false" fusestatic="false" strippath="true"/>
   </mujoco>
-  <link name="flange"/>
+  <link name="flange">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- the mount: the head's FLANGE frame in `parent` -->
+  <joint name="head_mount" type="fixed">
+    <parent link="flange"/>
+    <child link="head_base"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="head_base">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- A9: Tr(0,NECK_OFFSET,0). -->
   <joint name="neck_joint" type="fixed">
-    <parent link="flange"/>
+    <parent link="head_base"/>
     <child link="neck"/>
     <origin rpy="0 0 0" xyz="0 -0.1492 0"/>
   </joint>
-  <!-- neck: on the pitch (altitude) axis, which is its X; axes as FLANGE. -->
+  <!-- neck: on the pitch (altitude) axis, which is its X; axes as FLANGE. Its bar runs from
+         the head base up to the pitch axis, behind the platform. -->
   <link name="neck">
     <visual>
       <origin rpy="0 0 0" xyz="0.06985000000000001 0.0746 -0.03"/>
@@ -27,6 +47,17 @@
         <color rgba="0.75 0.76 0.78 1"/>
       </material>
     </visual>
+    <collision>
+      <origin rpy="0 0 0" xyz="0.06985000000000001 0.0746 -0.03"/>
+      <geometry>
+        <box size="0.05 0.1492 0.05"/>
+      </geometry>
+    </collision>
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0.3"/>
+      <inertia ixx="0.000619016" ixy="0" ixz="0" iyy="0.00012500000000000003" iyz="0" izz="0.000619016"/>
+    </inertial>
   </link>
   <!-- A10: Tr(LEFT_OFFSET,0,0) and Tr(RIGHT_OFFSET,0,0). CamAxis L and R: the last head
          points rigid to FLANGE; axes as FLANGE. -->
@@ -35,13 +66,25 @@
     <child link="cam_axis_left"/>
     <origin rpy="0 0 0" xyz="-0.0127 0 0"/>
   </joint>
-  <link name="cam_axis_left"/>
+  <link name="cam_axis_left">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <joint name="cam_axis_right_joint" type="fixed">
     <parent link="neck"/>
     <child link="cam_axis_right"/>
     <origin rpy="0 0 0" xyz="0.1524 0 0"/>
   </joint>
-  <link name="cam_axis_right"/>
+  <link name="cam_axis_right">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- A11: Rot_x(phi), one altitude for both cameras. Positive altitude turns the optic axes
          toward -Y (up). -->
   <joint name="altitude" type="revolute">
@@ -59,15 +102,31 @@
       <geometry>
         <cylinder length="0.24509999999999998" radius="0.012"/>
       </geometry>
-      <material name="head_alu"/>
+      <material name="head_alu">
+        <color rgba="0.75 0.76 0.78 1"/>
+      </material>
     </visual>
     <visual>
       <origin rpy="0 0 0" xyz="0.06985000000000001 -0.03509999999999999 0"/>
       <geometry>
         <box size="0.24509999999999998 0.012 0.07"/>
       </geometry>
-      <material name="head_alu"/>
+      <material name="head_alu">
+        <color rgba="0.75 0.76 0.78 1"/>
+      </material>
     </visual>
+    <collision>
+      <origin rpy="0 1.5707963267948966 0" xyz="0.06985000000000001 -0.032549999999999996 0"/>
+      <geometry>
+        <cylinder length="0.24509999999999998" radius="0.012"/>
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0 0 0" xyz="0.06985000000000001 -0.03509999999999999 0"/>
+      <geometry>
+        <box size="0.24509999999999998 0.012 0.07"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <mass value="1.2"/>
@@ -80,9 +139,13 @@
     <child link="yaw_axis_left"/>
     <origin rpy="0 0 0" xyz="-0.0127 -0.06509999999999999 0"/>
   </joint>
-  <!-- yaw_axis_<side>: on the camera's yaw (azimuth) axis, which is its Y; axes as the
-         platform's. -->
-  <link name="yaw_axis_left"/>
+  <link name="yaw_axis_left">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- A13: Rot_y(theta). Positive azimuth turns the optic axis toward +X (right). -->
   <joint name="azimuth_left" type="revolute">
     <parent link="yaw_axis_left"/>
@@ -111,6 +174,19 @@
         <color rgba="0.15 0.35 0.75 1"/>
       </material>
     </visual>
+    <!-- collision: the body and the lens, as drawn -->
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 -0.0401"/>
+      <geometry>
+        <box size="0.05 0.05 0.09"/>
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 0.0199"/>
+      <geometry>
+        <cylinder length="0.03" radius="0.016"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <mass value="0.45"/>
@@ -123,18 +199,54 @@
     <child link="cam_left"/>
     <origin rpy="0 0 0" xyz="0 0 0.0349"/>
   </joint>
-  <!-- cam_<side>: CamPos. Origin at the lens's front principal point; Z along the optic
-         axis, X right, Y down (TR 259 §4). The same axes as a ROS optical frame. -->
-  <link name="cam_left"/>
+  <link name="cam_left">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- cam_<side>_optical_frame: the REP 103 name for the same pose (Z forward, X right,
+         Y down), for ROS camera drivers and image_geometry. -->
+  <joint name="cam_left_optical_joint" type="fixed">
+    <parent link="cam_left"/>
+    <child link="cam_left_optical_frame"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="cam_left_optical_frame">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- cam_<side>_link: REP 103's body frame at the same point, X forward (the optic axis),
+         Y left, Z up. -->
+  <joint name="cam_left_link_joint" type="fixed">
+    <parent link="cam_left"/>
+    <child link="cam_left_link"/>
+    <origin rpy="1.5707963267948966 -1.5707963267948966 0" xyz="0 0 0"/>
+  </joint>
+  <link name="cam_left_link">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- A10 . A12 (Tr(EYE_X,0,0) . Tr(0,ALT,0)), after the shared altitude. -->
   <joint name="yaw_axis_right_joint" type="fixed">
     <parent link="head_platform"/>
     <child link="yaw_axis_right"/>
     <origin rpy="0 0 0" xyz="0.1524 -0.06509999999999999 0"/>
   </joint>
-  <!-- yaw_axis_<side>: on the camera's yaw (azimuth) axis, which is its Y; axes as the
-         platform's. -->
-  <link name="yaw_axis_right"/>
+  <link name="yaw_axis_right">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <!-- A13: Rot_y(theta). Positive azimuth turns the optic axis toward +X (right). -->
   <joint name="azimuth_right" type="revolute">
     <parent link="yaw_axis_right"/>
@@ -163,6 +275,19 @@
         <color rgba="0.15 0.35 0.75 1"/>
       </material>
     </visual>
+    <!-- collision: the body and the lens, as drawn -->
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 -0.0401"/>
+      <geometry>
+        <box size="0.05 0.05 0.09"/>
+      </geometry>
+    </collision>
+    <collision>
+      <origin rpy="0 0 0" xyz="0 0 0.0199"/>
+      <geometry>
+        <cylinder length="0.03" radius="0.016"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0 0 0"/>
       <mass value="0.45"/>
@@ -175,7 +300,39 @@
     <child link="cam_right"/>
     <origin rpy="0 0 0" xyz="0 0 0.0349"/>
   </joint>
-  <!-- cam_<side>: CamPos. Origin at the lens's front principal point; Z along the optic
-         axis, X right, Y down (TR 259 §4). The same axes as a ROS optical frame. -->
-  <link name="cam_right"/>
+  <link name="cam_right">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- cam_<side>_optical_frame: the REP 103 name for the same pose (Z forward, X right,
+         Y down), for ROS camera drivers and image_geometry. -->
+  <joint name="cam_right_optical_joint" type="fixed">
+    <parent link="cam_right"/>
+    <child link="cam_right_optical_frame"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="cam_right_optical_frame">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- cam_<side>_link: REP 103's body frame at the same point, X forward (the optic axis),
+         Y left, Z up. -->
+  <joint name="cam_right_link_joint" type="fixed">
+    <parent link="cam_right"/>
+    <child link="cam_right_link"/>
+    <origin rpy="1.5707963267948966 -1.5707963267948966 0" xyz="0 0 0"/>
+  </joint>
+  <link name="cam_right_link">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
 </robot>

@@ -6,6 +6,7 @@ Lengths are in millimetres and angles in radians, except the VAL records :class:
 """
 
 from .camera import Camera
+from .description import load, yourdfpy_model
 from .exceptions import PumaHeadError
 from .model import Robot, base_from_val
 from .rig import Rig
@@ -33,8 +34,10 @@ __all__ = [
     "Robot",
     "base_from_val",
     "flange_from_loc",
+    "load",
     "loc_from_matrix",
     "matrix_from_loc",
     "triangulate",
     "triangulate_views",
+    "yourdfpy_model",
 ]

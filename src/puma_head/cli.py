@@ -347,25 +347,32 @@ def _cmd_triangulate(a: argparse.Namespace) -> Any:
 def _cmd_urdf(a: argparse.Namespace) -> Any:
     from . import description
 
-    jobs: list[tuple[str, str | None]]
+    jobs: list[tuple[str, str | None, bool]]
     if a.all:
-        jobs = [(f"{arm}_head.urdf", arm) for arm in description.ARMS]
-        jobs.append(("rochester_head.urdf", None))
+        jobs = [(name, arm, head) for name, (arm, head) in description.URDF_FILES.items()]
     elif a.head_only:
-        jobs = [("rochester_head.urdf", None)]
+        jobs = [("rochester_head.urdf", None, True)]
+    elif a.no_head:
+        jobs = [(f"{a.arm}.urdf", a.arm, False)]
     else:
-        jobs = [(f"{a.arm}_head.urdf", a.arm)]
+        jobs = [(f"{a.arm}_head.urdf", a.arm, True)]
     if a.out == "-":
         if len(jobs) != 1:
             raise CliError("--all writes several files: give --out FOLDER")
-        sys.stdout.write(description.urdf_string(jobs[0][1]))
+        sys.stdout.write(description.urdf_string(jobs[0][1], jobs[0][2]))
         return None
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, arm in jobs:
-        (out / name).write_text(description.urdf_string(arm), encoding="utf-8")
+    for name, arm, head in jobs:
+        (out / name).write_text(description.urdf_string(arm, head), encoding="utf-8")
         written.append(str(out / name))
+        if a.all:  # the SRDF beside it: disabled pairs by sampling (collision.SRDF_SAMPLES)
+            from .collision import srdf_string
+
+            srdf = out / name.replace(".urdf", ".srdf")
+            srdf.write_text(srdf_string(arm, head), encoding="utf-8")
+            written.append(str(srdf))
     return {"written": written} if a.json else "wrote " + ", ".join(written)
 
 
@@ -528,6 +535,7 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", default="-", help="a folder, or - for stdout")
     sp.add_argument("--all", action="store_true", help="every preset and the head alone")
     sp.add_argument("--head-only", action="store_true", help="the head alone, rooted at flange")
+    sp.add_argument("--no-head", action="store_true", help="the bare arm, up to flange")
 
     sp = add("view", "show the robot in a browser (meshcat), or write a static page")
     joints(sp, required=False)

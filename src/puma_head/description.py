@@ -15,7 +15,17 @@ import yaml
 
 from ._checks import choice
 
-__all__ = ["ARMS", "arm_config", "head_config", "urdf_dir", "urdf_string"]
+__all__ = [
+    "ARMS",
+    "MODELS",
+    "URDF_FILES",
+    "arm_config",
+    "head_config",
+    "load",
+    "urdf_dir",
+    "urdf_string",
+    "yourdfpy_model",
+]
 
 #: The arm presets, each a ``urdf/config/<arm>.yaml``.
 ARMS = ("puma560", "puma761")
@@ -48,10 +58,14 @@ def head_config() -> dict[str, Any]:
 
 
 @functools.cache
-def urdf_string(arm: str | None = "puma560") -> str:
-    """The URDF (SI) of an arm preset with the head, or of the head alone for ``arm=None``.
+def urdf_string(arm: str | None = "puma560", head: bool = True) -> str:
+    """The URDF (SI) of an arm preset with the head, the bare arm, or the head alone.
 
     Runs xacro in-process on the package's own sources, once per preset and process.
+
+    Args:
+        arm: ``"puma560"``, ``"puma761"``, or None for the head alone (rooted at ``flange``).
+        head: False for the bare arm, up to ``flange`` (ignored with ``arm=None``).
     """
     import xacro
 
@@ -59,6 +73,62 @@ def urdf_string(arm: str | None = "puma560") -> str:
         doc = xacro.process_file(str(urdf_dir() / "rochester_head.urdf.xacro"))
     else:
         choice(arm, "arm", ARMS)
-        doc = xacro.process_file(str(urdf_dir() / "puma_head.urdf.xacro"), mappings={"arm": arm})
+        mappings = {"arm": arm, "head": "true" if head else "false"}
+        doc = xacro.process_file(str(urdf_dir() / "puma_head.urdf.xacro"), mappings=mappings)
     # xacro's banner names the source by its absolute path; keep generated files machine-free.
     return str(doc.toprettyxml(indent="  ")).replace(str(urdf_dir()) + "/", "urdf/")
+
+
+#: The generated, committed URDFs: file name -> (arm, head).
+URDF_FILES: dict[str, tuple[str | None, bool]] = {
+    "puma560_head.urdf": ("puma560", True),
+    "puma761_head.urdf": ("puma761", True),
+    "puma560.urdf": ("puma560", False),
+    "puma761.urdf": ("puma761", False),
+    "rochester_head.urdf": (None, True),
+}
+
+
+#: The names :func:`load` and :func:`yourdfpy_model` take: the committed files' stems.
+MODELS = ("puma560", "puma761", "puma560_head", "puma761_head", "rochester_head")
+
+
+def _model_file(name: str) -> Path:
+    choice(name, "name", MODELS)
+    return urdf_dir() / f"{name}.urdf"
+
+
+def load(name: str) -> Any:
+    """A ``pinocchio.RobotWrapper`` of a description, as ``example_robot_data.load`` gives one.
+
+    Its ``model`` is SI, its ``collision_model`` checks the pairs the SRDF leaves enabled, its
+    ``visual_model`` holds the primitives, and ``model.referenceConfigurations`` holds the
+    SRDF's named states (``zero``, ``ready``, and ``init`` for the 761).
+
+    Args:
+        name: ``"puma560"``, ``"puma761"`` (the bare arms), ``"puma560_head"``,
+            ``"puma761_head"`` or ``"rochester_head"`` (the head alone).
+    """
+    import pinocchio as pin
+
+    urdf = _model_file(name)
+    srdf = urdf.with_suffix(".srdf")
+    wrapper = pin.RobotWrapper.BuildFromURDF(str(urdf), package_dirs=[str(urdf_dir())])
+    wrapper.collision_model.addAllCollisionPairs()
+    pin.removeCollisionPairs(wrapper.model, wrapper.collision_model, str(srdf), False)
+    pin.loadReferenceConfigurations(wrapper.model, str(srdf), False)
+    wrapper.rebuildData()
+    return wrapper
+
+
+def yourdfpy_model(name: str) -> Any:
+    """A ``yourdfpy.URDF`` of a description with its collision geometry built (for trimesh).
+
+    Args:
+        name: as for :func:`load`.
+    """
+    import yourdfpy
+
+    return yourdfpy.URDF.load(
+        str(_model_file(name)), build_collision_scene_graph=True, load_collision_meshes=True
+    )

@@ -113,6 +113,19 @@ class ParallelRays(PumaHeadError):
         self.indices = [int(i) for i in indices]
 
 
+class SelfCollision(PumaHeadError):
+    """A configuration in which the robot strikes itself.
+
+    Attributes:
+        pairs: The colliding ``(link_a, link_b)`` pairs.
+    """
+
+    def __init__(self, pairs: Iterable[tuple[str, str]], where: str = "") -> None:
+        self.pairs = [tuple(p) for p in pairs]
+        text = ", ".join(f"{a} with {b}" for a, b in self.pairs)
+        super().__init__(f"self-collision{' ' + where if where else ''}: {text}")
+
+
 class ControllerOutOfSync(PumaHeadError):
     """A controller refused a move, and then refused the way back to where the rig was.
 

@@ -72,6 +72,7 @@ def _image_jacobians(
     ``computeJointJacobians`` runs the forward kinematics (data.oMi) once for every eye;
     ``computeFrameJacobian`` alone leaves data.oMi stale, and the frame placements wrong.
     """
+    robot._need_head("Image Jacobians and gaze rates")
     p = as_array(point, "point", (3,))
     if p.ndim != 1:
         raise BadInput(f"point must have shape (3,), got {p.shape}")

@@ -16,6 +16,16 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ._checks import as_array, check_rigid, invert
+from .exceptions import BadInput
+from .val import NULLTOOL, matrix_from_loc
+
+if TYPE_CHECKING:
+    from .model import Robot
 
 __all__ = [
     "ELBOW_SNAP",
@@ -29,6 +39,8 @@ __all__ = [
 
 #: Below this |sin J5| the wrist is singular: only J4 + J6 (or J4 - J6) is determined.
 WRIST_SINGULAR_SIN = 1e-9
+#: VAL's configuration words.
+CONFIG_WORDS = frozenset({"LEFTY", "RIGHTY", "ABOVE", "BELOW", "FLIP", "NOFLIP"})
 #: [rad] A joint this far past a limit is taken to be at it, and the returned angle is clipped
 #: into the limits. Away from the singularities below the solver is accurate to ~1e-14 rad, so
 #: 1e-9 rad is rounding with a wide margin, and far below anything VAL can command (its
@@ -237,3 +249,89 @@ def solve(
                 if span6 and j6 + tau <= h5 + eps:  # J6 spans more than a turn
                     out.append(((j1, j2, j3, j4, j5, min(j6 + tau, h5)), words))
     return out, reachable, why
+
+
+def robot_solutions(
+    robot: Robot, loc: Any, tool: Any, config: str | None, near: Any, collision_free: bool = False
+) -> tuple[list[tuple[tuple[float, ...], str]], str, str]:
+    """``Robot.ik``'s work: a TOOL location to its in-limit solutions, filtered and sorted.
+
+    Returns:
+        ``(solutions, reason, detail)``; with no solution, the ``Unreachable`` reason and why.
+    """
+    T = _t6_target(robot, loc, tool)
+    q_near = None
+    if near is not None:
+        q_near = as_array(near, "near", (6,))
+        if q_near.ndim != 1:
+            raise BadInput(f"near must have shape (6,), got {q_near.shape}")
+    if config is not None and not isinstance(config, str):
+        raise BadInput(f"config must be a string of VAL words, got {type(config).__name__}")
+    want = set(config.upper().split()) if config else None
+    if want and want - CONFIG_WORDS:
+        raise BadInput(
+            f"unknown VAL configuration word(s) {sorted(want - CONFIG_WORDS)}; use "
+            "LEFTY/RIGHTY, ABOVE/BELOW, FLIP/NOFLIP"
+        )
+    g = robot.geometry
+    q4_ref = 0.0 if q_near is None else float(q_near[3]) * robot._sense_list[3]
+    sols, reachable, why = solve(
+        T,
+        g["a2"],
+        g["a3"],
+        g["d3"],
+        g["d4"],
+        g["flange"],
+        q4_ref,
+        robot._sense_list,
+        robot._lo_list,
+        robot._hi_list,
+    )
+    if not reachable:
+        return [], "out of reach", why
+    if not sols:
+        return [], "outside joint limits", "a solution exists, but none within the limits"
+    if want:
+        sols = [s for s in sols if want <= set(s[1].split())]
+        if not sols:
+            return [], "configuration not available", f"no in-limit solution is {config}"
+    if collision_free:
+        sols = [s for s in sols if not robot.in_collision(np.array(s[0]))]
+        if not sols:
+            return [], "self-collision", "every in-limit solution strikes itself"
+    if q_near is not None:
+        qn = q_near.tolist()
+        sols.sort(key=lambda s: sum((a - b) ** 2 for a, b in zip(s[0], qn)))
+    return sols, "", ""
+
+
+def _t6_target(robot: Robot, loc: Any, tool: Any) -> Any:
+    """T6 in the Puma's base frame (rows of floats, mm) for a TOOL location and tool."""
+    T_lab_tool: Any
+    if isinstance(loc, tuple) and len(loc) == 6:  # a Loc: the scalar fast path
+        try:
+            x, y, z, o, a_, t = (float(v) for v in loc)
+        except (TypeError, ValueError):
+            raise BadInput(f"loc must be six numbers, got {loc!r}") from None
+        if not math.isfinite(x + y + z + o + a_ + t):
+            raise BadInput(f"loc must be finite, got {loc}")
+        T_lab_tool = loc_matrix(x, y, z, o, a_, t)
+    else:
+        a = np.asarray(loc, dtype=np.float64)
+        if a.shape == (4, 4):
+            T_lab_tool = as_array(a, "loc", (4, 4))
+            check_rigid(T_lab_tool, "loc")
+            T_lab_tool = T_lab_tool.tolist()
+        elif a.shape == (6,):
+            T_lab_tool = loc_matrix(*as_array(a, "loc", (6,)).tolist())
+        else:
+            raise BadInput(f"loc must be a Loc (6,) or a matrix (4, 4), got shape {a.shape}")
+    tool_key = tuple(tool) if isinstance(tool, tuple) else None
+    if tool_key == tuple(NULLTOOL) and robot._base_is_identity:
+        return T_lab_tool
+    T_t6_tool = matrix_from_loc(tool)
+    if T_t6_tool.ndim != 2:
+        raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
+    M = np.eye(4)
+    M[:3] = np.asarray(T_lab_tool)[:3]
+    return (robot._base_inv @ M @ invert(T_t6_tool)).tolist()

@@ -25,7 +25,6 @@ __all__ = ["ARM_JOINTS", "HEAD_JOINTS", "IKSolution", "Robot", "base_from_val"]
 ARM_JOINTS = ("j1", "j2", "j3", "j4", "j5", "j6")
 #: The head's joint names: the shared altitude phi, then theta_L and theta_R.
 HEAD_JOINTS = ("altitude", "azimuth_left", "azimuth_right")
-_CONFIG_WORDS = {"LEFTY", "RIGHTY", "ABOVE", "BELOW", "FLIP", "NOFLIP"}
 
 _ZERO6 = np.zeros(6)
 #: The default head angles (0, 0, 0) [rad], an array so that calls skip a conversion.
@@ -74,6 +73,8 @@ class Robot:
 
     Args:
         arm: ``"puma560"`` (default) or ``"puma761"`` (the Rochester lab's arm).
+        head: False for the bare arm, up to ``flange`` (``urdf/<arm>.urdf``): its q has six
+            entries and the head's methods raise :class:`BadInput`.
         tool: the TOOL transform relative to T6 (a :class:`Loc`, mm and deg); it places the
             ``tool`` frame. VAL's default is NULLTOOL, the identity.
         base: VAL's BASE as a (4, 4) [mm] transform, a translation and a rotation about Z
@@ -85,34 +86,39 @@ class Robot:
         arm: the preset's name.
         frames: every frame name (links, and ``tool``).
         geometry: the arm's lengths a2, a3, d3, d4, flange [mm], from the preset's YAML.
-        lower, upper: (9,) [rad] joint limits of j1..j6, altitude, azimuth_left, azimuth_right.
+        lower, upper: (nq,) [rad] joint limits of j1..j6, then (with the head) altitude,
+            azimuth_left, azimuth_right.
+        has_head: whether the model carries the head.
         camera: the :class:`Camera` both eyes use.
         head_geometry: the head's Section 13.1 constants and limits.
     """
 
-    def __init__(self, arm: str = "puma560", *, tool: Any = NULLTOOL, base: Any = None) -> None:
+    def __init__(
+        self, arm: str = "puma560", *, head: bool = True, tool: Any = NULLTOOL, base: Any = None
+    ) -> None:
         self.arm = choice(arm, "arm", description.ARMS)
+        if not isinstance(head, bool):
+            raise BadInput(f"head must be True or False, got {head!r}")
+        self.has_head = head
         self.config = description.arm_config(arm)
         self.head_config = description.head_config()
-        self.urdf = description.urdf_string(arm)
+        self.urdf = description.urdf_string(arm, head)
         self.model = pin.buildModelFromXML(self.urdf)
         self._visual_model: pin.GeometryModel | None = None
+        self._collision: Any = None
+        self._wrapper: Any = None
         body = {pin.FrameType.BODY, pin.FrameType.OP_FRAME}
         self._fid: dict[str, int] = {
             f.name: i for i, f in enumerate(self.model.frames) if f.type in body
         }
-        t6 = self._fid["t6"]
-        t6_frame = self.model.frames[t6]
-        self._fid["tool"] = self.model.addFrame(
-            pin.Frame("tool", t6_frame.parentJoint, t6, t6_frame.placement, pin.FrameType.OP_FRAME)
-        )
+        t6_frame = self.model.frames[self._fid["t6"]]
         self.frames: tuple[str, ...] = tuple(self._fid)
-        names = ARM_JOINTS + HEAD_JOINTS
+        names = ARM_JOINTS + (HEAD_JOINTS if head else ())
         self.joint_names = names
         # Pinocchio orders joints depth-first; our description gives j1..j6, altitude,
         # azimuth_left, azimuth_right, so its q and v vectors are exactly (q, head).
         order = [self.model.joints[self.model.getJointId(n)].idx_q for n in names]
-        assert order == list(range(9)) and self.model.nv == 9, order
+        assert order == list(range(len(names))) and self.model.nv == len(names), order
         self.lower = self.model.lowerPositionLimit.copy()
         self.upper = self.model.upperPositionLimit.copy()
         k = self.config["kinematics"]
@@ -222,18 +228,36 @@ class Robot:
         x = self._q
         try:
             x[:6] = qa
-            x[6:] = ha
+            if self.has_head:
+                x[6:] = ha
+            else:
+                moved = ha is not HEAD_ZERO and bool(np.any(ha.astype(np.float64) != 0.0))
         except (TypeError, ValueError):
             raise BadInput(f"q and head must be numbers, got {q!r} and {head!r}") from None
-        if not math.isfinite(sum(x.tolist())):  # one check for NaN and inf in all nine
+        if not self.has_head and moved:
+            self._need_head("Head angles")
+        if not math.isfinite(sum(x.tolist()) + (0.0 if self.has_head else sum(ha.tolist()))):
             raise BadInput(f"q and head must be finite, got q={qa}, head={ha}")
         return x
+
+    def _need_head(self, what: str) -> None:
+        """Raise :class:`BadInput` on a bare arm: ``what`` needs the head."""
+        if not self.has_head:
+            raise BadInput(
+                f"{what} need the head, and this is the bare {self.arm} "
+                f"(Robot({self.arm!r}, head=False)); use Robot({self.arm!r}) for the arm with "
+                "the head"
+            )
 
     def check_limits(self, q: Any, head: Any = HEAD_ZERO) -> None:
         """Raise :class:`OutsideLimits` unless ``q`` (6,) and ``head`` (3,) [rad] are in limits."""
         x = np.concatenate([as_array(q, "q", (6,)).ravel(), as_array(head, "head", (3,)).ravel()])
         if x.shape != (9,):
             raise BadInput(f"q must be (6,) and head (3,), got {np.shape(q)} and {np.shape(head)}")
+        if not self.has_head:
+            if np.any(x[6:] != 0.0):
+                self._need_head("head angles")
+            x = x[:6]
         bad = (x < self.lower - 1e-12) | (x > self.upper + 1e-12)
         if bad.any():
             parts = [
@@ -315,6 +339,7 @@ class Robot:
         *,
         config: str | None = None,
         near: Any = None,
+        collision_free: bool = False,
     ) -> list[IKSolution]:
         """Every arm solution for a TOOL location, within the joint limits, with VAL's config.
 
@@ -331,110 +356,55 @@ class Robot:
             config: keep only solutions whose configuration contains these words, e.g.
                 ``"RIGHTY"`` or ``"LEFTY BELOW FLIP"``.
             near: (6,) [rad]; if given, solutions are sorted by distance to it.
+            collision_free: drop the solutions in which the arm (and head, at zero) strikes
+                itself (:meth:`in_collision`).
 
         Returns:
             The solutions; an empty list if there are none.
         """
-        return [IKSolution(np.array(q), w) for q, w in self._ik(loc, tool, config, near)[0]]
+        sols = self._ik(loc, tool, config, near, collision_free)[0]
+        return [IKSolution(np.array(q), w) for q, w in sols]
 
     def ik(
-        self, loc: Any, tool: Any = NULLTOOL, *, config: str | None = None, near: Any = None
+        self,
+        loc: Any,
+        tool: Any = NULLTOOL,
+        *,
+        config: str | None = None,
+        near: Any = None,
+        collision_free: bool = False,
     ) -> np.ndarray:
         """Every arm solution within the joint limits, as an array (k, 6) [rad]; k may be 0.
 
         See :meth:`ik_solutions` for the arguments and the wrist-singularity choice.
         """
-        sols = self._ik(loc, tool, config, near)[0]
+        sols = self._ik(loc, tool, config, near, collision_free)[0]
         return np.array([q for q, _ in sols]).reshape(len(sols), 6)
 
     def ik_or_raise(
-        self, loc: Any, tool: Any = NULLTOOL, *, config: str | None = None, near: Any = None
+        self,
+        loc: Any,
+        tool: Any = NULLTOOL,
+        *,
+        config: str | None = None,
+        near: Any = None,
+        collision_free: bool = False,
     ) -> IKSolution:
         """The solution nearest ``near`` (or the first), or raise :class:`Unreachable`.
 
         Raises:
-            Unreachable: with ``reason`` "out of reach", "outside joint limits" or
-                "configuration not available".
+            Unreachable: with ``reason`` "out of reach", "outside joint limits",
+                "configuration not available" or "self-collision".
         """
-        sols, reason, detail = self._ik(loc, tool, config, near)
+        sols, reason, detail = self._ik(loc, tool, config, near, collision_free)
         if not sols:
             raise Unreachable(loc if not isinstance(loc, np.ndarray) else "matrix", reason, detail)
         return IKSolution(np.array(sols[0][0]), sols[0][1])
 
     def _ik(
-        self, loc: Any, tool: Any, config: str | None, near: Any
+        self, loc: Any, tool: Any, config: str | None, near: Any, collision_free: bool = False
     ) -> tuple[list[tuple[tuple[float, ...], str]], str, str]:
-        T = self._t6_target(loc, tool)
-        q_near = None
-        if near is not None:
-            q_near = as_array(near, "near", (6,))
-            if q_near.ndim != 1:
-                raise BadInput(f"near must have shape (6,), got {q_near.shape}")
-        if config is not None and not isinstance(config, str):
-            raise BadInput(f"config must be a string of VAL words, got {type(config).__name__}")
-        want = set(config.upper().split()) if config else None
-        if want and want - _CONFIG_WORDS:
-            raise BadInput(
-                f"unknown VAL configuration word(s) {sorted(want - _CONFIG_WORDS)}; use "
-                "LEFTY/RIGHTY, ABOVE/BELOW, FLIP/NOFLIP"
-            )
-        g = self.geometry
-        q4_ref = 0.0 if q_near is None else float(q_near[3]) * self._sense_list[3]
-        sols, reachable, why = ik.solve(
-            T,
-            g["a2"],
-            g["a3"],
-            g["d3"],
-            g["d4"],
-            g["flange"],
-            q4_ref,
-            self._sense_list,
-            self._lo_list,
-            self._hi_list,
-        )
-        if not reachable:
-            return [], "out of reach", why
-        if not sols:
-            return [], "outside joint limits", "a solution exists, but none within the limits"
-        if want:
-            sols = [s for s in sols if want <= set(s[1].split())]
-            if not sols:
-                return [], "configuration not available", f"no in-limit solution is {config}"
-        if q_near is not None:
-            qn = q_near.tolist()
-            sols.sort(key=lambda s: sum((a - b) ** 2 for a, b in zip(s[0], qn)))
-        return sols, "", ""
-
-    def _t6_target(self, loc: Any, tool: Any) -> Any:
-        """T6 in the Puma's base frame (rows of floats, mm) for a TOOL location and tool."""
-        T_lab_tool: Any
-        if isinstance(loc, tuple) and len(loc) == 6:  # a Loc: the scalar fast path
-            try:
-                x, y, z, o, a_, t = (float(v) for v in loc)
-            except (TypeError, ValueError):
-                raise BadInput(f"loc must be six numbers, got {loc!r}") from None
-            if not math.isfinite(x + y + z + o + a_ + t):
-                raise BadInput(f"loc must be finite, got {loc}")
-            T_lab_tool = ik.loc_matrix(x, y, z, o, a_, t)
-        else:
-            a = np.asarray(loc, dtype=np.float64)
-            if a.shape == (4, 4):
-                T_lab_tool = as_array(a, "loc", (4, 4))
-                check_rigid(T_lab_tool, "loc")
-                T_lab_tool = T_lab_tool.tolist()
-            elif a.shape == (6,):
-                T_lab_tool = ik.loc_matrix(*as_array(a, "loc", (6,)).tolist())
-            else:
-                raise BadInput(f"loc must be a Loc (6,) or a matrix (4, 4), got shape {a.shape}")
-        tool_key = tuple(tool) if isinstance(tool, tuple) else None
-        if tool_key == tuple(NULLTOOL) and self._base_is_identity:
-            return T_lab_tool
-        T_t6_tool = matrix_from_loc(tool)
-        if T_t6_tool.ndim != 2:
-            raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
-        M = np.eye(4)
-        M[:3] = np.asarray(T_lab_tool)[:3]
-        return (self._base_inv @ M @ invert(T_t6_tool)).tolist()
+        return ik.robot_solutions(self, loc, tool, config, near, collision_free)
 
     # ----------------------------------------------------------------- head and cameras
     def campos(self, head: Any, eye: str) -> np.ndarray:
@@ -447,10 +417,12 @@ class Robot:
         Returns:
             (4, 4) [mm] T_flange_cam.
         """
+        self._need_head("CamPos and the cameras")
         cam = "cam_" + choice(eye, "eye", EYES)
         return self.relative(cam, "flange", _ZERO6, head)
 
     def _world_to_cam(self, q: Any, head: Any, eye: str) -> tuple[np.ndarray, np.ndarray]:
+        self._need_head("Projection and rays")
         T = self.placement("cam_" + choice(eye, "eye", EYES), q, head)
         return T[:3, :3], T[:3, 3]
 
@@ -507,6 +479,7 @@ class Robot:
             CannotAim: within |ALT_OFFSET| of the pitch axis, behind the head, closer than the
                 lens, or outside the head's limits; the message says which.
         """
+        self._need_head("Aiming")
         T = self.placement("flange", q)
         if not return_mask and np.ndim(point) == 1 and len(point) == 3:
             # one point: scalar floats, no numpy temporaries (the cost of one placement)
@@ -560,6 +533,51 @@ class Robot:
     def singularity(self, q: Any) -> gaze.Singularity:
         """Wrist, elbow and shoulder singularity measures at ``q`` (6,) [rad]."""
         return gaze.singularity(self, q)
+
+    # ----------------------------------------------------------------- collision, SRDF
+    def _checker(self) -> Any:
+        if self._collision is None:
+            from .collision import SelfCollisionChecker
+
+            self._collision = SelfCollisionChecker(self)
+        return self._collision
+
+    def collisions(self, q: Any, head: Any = HEAD_ZERO) -> list[tuple[str, str]]:
+        """The colliding ``(link_a, link_b)`` pairs among those the SRDF enables; see collision."""
+        return self._checker().collisions(self._config_vector(q, head).copy())
+
+    def in_collision(self, q: Any, head: Any = HEAD_ZERO) -> bool:
+        """True if the robot strikes itself at ``q`` (6,) and ``head`` (3,) [rad]."""
+        return self._checker().in_collision(self._config_vector(q, head).copy())
+
+    def distance(self, q: Any, head: Any = HEAD_ZERO) -> float:
+        """[mm] The least distance between the enabled pairs (0 or less when touching)."""
+        return self._checker().distance(self._config_vector(q, head).copy())
+
+    @property
+    def named_states(self) -> tuple[str, ...]:
+        """The SRDF's group states: ``zero``, ``ready`` and (puma761) ``init``."""
+        from .collision import named_states
+
+        return tuple(named_states(self))
+
+    def named_state(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """``(q (6,), head (3,))`` [rad] of an SRDF group state, e.g. ``"ready"``."""
+        from .collision import named_states
+
+        states = named_states(self)
+        if name not in states:
+            raise BadInput(f"no named state {name!r}; this model has {', '.join(states)}")
+        q, head = states[name]
+        return q.copy(), head.copy()
+
+    @property
+    def wrapper(self) -> Any:
+        """A ``pinocchio.RobotWrapper`` of this robot (model, collision and visual models)."""
+        if self._wrapper is None:
+            checker = self._checker()
+            self._wrapper = pin.RobotWrapper(self.model, checker.geometry, self.visual_model)
+        return self._wrapper
 
     # ----------------------------------------------------------------- visuals
     @property

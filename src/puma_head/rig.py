@@ -15,7 +15,7 @@ import numpy as np
 
 from ._checks import as_array, choice, invert
 from .camera import Camera
-from .exceptions import BadInput, ControllerOutOfSync
+from .exceptions import BadInput, ControllerOutOfSync, SelfCollision
 from .gaze import orbit as _orbit
 from .gaze import remote_tool
 from .model import REPORT_FRAMES, Robot, frame_table
@@ -178,6 +178,11 @@ class Rig:
         return self.placement("cam_" + choice(eye, "eye", ("left", "right")))
 
     # ------------------------------------------------------------------ motion
+    def _refuse_collision(self, q: np.ndarray, head: np.ndarray, where: str) -> None:
+        pairs = self.robot.collisions(q, head)
+        if pairs:
+            raise SelfCollision(pairs, where)
+
     def _commit_joints(self, q: np.ndarray) -> None:
         self.controller.move_joints(q)  # may refuse: then nothing below happens
         self._q = q
@@ -232,6 +237,7 @@ class Rig:
         Raises:
             Unreachable: the Loc cannot be reached (within the limits, in that configuration).
             OutsideLimits: the JntAng is outside the joint limits.
+            SelfCollision: the arm (with the head as it is) would strike itself there.
             BadInput: neither a Loc nor a JntAng.
         On any error the rig is left exactly as it was.
         """
@@ -245,7 +251,9 @@ class Rig:
                 f"move takes a Loc or a JntAng, got {type(target).__name__}; wrap "
                 "six numbers as Loc(...) [mm, deg] or JntAng(...) [deg]"
             )
-        self._commit_joints(np.array(q, dtype=float))
+        q = np.array(q, dtype=float)
+        self._refuse_collision(q, self._head, "at the target")
+        self._commit_joints(q)
         return self.q
 
     def move_head(self, alt: float, az_left: float, az_right: float) -> np.ndarray:
@@ -253,9 +261,11 @@ class Rig:
 
         Raises:
             OutsideLimits: an angle outside the head's limits; the rig is unchanged.
+            SelfCollision: the head would strike the arm or itself; the rig is unchanged.
         """
         h = as_array([alt, az_left, az_right], "head", (3,))
         self.robot.check_limits(self._q, h)
+        self._refuse_collision(self._q, h, "with these head angles")
         self.controller.move_head(h)
         self._head = h
         self._cache = None
@@ -336,6 +346,8 @@ class Rig:
         """
         tool = remote_tool(self.robot, point, self._q)
         locs, qs = _orbit(self.robot, self._q, tool, angles, axis)
+        for k, qk in enumerate(qs):
+            self._refuse_collision(qk, self._head, f"at step {k + 1} of {len(qs)} of the orbit")
         previous = self.robot.tool
         self._send_tool(tool)
         try:

@@ -24,6 +24,7 @@ camera:
   y_pixels_per_degree: 22.79  # CAM_Y_P_D, measured near the image centre (§13.2).
 # ASSUMPTION: plausible shapes and masses for the visuals and inertials.
 physical:
+  neck_mass_kg: 0.3                    # the neck bar, rigid to FLANGE
   platform_mass_kg: 1.2
   camera_mass_kg: 0.45
   camera_body_mm: [50.0, 50.0, 90.0]   # width, height, depth

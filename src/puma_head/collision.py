@@ -1,0 +1,204 @@
+"""Self-collision: the description's collision geometry, through Pinocchio and coal (hpp-fcl).
+
+The collision shapes are primitives that enclose the visuals (``urdf/*.xacro``). Which pairs of
+links are checked comes from the SRDF (``urdf/<model>.srdf``), made the way MoveIt's setup
+assistant makes one: pairs that are adjacent in the tree (or rigid to each other) are disabled,
+and so are pairs that never touched, or always touched, in :data:`SRDF_SAMPLES` random in-limit
+configurations. :func:`srdf_string` writes it, :class:`SelfCollisionChecker` reads it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+import pinocchio as pin
+
+from . import description
+
+if TYPE_CHECKING:
+    from .model import Robot
+
+__all__ = [
+    "SRDF_SAMPLES",
+    "SRDF_SEED",
+    "SelfCollisionChecker",
+    "model_name",
+    "named_states",
+    "srdf_path",
+    "srdf_string",
+]
+
+#: Random in-limit configurations sampled to find the never- and always-colliding pairs (the
+#: number MoveIt's setup assistant uses by default).
+SRDF_SAMPLES = 10_000
+SRDF_SEED = 259
+
+
+def model_name(arm: str | None, head: bool = True) -> str:
+    """The description's file stem: ``puma560_head``, ``puma761``, ``rochester_head``, ..."""
+    if arm is None:
+        return "rochester_head"
+    return f"{arm}_head" if head else arm
+
+
+def _geometry(model: pin.Model, urdf: str) -> pin.GeometryModel:
+    gm = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION)
+    gm.addAllCollisionPairs()
+    return gm
+
+
+def _links(model: pin.Model, gm: pin.GeometryModel) -> list[str]:
+    return [model.frames[g.parentFrame].name for g in gm.geometryObjects]
+
+
+def _adjacent(model: pin.Model, gm: pin.GeometryModel, a: int, b: int) -> bool:
+    """Rigid to each other, or joined by one joint (MoveIt's "Adjacent")."""
+    ja, jb = gm.geometryObjects[a].parentJoint, gm.geometryObjects[b].parentJoint
+    return ja == jb or model.parents[ja] == jb or model.parents[jb] == ja
+
+
+def srdf_string(
+    arm: str | None, head: bool = True, *, samples: int = SRDF_SAMPLES, seed: int = SRDF_SEED
+) -> str:
+    """The SRDF of a description: disabled pairs found by sampling, and the named states.
+
+    Args:
+        arm: ``"puma560"``, ``"puma761"``, or None for the head alone.
+        head: False for the bare arm.
+        samples: how many random in-limit configurations to try.
+        seed: the generator's seed (the committed files use :data:`SRDF_SEED`).
+
+    Returns:
+        The SRDF text, in the form example-robot-data's files take.
+    """
+    urdf = description.urdf_string(arm, head)
+    model = pin.buildModelFromXML(urdf)
+    data = model.createData()
+    gm = _geometry(model, urdf)
+    gd = pin.GeometryData(gm)
+    links = _links(model, gm)
+    pairs = [(p.first, p.second) for p in gm.collisionPairs]
+    # link pairs, each with the geometry pairs that make it up
+    by_link: dict[tuple[str, str], list[int]] = {}
+    for k, (a, b) in enumerate(pairs):
+        if links[a] != links[b]:
+            key = tuple(sorted((links[a], links[b])))
+            by_link.setdefault(key, []).append(k)
+    reason: dict[tuple[str, str], str] = {}
+    for key, ks in by_link.items():
+        a, b = pairs[ks[0]]
+        if _adjacent(model, gm, a, b):
+            reason[key] = "Adjacent"
+    hits = dict.fromkeys(by_link, 0)
+    rng = np.random.default_rng(seed)
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    todo = [key for key in by_link if key not in reason]
+    for x in rng.uniform(lo, hi, (samples, model.nq)):
+        pin.updateGeometryPlacements(model, data, gm, gd, x)
+        for key in todo:
+            if any(pin.computeCollision(gm, gd, k) for k in by_link[key]):
+                hits[key] += 1
+    for key in todo:
+        if hits[key] == 0:
+            reason[key] = "Never"
+        elif hits[key] == samples:
+            reason[key] = "Always"
+    name = "puma_head" if arm is not None else "rochester_head"
+    lines = [
+        '<?xml version="1.0" ?>',
+        f"<!-- The SRDF of urdf/{model_name(arm, head)}.urdf, written by puma_head.collision."
+        f"srdf_string",
+        f"     ({samples} random in-limit configurations, seed {seed}; `make urdf` rewrites it).",
+        "     Adjacent: rigid to each other or joined by one joint. Never / Always: in no (every)",
+        "     sample did the pair touch. Every other pair is checked. -->",
+        f"<robot name={quoteattr(name)}>",
+    ]
+    joints = [n for n in model.names[1:]]
+    arm_joints = [n for n in joints if n.startswith("j")]
+    head_joints = [n for n in joints if not n.startswith("j")]
+    if arm_joints:
+        lines += ['  <group name="arm">', '    <chain base_link="base_link" tip_link="t6"/>']
+        lines += ["  </group>"]
+    if head_joints:
+        lines += ['  <group name="head">']
+        lines += [f"    <joint name={quoteattr(j)}/>" for j in head_joints]
+        lines += ["  </group>"]
+    for state, values in _named_states(arm, joints):
+        lines.append(f'  <group_state name="{state}" group="all">')
+        lines += [f'    <joint name="{j}" value="{v!r}"/>' for j, v in zip(joints, values)]
+        lines.append("  </group_state>")
+    for key in sorted(reason):
+        a, b = key
+        lines.append(f'  <disable_collisions link1="{a}" link2="{b}" reason="{reason[key]}"/>')
+    lines.append("</robot>")
+    return "\n".join(lines) + "\n"
+
+
+def _named_states(arm: str | None, joints: list[str]) -> Iterable[tuple[str, list[float]]]:
+    """zero, VAL's READY and (for the Rochester arm) TR 259's INIT, with the head at zero."""
+    ready = dict(zip(("j1", "j2", "j3", "j4", "j5", "j6"), np.radians([0, -90, 90, 0, 0, 0])))
+    yield "zero", [0.0] * len(joints)
+    if arm is not None:
+        yield "ready", [float(ready.get(j, 0.0)) for j in joints]
+    if arm == "puma761":  # INIT (§13.3) is the Figure 1 state: JntAng = 0, Head = 0
+        yield "init", [0.0] * len(joints)
+
+
+class SelfCollisionChecker:
+    """The self-collision queries of one :class:`Robot` (its model, URDF and SRDF).
+
+    Args:
+        robot: the robot; its Pinocchio ``model`` (with its BASE) places the geometry.
+    """
+
+    def __init__(self, robot: Robot) -> None:
+        self.model = robot.model
+        self.data = self.model.createData()
+        self.geometry = _geometry(self.model, robot.urdf)
+        with open(srdf_path(robot), encoding="utf-8") as f:
+            pin.removeCollisionPairsFromXML(self.model, self.geometry, f.read())
+        self.geometry_data = pin.GeometryData(self.geometry)
+        links = _links(self.model, self.geometry)
+        self.pairs = [(links[p.first], links[p.second]) for p in self.geometry.collisionPairs]
+
+    def collisions(self, x: np.ndarray) -> list[tuple[str, str]]:
+        """The colliding link pairs at the full configuration ``x`` (nq,) [rad], sorted."""
+        pin.computeCollisions(self.model, self.data, self.geometry, self.geometry_data, x, False)
+        res = self.geometry_data.collisionResults
+        found = {tuple(sorted(pair)) for pair, r in zip(self.pairs, res) if r.isCollision()}
+        return sorted(found)
+
+    def in_collision(self, x: np.ndarray) -> bool:
+        """True if any checked pair collides at ``x`` (stops at the first)."""
+        return bool(
+            pin.computeCollisions(self.model, self.data, self.geometry, self.geometry_data, x, True)
+        )
+
+    def distance(self, x: np.ndarray) -> float:
+        """[mm] The least distance between checked pairs at ``x`` (0 or less when touching)."""
+        pin.computeDistances(self.model, self.data, self.geometry, self.geometry_data, x)
+        d = min(r.min_distance for r in self.geometry_data.distanceResults)
+        return float(d) * 1000.0
+
+
+def srdf_path(robot: Robot) -> str:
+    """The path of a robot's SRDF, ``urdf/<model>.srdf``."""
+    return str(description.urdf_dir() / f"{model_name(robot.arm, robot.has_head)}.srdf")
+
+
+def named_states(robot: Robot) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """The SRDF's group states, read by Pinocchio: ``{name: (q (6,), head (3,))}`` [rad]."""
+    model = pin.Model(robot.model)  # a copy: the robot's own model is left as it is
+    pin.loadReferenceConfigurations(model, srdf_path(robot), False)
+    found = {str(e.key()): np.array(e.data()) for e in model.referenceConfigurations}
+    order = ["zero", "ready", "init"]  # as written; any other state after them, by name
+    names = [n for n in order if n in found] + sorted(set(found) - set(order))
+    return {n: (found[n][:6], found[n][6:9] if robot.has_head else np.zeros(3)) for n in names}
+
+
+def pairs_text(pairs: Iterable[tuple[str, str]]) -> str:
+    """``"link3-eye_left, ..."`` for messages."""
+    return ", ".join(f"{a}-{b}" for a, b in pairs)

@@ -1,0 +1,425 @@
+"""Collision geometry, the SRDF, complete inertials, the bare arm, the head macro, loaders."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import puma_head as ph
+from puma_head import JntAng, Rig, Robot, description
+from puma_head.collision import model_name, srdf_string
+from puma_head.exceptions import BadInput, SelfCollision
+
+from .conftest import random_head, random_q
+
+REPO = Path(__file__).resolve().parents[1]
+ROBOTS = [("puma560", True), ("puma761", True), ("puma560", False), ("puma761", False)]
+#: READY with the wrist folded back to its limits (J4 -110, J5 100 deg): the neck is 8.6 mm
+#: into the forearm.
+FOLDED_560 = np.radians([0, -90, 90, -110, 100, 30])
+
+
+@pytest.fixture(scope="module")
+def bots() -> dict[tuple[str, bool], Robot]:
+    return {(a, h): Robot(a, head=h) for a, h in ROBOTS}
+
+
+def _sample(robot: Robot, rng: np.random.Generator, n: int):
+    for _ in range(n):
+        yield random_q(robot, rng), (random_head(robot, rng) if robot.has_head else np.zeros(3))
+
+
+# ------------------------------------------------------------------ SRDF and named states
+@pytest.mark.parametrize(("arm", "head"), [*ROBOTS, (None, True)])
+def test_committed_srdf_is_the_sampled_one(arm, head) -> None:
+    """`make urdf` writes it; regenerating with the same seed gives the same file."""
+    committed = (REPO / "urdf" / f"{model_name(arm, head)}.srdf").read_text(encoding="utf-8")
+    assert committed == srdf_string(arm, head), "stale SRDF: run `make urdf`"
+    root = ET.fromstring(committed)
+    reasons = {e.get("reason") for e in root.findall("disable_collisions")}
+    assert reasons <= {"Adjacent", "Never", "Always"} and "Adjacent" in reasons
+    assert "10000 random in-limit configurations" in committed
+
+
+def test_named_states(bots) -> None:
+    r = bots[("puma761", True)]
+    assert r.named_states == ("zero", "ready", "init")
+    assert bots[("puma560", True)].named_states == ("zero", "ready")
+    q, head = r.named_state("ready")
+    np.testing.assert_allclose(q, np.radians([0, -90, 90, 0, 0, 0]))
+    np.testing.assert_array_equal(head, np.zeros(3))
+    assert r.loc(r.named_state("init")[0]) == ph.Loc(650, 190.13, 975, 90, -90, 0)  # INIT
+    with pytest.raises(BadInput, match="no named state 'home'; this model has zero, ready"):
+        r.named_state("home")
+
+
+def test_named_and_demo_poses_are_collision_free(bots) -> None:
+    poses = [
+        JntAng(10, -35, 75, 0, 35, 0),  # make demo's working pose, examples 04 and 08
+        JntAng(10, -30, 60, 5, 20, 0),  # example 02
+        JntAng(20, -60, 150, 30, 40, 50),  # example 03
+        JntAng(0, -35, 70, 0, 30, 0),  # example 06
+        JntAng(0, -40, 80, 0, 30, 0),  # example 06's orbit
+    ]
+    for r in bots.values():
+        for name in r.named_states:
+            assert not r.in_collision(*r.named_state(name)), (r.arm, name)
+            assert r.distance(*r.named_state(name)) > 0.0
+        for p in poses:
+            assert not r.in_collision(p.radians), (r.arm, p)
+
+
+# ------------------------------------------------------------------ self-collision
+def test_the_head_strikes_the_forearm_when_the_wrist_folds_back(bots) -> None:
+    r = bots[("puma560", True)]
+    assert ("link4", "neck") in r.collisions(FOLDED_560)
+    assert r.in_collision(FOLDED_560) and r.distance(FOLDED_560) <= 0.0
+    assert not bots[("puma560", False)].in_collision(FOLDED_560)  # the bare arm does not
+    with pytest.raises(ph.exceptions.Unreachable, match="self-collision"):
+        r.ik_or_raise(r.loc(FOLDED_560), collision_free=True)  # every solution folds so
+
+
+def test_ik_can_drop_the_colliding_solutions(bots, rng) -> None:
+    r = bots[("puma560", True)]
+    for q in random_q(r, rng, 3000):
+        sols = r.ik(r.loc(q))
+        hit = [r.in_collision(s) for s in sols]
+        if any(hit) and not all(hit):
+            free = r.ik(r.loc(q), collision_free=True)
+            assert len(free) == hit.count(False)
+            np.testing.assert_array_equal(free, sols[~np.array(hit)])
+            return
+    pytest.fail("no pose with both colliding and free solutions in 3000 samples")
+
+
+@pytest.mark.parametrize(("arm", "head"), ROBOTS)
+def test_in_collision_agrees_with_pinocchio_on_the_urdf_and_srdf(arm, head, bots, rng) -> None:
+    """The check against Pinocchio's own computeCollisions on the loaded URDF + SRDF."""
+    r = bots[(arm, head)]
+    w = ph.load(model_name(arm, head))
+    hits = 0
+    for q, h in _sample(r, rng, 400):
+        x = np.concatenate([q, h])[: w.model.nq]
+        theirs = pin.computeCollisions(
+            w.model, w.data, w.collision_model, w.collision_data, x, False
+        )
+        assert r.in_collision(q, h) == bool(theirs)
+        assert bool(r.collisions(q, h)) == bool(theirs)
+        hits += bool(theirs)
+    assert 0 < hits < 400  # some samples collide, most do not
+
+
+@pytest.mark.parametrize(("arm", "head"), ROBOTS)
+def test_mujoco_sees_the_same_collisions(arm, head, bots, rng) -> None:
+    """MuJoCo's contact list, among the pairs the SRDF checks, against ours."""
+    mujoco = pytest.importorskip("mujoco")
+    r = bots[(arm, head)]
+    m = mujoco.MjModel.from_xml_path(str(REPO / "urdf" / f"{model_name(arm, head)}.urdf"))
+    d = mujoco.MjData(m)
+    moving = {m.body(i).name for i in range(m.nbody) if m.body_mass[i] > 0}
+    for b in moving:
+        geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == m.body(b).id]
+        assert any(m.geom_contype[g] and m.geom_conaffinity[g] for g in geoms), b
+    checked = {tuple(sorted(p)) for p in r._checker().pairs}
+    adr = [m.joint(n).qposadr[0] for n in r.joint_names]
+    agree = total = 0
+    for q, h in _sample(r, rng, 300):
+        d.qpos[adr] = np.concatenate([q, h])[: len(adr)]
+        mujoco.mj_forward(m, d)
+        theirs = set()
+        for c in d.contact[: d.ncon]:
+            pair = tuple(
+                sorted((m.body(m.geom_bodyid[c.geom1]).name, m.body(m.geom_bodyid[c.geom2]).name))
+            )
+            if pair in checked and c.dist < -1e-4:  # touching by more than 0.1 mm
+                theirs.add(pair)
+        ours = set(r.collisions(q, h))
+        total += 1
+        agree += theirs <= ours and (not ours or bool(theirs) or r.distance(q, h) > -2.0)
+    assert agree / total >= 0.98
+    d.qpos[adr[:6]] = FOLDED_560 if arm == "puma560" else d.qpos[adr[:6]]
+    if arm == "puma560" and head:
+        mujoco.mj_forward(m, d)
+        names = {
+            tuple(
+                sorted((m.body(m.geom_bodyid[c.geom1]).name, m.body(m.geom_bodyid[c.geom2]).name))
+            )
+            for c in d.contact[: d.ncon]
+        }
+        assert ("link4", "neck") in names  # MuJoCo sees the head strike the forearm too
+
+
+def test_the_rig_refuses_a_self_colliding_target(rng) -> None:
+    rig = Rig("puma560")
+    before = (rig.q, rig.head, rig.tool)
+    with pytest.raises(SelfCollision, match="self-collision at the target: link4 with neck") as e:
+        rig.move(JntAng.from_radians(FOLDED_560))
+    assert ("link4", "neck") in e.value.pairs
+    assert isinstance(e.value, ph.PumaHeadError)
+    np.testing.assert_array_equal(rig.q, before[0])
+    # a pose from which the head, turned, strikes the arm: found by sampling
+    r = rig.robot
+    for q in random_q(r, rng, 4000):
+        if r.in_collision(q):
+            continue
+        for h in random_head(r, rng, 5):
+            if r.in_collision(q, h):
+                rig2 = Rig("puma560")
+                rig2.move(JntAng.from_radians(q))
+                head = rig2.head
+                with pytest.raises(SelfCollision, match="with these head angles"):
+                    rig2.move_head(*h)
+                np.testing.assert_array_equal(rig2.head, head)
+                return
+    pytest.fail("no head pose that collides was found")
+
+
+def test_in_collision_is_fast_enough_to_call_per_ik_solution(bots, rng) -> None:
+    """Not a timing test: the checker reuses one GeometryData and stops at the first hit."""
+    r = bots[("puma560", True)]
+    checker = r._checker()
+    n_pairs = len(checker.pairs)
+    assert 10 <= n_pairs < 60  # the SRDF removes most of the 190-odd geometry pairs
+
+
+# ------------------------------------------------------------------ inertials, PyBullet
+@pytest.mark.parametrize("file", sorted(description.URDF_FILES))
+def test_every_link_has_a_valid_inertial(file: str) -> None:
+    root = ET.parse(REPO / "urdf" / file).getroot()
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        assert inertial is not None, link.get("name")
+        mass = float(inertial.find("mass").get("value"))
+        i = {k: float(v) for k, v in inertial.find("inertia").attrib.items()}
+        inertia = np.array(
+            [
+                [i["ixx"], i["ixy"], i["ixz"]],
+                [i["ixy"], i["iyy"], i["iyz"]],
+                [i["ixz"], i["iyz"], i["izz"]],
+            ]
+        )
+        if mass == 0.0:
+            assert not inertia.any(), link.get("name")
+            assert link.find("visual") is None or link.get("name") == "base_link"
+            continue
+        w = np.linalg.eigvalsh(inertia)
+        assert mass > 0 and w.min() > 0, link.get("name")  # positive definite
+        a, b, c = np.sort(w)
+        assert c <= a + b + 1e-12, link.get("name")  # the triangle inequality
+
+
+#: [m, and rotation entries] PyBullet's link poses against Pinocchio's. The PyPI wheel builds
+#: Bullet in single precision (btScalar is float): positions differ by multiples of 2^-28 m
+#: and rotations by ~2e-7, so the 1e-9 m the issue asked for cannot be met by any URDF.
+PYBULLET_ATOL = 1e-6
+
+_PYBULLET = """
+import json, sys
+import numpy as np
+import pybullet as p
+p.connect(p.DIRECT)
+body = p.loadURDF(sys.argv[1], useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE)
+n = p.getNumJoints(body)
+masses = [p.getDynamicsInfo(body, j)[0] for j in range(-1, n)]
+rng = np.random.default_rng(3)
+poses = []
+for _ in range(20):
+    q = {}
+    for j in range(p.getNumJoints(body)):
+        info = p.getJointInfo(body, j)
+        if info[2] == p.JOINT_REVOLUTE:
+            v = float(rng.uniform(info[8], info[9]))
+            p.resetJointState(body, j, v)
+            q[info[1].decode()] = v
+    links = {}
+    for j in range(p.getNumJoints(body)):
+        s = p.getLinkState(body, j, computeForwardKinematics=True)
+        links[p.getJointInfo(body, j)[12].decode()] = [list(s[4]), list(s[5])]
+    poses.append([q, links])
+print("RESULT" + json.dumps({"masses": masses, "poses": poses}))
+"""
+
+
+@pytest.mark.parametrize("file", sorted(description.URDF_FILES))
+def test_pybullet_loads_every_urdf_with_its_own_inertials(file: str) -> None:
+    import json
+
+    pytest.importorskip("pybullet")
+    res = subprocess.run(
+        [sys.executable, "-c", _PYBULLET, str(REPO / "urdf" / file)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "No inertial data" not in res.stdout + res.stderr
+    out = json.loads(res.stdout.split("RESULT", 1)[1])
+    root = ET.parse(REPO / "urdf" / file).getroot()
+    total = sum(float(e.find("inertial/mass").get("value")) for e in root.findall("link"))
+    assert sum(out["masses"]) == pytest.approx(total, abs=1e-9)
+    model = pin.buildModelFromUrdf(str(REPO / "urdf" / file))
+    data = model.createData()
+    for q, links in out["poses"]:
+        x = pin.neutral(model)
+        for name, v in q.items():
+            x[model.joints[model.getJointId(name)].idx_q] = v
+        pin.framesForwardKinematics(model, data, x)
+        for name, (pos, quat) in links.items():
+            M = data.oMf[model.getFrameId(name)]
+            np.testing.assert_allclose(pos, M.translation, atol=PYBULLET_ATOL)
+            R = pin.Quaternion(quat[3], *quat[:3]).toRotationMatrix()
+            np.testing.assert_allclose(R, M.rotation, atol=PYBULLET_ATOL)
+
+
+# ------------------------------------------------------------------ the bare arm
+def test_the_bare_arm(bots) -> None:
+    bare, full = bots[("puma560", False)], bots[("puma560", True)]
+    assert bare.model.nq == 6 and not bare.has_head
+    assert {"lab", "t6", "nulltool", "flange", "tool"} <= set(bare.frames)
+    assert not {"cam_left", "neck"} & set(bare.frames)
+    q = np.radians([10, -30, 60, 5, 20, 0])
+    for frame in ("t6", "flange", "tool", "link3"):
+        np.testing.assert_allclose(bare.placement(frame, q), full.placement(frame, q), atol=1e-12)
+    assert bare.loc(q) == full.loc(q)
+    for call in (
+        lambda: bare.project([0, 0, 1000], q, np.zeros(3), "left"),
+        lambda: bare.aim([0, 0, 1000], q),
+        lambda: bare.campos(np.zeros(3), "left"),
+        lambda: bare.image_jacobian([0, 0, 1000], q, np.zeros(3), "left"),
+        lambda: bare.placement("flange", q, (0.1, 0, 0)),
+    ):
+        with pytest.raises(BadInput, match=r"need the head, and this is the bare puma560"):
+            call()
+    with pytest.raises(BadInput, match="head must be True or False"):
+        Robot("puma560", head="no")
+
+
+# ------------------------------------------------------------------ loaders
+@pytest.mark.parametrize("name", description.MODELS)
+def test_load_gives_a_robot_wrapper_that_agrees_with_robot(name: str, rng) -> None:
+    w = ph.load(name)
+    assert isinstance(w, pin.RobotWrapper)
+    assert w.collision_model.ngeoms > 0 and w.visual_model.ngeoms > 0
+    assert len(w.collision_model.collisionPairs) > 0
+    if name == "rochester_head":
+        return
+    arm, head = name.split("_")[0], name.endswith("_head")
+    r = Robot(arm, head=head)
+    for q, h in _sample(r, rng, 20):
+        x = np.concatenate([q, h])[: w.model.nq]
+        w.framesForwardKinematics(x)
+        for frame in ("flange", "t6", "link4") + (("cam_left",) if head else ()):
+            M = w.data.oMf[w.model.getFrameId(frame)].homogeneous.copy()
+            M[:3, 3] *= 1000.0
+            np.testing.assert_allclose(M, r.placement(frame, q, h), atol=1e-9)
+    # one damped least-squares IK step toward a nearby pose reduces the error
+    fid = w.model.getFrameId("t6")
+    x0 = pin.neutral(w.model)
+    x0[:6] = np.radians([10, -40, 80, 0, 30, 0])
+    target = w.framesForwardKinematics(x0 + 0.05) or w.data.oMf[fid].copy()
+    w.framesForwardKinematics(x0)
+    err0 = pin.log6(w.data.oMf[fid].actInv(target)).vector
+    J = pin.computeFrameJacobian(w.model, w.data, x0, fid, pin.LOCAL)
+    step = J.T @ np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), err0)
+    x1 = pin.integrate(w.model, x0, step)
+    w.framesForwardKinematics(x1)
+    err1 = pin.log6(w.data.oMf[fid].actInv(target)).vector
+    assert np.linalg.norm(err1) < 0.1 * np.linalg.norm(err0)
+    assert r.wrapper.model is r.model and r.wrapper.collision_model.ngeoms > 0
+
+
+def test_yourdfpy_model_has_the_collision_scene() -> None:
+    u = ph.yourdfpy_model("puma560_head")
+    assert u.collision_scene is not None
+    with_shapes = [link for link in u.robot.links if link.collisions]
+    assert sum(len(link.collisions) for link in with_shapes) == 17  # on 11 links
+    assert len(u.collision_scene.graph.nodes_geometry) == len(with_shapes) == 11
+    with pytest.raises(BadInput, match="name must be one of 'puma560'"):
+        ph.load("puma600")
+
+
+# ------------------------------------------------------------------ the head macro
+def test_two_heads_with_prefixes_in_a_users_xacro_outside_the_repo(tmp_path: Path) -> None:
+    """The plain PyPI xacro, a file in another folder, the macro included by path, twice."""
+    macro = (REPO / "urdf" / "rochester_head.xacro").resolve()
+    user = tmp_path / "elsewhere" / "two_heads.urdf.xacro"
+    user.parent.mkdir()
+    user.write_text(
+        textwrap.dedent(
+            f"""\
+            <?xml version="1.0"?>
+            <robot name="two_heads" xmlns:xacro="http://www.ros.org/wiki/xacro">
+              <xacro:include filename="{macro}"/>
+              <link name="world"/>
+              <xacro:rochester_head parent="world" prefix="a_">
+                <origin xyz="0.1 0.2 1.0" rpy="0.3 -0.2 0.1"/>
+              </xacro:rochester_head>
+              <xacro:rochester_head parent="world" prefix="b_">
+                <origin xyz="1 0 1" rpy="0 0 1.5707963267948966"/>
+              </xacro:rochester_head>
+            </robot>
+            """
+        ),
+        encoding="utf-8",
+    )
+    xacro = Path(sys.executable).parent / "xacro"
+    res = subprocess.run(
+        [str(xacro), str(user)], capture_output=True, text=True, cwd=tmp_path, timeout=120
+    )
+    assert res.returncode == 0, res.stderr
+    model = pin.buildModelFromXML(res.stdout)
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    head = pin.buildModelFromUrdf(str(REPO / "urdf" / "rochester_head.urdf"))
+    hd = head.createData()
+    pin.framesForwardKinematics(head, hd, pin.neutral(head))
+    for prefix, xyz, rpy in (
+        ("a_", (0.1, 0.2, 1.0), (0.3, -0.2, 0.1)),
+        ("b_", (1, 0, 1), (0, 0, np.pi / 2)),
+    ):
+        origin = pin.SE3(pin.rpy.rpyToMatrix(*rpy), np.array(xyz, dtype=float))
+        for cam in ("cam_left", "cam_right", "cam_left_optical_frame"):
+            M = data.oMf[model.getFrameId(prefix + cam)]
+            expect = origin * hd.oMf[head.getFrameId(cam)]
+            np.testing.assert_allclose(M.homogeneous, expect.homogeneous, atol=1e-12)
+    assert model.nq == 6  # two heads, three joints each
+
+
+def test_ros_frames(bots) -> None:
+    r = bots[("puma761", True)]
+    q, h = np.radians([10, -30, 60, 5, 20, 0]), np.radians([5, 10, -10])
+    for eye in ("left", "right"):
+        cam = r.placement(f"cam_{eye}", q, h)
+        np.testing.assert_allclose(r.placement(f"cam_{eye}_optical_frame", q, h), cam, atol=1e-12)
+        link = r.placement(f"cam_{eye}_link", q, h)
+        np.testing.assert_allclose(link[:3, 3], cam[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(link[:3, 0], cam[:3, 2], atol=1e-12)  # X forward
+        np.testing.assert_allclose(link[:3, 1], -cam[:3, 0], atol=1e-12)  # Y left
+        np.testing.assert_allclose(link[:3, 2], -cam[:3, 1], atol=1e-12)  # Z up
+    assert (REPO / "package.xml").is_file()
+
+
+def test_the_head_on_a_ur5_sits_as_on_the_puma(bots) -> None:
+    """examples/07: tool0 -> cam_left on the UR5 equals T6 -> cam_left on the Puma (head zero)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("ex07", REPO / "examples" / "07_head_on_ur5.py")
+    ex07 = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ex07)
+    model = ex07.ur5_with_head()
+    data = model.createData()
+    x = pin.neutral(model)
+    x[:6] = np.radians([10, -80, 70, -60, -90, 20])
+    pin.framesForwardKinematics(model, data, x)
+    tool0_cam = data.oMf[model.getFrameId("tool0")].actInv(data.oMf[model.getFrameId("cam_left")])
+    puma = bots[("puma560", True)]
+    T = puma.relative("cam_left", "t6", np.zeros(6))
+    np.testing.assert_allclose(tool0_cam.translation * 1000, T[:3, 3], atol=1e-9)
+    np.testing.assert_allclose(tool0_cam.rotation, T[:3, :3], atol=1e-12)
