@@ -178,6 +178,22 @@ def main() -> None:
         o / p <= 3,
     )
 
+    # self-collision (coal, through Pinocchio), against a plain placement
+    robot.in_collision(q)  # build the checker once
+    o, p = interleaved(
+        lambda: robot.in_collision(q), lambda: robot.placement("flange", q), 20000, 20000
+    )
+    row(
+        "Robot.in_collision vs one Robot.placement",
+        fmt_t(o),
+        fmt_t(p),
+        f"{o / p:.2f}x its time",
+        "(reported)",
+        None,
+    )
+    o, _ = interleaved(lambda: robot.distance(q), lambda: None, 5000, 1)
+    row("Robot.distance (every enabled pair)", fmt_t(o), "", "", "(reported)", None)
+
     rng = np.random.default_rng(0)
     # Loc <-> matrix on N_BIG records, against SciPy. VAL's OAT is R0 . Rx(-O) Ry(A) Rz(T):
     # intrinsic "XYZ" Euler angles (-O, A, T), premultiplied by R0 = Rz(-90) Ry(90).

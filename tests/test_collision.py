@@ -423,3 +423,26 @@ def test_the_head_on_a_ur5_sits_as_on_the_puma(bots) -> None:
     T = puma.relative("cam_left", "t6", np.zeros(6))
     np.testing.assert_allclose(tool0_cam.translation * 1000, T[:3, 3], atol=1e-9)
     np.testing.assert_allclose(tool0_cam.rotation, T[:3, :3], atol=1e-12)
+
+
+def test_the_rig_checks_every_step_of_an_orbit(monkeypatch) -> None:
+    """A collision at the orbit's 4th step (stubbed in the checker) refuses the whole orbit."""
+    rig = Rig("puma761")
+    rig.move(JntAng(0, -40, 80, 0, 30, 0))
+    p = rig.flange[:3, :3] @ np.array([69.85, -200.0, 1200.0]) + rig.flange[:3, 3]
+    rig.look_at(p)
+    angles = np.radians(np.linspace(0, 30, 7))
+    _, qs = ph.gaze.orbit(
+        rig.robot, rig.q, ph.gaze.remote_tool(rig.robot, p, rig.q), angles, (1, 0, 0)
+    )
+    real = rig.robot.collisions
+
+    def collisions(q, head=np.zeros(3)):
+        return [("link4", "neck")] if np.allclose(q, qs[3]) else real(q, head)
+
+    monkeypatch.setattr(rig.robot, "collisions", collisions)
+    before = (rig.q, rig.head, rig.tool, len(rig.controller.log))
+    with pytest.raises(SelfCollision, match="at step 4 of 7 of the orbit: link4 with neck"):
+        rig.orbit(p, angles, axis=(1, 0, 0))
+    assert (rig.tool, len(rig.controller.log)) == before[2:]
+    np.testing.assert_array_equal(rig.q, before[0])

@@ -286,3 +286,26 @@ def test_stabilisation_reports_its_time_and_head_path(robot: Robot) -> None:
     k = len(qs) // 2
     for e, eye in enumerate(("left", "right")):
         np.testing.assert_allclose(robot.project(p, qs[k], on.head[k], eye), on.pixels[k, e])
+
+
+def test_stabilise_refuses_a_zero_step_or_a_negative_gain(robot: Robot) -> None:
+    q0, qs, qdots = sweep(robot, duration=0.01)
+    p, head = fixation(robot, q0)
+    for kw in ({"dt": 0.0}, {"dt": 1e-3, "gain": -1.0}):
+        with pytest.raises(BadInput, match="update_every must be >= 1, dt > 0 and gain >= 0"):
+            stabilise(robot, p, qs, qdots, head, **kw)
+
+
+def test_orbit_holds_the_configuration_it_is_given(robots) -> None:
+    robot = robots["puma761"]
+    q = np.radians([-150, -130, 80, 6, 40, -120])  # RIGHTY ABOVE NOFLIP
+    T = robot.placement("flange", q)
+    p = T[:3, :3] @ np.array([69.85, -200.0, 1200.0]) + T[:3, 3]
+    tool = remote_tool(robot, p, q)
+    angles = np.radians(np.linspace(0, 20, 5))
+    free = orbit(robot, q, tool, angles, axis=(1, 0, 0))[1]
+    held = orbit(robot, q, tool, angles, axis=(1, 0, 0), config="LEFTY")[1]
+    assert not np.allclose(free, held)  # LEFTY is another branch from here
+    for loc, qk in zip(orbit(robot, q, tool, angles, axis=(1, 0, 0), config="LEFTY")[0], held):
+        match = [s for s in robot.ik_solutions(loc, tool) if np.allclose(s.q, qk, atol=1e-9)]
+        assert match and match[0].config.startswith("LEFTY")

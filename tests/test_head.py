@@ -316,3 +316,11 @@ def test_the_head_constants_are_section_13s() -> None:
     np.testing.assert_allclose(g.upper, np.radians([60.0] * 3))
     assert g.eye_x("left") == -12.7 and g.eye_x("right") == 152.4
     assert HeadGeometry.default() == g
+
+
+def test_a_campos_a_micron_off_is_not_a_head_pose() -> None:
+    T = campos_from_angles(0.2, 0.1, "left")
+    T[1, 3] += 1e-3  # 1 micron: far above the 1e-6 tolerance, far below any rotation entry
+    with pytest.raises(NotAHeadPose, match="off by 0.001"):
+        angles_from_campos(T, "left")
+    np.testing.assert_allclose(angles_from_campos(T, "left", tol=2e-3), [0.2, 0.1])

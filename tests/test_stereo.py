@@ -507,3 +507,11 @@ def test_views_need_two_and_say_how_many_they_got() -> None:
     CL, _ = rig(True)
     with pytest.raises(BadInput, match="need at least two views, got 1$"):
         triangulate_views(np.zeros((1, 4, 2)), np.stack([CL]))
+
+
+def test_views_refuse_mismatched_shapes() -> None:
+    CL, CR = rig(True)
+    with pytest.raises(BadInput, match=r"pixels must be \(V, N, 2\) and campos \(V, 4, 4\)"):
+        triangulate_views(np.zeros((2, 5, 2)), CL)  # one pose, not a stack
+    with pytest.raises(BadInput, match=r"pixels must be \(V, N, 2\)"):
+        triangulate_views(np.zeros((5, 2)), np.stack([CL, CR]))
