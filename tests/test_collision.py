@@ -437,7 +437,7 @@ def test_the_rig_checks_every_step_of_an_orbit(monkeypatch) -> None:
     )
     real = rig.robot.collisions
 
-    def collisions(q, head=np.zeros(3)):
+    def collisions(q, head=(0.0, 0.0, 0.0)):
         return [("link4", "neck")] if np.allclose(q, qs[3]) else real(q, head)
 
     monkeypatch.setattr(rig.robot, "collisions", collisions)
