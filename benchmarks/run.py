@@ -194,6 +194,30 @@ def main() -> None:
     o, _ = interleaved(lambda: robot.distance(q), lambda: None, 5000, 1)
     row("Robot.distance (every enabled pair)", fmt_t(o), "", "", "(reported)", None)
 
+    # dynamics: the bare 560 against raw Pinocchio and roboticstoolbox (its links set to ours)
+
+    sys.path.insert(0, str(HERE.parent / "tests"))
+    import _published_dynamics as pub
+
+    arm = ph.Robot("puma560", head=False)
+    rp = pub.rtb_puma(arm.geometry)
+    x, v, a = q.copy(), np.full(6, 0.3), np.full(6, 1.0)
+    qr = x + pub.OFFSET
+    o, p = interleaved(
+        lambda: arm.gravity(x),
+        lambda: pin.computeGeneralizedGravity(arm.model, arm.data, x),
+        20000,
+        20000,
+    )
+    row("Robot.gravity vs raw pin.computeGeneralizedGravity", fmt_t(o), fmt_t(p),
+        f"{o / p:.2f}x its time", "<= 3x its time", o / p <= 3)  # fmt: skip
+    o, p = interleaved(lambda: arm.inverse_dynamics(x, v, a), lambda: rp.rne(qr, v, a), 5000, 100)
+    row("Robot.inverse_dynamics vs roboticstoolbox rne", fmt_t(o), fmt_t(p), f"{p / o:.1f}x",
+        ">= 50x faster", p / o >= 50)  # fmt: skip
+    o, p = interleaved(lambda: arm.mass_matrix(x), lambda: rp.inertia(qr), 5000, 100)
+    row("Robot.mass_matrix vs roboticstoolbox inertia", fmt_t(o), fmt_t(p), f"{p / o:.1f}x",
+        ">= 50x faster", p / o >= 50)  # fmt: skip
+
     rng = np.random.default_rng(0)
     # Loc <-> matrix on N_BIG records, against SciPy. VAL's OAT is R0 . Rx(-O) Ry(A) Rz(T):
     # intrinsic "XYZ" Euler angles (-O, A, T), premultiplied by R0 = Rz(-90) Ry(90).

@@ -235,7 +235,7 @@ def shell(command: str, cwd: Path, timeout: float = 120) -> subprocess.Completed
 
 
 @pytest.mark.parametrize(
-    "cmd", ["fk", "ik", "loc", "aim", "project", "triangulate", "urdf", "view", "demo"]
+    "cmd", ["fk", "ik", "loc", "aim", "project", "triangulate", "urdf", "view", "demo", "dynamics"]
 )
 def test_help_shows_a_working_example(cmd: str, tmp_path: Path) -> None:
     """Every example line in every --help runs exactly as shown (in a scratch folder)."""
@@ -550,3 +550,24 @@ def test_every_readme_command_runs_as_shown(command: str, tmp_path: Path) -> Non
         return
     res = shell(command, tmp_path)
     assert res.returncode == 0, (command, res.stderr)
+
+
+def test_dynamics_prints_the_librarys_torques() -> None:
+    from puma_head import Robot
+
+    out = json.loads(
+        ok("dynamics", "--no-head", "--joints", "0", "-45", "45", "0", "30", "0",
+           "--rates", "10", "0", "0", "0", "0", "0", "--acc", "0", "50", "0", "0", "0", "0",
+           "--json")
+    )  # fmt: skip
+    r = Robot("puma560", head=False)
+    x = np.radians([0, -45, 45, 0, 30, 0])
+    v, a = np.radians([10, 0, 0, 0, 0, 0]), np.radians([0, 50, 0, 0, 0, 0])
+    np.testing.assert_allclose(out["torque"], r.inverse_dynamics(x, v, a), atol=1e-9)
+    np.testing.assert_allclose(out["gravity"], r.gravity(x), atol=1e-9)
+    assert out["joints"] == list(r.joint_names)
+    text = ok("dynamics", "--joints", "0", "-45", "45", "0", "30", "0")
+    assert text.splitlines()[0].split()[:4] == ["joint", "gravity", "friction", "torque"]
+    assert len(text.splitlines()) == 10  # nine joints with the head
+    res = run("dynamics", "--joints", *["0"] * 6, "--rates", "1", "2")
+    assert res.returncode == 2 and "--rates takes 9 numbers, got 2" in res.stderr

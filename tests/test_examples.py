@@ -23,6 +23,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "05_stereo_noise.py": [str(tmp_path / "noise.png")],
         "06_gaze_stabilisation.py": [str(tmp_path)],
         "08_viewer.py": [str(tmp_path / "scene.html")],
+        "09_gravity_and_computed_torque.py": [str(tmp_path / "dynamics.png")],
     }.get(script.name, [])
     res = subprocess.run(
         [sys.executable, str(script), *args],
@@ -37,6 +38,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "05_stereo_noise.py": ["noise.png"],
         "06_gaze_stabilisation.py": ["gaze_stabilisation.png", "orbit.html"],
         "08_viewer.py": ["scene.html"],
+        "09_gravity_and_computed_torque.py": ["dynamics.png"],
     }.get(script.name, []):
         assert (tmp_path / name).stat().st_size > 1000
 

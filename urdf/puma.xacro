@@ -4,15 +4,24 @@
      All link frames are parallel to LAB at JntAng = 0 (TR 259 §3.1, notes item 15). -->
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro">
 
-  <!-- A box's inertial, for a box of size (sx, sy, sz) [m] centred at (x, y, z) [m]. -->
-  <xacro:macro name="puma_box_inertial" params="mass x y z sx sy sz">
+  <!-- A link's inertial from config/<arm>.yaml's dynamics.links: mass [kg], centre of mass
+       [mm] and the inertia about it [kg m^2] (ixx, iyy, izz, ixy, ixz, iyz), in the link frame. -->
+  <xacro:macro name="puma_inertial" params="spec">
     <inertial>
-      <origin xyz="${x} ${y} ${z}" rpy="0 0 0"/>
-      <mass value="${mass}"/>
-      <inertia ixx="${mass * (sy*sy + sz*sz) / 12.0}" ixy="0" ixz="0"
-               iyy="${mass * (sx*sx + sz*sz) / 12.0}" iyz="0"
-               izz="${mass * (sx*sx + sy*sy) / 12.0}"/>
+      <origin xyz="${spec['com_mm'][0] / 1000.0} ${spec['com_mm'][1] / 1000.0} ${spec['com_mm'][2] / 1000.0}"
+              rpy="0 0 0"/>
+      <mass value="${spec['mass_kg']}"/>
+      <inertia ixx="${spec['inertia_kgm2'][0]}" iyy="${spec['inertia_kgm2'][1]}"
+               izz="${spec['inertia_kgm2'][2]}" ixy="${spec['inertia_kgm2'][3]}"
+               ixz="${spec['inertia_kgm2'][4]}" iyz="${spec['inertia_kgm2'][5]}"/>
     </inertial>
+  </xacro:macro>
+
+  <!-- A joint's friction, joint side, from the motor's (dynamics.motors): viscous B G^2 and
+       Coulomb |G| (|Tc+| + |Tc-|) / 2 (URDF has one Coulomb value; Robot.friction keeps both). -->
+  <xacro:macro name="puma_joint_dynamics" params="motor">
+    <dynamics damping="${motor['viscous_nms'] * motor['gear'] ** 2}"
+              friction="${math.fabs(motor['gear']) * (math.fabs(motor['coulomb_pos_nm']) + math.fabs(motor['coulomb_neg_nm'])) / 2.0}"/>
   </xacro:macro>
 
   <!-- A pure frame's inertial: explicitly none, so that no tool invents one (PyBullet gives a
@@ -52,7 +61,8 @@
     <xacro:property name="wu" value="${ph['upper_arm_width_mm'] / 1000.0}"/>
     <xacro:property name="rf" value="${ph['forearm_radius_mm'] / 1000.0}"/>
     <xacro:property name="rw" value="${ph['wrist_radius_mm'] / 1000.0}"/>
-    <xacro:property name="m" value="${ph['masses_kg']}"/>
+    <xacro:property name="dyn" value="${config['dynamics']['links']}"/>
+    <xacro:property name="mot" value="${config['dynamics']['motors']}"/>
 
     <!-- VAL's BASE (TR 259 §3.1): identity here; puma_head.Robot(base=...) moves it. -->
     <joint name="base" type="fixed">
@@ -80,6 +90,7 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <xacro:puma_joint_axis spec="${jt['j1']}"/>
       <xacro:puma_joint_limit spec="${jt['j1']}"/>
+      <xacro:puma_joint_dynamics motor="${mot['j1']}"/>
     </joint>
     <!-- link1: the trunk, turning about LAB Z. -->
     <link name="link1">
@@ -101,8 +112,7 @@
         <origin xyz="0 ${-rc / 2} 0" rpy="${pi / 2} 0 0"/>
         <geometry><cylinder radius="${rc}" length="${rc}"/></geometry>
       </collision>
-      <xacro:puma_box_inertial mass="${m['link1']}" x="0" y="0" z="${-rc / 2}"
-                               sx="${2 * rc}" sy="${2 * rc}" sz="${2 * rc}"/>
+      <xacro:puma_inertial spec="${dyn['link1']}"/>
     </link>
 
     <joint name="j2" type="revolute">
@@ -111,6 +121,7 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <xacro:puma_joint_axis spec="${jt['j2']}"/>
       <xacro:puma_joint_limit spec="${jt['j2']}"/>
+      <xacro:puma_joint_dynamics motor="${mot['j2']}"/>
     </joint>
     <!-- link2: the upper arm, along +X at zero, offset d3 along the J2 axis (+Y). -->
     <link name="link2">
@@ -132,8 +143,7 @@
         <origin xyz="${a2 / 2} ${d3} 0" rpy="0 0 0"/>
         <geometry><box size="${a2} ${0.6 * wu} ${wu}"/></geometry>
       </collision>
-      <xacro:puma_box_inertial mass="${m['link2']}" x="${a2 / 2}" y="${d3}" z="0"
-                               sx="${a2}" sy="${0.6 * wu}" sz="${wu}"/>
+      <xacro:puma_inertial spec="${dyn['link2']}"/>
     </link>
 
     <joint name="j3" type="revolute">
@@ -142,6 +152,7 @@
       <origin xyz="${a2} ${d3} 0" rpy="0 0 0"/>
       <xacro:puma_joint_axis spec="${jt['j3']}"/>
       <xacro:puma_joint_limit spec="${jt['j3']}"/>
+      <xacro:puma_joint_dynamics motor="${mot['j3']}"/>
     </joint>
     <!-- link3: the elbow. The forearm offset a3 points back toward the shoulder (-X at zero):
          a real Puma is chiral (notes item 15). -->
@@ -164,8 +175,7 @@
         <origin xyz="${-a3} 0 ${0.25 * d4}" rpy="0 0 0"/>
         <geometry><cylinder radius="${1.2 * rf}" length="${0.5 * d4}"/></geometry>
       </collision>
-      <xacro:puma_box_inertial mass="${m['link3']}" x="${-a3}" y="0" z="${0.25 * d4}"
-                               sx="${2 * rf}" sy="${2 * rf}" sz="${0.5 * d4}"/>
+      <xacro:puma_inertial spec="${dyn['link3']}"/>
     </link>
 
     <joint name="j4" type="revolute">
@@ -174,6 +184,7 @@
       <origin xyz="${-a3} 0 ${0.5 * d4}" rpy="0 0 0"/>
       <xacro:puma_joint_axis spec="${jt['j4']}"/>
       <xacro:puma_joint_limit spec="${jt['j4']}"/>
+      <xacro:puma_joint_dynamics motor="${mot['j4']}"/>
     </joint>
     <!-- link4: the outer forearm, turning about its own axis (+Z at zero). It stops 1.1 rw
          short of the wrist centre, where link5's wrist housing begins: a forearm drawn to the
@@ -189,8 +200,7 @@
         <origin xyz="0 0 ${(0.5 * d4 - 1.1 * rw) / 2}" rpy="0 0 0"/>
         <geometry><cylinder radius="${rf}" length="${0.5 * d4 - 1.1 * rw}"/></geometry>
       </collision>
-      <xacro:puma_box_inertial mass="${m['link4']}" x="0" y="0" z="${0.25 * d4}"
-                               sx="${2 * rf}" sy="${2 * rf}" sz="${0.5 * d4}"/>
+      <xacro:puma_inertial spec="${dyn['link4']}"/>
     </link>
 
     <joint name="j5" type="revolute">
@@ -199,6 +209,7 @@
       <origin xyz="0 0 ${0.5 * d4}" rpy="0 0 0"/>
       <xacro:puma_joint_axis spec="${jt['j5']}"/>
       <xacro:puma_joint_limit spec="${jt['j5']}"/>
+      <xacro:puma_joint_dynamics motor="${mot['j5']}"/>
     </joint>
     <!-- link5: the wrist, bending about +Y at zero; its origin is the wrist centre. -->
     <link name="link5">
@@ -211,8 +222,7 @@
         <origin xyz="0 0 0" rpy="${pi / 2} 0 0"/>
         <geometry><cylinder radius="${rw}" length="${2.2 * rw}"/></geometry>
       </collision>
-      <xacro:puma_box_inertial mass="${m['link5']}" x="0" y="0" z="0"
-                               sx="${2 * rw}" sy="${2 * rw}" sz="${2 * rw}"/>
+      <xacro:puma_inertial spec="${dyn['link5']}"/>
     </link>
 
     <joint name="j6" type="revolute">
@@ -221,6 +231,7 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
       <xacro:puma_joint_axis spec="${jt['j6']}"/>
       <xacro:puma_joint_limit spec="${jt['j6']}"/>
+      <xacro:puma_joint_dynamics motor="${mot['j6']}"/>
     </joint>
     <!-- link6: the flange plate, turning about the approach axis (+Z at zero). -->
     <link name="link6">
@@ -238,8 +249,7 @@
           <cylinder radius="${0.6 * rw}" length="${k['flange_mm'] / 1000.0 - 0.8 * rw}"/>
         </geometry>
       </collision>
-      <xacro:puma_box_inertial mass="${m['link6']}" x="0" y="0" z="${k['flange_mm'] / 2000.0}"
-                               sx="${1.2 * rw}" sy="${1.2 * rw}" sz="${k['flange_mm'] / 1000.0}"/>
+      <xacro:puma_inertial spec="${dyn['link6']}"/>
     </link>
   </xacro:macro>
 </robot>

@@ -56,6 +56,7 @@
     <origin rpy="0 0 0" xyz="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit effort="97.6" lower="-2.792526803190927" upper="2.792526803190927" velocity="3.490658503988659"/>
+    <dynamics damping="5.8018217679508" friction="25.983606500000004"/>
   </joint>
   <!-- link1: the trunk, turning about LAB Z. -->
   <link name="link1">
@@ -88,9 +89,9 @@
       </geometry>
     </collision>
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 -0.04"/>
+      <origin rpy="0 0 0" xyz="0.0 0.0 -0.12"/>
       <mass value="13.0"/>
-      <inertia ixx="0.05546666666666667" ixy="0" ixz="0" iyy="0.05546666666666667" iyz="0" izz="0.05546666666666667"/>
+      <inertia ixx="0.2" ixy="0.0" ixz="0.0" iyy="0.2" iyz="0.0" izz="0.35"/>
     </inertial>
   </link>
   <joint name="j2" type="revolute">
@@ -99,6 +100,7 @@
     <origin rpy="0 0 0" xyz="0 0 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="186.4" lower="-3.9269908169872414" upper="0.7853981633974483" velocity="3.490658503988659"/>
+    <dynamics damping="9.496868641825001" friction="10.6197775"/>
   </joint>
   <!-- link2: the upper arm, along +X at zero, offset d3 along the J2 axis (+Y). -->
   <link name="link2">
@@ -129,9 +131,9 @@
       </geometry>
     </collision>
     <inertial>
-      <origin rpy="0 0 0" xyz="0.2159 0.14909 0"/>
+      <origin rpy="0 0 0" xyz="0.068 0.2275 -0.006"/>
       <mass value="17.4"/>
-      <inertia ixx="0.023861199999999996" ixy="0" ixz="0" iyy="0.28789929799999997" iyz="0" izz="0.276670498"/>
+      <inertia ixx="0.13" ixy="0.0" ixz="0.0" iyy="0.539" iyz="0.0" izz="0.524"/>
     </inertial>
   </link>
   <joint name="j3" type="revolute">
@@ -140,6 +142,7 @@
     <origin rpy="0 0 0" xyz="0.4318 0.14909 0"/>
     <axis xyz="0 1 0"/>
     <limit effort="89.4" lower="-0.7853981633974483" upper="3.9269908169872414" velocity="3.490658503988659"/>
+    <dynamics damping="3.9804259903721997" friction="6.36419655"/>
   </joint>
   <!-- link3: the elbow. The forearm offset a3 points back toward the shoulder (-X at zero):
          a real Puma is chiral (notes item 15). -->
@@ -171,9 +174,9 @@
       </geometry>
     </collision>
     <inertial>
-      <origin rpy="0 0 0" xyz="-0.02032 0 0.1082675"/>
+      <origin rpy="0 0 0" xyz="-2e-05 0.0141 0.07"/>
       <mass value="4.8"/>
-      <inertia ixx="0.021994962490000002" ixy="0" ixz="0" iyy="0.021994962490000002" iyz="0" izz="0.00648"/>
+      <inertia ixx="0.066" ixy="0.0" ixz="0.0" iyy="0.086" iyz="0.0" izz="0.02"/>
     </inertial>
   </link>
   <joint name="j4" type="revolute">
@@ -182,6 +185,7 @@
     <origin rpy="0 0 0" xyz="-0.02032 0 0.216535"/>
     <axis xyz="0 0 1"/>
     <limit effort="24.2" lower="-1.9198621771937625" upper="2.9670597283903604" velocity="5.235987755982989"/>
+    <dynamics damping="0.41164522969715195" friction="1.06831142"/>
   </joint>
   <!-- link4: the outer forearm, turning about its own axis (+Z at zero). It stops 1.1 rw
          short of the wrist centre, where link5's wrist housing begins: a forearm drawn to the
@@ -202,9 +206,9 @@
       </geometry>
     </collision>
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0.1082675"/>
+      <origin rpy="0 0 0" xyz="0.0 0.0 0.235535"/>
       <mass value="0.82"/>
-      <inertia ixx="0.0037574727587083336" ixy="0" ixz="0" iyy="0.0037574727587083336" iyz="0" izz="0.001107"/>
+      <inertia ixx="0.0018" ixy="0.0" ixz="0.0" iyy="0.0018" iyz="0.0" izz="0.0013"/>
     </inertial>
   </link>
   <joint name="j5" type="revolute">
@@ -213,6 +217,7 @@
     <origin rpy="0 0 0" xyz="0 0 0.216535"/>
     <axis xyz="0 1 0"/>
     <limit effort="20.1" lower="-1.7453292519943295" upper="1.7453292519943295" velocity="5.235987755982989"/>
+    <dynamics damping="0.42728302093540005" friction="0.85444524"/>
   </joint>
   <!-- link5: the wrist, bending about +Y at zero; its origin is the wrist centre. -->
   <link name="link5">
@@ -230,9 +235,9 @@
       </geometry>
     </collision>
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <origin rpy="0 0 0" xyz="0.0 0.0 0.0"/>
       <mass value="0.34"/>
-      <inertia ixx="0.00036266666666666674" ixy="0" ixz="0" iyy="0.00036266666666666674" iyz="0" izz="0.00036266666666666674"/>
+      <inertia ixx="0.0003" ixy="0.0" ixz="0.0" iyy="0.0004" iyz="0.0" izz="0.0003"/>
     </inertial>
   </link>
   <joint name="j6" type="revolute">
@@ -241,6 +246,7 @@
     <origin rpy="0 0 0" xyz="0 0 0"/>
     <axis xyz="0 0 1"/>
     <limit effort="21.3" lower="-4.642575810304916" upper="4.642575810304916" velocity="5.235987755982989"/>
+    <dynamics damping="0.2158232532732" friction="0.55443978"/>
   </joint>
   <!-- link6: the flange plate, turning about the approach axis (+Z at zero). -->
   <link name="link6">
@@ -261,9 +267,9 @@
       </geometry>
     </collision>
     <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0.028125"/>
+      <origin rpy="0 0 0" xyz="0.0 0.0 0.032"/>
       <mass value="0.09"/>
-      <inertia ixx="4.1010468750000006e-05" ixy="0" ixz="0" iyy="4.1010468750000006e-05" iyz="0" izz="3.456e-05"/>
+      <inertia ixx="0.00015" ixy="0.0" ixz="0.0" iyy="0.00015" iyz="0.0" izz="4e-05"/>
     </inertial>
   </link>
   <!-- t6: TR 259 §3.2, the end of the last link. At JntAng = 0 its axes are LAB's: Z (the

@@ -35,6 +35,7 @@ EXAMPLES = {
     "urdf": "puma-head urdf --arm puma761 --out out/urdf",
     "view": "puma-head view --arm puma761 --html out/scene.html",
     "demo": "puma-head demo --out out",
+    "dynamics": "puma-head dynamics --arm puma560 --joints 0 -45 45 0 30 0 --rates 10 0 0 0 0 0",
 }
 
 
@@ -399,6 +400,42 @@ def _cmd_view(a: argparse.Namespace) -> Any:
         scene.close()
 
 
+def _cmd_dynamics(a: argparse.Namespace) -> Any:
+    from .model import Robot
+
+    robot = Robot(a.arm, head=not a.no_head)
+    q, head = _state(a, robot)
+    n = robot.model.nv
+    x = np.concatenate([q, head])[:n]
+
+    def per_joint(values: list[str] | None, name: str) -> np.ndarray:
+        """The arm's six (the head's then 0) or all nine values [deg/s, deg/s^2]."""
+        out = np.zeros(n)
+        if values is not None:
+            k = 6 if len(values) == 6 else n
+            out[:k] = np.radians(_floats(values, k, name))
+        return out
+
+    v, acc = per_joint(a.rates, "--rates"), per_joint(a.acc, "--acc")
+    tau = robot.inverse_dynamics(x, v, acc, friction=not a.no_friction)
+    parts = {
+        "gravity": robot.gravity(x),
+        "friction": robot.friction(v) if not a.no_friction else np.zeros(n),
+        "torque": tau,
+    }
+    if a.json:
+        return {
+            "joints": list(robot.joint_names),
+            **{k: list(map(float, v)) for k, v in parts.items()},
+        }
+    width = max(len(j) for j in robot.joint_names)
+    lines = [f"{'joint':<{width}}  {'gravity':>10}  {'friction':>10}  {'torque':>10}   [N m]"]
+    for i, j in enumerate(robot.joint_names):
+        cells = "  ".join(f"{_num(parts[k][i], 4):>10}" for k in ("gravity", "friction", "torque"))
+        lines.append(f"{j:<{width}}  {cells}")
+    return "\n".join(lines)
+
+
 def _cmd_demo(a: argparse.Namespace) -> Any:
     from .demo import run
 
@@ -415,6 +452,7 @@ COMMANDS = {
     "urdf": _cmd_urdf,
     "view": _cmd_view,
     "demo": _cmd_demo,
+    "dynamics": _cmd_dynamics,
 }
 
 
@@ -543,6 +581,14 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--point", nargs=3, metavar="X", help="fixate a LAB point [mm]")
     sp.add_argument("--html", help="write a self-contained page here instead of serving")
     sp.add_argument("--seconds", type=float, default=0.0, help="serve this long (0: forever)")
+
+    sp = add("dynamics", "joint torques [N m]: gravity, friction and the inverse dynamics")
+    joints(sp)
+    head(sp)
+    sp.add_argument("--rates", nargs="+", metavar="W", help="joint rates [deg/s] (default 0)")
+    sp.add_argument("--acc", nargs="+", metavar="A", help="joint accelerations [deg/s^2]")
+    sp.add_argument("--no-head", action="store_true", help="the bare arm: six joints")
+    sp.add_argument("--no-friction", action="store_true", help="leave friction out")
 
     sp = add("demo", "the main job: Figure 1, aiming, projecting, triangulating", "puma761")
     sp.add_argument("--out", default="out", help="folder for scene.html and stereo_noise.png")

@@ -12,7 +12,7 @@ from typing import Any, NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from . import description, gaze, ik
+from . import description, dynamics, gaze, ik
 from ._checks import as_array, check_rigid, choice, invert
 from .camera import Camera
 from .exceptions import BadInput, FrameNotFound, OutsideLimits, Unreachable
@@ -150,6 +150,12 @@ class Robot:
             self.set_base(base)
         self.tool = NULLTOOL
         self.set_tool(tool)
+        from .dynamics import motor_parameters
+
+        self._motors = motor_parameters(self.config, self.model.nv)
+        self.model.armature = self._motors["armature"]  # Jm G^2, joint side
+        self._link6_inertia: Any = None
+        self.payload: tuple[float, np.ndarray, np.ndarray] | None = None
         self.data = self.model.createData()
         self._q = pin.neutral(self.model)
         self.camera = Camera()
@@ -533,6 +539,31 @@ class Robot:
     def singularity(self, q: Any) -> gaze.Singularity:
         """Wrist, elbow and shoulder singularity measures at ``q`` (6,) [rad]."""
         return gaze.singularity(self, q)
+
+    # ----------------------------------------------------------------- dynamics
+    def gravity(self, x: Any) -> np.ndarray:
+        """(nv,) [N m] the torques that hold ``x`` (nq,) [rad] against gravity; see dynamics."""
+        return dynamics.gravity(self, x)
+
+    def mass_matrix(self, x: Any) -> np.ndarray:
+        """(nv, nv) [kg m^2] the joint-space inertia at ``x`` (nq,), armature included."""
+        return dynamics.mass_matrix(self, x)
+
+    def inverse_dynamics(self, x: Any, v: Any, a: Any, *, friction: bool = True) -> np.ndarray:
+        """(nv,) [N m] the torques for ``a`` [rad/s^2] at ``x`` [rad], ``v`` [rad/s] (RNEA)."""
+        return dynamics.inverse_dynamics(self, x, v, a, friction_on=friction)
+
+    def forward_dynamics(self, x: Any, v: Any, tau: Any, *, friction: bool = True) -> np.ndarray:
+        """(nv,) [rad/s^2] the accelerations that ``tau`` [N m] gives at ``x``, ``v`` (ABA)."""
+        return dynamics.forward_dynamics(self, x, v, tau, friction_on=friction)
+
+    def friction(self, v: Any) -> np.ndarray:
+        """(nv,) [N m] viscous plus Coulomb friction at joint rates ``v`` (nv,) [rad/s]."""
+        return dynamics.friction(self, v)
+
+    def set_payload(self, mass_kg: float, com_mm: Any, inertia: Any = None) -> None:
+        """Carry a payload at TOOL: [kg], its centre of mass (3,) [mm] and inertia (3, 3)."""
+        dynamics.set_payload(self, mass_kg, com_mm, inertia)
 
     # ----------------------------------------------------------------- collision, SRDF
     def _checker(self) -> Any:

@@ -22,9 +22,7 @@ joints:
   j4: {axis: z, sense: 1, lower_deg: -110.0, upper_deg: 170.0, velocity_deg_s: 300.0, effort: 24.2}
   j5: {axis: y, sense: 1, lower_deg: -100.0, upper_deg: 100.0, velocity_deg_s: 300.0, effort: 20.1}
   j6: {axis: z, sense: 1, lower_deg: -266.0, upper_deg: 266.0, velocity_deg_s: 300.0, effort: 21.3}
-# Visual primitives and inertials. ASSUMPTION: plausible shapes; masses after Armstrong,
-# Khatib & Burdick (1986) for the 560. They exist so that MuJoCo and dynamics tools load the
-# model; nothing in TR 259 depends on them.
+# Visual and collision primitives. ASSUMPTION: plausible shapes (the masses are in `dynamics`).
 physical:
   pedestal_height_mm: 650.0    # floor to the shoulder; the pedestal is drawn below LAB's origin.
   pedestal_radius_mm: 90.0
@@ -32,4 +30,30 @@ physical:
   upper_arm_width_mm: 110.0
   forearm_radius_mm: 45.0
   wrist_radius_mm: 40.0
-  masses_kg: {link1: 13.0, link2: 17.4, link3: 4.8, link4: 0.82, link5: 0.34, link6: 0.09}
+dynamics:
+  # Armstrong, Khatib & Burdick (1986), as roboticstoolbox's models.DH.Puma560 tabulates
+  # them, carried into these link frames; tests/test_dynamics.py derives them again.
+  # link1: published mass 0, ours 13 kg on the J1 axis (ASSUMPTION, changes no torque).
+  # link3: published Izz 0.0125 raised to 0.020 (the triangle inequality; see the test).
+  links:
+    link1: {mass_kg: 13.0, com_mm: [0.0, 0.0, -120.0],
+            inertia_kgm2: [0.2, 0.2, 0.35, 0.0, 0.0, 0.0]}
+    link2: {mass_kg: 17.4, com_mm: [68.0, 227.5, -6.0],
+            inertia_kgm2: [0.13, 0.539, 0.524, 0.0, 0.0, 0.0]}
+    link3: {mass_kg: 4.8, com_mm: [-0.02, 14.1, 70.0],
+            inertia_kgm2: [0.066, 0.086, 0.02, 0.0, 0.0, 0.0]}
+    link4: {mass_kg: 0.82, com_mm: [0.0, 0.0, 235.535],
+            inertia_kgm2: [0.0018, 0.0018, 0.0013, 0.0, 0.0, 0.0]}
+    link5: {mass_kg: 0.34, com_mm: [0.0, 0.0, 0.0],
+            inertia_kgm2: [0.0003, 0.0004, 0.0003, 0.0, 0.0, 0.0]}
+    link6: {mass_kg: 0.09, com_mm: [0.0, 0.0, 32.0],
+            inertia_kgm2: [0.00015, 0.00015, 4.0e-05, 0.0, 0.0, 0.0]}
+  # Motors, motor side: Jm [kg m^2], gear ratio G, viscous B [N m s/rad], Coulomb Tc+ / Tc- [N m].
+  # Joint side, as the URDF carries them: armature Jm G^2, damping B G^2, friction |G| Tc.
+  motors:
+    j1: {jm_kgm2: 0.0002, gear: -62.6111, viscous_nms: 0.00148, coulomb_pos_nm: 0.395, coulomb_neg_nm: -0.435}
+    j2: {jm_kgm2: 0.0002, gear: 107.815, viscous_nms: 0.000817, coulomb_pos_nm: 0.126, coulomb_neg_nm: -0.071}
+    j3: {jm_kgm2: 0.0002, gear: -53.7063, viscous_nms: 0.00138, coulomb_pos_nm: 0.132, coulomb_neg_nm: -0.105}
+    j4: {jm_kgm2: 3.3e-05, gear: 76.0364, viscous_nms: 7.12e-05, coulomb_pos_nm: 0.0112, coulomb_neg_nm: -0.0169}
+    j5: {jm_kgm2: 3.3e-05, gear: 71.923, viscous_nms: 8.26e-05, coulomb_pos_nm: 0.00926, coulomb_neg_nm: -0.0145}
+    j6: {jm_kgm2: 3.3e-05, gear: 76.686, viscous_nms: 3.67e-05, coulomb_pos_nm: 0.00396, coulomb_neg_nm: -0.0105}

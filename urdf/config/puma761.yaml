@@ -29,4 +29,32 @@ physical:
   upper_arm_width_mm: 170.0
   forearm_radius_mm: 70.0
   wrist_radius_mm: 60.0
-  masses_kg: {link1: 60.0, link2: 70.0, link3: 25.0, link4: 3.0, link5: 1.5, link6: 0.5}
+dynamics:
+  # ASSUMPTION: no 761 set is published; the 560's, scaled by link length (link2 by a2,
+  # link4 by d4): mass x k, centre-of-mass offsets x k, inertia x k^3. Motors: the 560's.
+  # Armstrong, Khatib & Burdick (1986), as roboticstoolbox's models.DH.Puma560 tabulates
+  # them, carried into these link frames; tests/test_dynamics.py derives them again.
+  # link1: published mass 0, ours 13 kg on the J1 axis (ASSUMPTION, changes no torque).
+  # link3: published Izz 0.0125 raised to 0.020 (the triangle inequality; see the test).
+  links:
+    link1: {mass_kg: 13.0, com_mm: [0.0, 0.0, -120.0],
+            inertia_kgm2: [0.2, 0.2, 0.35, 0.0, 0.0, 0.0]}
+    link2: {mass_kg: 26.1926818, com_mm: [102.3622047, 342.4617879, -9.03195924],
+            inertia_kgm2: [0.4434406562, 1.838573182, 1.787406953, 0.0, 0.0, 0.0]}
+    link3: {mass_kg: 4.8, com_mm: [20.3, 14.1, 70.0],
+            inertia_kgm2: [0.066, 0.086, 0.02, 0.0, 0.0, 0.0]}
+    link4: {mass_kg: 1.136074999, com_mm: [0.0, 0.0, 326.323689],
+            inertia_kgm2: [0.004786873562, 0.004786873562, 0.003457186461, 0.0, 0.0, 0.0]}
+    link5: {mass_kg: 0.34, com_mm: [0.0, 0.0, 0.0],
+            inertia_kgm2: [0.0003, 0.0004, 0.0003, 0.0, 0.0, 0.0]}
+    link6: {mass_kg: 0.09, com_mm: [0.0, 0.0, 32.0],
+            inertia_kgm2: [0.00015, 0.00015, 4.0e-05, 0.0, 0.0, 0.0]}
+  # Motors, motor side: Jm [kg m^2], gear ratio G, viscous B [N m s/rad], Coulomb Tc+ / Tc- [N m].
+  # Joint side, as the URDF carries them: armature Jm G^2, damping B G^2, friction |G| Tc.
+  motors:
+    j1: {jm_kgm2: 0.0002, gear: -62.6111, viscous_nms: 0.00148, coulomb_pos_nm: 0.395, coulomb_neg_nm: -0.435}
+    j2: {jm_kgm2: 0.0002, gear: 107.815, viscous_nms: 0.000817, coulomb_pos_nm: 0.126, coulomb_neg_nm: -0.071}
+    j3: {jm_kgm2: 0.0002, gear: -53.7063, viscous_nms: 0.00138, coulomb_pos_nm: 0.132, coulomb_neg_nm: -0.105}
+    j4: {jm_kgm2: 3.3e-05, gear: 76.0364, viscous_nms: 7.12e-05, coulomb_pos_nm: 0.0112, coulomb_neg_nm: -0.0169}
+    j5: {jm_kgm2: 3.3e-05, gear: 71.923, viscous_nms: 8.26e-05, coulomb_pos_nm: 0.00926, coulomb_neg_nm: -0.0145}
+    j6: {jm_kgm2: 3.3e-05, gear: 76.686, viscous_nms: 3.67e-05, coulomb_pos_nm: 0.00396, coulomb_neg_nm: -0.0105}

@@ -1,0 +1,136 @@
+"""Dynamics on Pinocchio (RNEA, CRBA, ABA) with the Puma 560's published parameters.
+
+The links' masses, centres of mass and inertias are in the URDF (from ``dynamics.links`` of
+``urdf/config/<arm>.yaml``: Armstrong, Khatib & Burdick 1986, as roboticstoolbox's
+``Puma560`` tabulates them). The motors are joint-side here, as roboticstoolbox reflects them:
+
+- armature (``model.armature``): Jm G^2;
+- friction: viscous B G^2 qd plus Coulomb |G| Tc+ (qd > 0) or |G| Tc- (qd < 0).
+
+Every function takes full generalised vectors of length ``model.nq`` (6 for the bare arm; 9 with
+the head: j1..j6, altitude, azimuth_left, azimuth_right) in SI: rad, rad/s, rad/s^2, N m.
+Gravity is 9.81 m/s^2 along LAB -Z. The head's motors are not modelled (no armature, no
+friction).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+from ._checks import as_array
+from .exceptions import BadInput
+
+if TYPE_CHECKING:
+    from .model import Robot
+
+__all__ = [
+    "forward_dynamics",
+    "friction",
+    "gravity",
+    "inverse_dynamics",
+    "mass_matrix",
+    "motor_parameters",
+    "set_payload",
+]
+
+_ARM = ("j1", "j2", "j3", "j4", "j5", "j6")
+
+
+def motor_parameters(config: dict[str, Any], nv: int) -> dict[str, np.ndarray]:
+    """Joint-side motor terms (nv,) from a preset's YAML: armature, viscous, Coulomb +/-."""
+    out = {k: np.zeros(nv) for k in ("armature", "viscous", "coulomb_pos", "coulomb_neg")}
+    motors = config["dynamics"]["motors"]
+    for i, j in enumerate(_ARM):
+        m = motors[j]
+        g = float(m["gear"])
+        out["armature"][i] = float(m["jm_kgm2"]) * g * g
+        out["viscous"][i] = float(m["viscous_nms"]) * g * g
+        out["coulomb_pos"][i] = abs(g) * float(m["coulomb_pos_nm"])
+        out["coulomb_neg"][i] = abs(g) * float(m["coulomb_neg_nm"])
+    return out
+
+
+def _vec(robot: Robot, x: Any, name: str) -> np.ndarray:
+    n = robot.model.nq
+    if np.shape(x) != (n,):
+        raise BadInput(
+            f"{name} must have shape ({n},): the full generalised vector "
+            f"({', '.join(robot.joint_names)}), got {np.shape(x)}"
+        )
+    return as_array(x, name, (n,))
+
+
+def friction(robot: Robot, v: Any) -> np.ndarray:
+    """(nv,) [N m] the torque that friction takes at joint rates ``v`` (nv,) [rad/s].
+
+    Viscous B G^2 v plus Coulomb |G| Tc+ for v > 0, |G| Tc- (negative) for v < 0, and none at
+    rest: the torque a motor must add to move at ``v``, as roboticstoolbox's ``friction``
+    with its sign reversed.
+    """
+    qd = _vec(robot, v, "v")
+    m = robot._motors
+    coulomb = np.where(qd > 0, m["coulomb_pos"], np.where(qd < 0, m["coulomb_neg"], 0.0))
+    return m["viscous"] * qd + coulomb
+
+
+def gravity(robot: Robot, x: Any) -> np.ndarray:
+    """(nv,) [N m] the torques that hold ``x`` (nq,) [rad] against gravity."""
+    q = _vec(robot, x, "x")
+    return np.array(pin.computeGeneralizedGravity(robot.model, robot.data, q))
+
+
+def mass_matrix(robot: Robot, x: Any) -> np.ndarray:
+    """(nv, nv) [kg m^2] the joint-space inertia at ``x``, armature included; symmetric."""
+    q = _vec(robot, x, "x")
+    M = pin.crba(robot.model, robot.data, q)
+    return np.triu(M) + np.triu(M, 1).T  # CRBA fills the upper triangle
+
+
+def inverse_dynamics(
+    robot: Robot, x: Any, v: Any, a: Any, *, friction_on: bool = True
+) -> np.ndarray:
+    """(nv,) [N m] the torques for accelerations ``a`` at ``x``, ``v`` (RNEA, armature included)."""
+    q, qd, qdd = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, a, "a")
+    tau = np.array(pin.rnea(robot.model, robot.data, q, qd, qdd))
+    return tau + friction(robot, qd) if friction_on else tau
+
+
+def forward_dynamics(
+    robot: Robot, x: Any, v: Any, tau: Any, *, friction_on: bool = True
+) -> np.ndarray:
+    """(nv,) [rad/s^2] the accelerations that torques ``tau`` give at ``x``, ``v`` (ABA)."""
+    q, qd, t = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, tau, "tau")
+    if friction_on:
+        t = t - friction(robot, qd)
+    return np.array(pin.aba(robot.model, robot.data, q, qd, t))
+
+
+def set_payload(robot: Robot, mass_kg: float, com_mm: Any, inertia: Any = None) -> None:
+    """Carry a payload at TOOL: link 6 gains its mass and inertia (replacing any earlier one).
+
+    The payload is placed at the TOOL in force when this is called.
+
+    Args:
+        robot: the robot; its ``model`` is changed in place.
+        mass_kg: [kg], >= 0 (0 removes the payload).
+        com_mm: (3,) [mm] the payload's centre of mass in TOOL.
+        inertia: (3, 3) [kg m^2] about its centre of mass, in TOOL axes; default none (a
+            point mass).
+    """
+    m = as_array([mass_kg], "mass_kg", (1,))[0]
+    c = as_array(com_mm, "com_mm", (3,))
+    inertia_m = np.zeros((3, 3)) if inertia is None else as_array(inertia, "inertia", (3, 3))
+    if m < 0 or c.ndim != 1 or inertia_m.ndim != 2:
+        raise BadInput("mass_kg must be >= 0, com_mm (3,) and inertia (3, 3)")
+    if np.abs(inertia_m - inertia_m.T).max() > 1e-12 or np.linalg.eigvalsh(inertia_m).min() < 0:
+        raise BadInput("inertia must be symmetric positive semi-definite [kg m^2]")
+    j6 = robot.model.getJointId("j6")
+    if robot._link6_inertia is None:
+        robot._link6_inertia = robot.model.inertias[j6].copy()
+    tool = robot.model.frames[robot.frame_id("tool")].placement  # TOOL in j6's frame (SI)
+    payload = tool.act(pin.Inertia(m, c / 1000.0, inertia_m))  # from TOOL to j6's frame
+    robot.model.inertias[j6] = robot._link6_inertia + payload
+    robot.payload = (float(m), c.copy(), inertia_m.copy())

@@ -1,0 +1,284 @@
+"""Dynamics: the published Puma 560 parameters through Pinocchio, against roboticstoolbox,
+MuJoCo and PyBullet, and physics' own checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from puma_head import Robot, description
+from puma_head.exceptions import BadInput
+
+from . import _published_dynamics as pub
+from .conftest import random_q
+
+ARMS = ("puma560", "puma761")
+
+
+@pytest.fixture(scope="module")
+def bare() -> dict[str, Robot]:
+    return {a: Robot(a, head=False) for a in ARMS}
+
+
+def _scale(arm: str, bare: dict[str, Robot]) -> list[float] | None:
+    if arm == "puma560":
+        return None
+    return pub.scale_761(bare["puma761"].geometry, bare["puma560"].geometry)
+
+
+def _state(robot: Robot, rng: np.random.Generator):
+    q = random_q(robot, rng)
+    x = np.concatenate([q, np.zeros(robot.model.nq - 6)])
+    return x, rng.uniform(-2, 2, robot.model.nv), rng.uniform(-5, 5, robot.model.nv)
+
+
+# ------------------------------------------------------------------ the numbers and their source
+@pytest.mark.parametrize("arm", ARMS)
+def test_the_yaml_holds_the_published_set_in_our_frames(arm: str, bare) -> None:
+    """Derived again from roboticstoolbox's Puma560: every number in dynamics.links."""
+    derived = pub.derive(bare[arm], _scale(arm, bare))
+    yaml_links = description.arm_config(arm)["dynamics"]["links"]
+    for name, d in derived.items():
+        y = yaml_links[name]
+        assert y["mass_kg"] == pytest.approx(d["mass"], rel=1e-8)
+        np.testing.assert_allclose(y["com_mm"], d["com"], atol=1e-6)
+        inertia = d["inertia"]
+        np.testing.assert_allclose(
+            y["inertia_kgm2"],
+            [inertia[i, j] for i, j in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))],
+            rtol=1e-8,
+            atol=1e-12,
+        )
+    motors = description.arm_config(arm)["dynamics"]["motors"]
+    p = pub.rtb_puma(bare[arm].geometry)
+    for i, L in enumerate(p.links):
+        m = motors[f"j{i + 1}"]
+        assert (m["jm_kgm2"], m["gear"], m["viscous_nms"]) == (L.Jm, L.G, L.B)
+        assert (m["coulomb_pos_nm"], m["coulomb_neg_nm"]) == tuple(L.Tc)
+
+
+def test_the_published_link3_breaks_the_triangle_inequality() -> None:
+    """Why link 3's axial moment is raised: as published it is not a physical body."""
+    rtb = pytest.importorskip("roboticstoolbox")
+    moments = np.diag(rtb.models.DH.Puma560().links[2].I)
+    assert moments[0] + moments[2] < moments[1]  # 0.066 + 0.0125 < 0.086
+    assert moments[0] + pub.LINK3_IZZ >= moments[1]
+
+
+# ------------------------------------------------------------------ against roboticstoolbox
+@pytest.mark.parametrize("arm", ARMS)
+def test_gravity_mass_matrix_and_rne_equal_roboticstoolbox(arm: str, bare, rng) -> None:
+    pytest.importorskip("roboticstoolbox")
+    robot = bare[arm]
+    p = pub.rtb_puma(robot.geometry, _scale(arm, bare))
+    p.links[0].I = np.diag([0.0, float(pub.LINK1["inertia"][2, 2]), 0.0])  # about J1
+    nofr = p.nofriction(coulomb=True, viscous=True)
+    for _ in range(30):
+        x, v, a = _state(robot, rng)
+        qr = x + pub.OFFSET
+        np.testing.assert_allclose(robot.gravity(x), p.gravload(qr), rtol=1e-8, atol=1e-9)
+        np.testing.assert_allclose(robot.mass_matrix(x), p.inertia(qr), rtol=1e-8, atol=1e-10)
+        np.testing.assert_allclose(
+            robot.inverse_dynamics(x, v, a, friction=False),
+            nofr.rne(qr, v, a),
+            rtol=1e-8,
+            atol=1e-9,
+        )
+        np.testing.assert_allclose(
+            robot.inverse_dynamics(x, v, a), p.rne(qr, v, a), rtol=1e-8, atol=1e-9
+        )
+        # roboticstoolbox's friction is the torque friction applies: minus ours
+        np.testing.assert_allclose(robot.friction(v), -p.friction(v), rtol=1e-12)
+
+
+# ------------------------------------------------------------------ physics' own checks
+@pytest.mark.parametrize(("arm", "head"), [("puma560", False), ("puma761", True)])
+def test_mass_matrix_aba_and_rnea_are_consistent(arm: str, head: bool, rng) -> None:
+    robot = Robot(arm, head=head)
+    for _ in range(30):
+        x, v, a = _state(robot, rng)
+        if head:
+            x[6:] = rng.uniform(robot.lower[6:], robot.upper[6:])
+        M = robot.mass_matrix(x)
+        assert M.shape == (robot.model.nv,) * 2
+        np.testing.assert_array_equal(M, M.T)
+        assert np.linalg.eigvalsh(M).min() > 0
+        tau = robot.inverse_dynamics(x, v, a)
+        np.testing.assert_allclose(robot.forward_dynamics(x, v, tau), a, atol=1e-8)
+        # RNEA = M a + the bias, so M is d(tau)/d(a)
+        tau0 = robot.inverse_dynamics(x, v, np.zeros_like(a), friction=False)
+        np.testing.assert_allclose(
+            robot.inverse_dynamics(x, v, a, friction=False) - tau0, M @ a, atol=1e-9
+        )
+        np.testing.assert_allclose(
+            robot.inverse_dynamics(x, np.zeros_like(v), np.zeros_like(a), friction=False),
+            robot.gravity(x),
+            atol=1e-10,
+        )
+
+
+def test_kinetic_energy_differentiated_twice_is_the_mass_matrix(bare, rng) -> None:
+    robot = bare["puma560"]
+    x, _, _ = _state(robot, rng)
+    M = robot.mass_matrix(x)
+
+    def energy(v: np.ndarray) -> float:
+        # Pinocchio's kinetic energy counts the motors' armature too (Jm G^2 v^2 / 2)
+        return float(pin.computeKineticEnergy(robot.model, robot.data, x, v))
+
+    h = 1e-3
+    H = np.empty((6, 6))
+    for i in range(6):
+        for j in range(6):
+            ei, ej = np.eye(6)[i] * h, np.eye(6)[j] * h
+            H[i, j] = (energy(ei + ej) - energy(ei - ej) - energy(-ei + ej) + energy(-ei - ej)) / (
+                4 * h * h
+            )
+    np.testing.assert_allclose(H, M, rtol=1e-6, atol=1e-9)  # exact for a quadratic, to rounding
+
+
+def _simulate(robot: Robot, x0: np.ndarray, seconds: float, dt: float, tau=None):
+    """Semi-implicit Euler on ABA, no friction: (x, v) at the end and the energy per step."""
+    x, v = x0.copy(), np.zeros(robot.model.nv)
+    energies = []
+    for _ in range(round(seconds / dt)):
+        t = np.zeros_like(v) if tau is None else tau(x)
+        a = robot.forward_dynamics(x, v, t, friction=False)
+        v = v + dt * a
+        x = pin.integrate(robot.model, x, v * dt)
+        pot = pin.computePotentialEnergy(robot.model, robot.data, x)
+        kin = pin.computeKineticEnergy(robot.model, robot.data, x, v)
+        energies.append(kin + pot)  # the kinetic energy includes the armature's
+    return x, v, np.array(energies)
+
+
+def test_a_free_swing_conserves_energy(bare) -> None:
+    """Semi-implicit Euler is symplectic: its energy error is O(dt), bounded, with no drift.
+
+    A free fall from a bent pose for 1 s exchanges ~10 J between potential and kinetic energy
+    (measured: 17 mJ of swing at dt = 1e-4 s, 8.8 mJ at 5e-5 s). So: under 0.5 % of the
+    energy exchanged, and halving with dt, as a first-order method's error must.
+    """
+    robot = bare["puma560"]
+    x0 = np.radians([0, -30, 60, 20, 40, 0])
+    _, _, e1 = _simulate(robot, x0, 1.0, 1e-4)
+    _, _, e2 = _simulate(robot, x0, 1.0, 5e-5)
+    pot = pin.computePotentialEnergy(robot.model, robot.data, x0)
+    exchanged = pot - min(
+        pin.computePotentialEnergy(robot.model, robot.data, x)
+        for x in [_simulate(robot, x0, t, 1e-4)[0] for t in (0.25, 0.5, 0.75, 1.0)]
+    )
+    assert exchanged > 5.0  # joules: it really fell
+    assert np.ptp(e1) < 0.005 * exchanged
+    assert np.ptp(e2) == pytest.approx(np.ptp(e1) / 2, rel=0.1)
+
+
+def test_holding_with_gravity_does_not_drift(bare) -> None:
+    robot = bare["puma560"]
+    x0 = np.radians([15, -40, 70, 10, 30, 5])
+    x, v, _ = _simulate(robot, x0, 1.0, 1e-3, tau=robot.gravity)
+    np.testing.assert_allclose(x, x0, atol=1e-9)
+    np.testing.assert_allclose(v, 0.0, atol=1e-9)
+
+
+def test_mujoco_swings_as_pinocchio_does(bare) -> None:
+    """The same URDF in MuJoCo (its inertials, armature from the model), a passive 1 s swing.
+
+    Both integrate with semi-implicit Euler at 1e-4 s, so they agree to the integrators'
+    rounding, not only to their O(dt) error: 1e-6 rad after 1 s.
+    """
+    mujoco = pytest.importorskip("mujoco")
+    robot = bare["puma560"]
+    m = mujoco.MjModel.from_xml_path(str(description.urdf_dir() / "puma560.urdf"))
+    m.opt.timestep = 1e-4
+    m.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    m.dof_damping[:] = 0.0
+    m.dof_frictionloss[:] = 0.0
+    m.jnt_limited[:] = 0  # Pinocchio's ABA knows no joint limits
+    adr = [m.joint(n).qposadr[0] for n in robot.joint_names]
+    dof = [m.joint(n).dofadr[0] for n in robot.joint_names]
+    m.dof_armature[dof] = robot.model.armature
+    d = mujoco.MjData(m)
+    x0 = np.radians([0, -30, 60, 20, 40, 0])
+    d.qpos[adr] = x0
+    for _ in range(10_000):
+        mujoco.mj_step(m, d)
+    x, _, _ = _simulate(robot, x0, 1.0, 1e-4)
+    np.testing.assert_allclose(d.qpos[adr], x, atol=1e-6)
+    moved = np.abs(x - x0).max()
+    assert moved > 0.5  # it really fell
+
+
+def test_pybullet_inverse_dynamics_without_armature(bare, rng) -> None:
+    """PyBullet's calculateInverseDynamics knows no armature or friction: compare without."""
+    import subprocess
+    import sys
+
+    pytest.importorskip("pybullet")
+    robot = bare["puma560"]
+    states = [_state(robot, rng) for _ in range(10)]
+    script = (
+        "import json, sys, pybullet as p\n"
+        "p.connect(p.DIRECT); p.setGravity(0, 0, -9.81)\n"
+        "b = p.loadURDF(sys.argv[1], useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE)\n"
+        "movable = [j for j in range(p.getNumJoints(b)) if p.getJointInfo(b, j)[2] == 0]\n"
+        "out = []\n"
+        "for q, v, a in json.loads(sys.stdin.read()):\n"
+        "    out.append(p.calculateInverseDynamics(b, q, v, a))\n"
+        "print('RESULT' + json.dumps(out))\n"
+    )
+    import json
+
+    res = subprocess.run(
+        [sys.executable, "-c", script, str(description.urdf_dir() / "puma560.urdf")],
+        input=json.dumps([[s[0].tolist(), s[1].tolist(), s[2].tolist()] for s in states]),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr
+    theirs = json.loads(res.stdout.split("RESULT", 1)[1])
+    armature = robot.model.armature.copy()
+    try:
+        robot.model.armature = np.zeros(6)
+        for (x, v, a), t in zip(states, theirs):
+            ours = robot.inverse_dynamics(x, v, a, friction=False)
+            # PyBullet is single precision (see test_collision.PYBULLET_ATOL)
+            np.testing.assert_allclose(t, ours, rtol=1e-4, atol=1e-4)
+    finally:
+        robot.model.armature = armature
+
+
+# ------------------------------------------------------------------ payload, input checks
+def test_a_payload_at_tool(bare) -> None:
+    robot = Robot("puma560", head=False)
+    x = np.radians([0, -45, 45, 0, 30, 0])
+    g0 = robot.gravity(x)
+    robot.set_payload(2.0, [0.0, 0.0, 100.0])
+    g1 = robot.gravity(x)
+    # 2 kg at 100 mm beyond T6: its weight's moment about each joint axis, from FK
+    T = robot.placement("tool", x)
+    p = T[:3, :3] @ np.array([0.0, 0.0, 100.0]) + T[:3, 3]
+    J = robot.jacobian(x, "tool", warn=False)  # at TOOL's origin; shift to the payload's point
+    r = (p - T[:3, 3]) / 1000.0
+    Jv = J[:3] / 1000.0 - np.cross(r, J[3:].T).T  # v_p = v_o + w x r
+    np.testing.assert_allclose(g1 - g0, Jv.T @ np.array([0.0, 0.0, 2.0 * 9.81]), atol=1e-9)
+    robot.set_payload(0.0, [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(robot.gravity(x), g0, atol=1e-12)
+    with pytest.raises(BadInput, match="mass_kg must be >= 0"):
+        robot.set_payload(-1.0, [0, 0, 0])
+    with pytest.raises(BadInput, match="inertia must be symmetric positive semi-definite"):
+        robot.set_payload(1.0, [0, 0, 0], -np.eye(3))
+
+
+def test_dynamics_bad_input(bare) -> None:
+    robot = bare["puma560"]
+    with pytest.raises(BadInput, match=r"x must have shape \(6,\): the full generalised vector"):
+        robot.gravity(np.zeros(9))
+    with pytest.raises(BadInput, match="v must be finite"):
+        robot.inverse_dynamics(np.zeros(6), [np.nan] * 6, np.zeros(6))
+    full = Robot("puma560")
+    with pytest.raises(BadInput, match=r"x must have shape \(9,\)"):
+        full.mass_matrix(np.zeros(6))
+    assert full.gravity(np.zeros(9)).shape == (9,)
