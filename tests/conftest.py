@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import os
 
+# MuJoCo picks its OpenGL backend when it is first imported: offscreen EGL (Mesa, no GPU)
+os.environ.setdefault("MUJOCO_GL", "egl")
+
 import numpy as np
 import pytest
 from hypothesis import settings

@@ -235,7 +235,21 @@ def shell(command: str, cwd: Path, timeout: float = 120) -> subprocess.Completed
 
 
 @pytest.mark.parametrize(
-    "cmd", ["fk", "ik", "loc", "aim", "project", "triangulate", "urdf", "view", "demo", "dynamics"]
+    "cmd",
+    [
+        "fk",
+        "ik",
+        "loc",
+        "aim",
+        "project",
+        "triangulate",
+        "urdf",
+        "view",
+        "demo",
+        "dynamics",
+        "mjcf",
+        "render",
+    ],
 )
 def test_help_shows_a_working_example(cmd: str, tmp_path: Path) -> None:
     """Every example line in every --help runs exactly as shown (in a scratch folder)."""

@@ -24,6 +24,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "06_gaze_stabilisation.py": [str(tmp_path)],
         "08_viewer.py": [str(tmp_path / "scene.html")],
         "09_gravity_and_computed_torque.py": [str(tmp_path / "dynamics.png")],
+        "10_render_detect_triangulate.py": [str(tmp_path)],
     }.get(script.name, [])
     res = subprocess.run(
         [sys.executable, str(script), *args],
@@ -39,6 +40,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "06_gaze_stabilisation.py": ["gaze_stabilisation.png", "orbit.html"],
         "08_viewer.py": ["scene.html"],
         "09_gravity_and_computed_torque.py": ["dynamics.png"],
+        "10_render_detect_triangulate.py": ["stereo_pair.png", "render_scene.html"],
     }.get(script.name, []):
         assert (tmp_path / name).stat().st_size > 1000
 

@@ -36,6 +36,9 @@ EXAMPLES = {
     "view": "puma-head view --arm puma761 --html out/scene.html",
     "demo": "puma-head demo --out out",
     "dynamics": "puma-head dynamics --arm puma560 --joints 0 -45 45 0 30 0 --rates 10 0 0 0 0 0",
+    "mjcf": "puma-head mjcf --arm puma761 --out out/robot.xml",
+    "render": "puma-head render --arm puma761 --joints 10 -35 75 0 35 0 --point 850 1600 250 "
+    "--out out/stereo.png",
 }
 
 
@@ -436,6 +439,46 @@ def _cmd_dynamics(a: argparse.Namespace) -> Any:
     return "\n".join(lines)
 
 
+def _cmd_mjcf(a: argparse.Namespace) -> Any:
+    from . import sim
+
+    xml = sim.mjcf(a.arm)
+    if a.out == "-":
+        sys.stdout.write(xml)
+        return None
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(xml, encoding="utf-8")
+    return {"written": str(out)} if a.json else f"wrote {out}"
+
+
+def _cmd_render(a: argparse.Namespace) -> Any:
+    from . import sim
+    from .model import Robot
+
+    robot = Robot(a.arm)
+    q, _ = _state(a, robot)
+    point = np.array(_floats(a.point, 3, "--point"))
+    res = sim.fixate_and_locate(robot, q, point, radius_mm=a.radius)
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    sim.side_by_side(res["images"], res["detected"], str(out))
+    if a.json:
+        keys = ("head", "predicted", "detected", "estimate", "error_mm")
+        return {**{k: res[k] for k in keys}, "image": str(out)}
+    deg = np.degrees(res["head"])
+    (dl, dr), (pl, pr) = res["detected"], res["predicted"]
+    return "\n".join(
+        [
+            f"head (aimed) [deg]  {_fmt_row(deg, 4)}",
+            f"left   predicted {_fmt_row(pl)}   detected {_fmt_row(dl)}",
+            f"right  predicted {_fmt_row(pr)}   detected {_fmt_row(dr)}",
+            f"triangulated [mm] {_fmt_row(res['estimate'])}   error {res['error_mm']:.3f} mm",
+            f"wrote {out}",
+        ]
+    )
+
+
 def _cmd_demo(a: argparse.Namespace) -> Any:
     from .demo import run
 
@@ -453,6 +496,8 @@ COMMANDS = {
     "view": _cmd_view,
     "demo": _cmd_demo,
     "dynamics": _cmd_dynamics,
+    "mjcf": _cmd_mjcf,
+    "render": _cmd_render,
 }
 
 
@@ -589,6 +634,19 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--acc", nargs="+", metavar="A", help="joint accelerations [deg/s^2]")
     sp.add_argument("--no-head", action="store_true", help="the bare arm: six joints")
     sp.add_argument("--no-friction", action="store_true", help="leave friction out")
+
+    sp = add(
+        "mjcf", "write the MuJoCo model (MJCF): robot, cameras, actuators, floor, table", "puma761"
+    )
+    sp.add_argument("--out", default="-", help="a file, or - for stdout")
+
+    sp = add(
+        "render", "aim at a red sphere, render both eyes in MuJoCo, detect, triangulate", "puma761"
+    )
+    joints(sp)
+    sp.add_argument("--point", nargs=3, required=True, metavar="X", help="the sphere [mm] in LAB")
+    sp.add_argument("--radius", type=float, default=8.0, help="its radius [mm] (default 8)")
+    sp.add_argument("--out", default="out/stereo.png", help="the side-by-side PNG")
 
     sp = add("demo", "the main job: Figure 1, aiming, projecting, triangulating", "puma761")
     sp.add_argument("--out", default="out", help="folder for scene.html and stereo_noise.png")

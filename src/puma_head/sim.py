@@ -1,0 +1,445 @@
+"""The eyes in a simulator: MuJoCo renders what the two cameras see, as ``Robot.project`` predicts.
+
+The MuJoCo model is built with ``MjSpec`` from the package's own URDF (nothing is written by hand
+twice): the URDF's joints, limits, damping and friction, the armature Jm G^2 from the
+dynamics, position actuators for the nine joints, a floor, a table, a light, and two cameras,
+``cam_left`` and ``cam_right``, on the camera links. The world frame is LAB, in metres, and the
+joints keep the URDF's names, so ``data.qpos[model.joint("j2").qposadr]`` is J2.
+
+Two conventions meet here (``docs/conventions.md``):
+
+- MuJoCo's cameras look along their -Z with Y up; CamPos looks along +Z with Y down. Each
+  MuJoCo camera is CamPos turned by Rx(180 deg).
+- TR 259's centre, 255, is a pixel *index*: pixel 255 is centred on the optic axis, so in
+  continuous coordinates from the image's edge the principal point is at 255.5. MuJoCo takes
+  the principal point as an offset ``principalpixel`` from the image centre, measured so that
+  ``principalpixel = (W/2 - 0.5 - cx, H/2 - 0.5 - cy)`` makes a rendered pixel index mean what
+  ``Robot.project`` means (tested to 0.07 px across the image).
+
+The scene: the floor is at the pedestal's foot (LAB z = -pedestal height); the table, 1.2 m
+(along X) by 0.8 m, 30 mm thick, has its top 750 mm above the floor and its centre 1200 mm in
+front of the robot along LAB +Y, where the head looks at JntAng = 0.
+
+Rendering is offscreen: ``MUJOCO_GL=egl`` (Mesa's EGL works here with no GPU), else osmesa.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from . import description
+from ._checks import as_array, check_rigid, choice
+from .exceptions import BadInput, PumaHeadError
+
+if TYPE_CHECKING:
+    from .model import Robot
+
+__all__ = [
+    "EYES",
+    "TABLE",
+    "RenderUnavailable",
+    "Scene",
+    "detect_blobs",
+    "fixate_and_locate",
+    "mjcf",
+    "model",
+    "side_by_side",
+]
+
+EYES = ("left", "right")
+#: The table: (size x, y, z) and centre [mm] in LAB, relative to the floor for z; see above.
+TABLE: dict[str, Any] = {
+    "size_mm": (1200.0, 800.0, 30.0),
+    "centre_xy_mm": (0.0, 1200.0),
+    "top_above_floor_mm": 750.0,
+}
+#: MuJoCo geom groups: the URDF's collision shapes (0, never drawn), its visuals (1), the floor
+#: and table (2), the objects a Scene adds (3).
+_ROBOT, _SCENERY, _OBJECTS = 1, 2, 3
+#: MuJoCo's sensor size for the cameras [m]: any value works (it only sets the units that
+#: focalpixel and principalpixel are converted through); 10 um pixels.
+_SENSOR_M = 1e-5
+
+
+class RenderUnavailable(PumaHeadError):
+    """No offscreen OpenGL (EGL or OSMesa) could be started for MuJoCo."""
+
+
+def _mujoco() -> Any:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    import mujoco
+
+    return mujoco
+
+
+def _spec(robot: Robot) -> Any:
+    """The MjSpec of a robot with cameras, actuators, floor, table and light (no objects)."""
+    mj = _mujoco()
+    urdf = description.urdf_dir() / f"{robot.arm}_head.urdf"
+    spec = mj.MjSpec.from_file(str(urdf))
+    w, h = robot.camera.size
+    for eye in EYES:
+        c = spec.body(f"cam_{eye}").add_camera()
+        c.name = f"cam_{eye}"
+        c.quat = [0.0, 1.0, 0.0, 0.0]  # Rx(180): MuJoCo looks along -Z, Y up
+        c.resolution = [w, h]
+        c.sensor_size = [w * _SENSOR_M, h * _SENSOR_M]
+        c.focal_pixel = [robot.camera.f, robot.camera.fy]
+        cx, cy = robot.camera.center
+        c.principal_pixel = [w / 2 - 0.5 - cx, h / 2 - 0.5 - cy]
+    # the motors: armature (joint side), and a position servo per joint
+    for i, name in enumerate(robot.joint_names):
+        j = spec.joint(name)
+        j.armature = float(robot.model.armature[i])
+        a = spec.add_actuator()
+        a.name = f"{name}_servo"
+        a.target = name
+        a.trntype = mj.mjtTrn.mjTRN_JOINT
+        kp = 2000.0 if i < 6 else 20.0
+        a.set_to_position(kp=kp, kv=0.1 * kp)
+        a.ctrlrange = [robot.lower[i], robot.upper[i]]
+        a.ctrllimited = True
+    floor_z = -robot.config["physical"]["pedestal_height_mm"] / 1000.0
+    world = spec.worldbody
+    floor = world.add_geom()
+    floor.name = "floor"
+    floor.type = mj.mjtGeom.mjGEOM_PLANE
+    floor.size = [4.0, 4.0, 0.05]
+    floor.pos = [0.0, 0.0, floor_z]
+    floor.rgba = [0.55, 0.58, 0.62, 1.0]
+    floor.group = _SCENERY
+    sx, sy, sz = (v / 1000.0 for v in TABLE["size_mm"])
+    table = world.add_geom()
+    table.name = "table"
+    table.type = mj.mjtGeom.mjGEOM_BOX
+    table.size = [sx / 2, sy / 2, sz / 2]
+    cx_t, cy_t = (v / 1000.0 for v in TABLE["centre_xy_mm"])
+    table.pos = [cx_t, cy_t, floor_z + TABLE["top_above_floor_mm"] / 1000.0 - sz / 2]
+    table.rgba = [0.62, 0.48, 0.33, 1.0]
+    table.group = _SCENERY
+    light = world.add_light()
+    light.pos = [0.0, 0.6, 2.5]
+    light.dir = [0.0, 0.2, -1.0]
+    spec.visual.global_.offwidth = max(w, 640)
+    spec.visual.global_.offheight = max(h, 480)
+    return spec
+
+
+def model(arm: str = "puma761") -> Any:
+    """The ``mujoco.MjModel`` of an arm preset with the head, its cameras and the scene."""
+    from .model import Robot
+
+    return _spec(Robot(choice(arm, "arm", description.ARMS))).compile()
+
+
+def mjcf(arm: str = "puma761") -> str:
+    """The same model as MJCF text (``puma-head mjcf``), for MuJoCo users' own scenes."""
+    from .model import Robot
+
+    spec = _spec(Robot(choice(arm, "arm", description.ARMS)))
+    spec.compile()
+    return str(spec.to_xml())
+
+
+@dataclass
+class _Object:
+    kind: str
+    name: str
+    pose: np.ndarray  # (4, 4) [mm] in LAB
+    size: tuple[float, ...]  # [mm]
+    rgba: tuple[float, ...]
+
+
+class Scene:
+    """A MuJoCo scene with the robot: set its state, add objects, render the eyes.
+
+    Args:
+        robot: the robot (its preset, camera and head), default ``Robot("puma761")``.
+
+    Objects are emissive (they look the same from every side, under any light), so that an
+    object's image is exactly its silhouette: detection then measures geometry, not shading.
+    """
+
+    def __init__(self, robot: Robot | None = None) -> None:
+        from .model import Robot
+
+        self.robot = robot if robot is not None else Robot("puma761")
+        if not self.robot.has_head:
+            raise BadInput("a Scene renders the head's cameras: give a Robot with the head")
+        self.objects: list[_Object] = []
+        self._q = np.zeros(6)
+        self._head = np.zeros(3)
+        self._model: Any = None
+        self._data: Any = None
+        self._renderer: Any = None
+
+    # ---------------------------------------------------------------- state and objects
+    def set_state(self, q: Any, head: Any = (0.0, 0.0, 0.0)) -> None:
+        """Arm joints ``q`` (6,) and head angles ``head`` (3,) [rad], within the limits."""
+        self.robot.check_limits(q, head)
+        self._q = np.array(q, dtype=float)
+        self._head = np.array(head, dtype=float)
+
+    def _add(self, kind: str, pose: np.ndarray, size: tuple[float, ...], rgba: Any) -> str:
+        col = as_array(rgba, "rgba", (4,))
+        if col.ndim != 1 or np.any((col < 0) | (col > 1)):
+            raise BadInput(f"rgba must be four numbers in [0, 1], got {rgba!r}")
+        if any(not s > 0 for s in size):
+            raise BadInput(f"sizes must be positive [mm], got {size}")
+        name = f"{kind}{len(self.objects)}"
+        self.objects.append(_Object(kind, name, pose, size, tuple(float(c) for c in col)))
+        self._model = None  # recompiled on the next render
+        return name
+
+    def add_sphere(self, centre_mm: Any, radius_mm: float, rgba: Any = (1, 0, 0, 1)) -> str:
+        """A sphere at a LAB point (3,) [mm], radius [mm]; returns its name."""
+        c = as_array(centre_mm, "centre_mm", (3,))
+        if c.ndim != 1:
+            raise BadInput(f"centre_mm must have shape (3,), got {c.shape}")
+        pose = np.eye(4)
+        pose[:3, 3] = c
+        return self._add("sphere", pose, (float(radius_mm),), rgba)
+
+    def add_box(self, pose_mm: Any, size_mm: Any, rgba: Any = (0.2, 0.6, 0.9, 1)) -> str:
+        """A box at a LAB pose (4, 4) [mm], full size (3,) [mm]; returns its name."""
+        T = as_array(pose_mm, "pose_mm", (4, 4))
+        check_rigid(T, "pose_mm")
+        s = as_array(size_mm, "size_mm", (3,))
+        return self._add("box", T, tuple(float(v) for v in s), rgba)
+
+    def add_dot_grid(
+        self,
+        pose_mm: Any,
+        rows: int = 4,
+        cols: int = 5,
+        pitch_mm: float = 40.0,
+        dot_radius_mm: float = 6.0,
+        rgba: Any = (0.05, 0.05, 0.05, 1),
+    ) -> np.ndarray:
+        """A calibration target: a white plate with dots, its centre and axes at ``pose_mm``.
+
+        The dots lie in the pose's XY plane, ``pitch_mm`` apart, a hair above the plate.
+
+        Returns:
+            (rows * cols, 3) [mm] the dots' centres in LAB, row by row.
+        """
+        T = as_array(pose_mm, "pose_mm", (4, 4))
+        check_rigid(T, "pose_mm")
+        if rows < 1 or cols < 1:
+            raise BadInput(f"rows and cols must be >= 1, got {rows} and {cols}")
+        plate = ((cols + 1) * pitch_mm, (rows + 1) * pitch_mm, 2.0)
+        back = T.copy()
+        back[:3, 3] = T[:3, :3] @ np.array([0.0, 0.0, -1.5]) + T[:3, 3]
+        self._add("plate", back, plate, (0.95, 0.95, 0.95, 1.0))
+        centres = []
+        for i in range(rows):
+            for j in range(cols):
+                local = np.array(
+                    [(j - (cols - 1) / 2) * pitch_mm, (i - (rows - 1) / 2) * pitch_mm, 0.0]
+                )
+                p = T[:3, :3] @ local + T[:3, 3]
+                pose = T.copy()
+                pose[:3, 3] = p
+                self._add("dot", pose, (dot_radius_mm, 0.5), rgba)
+                centres.append(p)
+        return np.array(centres)
+
+    # ---------------------------------------------------------------- rendering
+    def _compile(self) -> None:
+        mj = _mujoco()
+        spec = _spec(self.robot)
+        world = spec.worldbody
+        for ob in self.objects:
+            mat = spec.add_material()
+            mat.name = f"{ob.name}_mat"
+            mat.emission = 1.0
+            mat.specular = 0.0
+            mat.shininess = 0.0
+            mat.reflectance = 0.0
+            mat.rgba = list(ob.rgba)
+            g = world.add_geom()
+            g.name = ob.name
+            g.material = mat.name
+            g.contype = g.conaffinity = 0
+            g.group = _OBJECTS
+            g.pos = (ob.pose[:3, 3] / 1000.0).tolist()
+            g.quat = _quat_wxyz(ob.pose[:3, :3]).tolist()
+            if ob.kind == "sphere":
+                g.type = mj.mjtGeom.mjGEOM_SPHERE
+                g.size = [ob.size[0] / 1000.0, 0.0, 0.0]
+            elif ob.kind == "dot":  # a flat disc: a short cylinder along the pose's Z
+                g.type = mj.mjtGeom.mjGEOM_CYLINDER
+                g.size = [ob.size[0] / 1000.0, ob.size[1] / 2000.0, 0.0]
+            else:
+                g.type = mj.mjtGeom.mjGEOM_BOX
+                g.size = [v / 2000.0 for v in ob.size]
+        self._model = spec.compile()
+        self._data = mj.MjData(self._model)
+        w, h = self.robot.camera.size
+        try:
+            if self._renderer is not None:
+                self._renderer.close()
+            self._renderer = mj.Renderer(self._model, h, w)
+        except Exception as exc:  # no EGL/OSMesa context: say so in one line
+            raise RenderUnavailable(
+                f"MuJoCo cannot render offscreen (MUJOCO_GL={os.environ.get('MUJOCO_GL')}): "
+                f"{exc}; set MUJOCO_GL=egl (or osmesa) before mujoco is first imported, and "
+                "install Mesa's EGL or OSMesa"
+            ) from exc
+
+    @property
+    def mj_model(self) -> Any:
+        """The compiled ``mujoco.MjModel`` of the robot, the scene and the objects."""
+        if self._model is None:
+            self._compile()
+        return self._model
+
+    def mj_data(self) -> Any:
+        """The ``mujoco.MjData`` at the current state (forward kinematics done)."""
+        mj = _mujoco()
+        m = self.mj_model
+        adr = [m.joint(n).qposadr[0] for n in self.robot.joint_names]
+        self._data.qpos[adr] = np.concatenate([self._q, self._head])
+        mj.mj_forward(m, self._data)
+        return self._data
+
+    def render(self, eye: str, *, robot: bool = True, scenery: bool = True) -> np.ndarray:
+        """(H, W, 3) uint8: what camera ``eye`` sees; row 0 is the image's top (y^ down).
+
+        Args:
+            eye: ``"left"`` or ``"right"``.
+            robot: draw the robot (it can hide an object from an eye).
+            scenery: draw the floor and the table.
+        """
+        mj = _mujoco()
+        choice(eye, "eye", EYES)
+        d = self.mj_data()
+        opt = mj.MjvOption()
+        opt.geomgroup[:] = 0
+        opt.geomgroup[_OBJECTS] = 1
+        opt.geomgroup[_ROBOT] = int(robot)
+        opt.geomgroup[_SCENERY] = int(scenery)
+        self._renderer.update_scene(d, camera=f"cam_{eye}", scene_option=opt)
+        return np.array(self._renderer.render())
+
+    def render_stereo(self, **kw: bool) -> tuple[np.ndarray, np.ndarray]:
+        """Both eyes' images, left then right (``robot=``, ``scenery=`` as for render)."""
+        return self.render("left", **kw), self.render("right", **kw)
+
+    def close(self) -> None:
+        """Free the OpenGL context."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _quat_wxyz(R: np.ndarray) -> np.ndarray:
+    import pinocchio as pin
+
+    qx = pin.Quaternion(np.ascontiguousarray(R)).coeffs()  # x, y, z, w
+    return np.array([qx[3], qx[0], qx[1], qx[2]])
+
+
+def detect_blobs(image: Any, rgb: Any, *, tolerance: float = 60.0, min_area: int = 3) -> np.ndarray:
+    """Centroids (K, 2) [px] (x^ right, y^ down) of the blobs of one colour, with OpenCV.
+
+    Each pixel is weighted by how close it is to ``rgb`` (so the anti-aliased rim counts in
+    proportion), and the blobs are OpenCV's connected components, largest first.
+
+    Args:
+        image: (H, W, 3) uint8.
+        rgb: (3,) the blobs' colour, 0-255.
+        tolerance: how far (Euclidean, 0-255) a pixel's colour may be and still weigh.
+        min_area: the smallest blob [px] kept.
+    """
+    import cv2
+
+    img = np.asarray(image, dtype=np.float64)
+    if img.ndim != 3 or img.shape[2] != 3:
+        raise BadInput(f"image must be (H, W, 3), got {img.shape}")
+    dist = np.linalg.norm(img - np.asarray(rgb, dtype=float), axis=2)
+    weight = np.clip(1.0 - dist / tolerance, 0.0, 1.0)
+    mask = (weight > 0).astype(np.uint8)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    ys, xs = np.mgrid[0 : img.shape[0], 0 : img.shape[1]]
+    found = []
+    for k in range(1, n):
+        if stats[k, cv2.CC_STAT_AREA] < min_area:
+            continue
+        w = np.where(labels == k, weight, 0.0)
+        found.append((w.sum(), (xs * w).sum() / w.sum(), (ys * w).sum() / w.sum()))
+    found.sort(key=lambda t: -t[0])
+    return np.array([(x, y) for _, x, y in found]).reshape(-1, 2)
+
+
+def fixate_and_locate(
+    robot: Robot, q: Any, point_mm: Any, *, radius_mm: float = 8.0, method: str = "optimal"
+) -> dict[str, Any]:
+    """The end-to-end check: aim at a red sphere, render both eyes, detect, triangulate.
+
+    Args:
+        robot: the robot (with the head).
+        q: (6,) [rad] the arm's joints.
+        point_mm: (3,) [mm] the sphere's centre in LAB.
+        radius_mm: the sphere's radius [mm].
+        method: the triangulation method.
+
+    Returns:
+        A mapping: ``head`` (3,) [rad]; ``images`` (left, right); ``predicted`` and
+        ``detected`` (2, 2) [px], left then right; ``estimate`` (3,) [mm] in LAB; ``error_mm``.
+    """
+    from .stereo import triangulate
+
+    p = as_array(point_mm, "point_mm", (3,))
+    head = robot.aim(p, q)
+    scene = Scene(robot)
+    try:
+        scene.set_state(q, head)
+        scene.add_sphere(p, radius_mm, (1, 0, 0, 1))
+        images = scene.render_stereo()
+    finally:
+        scene.close()
+    detected = []
+    for eye, img in zip(EYES, images):
+        blobs = detect_blobs(img, (255, 0, 0))
+        if not len(blobs):
+            raise PumaHeadError(f"the sphere is not in the {eye} camera's image")
+        detected.append(blobs[0])
+    det = np.array(detected)
+    est = triangulate(
+        det[0],
+        det[1],
+        robot.placement("cam_left", q, head),
+        robot.placement("cam_right", q, head),
+        method=method,
+        camera=robot.camera,
+    )
+    predicted = np.array([robot.project(p, q, head, eye) for eye in EYES])
+    return {
+        "head": head,
+        "images": images,
+        "predicted": predicted,
+        "detected": det,
+        "estimate": est,
+        "error_mm": float(np.linalg.norm(est - p)),
+    }
+
+
+def side_by_side(images: Any, marks: Any, path: str) -> str:
+    """Write the two images side by side as PNG, a cross at each eye's detection [px]."""
+    import cv2
+
+    pair = []
+    for img, (x, y) in zip(images, np.asarray(marks, dtype=float)):
+        im = cv2.cvtColor(np.ascontiguousarray(img), cv2.COLOR_RGB2BGR)
+        c = (round(x), round(y))
+        cv2.drawMarker(im, c, (0, 255, 0), cv2.MARKER_CROSS, 24, 1)
+        cv2.circle(im, c, 14, (0, 255, 0), 1)
+        pair.append(im)
+    if not cv2.imwrite(path, np.hstack(pair)):
+        raise BadInput(f"cannot write {path}")
+    return path

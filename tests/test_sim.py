@@ -1,0 +1,192 @@
+"""The eyes in MuJoCo: rendered pixels are Robot.project's pixels."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from puma_head import Robot
+from puma_head.stereo import triangulate
+
+from .conftest import random_head, random_q
+
+mujoco = pytest.importorskip("mujoco")
+cv2 = pytest.importorskip("cv2")
+sim = pytest.importorskip("puma_head.sim")
+
+RADIUS = 6.0  # [mm]
+
+
+@pytest.fixture(scope="module")
+def robot() -> Robot:
+    return Robot("puma761")
+
+
+@pytest.fixture(scope="module")
+def scene(robot: Robot):
+    s = sim.Scene(robot)
+    s.add_sphere([0.0, 0.0, 0.0], RADIUS, (1, 0, 0, 1))
+    try:
+        s.render("left")
+    except sim.RenderUnavailable as exc:
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    yield s
+    s.close()
+
+
+def _move_sphere(scene, p_mm: np.ndarray, radius_mm: float = RADIUS) -> None:
+    scene.objects[0].pose[:3, 3] = p_mm
+    scene.objects[0].size = (radius_mm,)
+    scene._model = None  # recompile with the new position
+
+
+def _perspective_bias(robot: Robot, p_cam: np.ndarray, radius: float) -> float:
+    """[px] How far a sphere's silhouette centre is from its centre's projection.
+
+    A sphere's outline is a conic whose centre, in normalised coordinates, is (x z, y z) /
+    (z^2 - r^2): it differs from (x, y) / z by a factor z^2 / (z^2 - r^2).
+    """
+    x, y, z = p_cam
+    k = z * z / (z * z - radius * radius) - 1.0
+    return float(np.hypot(robot.camera.f * x / z * k, robot.camera.fy * y / z * k))
+
+
+def test_a_rendered_sphere_is_where_project_says(robot, scene, rng) -> None:
+    """Random poses, points over the whole image (centre to corners), 0.7-4 m away.
+
+    The sphere is 0.8 % of its distance in radius, ~8 px across: its silhouette's centre is
+    then within 0.02 px of its centre's projection (``_perspective_bias``, computed for every
+    pose), far below the 0.3 px checked. The robot and the scenery are hidden: they could
+    stand between an eye and a random point.
+    """
+    worst = 0.0
+    residuals = []
+    n = 0
+    for k in range(24):
+        q, head = random_q(robot, rng) * 0.6, random_head(robot, rng) * 0.6
+        eye = ("left", "right")[k % 2]
+        T = robot.placement(f"cam_{eye}", q, head)
+        z = rng.uniform(700.0, 4000.0)
+        u, v = rng.uniform(12, 500, 2) if k % 3 else np.array([255.0, 255.0]) + rng.normal(0, 2, 2)
+        pc = np.array([(u - 255) / robot.camera.f * z, (v - 255) / robot.camera.fy * z, z])
+        p = T[:3, :3] @ pc + T[:3, 3]
+        radius = 0.008 * z  # ~8 px across at any distance; (r/z)^2 = 6.4e-5
+        assert _perspective_bias(robot, pc, radius) < 0.05  # so the bias is below the check
+        scene.set_state(q, head)
+        _move_sphere(scene, p, radius)
+        blobs = sim.detect_blobs(scene.render(eye, robot=False, scenery=False), (255, 0, 0))
+        assert len(blobs) == 1
+        err = blobs[0] - robot.project(p, q, head, eye)
+        residuals.append(err)
+        worst = max(worst, float(np.abs(err).max()))
+        n += 1
+    print(f"worst pixel disagreement over {n} poses: {worst:.3f} px")
+    assert worst < 0.3
+    assert n == 24
+
+
+def test_an_aimed_sphere_renders_at_the_centre_and_triangulates(robot) -> None:
+    """The end to end: aim, render, detect, triangulate; within the detection noise's spread."""
+    q = np.radians([10, -35, 75, 0, 35, 0])
+    point = np.array([850.0, 1600.0, 250.0])
+    try:
+        res = sim.fixate_and_locate(robot, q, point, radius_mm=RADIUS)
+    except sim.RenderUnavailable as exc:
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    np.testing.assert_allclose(res["detected"], 255.0, atol=0.3)
+    np.testing.assert_allclose(res["predicted"], 255.0, atol=1e-6)
+    # the detection noise measured here, and the covariance it predicts for the estimate
+    sigma = max(float(np.abs(res["detected"] - res["predicted"]).max()), 0.02)
+    _, cov = triangulate(
+        res["detected"][0],
+        res["detected"][1],
+        robot.placement("cam_left", q, res["head"]),
+        robot.placement("cam_right", q, res["head"]),
+        method="optimal",
+        return_cov=True,
+        sigma=sigma,
+    )
+    d = res["estimate"] - point
+    mahalanobis = float(np.sqrt(d @ np.linalg.solve(cov, d)))
+    print(f"end-to-end 3-D error {res['error_mm']:.3f} mm (Mahalanobis {mahalanobis:.2f})")
+    assert mahalanobis < 4.0
+
+
+def test_a_point_behind_a_camera_is_not_in_its_image(robot, scene) -> None:
+    q, head = np.radians([0, -40, 80, 0, 30, 0]), np.zeros(3)
+    T = robot.placement("cam_left", q, head)
+    scene.set_state(q, head)
+    _move_sphere(scene, T[:3, :3] @ np.array([0.0, 0.0, -800.0]) + T[:3, 3])
+    assert len(sim.detect_blobs(scene.render("left"), (255, 0, 0))) == 0
+    _move_sphere(scene, T[:3, :3] @ np.array([0.0, 0.0, 800.0]) + T[:3, 3])
+    assert len(sim.detect_blobs(scene.render("left"), (255, 0, 0))) == 1
+
+
+def test_mujoco_bodies_are_pinocchios_placements(robot, scene, rng) -> None:
+    m = scene.mj_model
+    for _ in range(20):
+        q, head = random_q(robot, rng), random_head(robot, rng)
+        scene.set_state(q, head)
+        d = scene.mj_data()
+        P = robot.placements(q, head)
+        for name, T in P.items():
+            b = m.body(name).id
+            np.testing.assert_allclose(d.xpos[b], T[:3, 3] / 1000.0, atol=1e-9)
+            np.testing.assert_allclose(d.xmat[b].reshape(3, 3), T[:3, :3], atol=1e-9)
+    # the cameras look along CamPos's +Z: MuJoCo's camera frame is CamPos . Rx(180)
+    for eye in ("left", "right"):
+        c = m.camera(f"cam_{eye}").id
+        R = d.cam_xmat[c].reshape(3, 3)
+        T = P[f"cam_{eye}"]
+        np.testing.assert_allclose(R, T[:3, :3] @ np.diag([1.0, -1.0, -1.0]), atol=1e-9)
+    names = {m.joint(i).name for i in range(m.njnt)}
+    assert set(robot.joint_names) <= names and m.nu == 9
+
+
+def test_scene_bad_input(robot) -> None:
+    from puma_head.exceptions import BadInput, OutsideLimits
+
+    s = sim.Scene(robot)
+    with pytest.raises(BadInput, match="rgba must be four numbers in"):
+        s.add_sphere([0, 0, 1000], 5, (2, 0, 0, 1))
+    with pytest.raises(BadInput, match="sizes must be positive"):
+        s.add_sphere([0, 0, 1000], -1)
+    with pytest.raises(OutsideLimits, match="j2"):
+        s.set_state(np.radians([0, 90, 0, 0, 0, 0]))
+    with pytest.raises(BadInput, match="eye must be one of"):
+        s.render("middle")
+    with pytest.raises(BadInput, match="a Scene renders the head's cameras"):
+        sim.Scene(Robot("puma761", head=False))
+
+
+def test_the_mjcf_loads_as_the_same_model(tmp_path) -> None:
+    xml = sim.mjcf("puma761")
+    f = tmp_path / "robot.xml"
+    f.write_text(xml, encoding="utf-8")
+    m = mujoco.MjModel.from_xml_path(str(f))
+    assert m.ncam == 2 and m.nu == 9
+    np.testing.assert_allclose(m.cam_resolution, [[512, 512], [512, 512]])
+
+
+def test_an_off_centre_principal_point_renders_where_project_says(rng) -> None:
+    """cx != cy, both off the image centre: MuJoCo's principalpixel is set per axis."""
+    from puma_head import Camera
+
+    robot = Robot("puma761")
+    robot.camera = Camera(center=(240.0, 270.0))
+    s = sim.Scene(robot)
+    s.add_sphere([0.0, 0.0, 0.0], 8.0, (1, 0, 0, 1))
+    q, head = np.radians([5, -40, 80, 10, 30, 0]), np.radians([3, -4, 6])
+    s.set_state(q, head)
+    try:
+        for eye, (u, v) in (("left", (100.0, 420.0)), ("right", (400.0, 90.0))):
+            T = robot.placement(f"cam_{eye}", q, head)
+            z = 1500.0
+            pc = np.array([(u - 240.0) / robot.camera.f * z, (v - 270.0) / robot.camera.fy * z, z])
+            _move_sphere(s, T[:3, :3] @ pc + T[:3, 3], 12.0)
+            blob = sim.detect_blobs(s.render(eye, robot=False, scenery=False), (255, 0, 0))[0]
+            np.testing.assert_allclose(blob, [u, v], atol=0.3)
+    except sim.RenderUnavailable as exc:
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    finally:
+        s.close()
