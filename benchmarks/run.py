@@ -13,6 +13,8 @@ from __future__ import annotations
 import datetime
 import gc
 import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before anything imports mujoco
 import platform
 import subprocess
 import sys
@@ -336,6 +338,24 @@ def main() -> None:
             )
     finally:
         _kernels.enabled = enabled  # type: ignore[assignment]
+    # MuJoCo: both eyes rendered offscreen (Mesa's CPU renderer here: no GPU)
+    try:
+        from puma_head import sim
+
+        scene = sim.Scene(ph.Robot("puma761"))
+        scene.add_sphere([850.0, 1600.0, 250.0], 8.0)
+        scene.set_state(np.radians([10, -35, 75, 0, 35, 0]))
+        scene.render_stereo()  # compile and warm up
+        t0 = time.perf_counter()
+        frames = 10
+        for _ in range(frames):
+            scene.render_stereo()
+        dt = (time.perf_counter() - t0) / frames
+        scene.close()
+        row("sim.Scene.render_stereo, 2 x 512x512 (CPU)", fmt_t(dt), "", f"{1 / dt:.1f} pairs/s",
+            "(reported)", None)  # fmt: skip
+    except Exception as exc:  # no offscreen OpenGL: say so in the table
+        row("sim.Scene.render_stereo", f"not run: {type(exc).__name__}", "", "", "(reported)", None)
     # batched aim and project through the chain
     pts_lab = P @ Tf[:3, :3].T + Tf[:3, 3]
     head = robot.aim(point, q)
