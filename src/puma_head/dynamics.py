@@ -15,6 +15,7 @@ friction).
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -55,6 +56,10 @@ def motor_parameters(config: dict[str, Any], nv: int) -> dict[str, np.ndarray]:
 
 def _vec(robot: Robot, x: Any, name: str) -> np.ndarray:
     n = robot.model.nq
+    # the fast path (a float64 array of the right length): one sum checks NaN and inf
+    if type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64:
+        if math.isfinite(sum(x.tolist())):  # NaN or inf anywhere makes the sum so
+            return x
     if np.shape(x) != (n,):
         raise BadInput(
             f"{name} must have shape ({n},): the full generalised vector "
@@ -72,21 +77,23 @@ def friction(robot: Robot, v: Any) -> np.ndarray:
     """
     qd = _vec(robot, v, "v")
     m = robot._motors
-    coulomb = np.where(qd > 0, m["coulomb_pos"], np.where(qd < 0, m["coulomb_neg"], 0.0))
-    return m["viscous"] * qd + coulomb
+    # Coulomb: Tc+ where moving forward, Tc- backward, nothing at rest
+    return m["viscous"] * qd + np.where(qd > 0, m["coulomb_pos"], m["coulomb_neg"]) * (qd != 0)
 
 
 def gravity(robot: Robot, x: Any) -> np.ndarray:
     """(nv,) [N m] the torques that hold ``x`` (nq,) [rad] against gravity."""
     q = _vec(robot, x, "x")
-    return np.array(pin.computeGeneralizedGravity(robot.model, robot.data, q))
+    return pin.computeGeneralizedGravity(robot.model, robot.data, q).copy()
 
 
 def mass_matrix(robot: Robot, x: Any) -> np.ndarray:
     """(nv, nv) [kg m^2] the joint-space inertia at ``x``, armature included; symmetric."""
     q = _vec(robot, x, "x")
-    M = pin.crba(robot.model, robot.data, q)
-    return np.triu(M) + np.triu(M, 1).T  # CRBA fills the upper triangle
+    M = pin.crba(robot.model, robot.data, q).copy()
+    low = robot._lower_triangle
+    M[low] = M.T[low]  # CRBA fills the upper triangle
+    return M
 
 
 def inverse_dynamics(
@@ -94,7 +101,7 @@ def inverse_dynamics(
 ) -> np.ndarray:
     """(nv,) [N m] the torques for accelerations ``a`` at ``x``, ``v`` (RNEA, armature included)."""
     q, qd, qdd = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, a, "a")
-    tau = np.array(pin.rnea(robot.model, robot.data, q, qd, qdd))
+    tau = pin.rnea(robot.model, robot.data, q, qd, qdd).copy()
     return tau + friction(robot, qd) if friction_on else tau
 
 
@@ -105,7 +112,7 @@ def forward_dynamics(
     q, qd, t = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, tau, "tau")
     if friction_on:
         t = t - friction(robot, qd)
-    return np.array(pin.aba(robot.model, robot.data, q, qd, t))
+    return pin.aba(robot.model, robot.data, q, qd, t).copy()
 
 
 def set_payload(robot: Robot, mass_kg: float, com_mm: Any, inertia: Any = None) -> None:

@@ -154,6 +154,7 @@ class Robot:
 
         self._motors = motor_parameters(self.config, self.model.nv)
         self.model.armature = self._motors["armature"]  # Jm G^2, joint side
+        self._lower_triangle = np.tril_indices(self.model.nv, -1)
         self._link6_inertia: Any = None
         self.payload: tuple[float, np.ndarray, np.ndarray] | None = None
         self.data = self.model.createData()
