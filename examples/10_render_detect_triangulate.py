@@ -6,6 +6,10 @@
 4. Triangulate with puma_head.triangulate, and compare with the truth.
 5. Save the stereo pair with the detections drawn (PNG), and the same scene in the meshcat
    viewer (a static HTML page).
+6. Gaze stabilisation, seen: the arm sweeps while the stabiliser moves the head; every tenth
+   step both eyes are rendered and the sphere found again. The pixel drift measured in the
+   images is plotted against the model's prediction (PNG), and the left eye's view is saved
+   as an animated GIF.
 
 Run: python examples/10_render_detect_triangulate.py [out]
 """
@@ -38,6 +42,50 @@ def main() -> None:
         print(f"wrote {scene.save_html(out / 'render_scene.html')}")
     finally:
         scene.close()
+    stabilisation_seen(robot, out)
+
+
+def stabilisation_seen(robot: Robot, out: Path) -> None:
+    t = np.arange(0, 1.0, 2e-3)
+    q0 = np.radians([0, -35, 70, 0, 30, 0])
+    amp = np.radians([15, 6, -8, 12, 10, 20])
+    w = 2 * np.pi * 0.7
+    qs, qdots = q0 + amp * np.sin(w * t)[:, None], amp * w * np.cos(w * t)[:, None]
+    T = robot.placement("flange", q0)
+    p = T[:3, :3] @ np.array([69.85, -150.0, 1200.0]) + T[:3, 3]
+    head0 = robot.aim(p, q0)
+    runs = {
+        name: sim.stabilisation_seen(robot, p, qs, qdots, head0, 2e-3, every=10, **kw)
+        for name, kw in (("stabilised", {}), ("head still", {"compensate": False}))
+    }
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for (name, run), colour in zip(runs.items(), ("tab:blue", "tab:orange")):
+        drift_model = np.linalg.norm(run["predicted"][:, 0] - 255.0, axis=1)
+        drift_seen = np.linalg.norm(run["detected"][:, 0] - 255.0, axis=1)
+        ax.plot(run["t"], drift_model, "-", color=colour, label=f"{name}: model")
+        ax.plot(run["t"], drift_seen, "o", color=colour, mfc="none", label=f"{name}: rendered")
+        worst = np.nanmax(np.abs(run["detected"] - run["predicted"]))
+        print(f"{name}: rendered vs model, worst {worst:.3f} px over {len(run['t'])} frames")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("left-eye drift of the fixated point [px]")
+    ax.set_title("gaze stabilisation, seen in the rendered images")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "stabilisation_seen.png", dpi=110)
+    print(f"wrote {out / 'stabilisation_seen.png'}")
+    from PIL import Image
+
+    frames = [Image.fromarray(f) for f in runs["stabilised"]["frames"]]
+    frames[0].save(
+        out / "left_eye.gif", save_all=True, append_images=frames[1:], duration=40, loop=0
+    )
+    print(f"wrote {out / 'left_eye.gif'}")
 
 
 if __name__ == "__main__":

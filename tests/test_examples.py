@@ -40,7 +40,12 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "06_gaze_stabilisation.py": ["gaze_stabilisation.png", "orbit.html"],
         "08_viewer.py": ["scene.html"],
         "09_gravity_and_computed_torque.py": ["dynamics.png"],
-        "10_render_detect_triangulate.py": ["stereo_pair.png", "render_scene.html"],
+        "10_render_detect_triangulate.py": [
+            "stereo_pair.png",
+            "render_scene.html",
+            "stabilisation_seen.png",
+            "left_eye.gif",
+        ],
     }.get(script.name, []):
         assert (tmp_path / name).stat().st_size > 1000
 

@@ -190,3 +190,31 @@ def test_an_off_centre_principal_point_renders_where_project_says(rng) -> None:
         pytest.skip(f"no offscreen OpenGL here: {exc}")
     finally:
         s.close()
+
+
+def test_stabilisation_seen_in_the_images(robot) -> None:
+    """The stabiliser's predicted pixels are the rendered ones, step by step, on and off."""
+    t = np.arange(0, 0.4, 2e-3)
+    q0 = np.radians([0, -35, 70, 0, 30, 0])
+    amp = np.radians([15, 6, -8, 12, 10, 20])
+    w = 2 * np.pi * 1.0
+    qs = q0 + amp * np.sin(w * t)[:, None]
+    qdots = amp * w * np.cos(w * t)[:, None]
+    T = robot.placement("flange", q0)
+    p = T[:3, :3] @ np.array([69.85, -150.0, 1200.0]) + T[:3, 3]
+    head0 = robot.aim(p, q0)
+    try:
+        on = sim.stabilisation_seen(robot, p, qs, qdots, head0, 2e-3, every=20)
+        off = sim.stabilisation_seen(robot, p, qs, qdots, head0, 2e-3, every=20, compensate=False)
+    except sim.RenderUnavailable as exc:
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    assert np.isfinite(on["detected"]).all()
+    np.testing.assert_allclose(on["detected"], on["predicted"], atol=0.3)
+    assert np.abs(on["detected"] - 255.0).max() < 3.0  # seen: the head holds the point (2 ms steps)
+    # without compensation the point drifts off, out of the image: seen where the model says
+    seen = np.isfinite(off["detected"]).all(axis=-1)
+    np.testing.assert_allclose(off["detected"][seen], off["predicted"][seen], atol=0.3)
+    inside = robot.camera.in_image(off["predicted"].reshape(-1, 2)).reshape(seen.shape)
+    np.testing.assert_array_equal(seen, inside)
+    assert (~seen).any() and np.abs(off["detected"][seen] - 255.0).max() > 10.0
+    assert len(on["frames"]) == len(on["t"]) == 10

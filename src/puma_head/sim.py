@@ -48,6 +48,7 @@ __all__ = [
     "mjcf",
     "model",
     "side_by_side",
+    "stabilisation_seen",
 ]
 
 EYES = ("left", "right")
@@ -443,3 +444,56 @@ def side_by_side(images: Any, marks: Any, path: str) -> str:
     if not cv2.imwrite(path, np.hstack(pair)):
         raise BadInput(f"cannot write {path}")
     return path
+
+
+def stabilisation_seen(
+    robot: Robot,
+    point_mm: Any,
+    qs: Any,
+    qdots: Any,
+    head0: Any,
+    dt: float,
+    *,
+    every: int = 10,
+    radius_mm: float = 8.0,
+    **stabilise_kw: Any,
+) -> dict[str, Any]:
+    """Gaze stabilisation (:func:`puma_head.gaze.stabilise`) with the images themselves.
+
+    The head follows the stabiliser's angles while the arm follows ``qs``; every ``every``-th
+    step both eyes are rendered, with a red sphere at the fixated point, and the sphere is
+    found in each image.
+
+    Returns:
+        A mapping: ``t`` (K,) [s] of the rendered steps; ``predicted`` and ``detected``
+        (K, 2, 2) [px] (step, eye, x^ y^); ``frames``, the left eye's images; and
+        ``stabilisation``, the model's run.
+    """
+    from .gaze import stabilise
+
+    run = stabilise(robot, point_mm, qs, qdots, head0, dt, **stabilise_kw)
+    Q = np.asarray(qs, dtype=float)
+    scene = Scene(robot)
+    steps = list(range(0, len(Q), max(int(every), 1)))
+    detected = np.full((len(steps), 2, 2), np.nan)
+    frames = []
+    try:
+        scene.add_sphere(point_mm, radius_mm, (1, 0, 0, 1))
+        for i, k in enumerate(steps):
+            scene.set_state(Q[k], run.head[k])
+            for e, eye in enumerate(EYES):
+                img = scene.render(eye)
+                blobs = detect_blobs(img, (255, 0, 0))
+                if len(blobs):
+                    detected[i, e] = blobs[0]
+                if eye == "left":
+                    frames.append(img)
+    finally:
+        scene.close()
+    return {
+        "t": run.t[steps],
+        "predicted": run.pixels[steps],
+        "detected": detected,
+        "frames": frames,
+        "stabilisation": run,
+    }
