@@ -282,3 +282,26 @@ def test_dynamics_bad_input(bare) -> None:
     with pytest.raises(BadInput, match=r"x must have shape \(9,\)"):
         full.mass_matrix(np.zeros(6))
     assert full.gravity(np.zeros(9)).shape == (9,)
+
+
+def test_mujoco_held_by_gravity_torques_does_not_drift(bare) -> None:
+    """MuJoCo, told Robot.gravity as applied joint torques, keeps the arm still (1 s)."""
+    mujoco = pytest.importorskip("mujoco")
+    robot = bare["puma560"]
+    m = mujoco.MjModel.from_xml_path(str(description.urdf_dir() / "puma560.urdf"))
+    m.opt.timestep = 1e-3
+    m.dof_frictionloss[:] = 0.0
+    m.dof_damping[:] = 0.0
+    m.jnt_limited[:] = 0
+    m.dof_armature[:] = robot.model.armature
+    d = mujoco.MjData(m)
+    x0 = np.radians([15, -40, 70, 10, 30, 5])
+    d.qpos[:] = x0
+    free = mujoco.MjData(m)
+    free.qpos[:] = x0
+    for _ in range(1000):
+        d.qfrc_applied[:] = robot.gravity(d.qpos.copy())
+        mujoco.mj_step(m, d)
+        mujoco.mj_step(m, free)
+    np.testing.assert_allclose(d.qpos, x0, atol=1e-9)
+    assert np.abs(free.qpos - x0).max() > 0.1  # unheld, it falls
