@@ -170,3 +170,59 @@ def test_wide_angles_convert_and_the_image_edge_is_exclusive() -> None:
     np.testing.assert_allclose(cam.angles_from_pixels(cam.pixels_from_angles(a)), a)
     edges = [[0.0, 0.0], [511.999, 511.999], [512.0, 10.0], [10.0, 512.0], [-0.001, 10.0]]
     assert cam.in_image(edges).tolist() == [True, True, False, False, False]
+
+
+# ------------------------------------------------------------------ lens distortion
+DIST = (-0.21, 0.13, 0.0011, -0.0007, -0.03)  # a real wide-ish lens: barrel, slight tangential
+
+
+def _points_in_view(rng, n=500):
+    """Camera-frame points that image inside the 512 x 512 frame, 0.5-4 m away."""
+    z = rng.uniform(500, 4000, n)
+    u, v = rng.uniform(0, 511, n), rng.uniform(0, 511, n)
+    return np.column_stack([(u - 255) / 980.5 * z * 0.9, (v - 255) / 1263.9 * z * 0.9, z])
+
+
+def test_distortion_projects_as_opencv(rng) -> None:
+    cv2 = pytest.importorskip("cv2")
+    cam = Camera(distortion=DIST, cx=250.0, cy=262.0)
+    assert cam.has_distortion and cam.center == (250.0, 262.0)
+    P = _points_in_view(rng)
+    theirs, _ = cv2.projectPoints(P, np.zeros(3), np.zeros(3), cam.K, np.array(DIST))
+    np.testing.assert_allclose(cam.project(P), theirs[:, 0], atol=1e-9)
+    plain = Camera()
+    np.testing.assert_array_equal(Camera(distortion=(0,) * 5).project(P), plain.project(P))
+
+
+def test_undistort_is_opencvs_and_inverts_project(rng) -> None:
+    cv2 = pytest.importorskip("cv2")
+    cam = Camera(distortion=DIST, cx=250.0, cy=262.0)
+    P = _points_in_view(rng)
+    seen = cam.project(P)
+    ideal = cam.pinhole().project(P)
+    np.testing.assert_allclose(cam.undistort(seen), ideal, atol=1e-9)
+    crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 200, 1e-14)
+    theirs = cv2.undistortPoints(
+        seen[:, None], cam.K, np.array(DIST), R=np.eye(3), P=cam.K, criteria=crit
+    )
+    np.testing.assert_allclose(cam.undistort(seen), theirs[:, 0], atol=1e-6)
+    # rays from seen pixels pass through the points
+    np.testing.assert_allclose(
+        cam.rays(seen), P / np.linalg.norm(P, axis=1, keepdims=True), atol=1e-9
+    )
+    with pytest.raises(BadInput, match="undistort did not converge"):
+        Camera(distortion=(-5.0, 0, 0, 0, 0)).undistort([[0.0, 0.0]])
+    with pytest.raises(BadInput, match=r"distortion must have shape \(5,\)"):
+        Camera(distortion=(0.1, 0.2))
+
+
+def test_distorted_projection_jacobian_matches_finite_differences(rng) -> None:
+    cam = Camera(distortion=DIST)
+    P = _points_in_view(rng, 20)
+    J = cam.project_jacobian(P)
+    h = 1e-4
+    for k in range(3):
+        d = np.zeros(3)
+        d[k] = h
+        fd = (cam.project(P + d) - cam.project(P - d)) / (2 * h)
+        np.testing.assert_allclose(J[:, :, k], fd, rtol=1e-6, atol=1e-8)

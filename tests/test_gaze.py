@@ -309,3 +309,27 @@ def test_orbit_holds_the_configuration_it_is_given(robots) -> None:
     for loc, qk in zip(orbit(robot, q, tool, angles, axis=(1, 0, 0), config="LEFTY")[0], held):
         match = [s for s in robot.ik_solutions(loc, tool) if np.allclose(s.q, qk, atol=1e-9)]
         assert match and match[0].config.startswith("LEFTY")
+
+
+def test_per_eye_cameras_with_distortion(robots, rng) -> None:
+    """camera_for(eye) is used by project, rays and the image Jacobian (checked by differences)."""
+    from puma_head import Camera
+
+    robot = Robot("puma761")
+    robot.eye_cameras["right"] = Camera(distortion=(-0.2, 0.1, 0.001, -0.001, 0.0), cx=250.0)
+    assert robot.camera_for("left") is robot.camera
+    q, head = np.radians([10, -30, 60, 5, 20, 0]), np.radians([2, 5, -5])
+    T = robot.placement("cam_right", q, head)
+    p = T[:3, :3] @ np.array([150.0, -80.0, 1500.0]) + T[:3, 3]
+    px = robot.project(p, q, head, "right")
+    np.testing.assert_allclose(px, robot.eye_cameras["right"].project(T[:3, :3].T @ (p - T[:3, 3])))
+    o, d = robot.rays(px, q, head, "right")
+    np.testing.assert_allclose(d, (p - o) / np.linalg.norm(p - o), atol=1e-9)
+    J = robot.image_jacobian(p, q, head, "right")
+    x0 = np.concatenate([q, head])
+    h = 1e-6
+    for i in range(9):
+        e = np.eye(9)[i] * h
+        up = robot.project(p, (x0 + e)[:6], (x0 + e)[6:], "right")
+        down = robot.project(p, (x0 - e)[:6], (x0 - e)[6:], "right")
+        np.testing.assert_allclose(J[:, i], (up - down) / (2 * h), rtol=1e-5, atol=1e-5)

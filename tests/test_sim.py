@@ -218,3 +218,13 @@ def test_stabilisation_seen_in_the_images(robot) -> None:
     np.testing.assert_array_equal(seen, inside)
     assert (~seen).any() and np.abs(off["detected"][seen] - 255.0).max() > 10.0
     assert len(on["frames"]) == len(on["t"]) == 10
+
+
+def test_a_distorted_camera_is_refused_not_rendered_wrong() -> None:
+    from puma_head import Camera
+    from puma_head.exceptions import BadInput
+
+    robot = Robot("puma761")
+    robot.eye_cameras["left"] = Camera(distortion=(-0.2, 0, 0, 0, 0))
+    with pytest.raises(BadInput, match="MuJoCo renders a pinhole camera"):
+        sim.Scene(robot).render("left")

@@ -515,3 +515,29 @@ def test_views_refuse_mismatched_shapes() -> None:
         triangulate_views(np.zeros((2, 5, 2)), CL)  # one pose, not a stack
     with pytest.raises(BadInput, match=r"pixels must be \(V, N, 2\)"):
         triangulate_views(np.zeros((5, 2)), np.stack([CL, CR]))
+
+
+def test_triangulate_undistorts_first(rng: np.random.Generator) -> None:
+    """Distorted pixels of exact points give the points back; the covariance chains through."""
+    cam = Camera(distortion=(-0.21, 0.13, 0.0011, -0.0007, -0.03))
+    CL, CR = rig(True)
+    P = scene(rng, 200)
+    pl = cam.project((P - CL[:3, 3]) @ CL[:3, :3])
+    pr = cam.project((P - CR[:3, 3]) @ CR[:3, :3])
+    for method in METHODS:
+        np.testing.assert_allclose(
+            triangulate(pl, pr, CL, CR, method=method, camera=cam), P, atol=1e-6
+        )
+    # the pinhole model on distorted pixels is far off: the undistortion matters
+    assert np.abs(triangulate(pl, pr, CL, CR) - P).max() > 10.0
+    k = slice(0, 10)
+    _, cov = triangulate(pl[k], pr[k], CL, CR, camera=cam, return_cov=True)
+    J = np.empty((10, 3, 4))
+    h = 1e-4
+    for c in range(4):
+        d = np.zeros(4)
+        d[c] = h
+        up = triangulate(pl[k] + d[:2], pr[k] + d[2:], CL, CR, camera=cam)
+        down = triangulate(pl[k] - d[:2], pr[k] - d[2:], CL, CR, camera=cam)
+        J[:, :, c] = (up - down) / (2 * h)
+    np.testing.assert_allclose(cov, np.einsum("nik,njk->nij", J, J), rtol=1e-5, atol=1e-9)

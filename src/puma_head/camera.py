@@ -3,10 +3,17 @@
 Camera frame (CamPos): origin at the lens's front principal point, Z along the optic axis,
 X right, Y down; the same axes as a ROS optical frame. A point (x, y, z) with z > 0 images at
 
-    x^ = f x / z + cx,     y^ = f s y / z + cy,
+    x^ = f x'' + cx,     y^ = f s y'' + cy,
 
 in pixels with x^ right and y^ down, origin at the image's upper-left corner (PhysPixel shifts
-the centre by (255, 255)). So K = [[f, 0, cx], [0, f s, cy], [0, 0, 1]].
+the centre by (255, 255)). So K = [[f, 0, cx], [0, f s, cy], [0, 0, 1]]. Without distortion
+(x'', y'') = (x', y') = (x / z, y / z), the report's model (§4). With OpenCV's Brown-Conrady
+coefficients (k1, k2, p1, p2, k3), r^2 = x'^2 + y'^2 and
+
+    x'' = x' (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x' y' + p2 (r^2 + 2 x'^2),
+    y'' = y' (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y'^2) + 2 p2 x' y',
+
+exactly as ``cv2.projectPoints`` (tested to 1e-9 px).
 """
 
 from __future__ import annotations
@@ -51,6 +58,8 @@ class Camera:
             distance" of 134 cm (§13.2), at which f and the pixels per degree were measured.
         fstop: §15's ``Ca_Fstop``; ``None`` (the report gives no value). Neither enters the
             pinhole model: they record the lens setting the intrinsics belong to.
+        distortion: (k1, k2, p1, p2, k3), OpenCV's order; default none (the report's model).
+        cx, cy: [px] the principal point, if given instead of ``center``.
     """
 
     def __init__(
@@ -62,7 +71,15 @@ class Camera:
         *,
         focus_distance: float = 1340.0,
         fstop: float | None = None,
+        distortion: Any = (0.0, 0.0, 0.0, 0.0, 0.0),
+        cx: float | None = None,
+        cy: float | None = None,
     ) -> None:
+        if cx is not None or cy is not None:
+            center = (
+                float(center[0]) if cx is None else cx,
+                float(center[1]) if cy is None else cy,
+            )
         vals = as_array([f, s], "f and s", (2,))
         if vals[0] <= 0 or vals[1] <= 0:
             raise BadInput(f"f and s must be positive, got f={f}, s={s}")
@@ -82,9 +99,36 @@ class Camera:
             )
         self.focus_distance = float(extra[0])
         self.fstop = None if fstop is None else float(extra[1])
+        dist = as_array(distortion, "distortion", (5,))
+        if dist.ndim != 1:
+            raise BadInput(f"distortion must be (k1, k2, p1, p2, k3), got shape {dist.shape}")
+        self.distortion = tuple(float(v) for v in dist)
+        self.has_distortion = bool(np.any(dist != 0.0))
 
     def __repr__(self) -> str:
-        return f"Camera(f={self.f}, s={self.s}, center={self.center}, size={self.size})"
+        extra = f", distortion={self.distortion}" if self.has_distortion else ""
+        return f"Camera(f={self.f}, s={self.s}, center={self.center}, size={self.size}{extra})"
+
+    def pinhole(self) -> Camera:
+        """The same camera without its distortion (what :meth:`undistort` maps onto)."""
+        return Camera(
+            self.f,
+            self.s,
+            self.center,
+            self.size,
+            focus_distance=self.focus_distance,
+            fstop=self.fstop,
+        )
+
+    @property
+    def cx(self) -> float:
+        """[px] The principal point's x^."""
+        return self.center[0]
+
+    @property
+    def cy(self) -> float:
+        """[px] The principal point's y^."""
+        return self.center[1]
 
     @property
     def fy(self) -> float:
@@ -121,7 +165,7 @@ class Camera:
                 ``return_mask``).
         """
         p = as_array(points, "points", (3,))
-        if p.ndim == 2 and _kernels.enabled(len(p)):
+        if p.ndim == 2 and not self.has_distortion and _kernels.enabled(len(p)):
             out, valid = _kernels.project(p, self.f, self.fy, *self.center, MIN_DEPTH)
         else:
             out, valid = self._project_numpy(p)
@@ -138,10 +182,82 @@ class Camera:
         valid = z > MIN_DEPTH
         with np.errstate(divide="ignore", invalid="ignore"):
             inv = np.where(valid, 1.0 / np.where(valid, z, 1.0), np.nan)
+        x, y = p[..., 0] * inv, p[..., 1] * inv
+        if self.has_distortion:
+            x, y = self._distort(x, y)
         out = np.empty((*p.shape[:-1], 2))
-        out[..., 0] = self.f * p[..., 0] * inv + self.center[0]
-        out[..., 1] = self.fy * p[..., 1] * inv + self.center[1]
+        out[..., 0] = self.f * x + self.center[0]
+        out[..., 1] = self.fy * y + self.center[1]
         return out, valid
+
+    def _distort(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Brown-Conrady on normalised coordinates (x', y') -> (x'', y'')."""
+        k1, k2, p1, p2, k3 = self.distortion
+        r2 = x * x + y * y
+        radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
+        xy = x * y
+        return (
+            x * radial + 2.0 * p1 * xy + p2 * (r2 + 2.0 * x * x),
+            y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * xy,
+        )
+
+    def _distort_jacobian(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """d(x'', y'')/d(x', y'): (..., 2, 2)."""
+        k1, k2, p1, p2, k3 = self.distortion
+        r2 = x * x + y * y
+        radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
+        dradial = k1 + r2 * (2.0 * k2 + 3.0 * k3 * r2)  # d(radial)/d(r^2)
+        J = np.empty((*np.shape(x), 2, 2))
+        J[..., 0, 0] = radial + 2.0 * x * x * dradial + 2.0 * p1 * y + 6.0 * p2 * x
+        J[..., 0, 1] = 2.0 * x * y * dradial + 2.0 * p1 * x + 2.0 * p2 * y
+        J[..., 1, 0] = 2.0 * x * y * dradial + 2.0 * p1 * x + 2.0 * p2 * y
+        J[..., 1, 1] = radial + 2.0 * y * y * dradial + 6.0 * p1 * y + 2.0 * p2 * x
+        return J
+
+    def undistort(self, pixels: Any, *, iterations: int = 20) -> np.ndarray:
+        """The pixels a distortion-free camera (same f, s, cx, cy) would see: (..., 2) [px].
+
+        Newton's method on the distortion, from the distorted point; it converges to ~1e-12 px
+        inside the image for the moderate distortion of real lenses (tested against
+        ``cv2.undistortPoints``).
+
+        Args:
+            pixels: (2,) or (N, 2) [px], as the camera recorded them.
+            iterations: Newton steps (each is a few vectorised operations).
+
+        Raises:
+            BadInput: the inversion did not converge (a distortion too strong for the pixel).
+        """
+        px = as_array(pixels, "pixels", (2,))
+        if not self.has_distortion:
+            return px.copy()
+        xd = (px[..., 0] - self.center[0]) / self.f
+        yd = (px[..., 1] - self.center[1]) / self.fy
+        x, y = xd.copy(), yd.copy()
+        for _ in range(iterations):
+            fx, fy_ = self._distort(x, y)
+            ex, ey = fx - xd, fy_ - yd
+            J = self._distort_jacobian(x, y)
+            det = J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                x = x - (J[..., 1, 1] * ex - J[..., 0, 1] * ey) / det
+                y = y - (-J[..., 1, 0] * ex + J[..., 0, 0] * ey) / det
+        fx, fy_ = self._distort(x, y)
+        err = np.hypot(fx - xd, fy_ - yd) * self.f
+        J = self._distort_jacobian(x, y)
+        # on the lens's own side of its fold the map keeps its orientation (det > 0) and does
+        # not turn the image inside out (trace > 0): near the centre J is the identity
+        det = J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
+        unfolded = (det > 0) & (J[..., 0, 0] + J[..., 1, 1] > 0)
+        if not np.all(np.isfinite(err) & (err < 1e-6) & unfolded):
+            raise BadInput(
+                f"undistort did not converge (residual {float(np.nanmax(err)):.3g} px): the "
+                "distortion folds the image there"
+            )
+        out = np.empty_like(px)
+        out[..., 0] = self.f * x + self.center[0]
+        out[..., 1] = self.fy * y + self.center[1]
+        return out
 
     def rays(self, pixels: Any) -> np.ndarray:
         """Unit viewing directions of pixels, in the camera frame.
@@ -152,7 +268,7 @@ class Camera:
         Returns:
             (3,) or (N, 3): unit vectors with z > 0 (TR 259 §12's u).
         """
-        px = as_array(pixels, "pixels", (2,))
+        px = self.undistort(pixels) if self.has_distortion else as_array(pixels, "pixels", (2,))
         d = np.empty(px.shape[:-1] + (3,))
         d[..., 0] = (px[..., 0] - self.center[0]) / self.f
         d[..., 1] = (px[..., 1] - self.center[1]) / self.fy
@@ -175,12 +291,17 @@ class Camera:
                 np.flatnonzero(p[..., 2] <= MIN_DEPTH),
             )
         x, y, z = p[..., 0], p[..., 1], p[..., 2]
-        J = np.zeros(p.shape[:-1] + (2, 3))
-        J[..., 0, 0] = self.f / z
-        J[..., 0, 2] = -self.f * x / z**2
-        J[..., 1, 1] = self.fy / z
-        J[..., 1, 2] = -self.fy * y / z**2
-        return J
+        # d(x', y')/d(point), then the distortion, then the focal lengths
+        N = np.zeros(p.shape[:-1] + (2, 3))
+        N[..., 0, 0] = 1.0 / z
+        N[..., 0, 2] = -x / z**2
+        N[..., 1, 1] = 1.0 / z
+        N[..., 1, 2] = -y / z**2
+        if self.has_distortion:
+            N = self._distort_jacobian(x / z, y / z) @ N
+        N[..., 0, :] *= self.f
+        N[..., 1, :] *= self.fy
+        return N
 
     # ------------------------------------------------------------- pixels and angles
     def angles_from_pixels(self, pixels: Any) -> np.ndarray:

@@ -85,8 +85,9 @@ def _image_jacobians(
         J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL)  # v = (q, head)
         p_c = M.rotation.T @ (p - M.translation * 1000.0)
         dp = -1000.0 * J6[:3] + skew(p_c) @ J6[3:]  # [mm/rad]
-        rows.append(robot.camera.project_jacobian(p_c) @ dp)
-        pixels.append(robot.camera.project(p_c))
+        cam = robot.camera_for(eye)
+        rows.append(cam.project_jacobian(p_c) @ dp)
+        pixels.append(cam.project(p_c))
     return np.vstack(rows), np.array(pixels)
 
 

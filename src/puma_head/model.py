@@ -160,6 +160,8 @@ class Robot:
         self.data = self.model.createData()
         self._q = pin.neutral(self.model)
         self.camera = Camera()
+        #: per-eye cameras (e.g. after calibration); an eye not here uses ``camera``
+        self.eye_cameras: dict[str, Camera] = {}
         self.head_geometry = HeadGeometry.default()
 
     # ----------------------------------------------------------------- TOOL and BASE
@@ -428,6 +430,10 @@ class Robot:
         cam = "cam_" + choice(eye, "eye", EYES)
         return self.relative(cam, "flange", _ZERO6, head)
 
+    def camera_for(self, eye: str) -> Camera:
+        """That eye's :class:`Camera`: ``eye_cameras[eye]`` if set, else the shared ``camera``."""
+        return self.eye_cameras.get(choice(eye, "eye", EYES), self.camera)
+
     def _world_to_cam(self, q: Any, head: Any, eye: str) -> tuple[np.ndarray, np.ndarray]:
         self._need_head("Projection and rays")
         T = self.placement("cam_" + choice(eye, "eye", EYES), q, head)
@@ -451,7 +457,7 @@ class Robot:
         """
         p = as_array(point, "point", (3,))
         R, t = self._world_to_cam(q, head, eye)
-        return self.camera.project((p - t) @ R, return_mask=return_mask)
+        return self.camera_for(eye).project((p - t) @ R, return_mask=return_mask)
 
     def rays(self, pixels: Any, q: Any, head: Any, eye: str) -> tuple[np.ndarray, np.ndarray]:
         """Viewing rays of pixels, in LAB.
@@ -466,7 +472,7 @@ class Robot:
             ``(origin, directions)``: the lens centre (3,) [mm] and unit directions (N, 3).
         """
         R, t = self._world_to_cam(q, head, eye)
-        return t, self.camera.rays(pixels) @ R.T
+        return t, self.camera_for(eye).rays(pixels) @ R.T
 
     def aim(self, point: Any, q: Any, *, return_mask: bool = False) -> Any:
         """Head angles (phi, theta_L, theta_R) [rad] that centre a LAB point in both cameras.

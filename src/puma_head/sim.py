@@ -84,13 +84,19 @@ def _spec(robot: Robot) -> Any:
     spec = mj.MjSpec.from_file(str(urdf))
     w, h = robot.camera.size
     for eye in EYES:
+        cam = robot.camera_for(eye)
+        if cam.has_distortion or cam.size != (w, h):
+            raise BadInput(
+                f"MuJoCo renders a pinhole camera of one size: the {eye} eye's camera has "
+                "lens distortion or another image size (render with Camera.pinhole())"
+            )
         c = spec.body(f"cam_{eye}").add_camera()
         c.name = f"cam_{eye}"
         c.quat = [0.0, 1.0, 0.0, 0.0]  # Rx(180): MuJoCo looks along -Z, Y up
         c.resolution = [w, h]
         c.sensor_size = [w * _SENSOR_M, h * _SENSOR_M]
-        c.focal_pixel = [robot.camera.f, robot.camera.fy]
-        cx, cy = robot.camera.center
+        c.focal_pixel = [cam.f, cam.fy]
+        cx, cy = cam.center
         c.principal_pixel = [w / 2 - 0.5 - cx, h / 2 - 0.5 - cy]
     # the motors: armature (joint side), and a position servo per joint
     for i, name in enumerate(robot.joint_names):

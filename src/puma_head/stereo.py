@@ -114,6 +114,12 @@ def triangulate(
             f"px_left and px_right must have the same length, got {len(pl)} and {len(pr)}"
         )
     cam = camera or Camera()
+    # a lens with distortion: undistort first, then the pinhole equations of §11 and §12
+    undistorted = cam.has_distortion
+    if undistorted:
+        pl_seen, pr_seen = pl, pr
+        pl, pr = cam.undistort(pl), cam.undistort(pr)
+        cam = cam.pinhole()
     CL, CR = _pose(campos_left, "campos_left"), _pose(campos_right, "campos_right")
     T_lr = invert(CL) @ CR  # the right camera in the left camera's frame
     sin2 = np.sin(min_angle) ** 2
@@ -156,6 +162,11 @@ def triangulate(
         xl, yl = _normalised(pl, cam)
         xr0, yr0 = _normalised(pr, cam)
         J = _jacobian(method, X, xl, yl, xr0, yr0, T_lr, cam)  # (N, 3, 4) in the left frame
+        if undistorted:  # chain through d(undistorted)/d(seen) of each eye's pixel
+            D = np.zeros((len(pl), 4, 4))
+            D[:, :2, :2] = _undistort_jacobian(camera, pl_seen)  # type: ignore[arg-type]
+            D[:, 2:, 2:] = _undistort_jacobian(camera, pr_seen)  # type: ignore[arg-type]
+            J = J @ D
         Rl = CL[:3, :3]
         J = np.einsum("ij,njk->nik", Rl, J)
         cov = sigma**2 * np.einsum("nik,njk->nij", J, J)
@@ -165,6 +176,16 @@ def triangulate(
     if on_degenerate == "nan":
         out.append(valid[0] if single else valid)
     return out[0] if len(out) == 1 else tuple(out)
+
+
+def _undistort_jacobian(cam: Camera, seen: np.ndarray) -> np.ndarray:
+    """(N, 2, 2) d(undistorted pixel)/d(seen pixel): the inverse of the distortion's Jacobian."""
+    ideal = cam.undistort(seen)
+    x = (ideal[:, 0] - cam.center[0]) / cam.f
+    y = (ideal[:, 1] - cam.center[1]) / cam.fy
+    S = np.diag([cam.f, cam.fy])
+    Dp = S @ cam._distort_jacobian(x, y) @ np.linalg.inv(S)  # d(seen)/d(ideal), in pixels
+    return np.linalg.inv(Dp)
 
 
 def _transform(T: np.ndarray, X: np.ndarray) -> np.ndarray:
