@@ -6,6 +6,8 @@
 <robot name="puma_head" xmlns:xacro="http://www.ros.org/wiki/xacro">
   <xacro:arg name="arm" default="puma560"/>
   <xacro:arg name="head" default="true"/>
+  <!-- head_config: a head YAML (e.g. from puma_head.calibration); default the package's own -->
+  <xacro:arg name="head_config" default=""/>
   <xacro:include filename="puma.xacro"/>
   <xacro:include filename="rochester_head.xacro"/>
 
@@ -62,7 +64,9 @@
   <link name="flange"><xacro:zero_inertial/></link>
 
   <xacro:if value="$(arg head)">
-    <xacro:rochester_head parent="flange">
+    <xacro:property name="head_yaml" value="$(arg head_config)"/>
+    <xacro:rochester_head parent="flange"
+        config="${xacro.load_yaml(head_yaml) if head_yaml else rochester_head_default_config}">
       <origin xyz="0 0 0" rpy="0 0 0"/>
     </xacro:rochester_head>
   </xacro:if>

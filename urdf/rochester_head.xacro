@@ -62,7 +62,9 @@
     <xacro:property name="body" value="${[v / 1000.0 for v in ph['camera_body_mm']]}"/>
     <xacro:property name="lens_r" value="${ph['lens_radius_mm'] / 1000.0}"/>
     <xacro:property name="lens_l" value="${ph['lens_length_mm'] / 1000.0}"/>
-    <xacro:property name="az" value="${h['az_offset_mm'] / 1000.0}"/>
+    <!-- a calibrated head (puma_head.calibration) may give each eye its own AZ_OFFSET -->
+    <xacro:property name="az"
+                    value="${h.get('az_offset_' + side + '_mm', h['az_offset_mm']) / 1000.0}"/>
     <!-- A10 . A12 (Tr(EYE_X,0,0) . Tr(0,ALT,0)), after the shared altitude. -->
     <joint name="${prefix}yaw_axis_${side}_joint" type="fixed">
       <parent link="${prefix}head_platform"/>

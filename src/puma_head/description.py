@@ -52,13 +52,36 @@ def arm_config(arm: str) -> dict[str, Any]:
     return _load_yaml(choice(arm, "arm", ARMS))
 
 
-def head_config() -> dict[str, Any]:
-    """The parsed ``urdf/config/rochester_head.yaml`` (mm, degrees). Do not mutate it."""
-    return _load_yaml("rochester_head")
+def head_config(path: str | Path | None = None) -> dict[str, Any]:
+    """A head YAML, parsed: the package's own by default, or a calibrated one.
+
+    The default is ``urdf/config/rochester_head.yaml``; ``Calibration.save`` writes the others.
+    Do not mutate it.
+
+    Raises:
+        BadInput: the file is missing or is not a head YAML.
+    """
+    if path is None:
+        return _load_yaml("rochester_head")
+    return _load_head_file(str(Path(path).resolve()))
 
 
 @functools.cache
-def urdf_string(arm: str | None = "puma560", head: bool = True) -> str:
+def _load_head_file(path: str) -> dict[str, Any]:
+    from .exceptions import BadInput
+
+    try:
+        with open(path, encoding="utf-8") as f:
+            cfg = yaml.safe_load(f)
+    except OSError as exc:
+        raise BadInput(f"head_config: cannot read {path}: {exc.strerror}") from None
+    if not isinstance(cfg, dict) or not {"head", "joints", "camera"} <= set(cfg):
+        raise BadInput(f"head_config: {path} is not a head YAML (needs head, joints, camera)")
+    return dict(cfg)
+
+
+@functools.cache
+def urdf_string(arm: str | None = "puma560", head: bool = True, head_config: str = "") -> str:
     """The URDF (SI) of an arm preset with the head, the bare arm, or the head alone.
 
     Runs xacro in-process on the package's own sources, once per preset and process.
@@ -66,6 +89,7 @@ def urdf_string(arm: str | None = "puma560", head: bool = True) -> str:
     Args:
         arm: ``"puma560"``, ``"puma761"``, or None for the head alone (rooted at ``flange``).
         head: False for the bare arm, up to ``flange`` (ignored with ``arm=None``).
+        head_config: a head YAML's path (a calibrated head); "" for the package's own.
     """
     import xacro
 
@@ -74,6 +98,10 @@ def urdf_string(arm: str | None = "puma560", head: bool = True) -> str:
     else:
         choice(arm, "arm", ARMS)
         mappings = {"arm": arm, "head": "true" if head else "false"}
+        if head_config:
+            head_config_path = str(Path(head_config).resolve())
+            _load_head_file(head_config_path)  # a clear error before xacro's
+            mappings["head_config"] = head_config_path
         doc = xacro.process_file(str(urdf_dir() / "puma_head.urdf.xacro"), mappings=mappings)
     # xacro's banner names the source by its absolute path; keep generated files machine-free.
     return str(doc.toprettyxml(indent="  ")).replace(str(urdf_dir()) + "/", "urdf/")

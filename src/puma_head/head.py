@@ -55,6 +55,9 @@ class HeadGeometry:
     az: float
     lower: tuple[float, float, float]
     upper: tuple[float, float, float]
+    #: per-eye AZ_OFFSET [mm] of a calibrated head; None: both are ``az``
+    az_left: float | None = None
+    az_right: float | None = None
 
     @classmethod
     def default(cls) -> HeadGeometry:
@@ -62,9 +65,9 @@ class HeadGeometry:
         return _default_geometry()
 
     @classmethod
-    def from_config(cls) -> HeadGeometry:
-        """Read ``urdf/config/rochester_head.yaml``."""
-        cfg = head_config()
+    def from_config(cls, cfg: dict[str, Any] | None = None) -> HeadGeometry:
+        """Read a head YAML's constants: ``urdf/config/rochester_head.yaml`` by default."""
+        cfg = head_config() if cfg is None else cfg
         h, j = cfg["head"], cfg["joints"]
         names = ("altitude", "azimuth_left", "azimuth_right")
         return cls(
@@ -75,11 +78,18 @@ class HeadGeometry:
             az=float(h["az_offset_mm"]),
             lower=tuple(math.radians(j[n]["lower_deg"]) for n in names),  # type: ignore[arg-type]
             upper=tuple(math.radians(j[n]["upper_deg"]) for n in names),  # type: ignore[arg-type]
+            az_left=float(h["az_offset_left_mm"]) if "az_offset_left_mm" in h else None,
+            az_right=float(h["az_offset_right_mm"]) if "az_offset_right_mm" in h else None,
         )
 
     def eye_x(self, eye: str) -> float:
         """EYE_X [mm]: LEFT_OFFSET or RIGHT_OFFSET."""
         return self.left if choice(eye, "eye", EYES) == "left" else self.right
+
+    def az_for(self, eye: str) -> float:
+        """AZ_OFFSET [mm] of an eye (a calibrated head may have two)."""
+        own = self.az_left if choice(eye, "eye", EYES) == "left" else self.az_right
+        return self.az if own is None else own
 
 
 @functools.cache
@@ -115,9 +125,10 @@ def campos_from_angles(
     T[..., 1, 0], T[..., 1, 1], T[..., 1, 2] = sp * st, cp, -sp * ct
     T[..., 2, 0], T[..., 2, 1], T[..., 2, 2] = -cp * st, sp, cp * ct
     # origin: (EYE_X, NECK, 0) + Rx(phi) (0, ALT, 0) + Rx(phi) Ry(theta) (0, 0, AZ)
-    T[..., 0, 3] = g.eye_x(eye) + g.az * st
-    T[..., 1, 3] = g.neck + g.alt * cp - g.az * sp * ct
-    T[..., 2, 3] = g.alt * sp + g.az * cp * ct
+    az = g.az_for(eye)
+    T[..., 0, 3] = g.eye_x(eye) + az * st
+    T[..., 1, 3] = g.neck + g.alt * cp - az * sp * ct
+    T[..., 2, 3] = g.alt * sp + az * cp * ct
     T[..., 3, 3] = 1.0
     return T
 
@@ -193,7 +204,7 @@ def aim_in_flange(
     # distance from each yaw axis to the point must exceed the nodal offset AZ
     range_l = np.hypot(p[..., 0] - g.left, zr)
     range_r = np.hypot(p[..., 0] - g.right, zr)
-    ok_range = (zr > 0) & (range_l > g.az) & (range_r > g.az)
+    ok_range = (zr > 0) & (range_l > g.az_for("left")) & (range_r > g.az_for("right"))
     lo, hi = np.asarray(g.lower), np.asarray(g.upper)
     ok_lim = np.all((out >= lo - 1e-12) & (out <= hi + 1e-12), axis=-1)
     valid = ok_h & ahead & ok_range & ok_lim
@@ -241,7 +252,11 @@ def aim_one_in_flange(x: float, y: float, z: float, g: HeadGeometry) -> np.ndarr
     phi = math.atan2(-yr, z) + math.asin(g.alt / h)
     zr = z * math.cos(phi) - yr * math.sin(phi)
     xl, xr = x - g.left, x - g.right
-    if not zr > 0.0 or math.hypot(xl, zr) <= g.az or math.hypot(xr, zr) <= g.az:
+    if (
+        not zr > 0.0
+        or math.hypot(xl, zr) <= g.az_for("left")
+        or math.hypot(xr, zr) <= g.az_for("right")
+    ):
         return None
     th_l, th_r = math.atan2(xl, zr), math.atan2(xr, zr)
     lo, hi = g.lower, g.upper

@@ -16,10 +16,19 @@ from . import description, dynamics, gaze, ik
 from ._checks import as_array, check_rigid, choice, invert
 from .camera import Camera
 from .exceptions import BadInput, FrameNotFound, OutsideLimits, Unreachable
+from .frames import REPORT_FRAMES, frame_table
 from .head import EYES, HeadGeometry, aim_in_flange, aim_one_in_flange
 from .val import NULLTOOL, Loc, loc_from_matrix, matrix_from_loc
 
-__all__ = ["ARM_JOINTS", "HEAD_JOINTS", "IKSolution", "Robot", "base_from_val"]
+__all__ = [
+    "ARM_JOINTS",
+    "HEAD_JOINTS",
+    "REPORT_FRAMES",
+    "IKSolution",
+    "Robot",
+    "base_from_val",
+    "frame_table",
+]
 
 #: The arm's joint names, in VAL's order.
 ARM_JOINTS = ("j1", "j2", "j3", "j4", "j5", "j6")
@@ -94,15 +103,21 @@ class Robot:
     """
 
     def __init__(
-        self, arm: str = "puma560", *, head: bool = True, tool: Any = NULLTOOL, base: Any = None
+        self,
+        arm: str = "puma560",
+        *,
+        head: bool = True,
+        tool: Any = NULLTOOL,
+        base: Any = None,
+        head_config: Any = None,
     ) -> None:
         self.arm = choice(arm, "arm", description.ARMS)
         if not isinstance(head, bool):
             raise BadInput(f"head must be True or False, got {head!r}")
         self.has_head = head
         self.config = description.arm_config(arm)
-        self.head_config = description.head_config()
-        self.urdf = description.urdf_string(arm, head)
+        self.head_config = description.head_config(head_config)
+        self.urdf = description.urdf_string(arm, head, str(head_config or ""))
         self.model = pin.buildModelFromXML(self.urdf)
         self._visual_model: pin.GeometryModel | None = None
         self._collision: Any = None
@@ -162,7 +177,45 @@ class Robot:
         self.camera = Camera()
         #: per-eye cameras (e.g. after calibration); an eye not here uses ``camera``
         self.eye_cameras: dict[str, Camera] = {}
-        self.head_geometry = HeadGeometry.default()
+        self.head_geometry = (
+            HeadGeometry.default()
+            if head_config is None
+            else HeadGeometry.from_config(self.head_config)
+        )
+        self.head_zeros = np.zeros(3)
+        if head_config is not None:
+            self._load_calibrated_head()
+
+    @property
+    def head_zeros(self) -> np.ndarray:
+        """(3,) [rad] the head encoders' zeros: a true angle is the reading plus its zero.
+
+        Every head argument of this robot is a reading (``project``, ``placement``, ``aim``'s
+        result, ...). Zero for the report's head; a calibrated head sets them.
+        """
+        return self._head_zeros.copy()
+
+    @head_zeros.setter
+    def head_zeros(self, zeros: Any) -> None:
+        z = as_array(zeros, "head_zeros", (3,))
+        if z.ndim != 1:
+            raise BadInput(f"head_zeros must have shape (3,), got {z.shape}")
+        self._head_zeros = z.copy()
+        self._zeros_set = bool(np.any(z != 0.0))
+
+    def _load_calibrated_head(self) -> None:
+        """Per-eye cameras and encoder zeros from a calibrated head YAML, if it has them."""
+        h = self.head_config["head"]
+        zeros = h.get("encoder_zeros_rad", {})
+        self.head_zeros = np.array([float(zeros.get(n, 0.0)) for n in HEAD_JOINTS])
+        for eye, c in self.head_config.get("cameras", {}).items():
+            self.eye_cameras[eye] = Camera(
+                float(c["f_px"]),
+                float(c["s"]),
+                (float(c["cx_px"]), float(c["cy_px"])),
+                tuple(self.head_config["camera"]["image_size_px"]),
+                distortion=tuple(c.get("distortion", (0.0,) * 5)),
+            )
 
     # ----------------------------------------------------------------- TOOL and BASE
     def _root_frames(self) -> list[tuple[str, int]]:
@@ -239,6 +292,8 @@ class Robot:
             x[:6] = qa
             if self.has_head:
                 x[6:] = ha
+                if self._zeros_set:
+                    x[6:] += self._head_zeros
             else:
                 moved = ha is not HEAD_ZERO and bool(np.any(ha.astype(np.float64) != 0.0))
         except (TypeError, ValueError):
@@ -267,6 +322,8 @@ class Robot:
             if np.any(x[6:] != 0.0):
                 self._need_head("head angles")
             x = x[:6]
+        else:
+            x[6:] += self._head_zeros  # the limits are on the true angles
         bad = (x < self.lower - 1e-12) | (x > self.upper + 1e-12)
         if bad.any():
             parts = [
@@ -508,11 +565,14 @@ class Robot:
                 self.head_geometry,
             )
             if out is not None:
-                return out
+                return out - self._head_zeros if self._zeros_set else out
         p = as_array(point, "point", (3,))
-        return aim_in_flange(
-            (p - T[:3, 3]) @ T[:3, :3], self.head_geometry, return_mask=return_mask
-        )
+        res = aim_in_flange((p - T[:3, 3]) @ T[:3, :3], self.head_geometry, return_mask=return_mask)
+        if not self._zeros_set:
+            return res
+        if return_mask:  # the encoder readings that give these true angles
+            return res[0] - self._head_zeros, res[1]
+        return res - self._head_zeros
 
     # ----------------------------------------------------------------- Jacobians and gaze
     def image_jacobian(self, point: Any, q: Any, head: Any, eye: str) -> np.ndarray:
@@ -625,49 +685,3 @@ class Robot:
             gm = pin.buildGeomFromUrdfString(self.model, self.urdf, pin.GeometryType.VISUAL)
             self._visual_model = gm
         return self._visual_model
-
-
-def _axis_name(v: np.ndarray) -> str:
-    """Name a unit vector by the LAB axis it lies along, e.g. '+X', '-Z', else its numbers."""
-    i = int(np.argmax(np.abs(v)))
-    if abs(abs(v[i]) - 1.0) < 1e-9:
-        return ("+" if v[i] > 0 else "-") + "XYZ"[i]
-    return "(" + ", ".join(f"{c:+.3f}" for c in v) + ")"
-
-
-def frame_table(placements: dict[str, np.ndarray], names: Any = None) -> str:
-    """A text table of frames: origin [mm] and the LAB direction of each axis.
-
-    Args:
-        placements: ``{name: (4, 4) [mm]}``, e.g. from :meth:`Robot.placements`.
-        names: the rows to show, in order; default all.
-    """
-    rows: list[tuple[str, ...]] = [
-        ("frame", "x [mm]", "y [mm]", "z [mm]", "X axis", "Y axis", "Z axis")
-    ]
-    for n in names if names is not None else placements:
-        T = placements[n]
-        rows.append((n, *(f"{c:.2f}" for c in T[:3, 3]), *(_axis_name(T[:3, k]) for k in range(3))))
-    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
-    lines = [
-        "  ".join(
-            c.ljust(w) if i == 0 or i > 3 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths))
-        ).rstrip()
-        for r in rows
-    ]
-    lines.insert(1, "-" * len(lines[0]))
-    return "\n".join(lines)
-
-
-#: The report's frames, in chain order (TR 259 §5 Table 1), for tables and demos.
-REPORT_FRAMES = (
-    "lab",
-    "t6",
-    "nulltool",
-    "tool",
-    "flange",
-    "cam_axis_left",
-    "cam_axis_right",
-    "cam_left",
-    "cam_right",
-)
