@@ -5,6 +5,7 @@ Lengths are in millimetres and angles in radians, except the VAL records :class:
 ``docs/conventions.md``.
 """
 
+from .calibration import calibrate
 from .camera import Camera
 from .description import load, yourdfpy_model
 from .exceptions import PumaHeadError
@@ -33,6 +34,7 @@ __all__ = [
     "Rig",
     "Robot",
     "base_from_val",
+    "calibrate",
     "flange_from_loc",
     "load",
     "loc_from_matrix",

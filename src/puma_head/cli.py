@@ -37,6 +37,7 @@ EXAMPLES = {
     "demo": "puma-head demo --out out",
     "dynamics": "puma-head dynamics --arm puma560 --joints 0 -45 45 0 30 0 --rates 10 0 0 0 0 0",
     "mjcf": "puma-head mjcf --arm puma761 --out out/robot.xml",
+    "calibrate": "puma-head calibrate out/obs.csv --simulate --arm puma761 --out out/head.yaml",
     "render": "puma-head render --arm puma761 --joints 10 -35 75 0 35 0 --point 850 1600 250 "
     "--out out/stereo.png",
 }
@@ -360,16 +361,21 @@ def _cmd_urdf(a: argparse.Namespace) -> Any:
         jobs = [(f"{a.arm}.urdf", a.arm, False)]
     else:
         jobs = [(f"{a.arm}_head.urdf", a.arm, True)]
+    hc = a.head_config or ""
+    if hc and (a.all or a.head_only or a.no_head):
+        raise CliError(
+            "--head-config goes with one arm and its head, not --all/--head-only/--no-head"
+        )
     if a.out == "-":
         if len(jobs) != 1:
             raise CliError("--all writes several files: give --out FOLDER")
-        sys.stdout.write(description.urdf_string(jobs[0][1], jobs[0][2]))
+        sys.stdout.write(description.urdf_string(jobs[0][1], jobs[0][2], hc))
         return None
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for name, arm, head in jobs:
-        (out / name).write_text(description.urdf_string(arm, head), encoding="utf-8")
+        (out / name).write_text(description.urdf_string(arm, head, hc), encoding="utf-8")
         written.append(str(out / name))
         if a.all:  # the SRDF beside it: disabled pairs by sampling (collision.SRDF_SAMPLES)
             from .collision import srdf_string
@@ -439,6 +445,62 @@ def _cmd_dynamics(a: argparse.Namespace) -> Any:
     return "\n".join(lines)
 
 
+def _cmd_calibrate(a: argparse.Namespace) -> Any:
+    import warnings
+
+    from . import calibration as cb
+
+    if a.simulate:  # a lab whose head is off the report: a few mm, half a degree, ~1 %
+        xs, ys = np.meshgrid(np.linspace(-200, 200, 6), np.linspace(-150, 150, 5))
+        grid = np.column_stack([xs.ravel() + 700, ys.ravel() + 1500, np.full(xs.size, -100.0)])
+        truth = {"NECK_OFFSET": -152.0, "ALT_OFFSET": -66.8, "altitude_zero": math.radians(0.5),
+                 "f_left": 990.3, "k1_left": -0.08}  # fmt: skip
+        Path(a.observations).parent.mkdir(parents=True, exist_ok=True)
+        cb.simulate(truth, cb.plan(a.arm, grid, 30, seed=1), grid, 0.3, arm=a.arm).to_csv(
+            a.observations
+        )
+    obs = cb.Observations.from_csv(a.observations)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", cb.CalibrationWarning)
+        cal = cb.calibrate(obs, arm=a.arm, fixed=dict(_pairs(a.fix)) if a.fix else None)
+    out = cal.save(a.out) if a.out else None
+    notes = [f"warning: {w.message}" for w in caught]
+    if a.json:
+        return {
+            "params": cal.params,
+            "std": cal.std,
+            "rms_px": cal.rms_px,
+            "rms_before_px": cal.rms_before_px,
+            "outliers": cal.outliers,
+            "warnings": notes,
+            "written": str(out) if out else None,
+        }
+    report = cb.defaults()
+    lines = [f"{'parameter':<20}{'value':>14}{'std':>12}{'default':>14}"]
+    for n in cb.PARAMETERS:
+        lines.append(f"{n:<20}{cal.params[n]:>14.6g}{cal.std[n]:>12.3g}{report[n]:>14.6g}")
+    lines += [
+        f"RMS |d pixel|: {cal.rms_before_px:.3f} px before, {cal.rms_px:.3f} px after "
+        f"({len(obs)} observations, {len(cal.outliers)} outliers set aside, "
+        f"{cal.iterations} evaluations, {cal.seconds:.2f} s)",
+        *notes,
+    ]
+    if out:
+        lines.append(f"wrote {out}")
+    return "\n".join(lines)
+
+
+def _pairs(values: list[str]) -> list[tuple[str, float]]:
+    out = []
+    for v in values:
+        name, _, num = v.partition("=")
+        try:
+            out.append((name, float(num)))
+        except ValueError:
+            raise CliError(f"--fix takes NAME=VALUE, got {v!r}") from None
+    return out
+
+
 def _cmd_mjcf(a: argparse.Namespace) -> Any:
     from . import sim
 
@@ -497,6 +559,7 @@ COMMANDS = {
     "demo": _cmd_demo,
     "dynamics": _cmd_dynamics,
     "mjcf": _cmd_mjcf,
+    "calibrate": _cmd_calibrate,
     "render": _cmd_render,
 }
 
@@ -619,6 +682,7 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--all", action="store_true", help="every preset and the head alone")
     sp.add_argument("--head-only", action="store_true", help="the head alone, rooted at flange")
     sp.add_argument("--no-head", action="store_true", help="the bare arm, up to flange")
+    sp.add_argument("--head-config", help="a calibrated head YAML (puma-head calibrate --out)")
 
     sp = add("view", "show the robot in a browser (meshcat), or write a static page")
     joints(sp, required=False)
@@ -634,6 +698,20 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--acc", nargs="+", metavar="A", help="joint accelerations [deg/s^2]")
     sp.add_argument("--no-head", action="store_true", help="the bare arm: six joints")
     sp.add_argument("--no-friction", action="store_true", help="leave friction out")
+
+    sp = add(
+        "calibrate",
+        "calibrate the head from observations (CSV): intrinsics, offsets, zeros",
+        "puma761",
+    )
+    sp.add_argument("observations", help="a CSV as calibration.Observations.to_csv writes it")
+    sp.add_argument("--out", help="write the calibrated head YAML here")
+    sp.add_argument("--fix", nargs="+", metavar="NAME=VALUE", help="hold parameters fixed")
+    sp.add_argument(
+        "--simulate",
+        action="store_true",
+        help="first write simulated observations (a lab off the report) to the CSV path",
+    )
 
     sp = add(
         "mjcf", "write the MuJoCo model (MJCF): robot, cameras, actuators, floor, table", "puma761"

@@ -1,0 +1,223 @@
+"""Calibrating the head on its arm: simulated labs, recovered parameters, honest errors."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import puma_head as ph
+from puma_head import calibration as cb
+from puma_head.exceptions import BadInput
+
+SIGMA = 0.3  # [px]
+#: A lab whose head is off the report by a few mm, half a degree and about 1 %.
+TRUTH = {
+    "NECK_OFFSET": -152.0,
+    "LEFT_OFFSET": -10.9,
+    "ALT_OFFSET": -66.8,
+    "AZ_OFFSET_left": 36.0,
+    "altitude_zero": np.radians(0.5),
+    "azimuth_right_zero": np.radians(-0.4),
+    "f_left": 990.3,
+    "s_right": 1.30,
+    "k1_left": -0.08,
+    "cy_right": 258.0,
+}
+
+
+def target() -> np.ndarray:
+    """A 6 x 5 dot grid, 80 mm pitch, on a table 1.5 m ahead and 100 mm below the shoulder."""
+    xs, ys = np.meshgrid(np.linspace(-200, 200, 6), np.linspace(-150, 150, 5))
+    return np.column_stack([xs.ravel() + 700, ys.ravel() + 1500, np.full(xs.size, -100.0)])
+
+
+@pytest.fixture(scope="module")
+def poses():
+    return cb.plan("puma761", target(), 30, seed=1)
+
+
+@pytest.fixture(scope="module")
+def obs(poses):
+    return cb.simulate(TRUTH, poses, target(), SIGMA, seed=2)
+
+
+@pytest.fixture(scope="module")
+def cal(obs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cb.CalibrationWarning)
+        return cb.calibrate(obs)
+
+
+def _truth(name: str) -> float:
+    return TRUTH.get(name, cb.defaults(ph.Robot("puma761"))[name])
+
+
+def test_the_jacobian_is_the_models_derivative(obs) -> None:
+    robot = ph.Robot("puma761")
+    sub = obs.subset(np.arange(0, len(obs), 7))
+    m = cb._Model(sub, cb._flange_points(robot, sub))
+    x = np.array([{**cb.defaults(robot), **TRUTH}[n] for n in cb.PARAMETERS])
+    _, J = m.pixels_and_jacobian(x)
+    for i, name in enumerate(cb.PARAMETERS):
+        h = 1e-6 * max(1.0, abs(x[i]))
+        e = np.zeros_like(x)
+        e[i] = h
+        fd = (m.pixels_and_jacobian(x + e, False)[0] - m.pixels_and_jacobian(x - e, False)[0]) / (
+            2 * h
+        )
+        np.testing.assert_allclose(J[:, i], fd.ravel(), rtol=1e-5, atol=1e-6, err_msg=name)
+
+
+def test_a_lab_off_the_report_is_recovered(cal, obs, poses) -> None:
+    for name in cb.PARAMETERS:
+        z = (cal.params[name] - _truth(name)) / cal.std[name]
+        assert abs(z) < 4.0, (name, cal.params[name], _truth(name), cal.std[name])
+    assert cal.rms_px == pytest.approx(SIGMA * np.sqrt(2), rel=0.1)  # |d pixel| ~ sigma sqrt 2
+    assert cal.rms_before_px > 20 * cal.rms_px  # the report's constants: far off
+    assert len(cal.outliers) == 0
+    # held out: new noise, new target points between the old ones
+    held = cb.simulate(TRUTH, poses, target() + [40.0, 40.0, 0.0], SIGMA, seed=9)
+    robot = cal.robot(Path("out") / "test_calibrated.yaml")
+    px = np.array(
+        [
+            robot.project(held.point[k], held.q[k], held.head[k], held.eye[k])
+            for k in range(len(held))
+        ]
+    )
+    per_coordinate = np.sqrt(np.mean((px - held.pixel) ** 2))
+    assert per_coordinate <= 1.2 * SIGMA
+
+
+def test_the_std_is_the_scatter_over_repeats(poses) -> None:
+    """50 seeded repeats: the predicted std against the scatter of the estimates.
+
+    The sample std of 50 draws has a relative standard error of 1 / sqrt(98) = 10 %: so the
+    median ratio over the parameters is held to 20 %, and each one to 45 % (4.5 standard
+    errors), which a wrong covariance (a missing residual scale, a wrong dof) breaks.
+    """
+    few = poses[:12]
+    estimates, stds = [], []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cb.CalibrationWarning)
+        for seed in range(50):
+            c = cb.calibrate(cb.simulate(TRUTH, few, target(), SIGMA, seed=100 + seed))
+            estimates.append([c.params[n] for n in cb.PARAMETERS])
+            stds.append([c.std[n] for n in cb.PARAMETERS])
+    ratio = np.std(estimates, axis=0, ddof=1) / np.mean(stds, axis=0)
+    assert abs(np.median(ratio) - 1.0) < 0.2, ratio
+    assert np.all(np.abs(ratio - 1.0) < 0.45), dict(zip(cb.PARAMETERS, ratio.round(2)))
+
+
+def test_fixed_parameters_stay_and_one_eye_leaves_the_other(obs) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cb.CalibrationWarning)
+        c = cb.calibrate(obs, fixed={"NECK_OFFSET": -150.0, "k2_left": 0.0, "k2_right": 0.0})
+        left = cb.calibrate(obs, estimate=[f"{p}_left" for p in cb._EYE_PARAMS])
+    assert c.params["NECK_OFFSET"] == -150.0 and c.std["NECK_OFFSET"] == 0.0
+    assert "NECK_OFFSET" not in c.estimated
+    report = cb.defaults(ph.Robot("puma761"))
+    for p in cb._EYE_PARAMS:
+        assert left.params[f"{p}_right"] == report[f"{p}_right"]
+    assert left.params["f_left"] != report["f_left"]
+    with pytest.raises(BadInput, match="unknown parameter"):
+        cb.calibrate(obs, estimate=["focal"])
+
+
+def test_degenerate_data_warns_naming_the_inseparable_parameters(poses) -> None:
+    one = cb.simulate(TRUTH, poses[:1], target(), SIGMA, seed=3)  # one pose, one depth
+    with pytest.warns(cb.CalibrationWarning, match=r"cannot separate these parameters") as w:
+        cb.calibrate(one)
+    text = str(w[0].message)
+    assert "not constrained at all" in text or "~" in text
+    assert "azimuth_left_zero" in text or "cx_left" in text  # the classic pair, named
+
+
+def test_outliers_are_set_aside_and_reported(obs) -> None:
+    bad = obs.subset(np.arange(len(obs)))
+    rng = np.random.default_rng(5)
+    rows = rng.choice(len(bad), 20, replace=False)
+    bad.pixel[rows] += rng.choice([-1, 1], (20, 2)) * 40.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cb.CalibrationWarning)
+        c = cb.calibrate(bad)
+    assert set(rows) <= set(c.outliers.tolist())
+    assert len(c.outliers) <= 25
+    for name in ("NECK_OFFSET", "f_left", "altitude_zero"):
+        assert abs(c.params[name] - _truth(name)) < 4 * c.std[name]
+
+
+def test_save_load_reproduces_the_calibrated_robot(cal, obs, tmp_path: Path) -> None:
+    path = cal.save(tmp_path / "head.yaml")
+    loaded = ph.Robot("puma761", head_config=path)
+    direct = cal.robot(tmp_path / "again.yaml")
+    for k in range(0, len(obs), 53):
+        a = loaded.project(obs.point[k], obs.q[k], obs.head[k], obs.eye[k])
+        b = direct.project(obs.point[k], obs.q[k], obs.head[k], obs.eye[k])
+        np.testing.assert_array_equal(a, b)
+    # aim returns readings: the calibrated robot centres a point with its own readings
+    q = obs.q[0]
+    T = loaded.placement("flange", q)
+    p = T[:3, :3] @ np.array([60.0, -150.0, 1400.0]) + T[:3, 3]
+    h = loaded.aim(p, q)
+    for eye in ("left", "right"):
+        c = loaded.camera_for(eye)
+        np.testing.assert_allclose(
+            loaded.project(p, q, h, eye), c.project([0.0, 0.0, 1.0]), atol=1e-6
+        )
+    np.testing.assert_allclose(loaded.head_zeros, [cal.params[n] for n in cb._ZEROS])
+
+
+def test_observations_round_trip_through_csv(obs, tmp_path: Path) -> None:
+    f = tmp_path / "obs.csv"
+    obs.to_csv(f)
+    back = cb.Observations.from_csv(f)
+    for name in ("q", "head", "point", "pixel"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(obs, name))
+    assert back.eye.tolist() == obs.eye.tolist()
+    f.write_text("1,2,3\n", encoding="utf-8")
+    with pytest.raises(BadInput, match=r"obs.csv:1: 3 fields, expected 15"):
+        cb.Observations.from_csv(f)
+    with pytest.raises(BadInput, match="eye must be 'left' or 'right'"):
+        cb.Observations(obs.q[:1], obs.head[:1], ["middle"], obs.point[:1], obs.pixel[:1])
+    with pytest.raises(BadInput, match="must all have N rows"):
+        cb.Observations(obs.q[:2], obs.head[:1], ["left"], obs.point[:1], obs.pixel[:1])
+
+
+def test_the_cli_calibrates_and_the_urdf_takes_the_head(obs, tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    csv_path = tmp_path / "obs.csv"
+    obs.to_csv(csv_path)
+    out = tmp_path / "head.yaml"
+    cmd = [sys.executable, "-m", "puma_head.cli"]
+    res = subprocess.run(
+        [*cmd, "calibrate", str(csv_path), "--arm", "puma761", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert res.returncode == 0, res.stderr
+    assert "NECK_OFFSET" in res.stdout and "RMS" in res.stdout and out.is_file()
+    urdf = subprocess.run(
+        [*cmd, "urdf", "--arm", "puma761", "--head-config", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert urdf.returncode == 0, urdf.stderr
+    import pinocchio as pin
+
+    model = pin.buildModelFromXML(urdf.stdout)
+    data = model.createData()
+    robot = ph.Robot("puma761", head_config=out)
+    x = np.zeros(model.nq)
+    pin.framesForwardKinematics(model, data, x)
+    M = data.oMf[model.getFrameId("cam_right")].homogeneous
+    M[:3, 3] *= 1000
+    np.testing.assert_allclose(
+        M, robot.placement("cam_right", np.zeros(6), -robot.head_zeros), atol=1e-9
+    )
