@@ -368,6 +368,24 @@ def main() -> None:
             "(reported)", None)  # fmt: skip
     except Exception as exc:  # no offscreen OpenGL: say so in the table
         row("sim.Scene.render_stereo", f"not run: {type(exc).__name__}", "", "", "(reported)", None)
+    # calibration: 10 000 observations, both eyes, every parameter
+    import warnings as _w
+
+    from puma_head import calibration as cb
+
+    xs, ys = np.meshgrid(np.linspace(-250, 250, 9), np.linspace(-200, 200, 7))
+    grid = np.column_stack([xs.ravel() + 700, ys.ravel() + 1500, np.full(xs.size, -100.0)])
+    cal_obs = cb.simulate({"NECK_OFFSET": -152.0, "f_left": 990.0}, cb.plan("puma761", grid, 100),
+                          grid, 0.3)  # fmt: skip
+    cal_obs = cal_obs.subset(np.arange(min(10_000, len(cal_obs))))
+    with _w.catch_warnings():
+        _w.simplefilter("ignore")
+        t0 = time.perf_counter()
+        cal = cb.calibrate(cal_obs)
+        dt = time.perf_counter() - t0
+    row(f"calibrate, {len(cal_obs):,} observations, all {len(cb.PARAMETERS)} parameters",
+        fmt_t(dt), "", f"{cal.iterations} evaluations, {fmt_t(cal.seconds / cal.iterations)} each",
+        "< 5 s", dt < 5)  # fmt: skip
     # batched aim and project through the chain
     pts_lab = P @ Tf[:3, :3].T + Tf[:3, 3]
     head = robot.aim(point, q)

@@ -25,6 +25,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "08_viewer.py": [str(tmp_path / "scene.html")],
         "09_gravity_and_computed_torque.py": [str(tmp_path / "dynamics.png")],
         "10_render_detect_triangulate.py": [str(tmp_path)],
+        "11_calibrate_head.py": [str(tmp_path)],
     }.get(script.name, [])
     res = subprocess.run(
         [sys.executable, str(script), *args],
@@ -46,6 +47,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
             "stabilisation_seen.png",
             "left_eye.gif",
         ],
+        "11_calibrate_head.py": ["calibrated_head.yaml"],
     }.get(script.name, []):
         assert (tmp_path / name).stat().st_size > 1000
 
