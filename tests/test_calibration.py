@@ -80,7 +80,7 @@ def test_a_lab_off_the_report_is_recovered(cal, obs, poses) -> None:
     assert len(cal.outliers) == 0
     # held out: new noise, new target points between the old ones
     held = cb.simulate(TRUTH, poses, target() + [40.0, 40.0, 0.0], SIGMA, seed=9)
-    robot = cal.robot(Path("out") / "test_calibrated.yaml")
+    robot = cal.robot()
     px = np.array(
         [
             robot.project(held.point[k], held.q[k], held.head[k], held.eye[k])

@@ -526,6 +526,7 @@ def _readme_commands() -> list[str]:
     text = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
     cmds = []
     for block in re.findall(r"```sh\n(.*?)```", text, flags=re.S):
+        block = block.replace("\\\n", " ")  # a command continued on the next line
         for line in block.splitlines():
             line = line.split("  # ")[0].strip()
             if "puma-head" in line:

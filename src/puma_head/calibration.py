@@ -400,11 +400,16 @@ class Calibration:
     def robot(self, path: str | Path | None = None) -> Robot:
         """A :class:`Robot` with the calibrated head and cameras.
 
-        The head YAML is saved to ``path`` (default ``out/calibrated_<arm>.yaml``) and loaded.
+        The head YAML is saved to ``path`` (default: a new temporary folder) and loaded.
         """
+        import tempfile
+
         from .model import Robot
 
-        target = Path(path) if path is not None else Path("out") / f"calibrated_{self.arm}.yaml"
+        if path is None:
+            target = Path(tempfile.mkdtemp(prefix="puma_head_")) / f"calibrated_{self.arm}.yaml"
+        else:
+            target = Path(path)
         target.parent.mkdir(parents=True, exist_ok=True)
         self.save(target)
         return Robot(self.arm, head_config=target)
