@@ -231,17 +231,11 @@ RTB_WORDS = {"l": "LEFTY", "r": "RIGHTY", "u": "ABOVE", "d": "BELOW", "n": "FLIP
 
 @pytest.fixture(scope="module")
 def rtb_puma(robots: dict[str, Robot]):
-    rtb = pytest.importorskip("roboticstoolbox")
-    from spatialmath import SE3
+    """roboticstoolbox's Puma560 with our lengths, base and tool (the map above)."""
+    pytest.importorskip("roboticstoolbox")
+    from ._published_dynamics import rtb_puma
 
-    g = robots["puma560"].geometry
-    p = rtb.models.DH.Puma560()
-    p.links[1].a = g["a2"] / 1000
-    p.links[2].d, p.links[2].a = g["d3"] / 1000, g["a3"] / 1000
-    p.links[3].d = g["d4"] / 1000
-    p.base = SE3(0, 0, -p.links[0].d)
-    p.tool = SE3(0, 0, g["flange"] / 1000)
-    return p
+    return rtb_puma(robots["puma560"].geometry)
 
 
 def test_forward_kinematics_matches_roboticstoolbox(rtb_puma, robots, rng) -> None:
