@@ -181,12 +181,17 @@ def test_the_rig_refuses_a_self_colliding_target(rng) -> None:
     pytest.fail("no head pose that collides was found")
 
 
-def test_in_collision_is_fast_enough_to_call_per_ik_solution(bots, rng) -> None:
-    """Not a timing test: the checker reuses one GeometryData and stops at the first hit."""
+def test_the_srdf_leaves_only_the_pairs_that_can_touch(bots) -> None:
+    """The checker keeps the SRDF's enabled pairs only: a few dozen of the 136 link pairs."""
     r = bots[("puma560", True)]
-    checker = r._checker()
-    n_pairs = len(checker.pairs)
-    assert 10 <= n_pairs < 60  # the SRDF removes most of the 190-odd geometry pairs
+    pairs = {tuple(sorted(p)) for p in r._checker().pairs}
+    root = ET.parse(REPO / "urdf" / "puma560_head.srdf").getroot()
+    disabled = {
+        tuple(sorted((e.get("link1"), e.get("link2")))) for e in root.findall("disable_collisions")
+    }
+    assert not pairs & disabled
+    assert ("link4", "neck") in pairs and ("link1", "link2") not in pairs
+    assert 10 <= len(pairs) < 60
 
 
 # ------------------------------------------------------------------ inertials, PyBullet

@@ -150,17 +150,6 @@ class Robot:
         self._sense_list = self._sense.tolist()
         self._lo_list = self.lower[:6].tolist()
         self._hi_list = self.upper[:6].tolist()
-        g = self.geometry
-        self._ik_args = (
-            g["a2"],
-            g["a3"],
-            g["d3"],
-            g["d4"],
-            g["flange"],
-            self._sense_list,
-            self._lo_list,
-            self._hi_list,
-        )
         if base is not None:
             self.set_base(base)
         self.tool = NULLTOOL
