@@ -22,26 +22,11 @@ import numpy as np
 from puma_head import Robot
 from puma_head import calibration as cb
 
-TRUTH = {
-    "NECK_OFFSET": -152.0,
-    "LEFT_OFFSET": -10.9,
-    "ALT_OFFSET": -66.8,
-    "AZ_OFFSET_left": 36.0,
-    "altitude_zero": np.radians(0.5),
-    "azimuth_right_zero": np.radians(-0.4),
-    "f_left": 990.3,
-    "s_right": 1.30,
-    "k1_left": -0.08,
-    "k1_right": -0.06,
-    "cy_right": 258.0,
-}
+TRUTH, GRID = cb.example_lab()  # a head off the report by a few mm, 0.5 deg and ~1 %
 
 
 def grid(offset=(0.0, 0.0)) -> np.ndarray:
-    xs, ys = np.meshgrid(np.linspace(-200, 200, 6), np.linspace(-150, 150, 5))
-    return np.column_stack(
-        [xs.ravel() + 700 + offset[0], ys.ravel() + 1500 + offset[1], np.full(xs.size, -100.0)]
-    )
+    return GRID + [offset[0], offset[1], 0.0]
 
 
 def stereo_error(robot: Robot, obs: cb.Observations) -> np.ndarray:

@@ -13,25 +13,11 @@ from puma_head import calibration as cb
 from puma_head.exceptions import BadInput
 
 SIGMA = 0.3  # [px]
-#: A lab whose head is off the report by a few mm, half a degree and about 1 %.
-TRUTH = {
-    "NECK_OFFSET": -152.0,
-    "LEFT_OFFSET": -10.9,
-    "ALT_OFFSET": -66.8,
-    "AZ_OFFSET_left": 36.0,
-    "altitude_zero": np.radians(0.5),
-    "azimuth_right_zero": np.radians(-0.4),
-    "f_left": 990.3,
-    "s_right": 1.30,
-    "k1_left": -0.08,
-    "cy_right": 258.0,
-}
+TRUTH, _GRID = cb.example_lab()  # a head off the report by a few mm, 0.5 deg and ~1 %
 
 
 def target() -> np.ndarray:
-    """A 6 x 5 dot grid, 80 mm pitch, on a table 1.5 m ahead and 100 mm below the shoulder."""
-    xs, ys = np.meshgrid(np.linspace(-200, 200, 6), np.linspace(-150, 150, 5))
-    return np.column_stack([xs.ravel() + 700, ys.ravel() + 1500, np.full(xs.size, -100.0)])
+    return _GRID.copy()
 
 
 @pytest.fixture(scope="module")

@@ -33,19 +33,20 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ._checks import as_array
-from .camera import Camera
 from .exceptions import BadInput, PumaHeadError
 
 if TYPE_CHECKING:
     from .model import Robot
 
 __all__ = [
+    "OUTLIER_FACTOR",
     "PARAMETERS",
     "Calibration",
     "CalibrationWarning",
     "Observations",
     "calibrate",
     "defaults",
+    "example_lab",
     "plan",
     "simulate",
 ]
@@ -65,6 +66,10 @@ PARAMETERS = (
     tuple(f"{p}_{e}" for e in ("left", "right") for p in _EYE_PARAMS) + _HEAD_PARAMS + _ZEROS
 )
 _EYES = ("left", "right")
+#: An observation is an outlier when |d pixel| exceeds this many times the median |d pixel|.
+#: For Gaussian pixel noise |d pixel| is Rayleigh, with median 1.18 sigma: 5 medians is
+#: 5.9 sigma, which an honest observation passes with odds of 1e-8.
+OUTLIER_FACTOR = 5.0
 
 
 class CalibrationWarning(UserWarning):
@@ -147,6 +152,34 @@ class Observations:
             raise BadInput(f"{path}: no observations")
         a = np.array([r[0] for r in rows])
         return cls(a[:, :6], a[:, 6:9], np.array([r[1] for r in rows]), a[:, 9:12], a[:, 12:14])
+
+
+def example_lab() -> tuple[dict[str, float], np.ndarray]:
+    """A lab whose head is off the report's constants, and a target to calibrate it with.
+
+    The head is off by a few mm, half a degree and about 1 %, behind lenses with some barrel
+    distortion; the target is a 6 x 5 dot grid (80 mm pitch) on a table 1.5 m ahead and 100 mm
+    below the shoulder. Used by ``puma-head calibrate --simulate``, example 11 and the tests.
+
+    Returns:
+        ``(truth, target_points)``: parameter values, and (30, 3) [mm] in LAB.
+    """
+    truth = {
+        "NECK_OFFSET": -152.0,
+        "LEFT_OFFSET": -10.9,
+        "ALT_OFFSET": -66.8,
+        "AZ_OFFSET_left": 36.0,
+        "altitude_zero": math.radians(0.5),
+        "azimuth_right_zero": math.radians(-0.4),
+        "f_left": 990.3,
+        "s_right": 1.30,
+        "k1_left": -0.08,
+        "k1_right": -0.06,
+        "cy_right": 258.0,
+    }
+    xs, ys = np.meshgrid(np.linspace(-200, 200, 6), np.linspace(-150, 150, 5))
+    grid = np.column_stack([xs.ravel() + 700, ys.ravel() + 1500, np.full(xs.size, -100.0)])
+    return truth, grid
 
 
 def defaults(robot: Robot | None = None) -> dict[str, float]:
@@ -330,8 +363,8 @@ class Calibration:
             coordinate it tends to sigma sqrt 2).
         rms_before_px: the same with the starting (report's) values.
         residuals: (N, 2) [px] observed minus modelled pixel.
-        outliers: indices of observations the robust loss set aside (|d pixel| > 5 x the
-            inliers' RMS).
+        outliers: indices of observations set aside after the robust fit: |d pixel| more than
+            :data:`OUTLIER_FACTOR` times the median |d pixel|.
         arm: the arm preset.
         iterations: the solver's function evaluations, and ``seconds`` its time.
     """
@@ -496,9 +529,7 @@ def calibrate(
     x = full(res.x)
     r = fun(res.x).reshape(-1, 2)
     dist = np.hypot(r[:, 0], r[:, 1])
-    rms_all = math.sqrt(float(np.mean(dist**2)))
-    inlier = dist <= 5.0 * max(float(np.median(dist)) * 1.4826 * 1.2, 1e-12) + 1e-9
-    inlier &= dist <= 5.0 * max(rms_all, 1e-12)
+    inlier = dist <= OUTLIER_FACTOR * float(np.median(dist))
     J = jac(res.x)
     rows = np.repeat(inlier, 2)
     Ji, ri = J[rows], r.ravel()[rows]
@@ -666,14 +697,4 @@ def simulate(
         np.array([r[2] for r in rows]),
         np.array([r[3] for r in rows]),
         pix,
-    )
-
-
-def _camera_of(params: dict[str, float], eye: str) -> Camera:
-    p = params
-    return Camera(
-        p[f"f_{eye}"],
-        p[f"s_{eye}"],
-        (p[f"cx_{eye}"], p[f"cy_{eye}"]),
-        distortion=(p[f"k1_{eye}"], p[f"k2_{eye}"], p[f"p1_{eye}"], p[f"p2_{eye}"], 0.0),
     )

@@ -450,11 +450,8 @@ def _cmd_calibrate(a: argparse.Namespace) -> Any:
 
     from . import calibration as cb
 
-    if a.simulate:  # a lab whose head is off the report: a few mm, half a degree, ~1 %
-        xs, ys = np.meshgrid(np.linspace(-200, 200, 6), np.linspace(-150, 150, 5))
-        grid = np.column_stack([xs.ravel() + 700, ys.ravel() + 1500, np.full(xs.size, -100.0)])
-        truth = {"NECK_OFFSET": -152.0, "ALT_OFFSET": -66.8, "altitude_zero": math.radians(0.5),
-                 "f_left": 990.3, "k1_left": -0.08}  # fmt: skip
+    if a.simulate:  # calibration.example_lab: a head off the report by mm, 0.5 deg, ~1 %
+        truth, grid = cb.example_lab()
         Path(a.observations).parent.mkdir(parents=True, exist_ok=True)
         cb.simulate(truth, cb.plan(a.arm, grid, 30, seed=1), grid, 0.3, arm=a.arm).to_csv(
             a.observations
