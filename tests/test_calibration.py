@@ -156,6 +156,29 @@ def test_save_load_reproduces_the_calibrated_robot(cal, obs, tmp_path: Path) -> 
     np.testing.assert_allclose(loaded.head_zeros, [cal.params[n] for n in cb._ZEROS])
 
 
+def test_a_head_yaml_saved_again_to_the_same_path_is_read_again(cal, obs, tmp_path: Path) -> None:
+    """The head-YAML caches key on the file's bytes: no stale head from an earlier save."""
+    from puma_head import description
+
+    path = cal.save(tmp_path / "head.yaml")
+    k = 7
+    calibrated = ph.Robot("puma761", head_config=path).project(
+        obs.point[k], obs.q[k], obs.head[k], obs.eye[k]
+    )
+    path.write_bytes((description.urdf_dir() / "config" / "rochester_head.yaml").read_bytes())
+    again = ph.Robot("puma761", head_config=path).project(
+        obs.point[k], obs.q[k], obs.head[k], obs.eye[k]
+    )
+    nominal = ph.Robot("puma761").project(obs.point[k], obs.q[k], obs.head[k], obs.eye[k])
+    np.testing.assert_array_equal(again, nominal)
+    assert np.abs(calibrated - nominal).max() > 1.0  # [px] the two heads really differ
+    path.write_text("head: 1\n", encoding="utf-8")
+    with pytest.raises(BadInput, match="is not a head YAML"):
+        ph.Robot("puma761", head_config=path)
+    with pytest.raises(BadInput, match="head_config: cannot read .*missing.yaml"):
+        ph.Robot("puma761", head_config=tmp_path / "missing.yaml")
+
+
 def test_observations_round_trip_through_csv(obs, tmp_path: Path) -> None:
     f = tmp_path / "obs.csv"
     obs.to_csv(f)

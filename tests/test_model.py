@@ -74,13 +74,13 @@ def test_a_wrong_sign_in_the_yaml_turns_the_facts_red(tmp_path: Path, monkeypatc
     cfg = copy / "config" / "puma560.yaml"
     text = cfg.read_text()
     cfg.write_text(text.replace("j2: {axis: y, sense: 1,", "j2: {axis: y, sense: -1,"))
-    for fn in (description.urdf_dir, description._load_yaml, description.urdf_string):
+    for fn in (description.urdf_dir, description._load_yaml, description._urdf_string):
         fn.cache_clear()
     monkeypatch.setattr(description, "urdf_dir", lambda: copy)
     try:
         assert ready_error(Robot("puma560")) > 100.0
     finally:
-        for fn in (description._load_yaml, description.urdf_string):
+        for fn in (description._load_yaml, description._urdf_string):
             fn.cache_clear()
 
 

@@ -8,6 +8,7 @@ constant has a single source.
 from __future__ import annotations
 
 import functools
+import hashlib
 from pathlib import Path
 from typing import Any
 
@@ -63,11 +64,27 @@ def head_config(path: str | Path | None = None) -> dict[str, Any]:
     """
     if path is None:
         return _load_yaml("rochester_head")
-    return _load_head_file(str(Path(path).resolve()))
+    return _load_head_file(*_stamp(path))
+
+
+def _stamp(path: str | Path) -> tuple[str, str]:
+    """A file's (absolute path, SHA-1 of its bytes): a cache key that a rewrite changes.
+
+    A calibration saved again to the same path, however soon, gets a new stamp, so the
+    caches below reload it instead of serving the old head.
+    """
+    from .exceptions import BadInput
+
+    p = Path(path).resolve()
+    try:
+        data = p.read_bytes()
+    except OSError as exc:
+        raise BadInput(f"head_config: cannot read {p}: {exc.strerror}") from None
+    return str(p), hashlib.sha1(data).hexdigest()
 
 
 @functools.cache
-def _load_head_file(path: str) -> dict[str, Any]:
+def _load_head_file(path: str, _digest: str) -> dict[str, Any]:
     from .exceptions import BadInput
 
     try:
@@ -80,17 +97,25 @@ def _load_head_file(path: str) -> dict[str, Any]:
     return dict(cfg)
 
 
-@functools.cache
 def urdf_string(arm: str | None = "puma560", head: bool = True, head_config: str = "") -> str:
     """The URDF (SI) of an arm preset with the head, the bare arm, or the head alone.
 
-    Runs xacro in-process on the package's own sources, once per preset and process.
+    Runs xacro in-process on the package's own sources, once per preset (and head YAML, as it
+    is on disk) and process.
 
     Args:
         arm: ``"puma560"``, ``"puma761"``, or None for the head alone (rooted at ``flange``).
         head: False for the bare arm, up to ``flange`` (ignored with ``arm=None``).
         head_config: a head YAML's path (a calibrated head); "" for the package's own.
     """
+    stamp = _stamp(head_config) if head_config else ("", "")
+    if head_config:
+        _load_head_file(*stamp)  # a clear error before xacro's
+    return _urdf_string(arm, head, *stamp)
+
+
+@functools.cache
+def _urdf_string(arm: str | None, head: bool, head_config: str, _digest: str) -> str:
     import xacro
 
     if arm is None:
@@ -99,9 +124,7 @@ def urdf_string(arm: str | None = "puma560", head: bool = True, head_config: str
         choice(arm, "arm", ARMS)
         mappings = {"arm": arm, "head": "true" if head else "false"}
         if head_config:
-            head_config_path = str(Path(head_config).resolve())
-            _load_head_file(head_config_path)  # a clear error before xacro's
-            mappings["head_config"] = head_config_path
+            mappings["head_config"] = head_config
         doc = xacro.process_file(str(urdf_dir() / "puma_head.urdf.xacro"), mappings=mappings)
     # xacro's banner names the source by its absolute path; keep generated files machine-free.
     return str(doc.toprettyxml(indent="  ")).replace(str(urdf_dir()) + "/", "urdf/")
