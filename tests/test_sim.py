@@ -143,6 +143,26 @@ def test_mujoco_bodies_are_pinocchios_placements(robot, scene, rng) -> None:
     assert set(robot.joint_names) <= names and m.nu == 9
 
 
+def test_a_calibrated_head_is_the_head_mujoco_moves(tmp_path, rng) -> None:
+    """The scene is built from the robot's own URDF and its encoder zeros, not the preset's."""
+    from puma_head import description
+
+    text = (description.urdf_dir() / "config" / "rochester_head.yaml").read_text()
+    path = tmp_path / "head.yaml"
+    path.write_text(text.replace("neck_offset_mm: -149.2", "neck_offset_mm: -155.0"))
+    robot = Robot("puma761", head_config=path)
+    robot.head_zeros = [0.01, -0.02, 0.015]
+    s = sim.Scene(robot)
+    m = s.mj_model
+    for _ in range(5):
+        q, head = random_q(robot, rng), 0.5 * random_head(robot, rng)
+        s.set_state(q, head)
+        d = s.mj_data()
+        for name, T in robot.placements(q, head).items():
+            np.testing.assert_allclose(d.xpos[m.body(name).id], T[:3, 3] / 1000.0, atol=1e-9)
+            np.testing.assert_allclose(d.xmat[m.body(name).id].reshape(3, 3), T[:3, :3], atol=1e-9)
+
+
 def test_scene_bad_input(robot) -> None:
     from puma_head.exceptions import BadInput, OutsideLimits
 

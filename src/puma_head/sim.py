@@ -80,8 +80,7 @@ def _mujoco() -> Any:
 def _spec(robot: Robot) -> Any:
     """The MjSpec of a robot with cameras, actuators, floor, table and light (no objects)."""
     mj = _mujoco()
-    urdf = description.urdf_dir() / f"{robot.arm}_head.urdf"
-    spec = mj.MjSpec.from_file(str(urdf))
+    spec = mj.MjSpec.from_string(robot.urdf)  # this robot's own head (a calibrated one too)
     w, h = robot.camera.size
     for eye in EYES:
         cam = robot.camera_for(eye)
@@ -186,7 +185,11 @@ class Scene:
 
     # ---------------------------------------------------------------- state and objects
     def set_state(self, q: Any, head: Any = (0.0, 0.0, 0.0)) -> None:
-        """Arm joints ``q`` (6,) and head angles ``head`` (3,) [rad], within the limits."""
+        """Arm joints ``q`` (6,) and head readings ``head`` (3,) [rad], within the limits.
+
+        The readings are the encoders' (as ``Robot.placements`` takes them): MuJoCo's joints
+        get the true angles, reading plus ``robot.head_zeros``.
+        """
         self.robot.check_limits(q, head)
         self._q = np.array(q, dtype=float)
         self._head = np.array(head, dtype=float)
@@ -310,7 +313,7 @@ class Scene:
         mj = _mujoco()
         m = self.mj_model
         adr = [m.joint(n).qposadr[0] for n in self.robot.joint_names]
-        self._data.qpos[adr] = np.concatenate([self._q, self._head])
+        self._data.qpos[adr] = np.concatenate([self._q, self._head + self.robot.head_zeros])
         mj.mj_forward(m, self._data)
         return self._data
 
