@@ -10,7 +10,7 @@ import pytest
 
 import puma_head as ph
 from puma_head import calibration as cb
-from puma_head.exceptions import BadInput
+from puma_head.exceptions import BadInput, BehindCamera
 
 SIGMA = 0.3  # [px]
 TRUTH, _GRID = cb.example_lab()  # a head off the report by a few mm, 0.5 deg and ~1 %
@@ -112,6 +112,29 @@ def test_fixed_parameters_stay_and_one_eye_leaves_the_other(obs) -> None:
         cb.calibrate(obs, estimate=["focal"])
 
 
+def test_calibration_bad_input(obs, poses) -> None:
+    with pytest.raises(BadInput, match="obs must be an Observations"):
+        cb.calibrate({"q": obs.q})
+    with pytest.raises(BadInput, match="nothing to estimate"):
+        cb.calibrate(obs, estimate=[])
+    with pytest.raises(BadInput, match="nothing to estimate"):
+        cb.calibrate(obs, estimate=["f_left"], fixed={"f_left": 980.0})
+    # a point behind the camera that saw it (a wrong row): named, not fitted around; the
+    # solver's clamped depth would otherwise wreck the whole fit (measured: 2500 evaluations)
+    bad = obs.subset(np.arange(len(obs)))
+    robot = ph.Robot("puma761")
+    T = robot.placement(f"cam_{bad.eye[3]}", bad.q[3], bad.head[3])
+    bad.point[3] = T[:3, 3] - 500.0 * T[:3, 2]
+    with pytest.raises(BehindCamera, match=r"observation\(s\) 3: the point is behind") as e:
+        cb.calibrate(bad)
+    assert e.value.indices == [3]
+    # a target no pose can see: 6 m behind the robot, or too far for any pose
+    with pytest.raises(ph.exceptions.PumaHeadError, match="no target point is in view"):
+        cb.simulate(TRUTH, poses[:3], target() + [0.0, -6000.0, 0.0])
+    with pytest.raises(ph.exceptions.PumaHeadError, match="found only 0 poses that see"):
+        cb.plan("puma761", target() + [0.0, 20000.0, 0.0], 2)
+
+
 def test_degenerate_data_warns_naming_the_inseparable_parameters(poses) -> None:
     one = cb.simulate(TRUTH, poses[:1], target(), SIGMA, seed=3)  # one pose, one depth
     with pytest.warns(cb.CalibrationWarning, match=r"cannot separate these parameters") as w:
@@ -188,6 +211,12 @@ def test_observations_round_trip_through_csv(obs, tmp_path: Path) -> None:
     assert back.eye.tolist() == obs.eye.tolist()
     f.write_text("1,2,3\n", encoding="utf-8")
     with pytest.raises(BadInput, match=r"obs.csv:1: 3 fields, expected 15"):
+        cb.Observations.from_csv(f)
+    f.write_text(",".join(["1"] * 9 + ["left"] + ["x"] * 5) + "\n", encoding="utf-8")
+    with pytest.raises(BadInput, match=r"obs.csv:1: not a row of numbers"):
+        cb.Observations.from_csv(f)
+    f.write_text(",".join(cb.Observations._COLUMNS) + "\n\n", encoding="utf-8")
+    with pytest.raises(BadInput, match=r"obs.csv: no observations"):
         cb.Observations.from_csv(f)
     with pytest.raises(BadInput, match="eye must be 'left' or 'right'"):
         cb.Observations(obs.q[:1], obs.head[:1], ["middle"], obs.point[:1], obs.pixel[:1])

@@ -32,8 +32,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._checks import as_array
-from .exceptions import BadInput, PumaHeadError
+from ._checks import as_array, indices_text
+from .exceptions import BadInput, BehindCamera, PumaHeadError
 
 if TYPE_CHECKING:
     from .model import Robot
@@ -133,7 +133,12 @@ class Observations:
 
     @classmethod
     def from_csv(cls, path: str | Path) -> Observations:
-        """Read what :meth:`to_csv` writes; a row that is not one names its line."""
+        """Read what :meth:`to_csv` writes; a row that is not one names its line.
+
+        Raises:
+            BadInput: a row of the wrong length or not numbers, or no rows at all.
+            FileNotFoundError: no file at ``path`` (as ``open`` raises it).
+        """
         rows = []
         with open(path, newline="", encoding="utf-8-sig") as f:
             for lineno, row in enumerate(csv.reader(f), 1):
@@ -263,7 +268,11 @@ class _Model:
         z = pc[:, 2]
         if np.any(z <= 1.0):
             if strict:
-                raise PumaHeadError("a calibration point is behind its camera at these parameters")
+                raise BehindCamera(
+                    f"observation(s) {indices_text(z <= 1.0)}: the point is behind its camera "
+                    "at these parameters (a wrong row? drop it with Observations.subset)",
+                    np.flatnonzero(z <= 1.0),
+                )
             z = np.maximum(z, 1.0)
         xn, yn = pc[:, 0] / z, pc[:, 1] / z
         r2 = xn * xn + yn * yn
@@ -482,6 +491,11 @@ def calibrate(
     Returns:
         The :class:`Calibration`.
 
+    Raises:
+        BadInput: not Observations, an unknown parameter, or nothing to estimate.
+        BehindCamera: observations whose point is behind its camera at the starting values
+            (``indices`` names them): no robust loss recovers from such a row.
+
     Warns:
         CalibrationWarning: parameters the data cannot separate, named.
     """
@@ -522,7 +536,7 @@ def calibrate(
     def jac(xe: np.ndarray) -> np.ndarray:
         return model.pixels_and_jacobian(full(xe), True, False)[1][:, cols]
 
-    before = fun(x0[cols]).reshape(-1, 2)
+    before = model.pixels_and_jacobian(x0, jac=False)[0] - obs.pixel  # strict: behind a lens
     t0 = time.perf_counter()
     res = least_squares(fun, x0[cols], jac=jac, loss=loss, f_scale=f_scale, x_scale="jac")
     seconds = time.perf_counter() - t0
@@ -682,9 +696,10 @@ def simulate(
             model = _Model(obs, _flange_points(robot, obs))
             try:
                 px, _ = model.pixels_and_jacobian(x, jac=False)
-            except PumaHeadError:
+            except BehindCamera:  # an eye that sees none of it: no rows
                 continue
-            inside = np.all((px > 5) & (px < 507), axis=1)
+            size = np.array(robot.camera_for(eye).size)
+            inside = np.all((px > 5) & (px < size - 5), axis=1)
             for k in np.flatnonzero(inside):
                 rows.append((q, h, eye, pts[k], px[k]))
     if not rows:
