@@ -94,6 +94,9 @@ def test_bad_input() -> None:
         Camera(f=-1.0)
     with pytest.raises(BadInput, match=r"within \(-90, 90\) deg"):
         CAM.pixels_from_angles([2.0, 0.0])
+    with pytest.raises(BehindCamera, match="project_jacobian needs z > ") as e:
+        CAM.project_jacobian([[0.0, 0.0, 100.0], [1.0, 2.0, 0.0], [0.0, 0.0, -5.0]])
+    assert e.value.indices == [1, 2]
 
 
 def test_projection_jacobian_matches_finite_differences(rng: np.random.Generator) -> None:

@@ -203,6 +203,19 @@ def test_urdf_to_stdout_and_folder(tmp_path: Path) -> None:
             r"rows must be xL, yL, xR, yR \[px\], got 3 numbers",
         ),
         (["urdf", "--all"], None, "--all writes several files: give --out FOLDER"),
+        (
+            ["urdf", "--all", "--head-config", "head.yaml", "--out", "x"],
+            None,
+            "--head-config goes with one arm and its head, not --all",
+        ),
+        (["urdf", "--head-config", "no-such.yaml"], None, "head_config: cannot read .*no-such"),
+        (["loc", "--input", "-"], '[1, "a", 3]\n', r"stdin:1: not a JSON row of numbers"),
+        (
+            ["calibrate", "no-such.csv", "--fix", "f_left:990"],
+            None,
+            "--fix takes NAME=VALUE, got 'f_left:990'",
+        ),
+        (["calibrate", "no-such.csv"], None, "No such file or directory: no-such.csv"),
     ],
 )
 def test_bad_input_is_one_line_and_nonzero(args, stdin, match: str) -> None:

@@ -167,6 +167,8 @@ def test_ik_bad_input(robot: Robot) -> None:
         robot.ik(np.zeros(5))
     with pytest.raises(BadInput, match="loc must be finite"):
         robot.ik((np.nan, 0, 0, 0, 0, 0))
+    with pytest.raises(BadInput, match="loc must be six numbers, got \\('a', 0, 0, 0, 0, 0\\)"):
+        robot.ik(("a", 0, 0, 0, 0, 0))
     with pytest.raises(BadInput, match=r"near must have shape \(6,\)"):
         robot.ik(robot.loc(np.zeros(6)), near=np.zeros(3))
 

@@ -193,3 +193,14 @@ def test_no_file_io_or_xacro_after_construction(
 def test_unknown_arm_is_bad_input() -> None:
     with pytest.raises(BadInput, match="arm must be one of 'puma560', 'puma761', got 'puma600'"):
         Robot("puma600")
+
+
+def test_head_zeros_are_checked() -> None:
+    r = Robot("puma761")
+    with pytest.raises(BadInput, match=r"head_zeros must have shape \(3,\) or .*got \(2,\)"):
+        r.head_zeros = [0.1, 0.2]
+    with pytest.raises(BadInput, match=r"head_zeros must have shape \(3,\), got \(2, 3\)"):
+        r.head_zeros = np.zeros((2, 3))
+    with pytest.raises(BadInput, match="head_zeros must be finite"):
+        r.head_zeros = [0.1, np.nan, 0.0]
+    np.testing.assert_array_equal(r.head_zeros, np.zeros(3))  # a refused value leaves them

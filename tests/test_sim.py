@@ -177,6 +177,15 @@ def test_scene_bad_input(robot) -> None:
         s.render("middle")
     with pytest.raises(BadInput, match="a Scene renders the head's cameras"):
         sim.Scene(Robot("puma761", head=False))
+    with pytest.raises(BadInput, match=r"centre_mm must have shape \(3,\), got \(2, 3\)"):
+        s.add_sphere(np.zeros((2, 3)), 5)
+    with pytest.raises(BadInput, match="rows and cols must be >= 1, got 0 and 5"):
+        s.add_dot_grid(np.eye(4), rows=0)
+    with pytest.raises(BadInput, match=r"image must be \(H, W, 3\), got \(4, 4\)"):
+        sim.detect_blobs(np.zeros((4, 4)), (255, 0, 0))
+    img = np.zeros((8, 8, 3), np.uint8)
+    with pytest.raises(BadInput, match="cannot write /no-such-folder/pair.png"):
+        sim.side_by_side([img, img], [(4, 4), (4, 4)], "/no-such-folder/pair.png")
 
 
 def test_the_mjcf_loads_as_the_same_model(tmp_path) -> None:

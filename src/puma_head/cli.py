@@ -450,6 +450,7 @@ def _cmd_calibrate(a: argparse.Namespace) -> Any:
 
     from . import calibration as cb
 
+    fixed = dict(_pairs(a.fix)) if a.fix else None  # a typo is refused before any work
     if a.simulate:  # calibration.example_lab: a head off the report by mm, 0.5 deg, ~1 %
         truth, grid = cb.example_lab()
         Path(a.observations).parent.mkdir(parents=True, exist_ok=True)
@@ -459,7 +460,7 @@ def _cmd_calibrate(a: argparse.Namespace) -> Any:
     obs = cb.Observations.from_csv(a.observations)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", cb.CalibrationWarning)
-        cal = cb.calibrate(obs, arm=a.arm, fixed=dict(_pairs(a.fix)) if a.fix else None)
+        cal = cb.calibrate(obs, arm=a.arm, fixed=fixed)
     out = cal.save(a.out) if a.out else None
     notes = [f"warning: {w.message}" for w in caught]
     if a.json:
