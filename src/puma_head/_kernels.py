@@ -219,11 +219,134 @@ def _kernels() -> dict[str, Callable[..., Any]]:
             for k in range(3):
                 X[i, k] = CL[k, 0] * x0 + CL[k, 1] * x1 + CL[k, 2] * x2 + CL[k, 3]
 
+    @njit
+    def ik(
+        T: np.ndarray,
+        geo: np.ndarray,
+        snaps: np.ndarray,
+        sense: np.ndarray,
+        low: np.ndarray,
+        high: np.ndarray,
+        span6: bool,
+        q: np.ndarray,
+        valid: np.ndarray,
+        config: np.ndarray,
+    ) -> None:  # pragma: no cover - jit
+        # ik.solve pose by pose, into fixed slots (ik.solve_batch's layout)
+        a2, a3, d3, d4, fl = geo[0], geo[1], geo[2], geo[3], geo[4]
+        # SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, LIMIT_TOL, ABOVE_TIE
+        shoulder_snap, reach_tol, elbow_snap, wrist_sin, eps = (
+            snaps[0],
+            snaps[1],
+            snaps[2],
+            snaps[3],
+            snaps[4],
+        )
+        tau = 2.0 * np.pi
+        inv_tau = 1.0 / tau
+        rep = 2 if span6 else 1
+        L2 = a3 * a3 + d4 * d4
+        w = np.empty(6)
+        for i in prange(T.shape[0]):
+            w = np.empty(6)
+            for k in range(q.shape[1]):
+                valid[i, k] = False
+                config[i, k] = 0
+                for j in range(6):
+                    q[i, k, j] = np.nan
+            r00, r01, r02, tx = T[i, 0, 0], T[i, 0, 1], T[i, 0, 2], T[i, 0, 3]
+            r10, r11, r12, ty = T[i, 1, 0], T[i, 1, 1], T[i, 1, 2], T[i, 1, 3]
+            r20, r21, r22, tz = T[i, 2, 0], T[i, 2, 1], T[i, 2, 2], T[i, 2, 3]
+            px, py, pz = tx - fl * r02, ty - fl * r12, tz - fl * r22
+            r2 = px * px + py * py
+            delta, snap = r2 - d3 * d3, 2.0 * abs(d3) * shoulder_snap
+            if delta < -snap:
+                continue
+            X = np.sqrt(delta) if delta > snap else 0.0
+            base = np.arctan2(py, px)
+            for ia in range(2):
+                arm = 1.0 if ia == 0 else -1.0
+                u = arm * X
+                rho = np.hypot(u, pz)
+                K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
+                if rho < 1e-12 or abs(K) > rho + reach_tol:
+                    continue
+                q1 = base - np.arctan2(d3, u)
+                gamma = np.arctan2(pz, u)
+                c = max(-1.0, min(1.0, K / rho))
+                n_elbows = 2
+                if c >= 1.0 - elbow_snap:
+                    acos_k, n_elbows = 0.0, 1
+                elif c <= elbow_snap - 1.0:
+                    acos_k, n_elbows = np.pi, 1
+                else:
+                    acos_k = np.arccos(c)
+                c1, s1 = np.cos(q1), np.sin(q1)
+                m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
+                m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
+                for ie in range(n_elbows):
+                    elbow = 1.0 if ie == 0 else -1.0
+                    q2 = -gamma + elbow * acos_k
+                    c2, s2 = np.cos(q2), np.sin(q2)
+                    du, dw = u - a2 * c2, pz + a2 * s2
+                    beta = np.arctan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
+                    below = not ((abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > snaps[5])
+                    cb, sb = np.cos(beta), np.sin(beta)
+                    w02 = cb * m02 - sb * r22
+                    w12 = m12
+                    w22 = sb * m02 + cb * r22
+                    s5 = np.hypot(w02, w12)
+                    n_wrists = 2
+                    if s5 < wrist_sin:
+                        n_wrists = 1
+                        w00, w10 = cb * m00 - sb * r20, m10
+                        if w22 > 0:
+                            q4, q5, q6 = 0.0, 0.0, np.arctan2(w10, w00)
+                        else:
+                            q4, q5, q6 = 0.0, np.pi, -np.arctan2(-w10, -w00)
+                    else:
+                        w20, w21 = sb * m00 + cb * r20, sb * m01 + cb * r21
+                        q4 = np.arctan2(w12, w02)
+                        q5 = np.arctan2(s5, w22)
+                        q6 = np.arctan2(w21, -w20)
+                    for iw in range(n_wrists):
+                        w[0], w[1], w[2] = q1, q2, beta - q2
+                        if iw == 0:
+                            w[3], w[4], w[5] = q4, q5, q6
+                        else:
+                            w[3], w[4], w[5] = q4 + np.pi, -q5, q6 + np.pi
+                        ok = True
+                        for j in range(6):
+                            v = w[j] * sense[j]
+                            v -= tau * np.floor((v - low[j] + eps) * inv_tau)
+                            if v > high[j]:
+                                if v > high[j] + eps:
+                                    ok = False
+                                v = high[j]
+                            elif v < low[j]:
+                                v = low[j]
+                            w[j] = v
+                        if not ok:
+                            continue
+                        slot = (4 * ia + 2 * ie + iw) * rep
+                        code = (1 if ia == 1 else 0) + (2 if below else 0) + (4 if w[4] < 0 else 0)
+                        for j in range(6):
+                            q[i, slot, j] = w[j]
+                        valid[i, slot] = True
+                        config[i, slot] = code
+                        if span6 and w[5] + tau <= high[5] + eps:
+                            for j in range(5):
+                                q[i, slot + 1, j] = w[j]
+                            q[i, slot + 1, 5] = min(w[5] + tau, high[5])
+                            valid[i, slot + 1] = True
+                            config[i, slot + 1] = code
+
     return {
         "matrix_from_loc": matrix_from_loc,
         "loc_from_matrix": loc_from_matrix,
         "project": project,
         "triangulate": triangulate,
+        "ik": ik,
     }
 
 
@@ -285,3 +408,32 @@ def triangulate(
         beh,
     )
     return X, par, beh
+
+
+def ik(
+    T: np.ndarray,
+    geo: tuple[float, ...],
+    snaps: tuple[float, ...],
+    sense: Any,
+    low: Any,
+    high: Any,
+    span6: bool,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(N, 4, 4) T6 poses -> (q (N, K, 6), valid, config): the compiled ``ik.solve_batch``."""
+    n, k = T.shape[0], 16 if span6 else 8
+    q = np.empty((n, k, 6))
+    valid = np.empty((n, k), dtype=np.bool_)
+    config = np.empty((n, k), dtype=np.uint8)
+    _compile("ik")(
+        np.ascontiguousarray(T),
+        np.asarray(geo, dtype=np.float64),
+        np.asarray(snaps, dtype=np.float64),
+        np.asarray(sense, dtype=np.float64),
+        np.asarray(low, dtype=np.float64),
+        np.asarray(high, dtype=np.float64),
+        span6,
+        q,
+        valid,
+        config,
+    )
+    return q, valid, config

@@ -20,7 +20,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._checks import as_array, check_rigid, invert
+from . import _kernels
+from ._checks import as_array, blocks, check_rigid, invert
 from .exceptions import BadInput
 from .val import NULLTOOL, matrix_from_loc
 
@@ -28,13 +29,20 @@ if TYPE_CHECKING:
     from .model import Robot
 
 __all__ = [
+    "ABOVE_TIE_MM2",
+    "CONFIG_NAMES",
     "ELBOW_SNAP",
     "LIMIT_TOL",
     "REACH_TOL_MM",
     "SHOULDER_SNAP_MM",
     "WRIST_SINGULAR_SIN",
+    "branches",
+    "config_words",
+    "fit_turns",
     "loc_matrix",
+    "robot_batch",
     "solve",
+    "solve_batch",
 ]
 
 #: Below this |sin J5| the wrist is singular: only J4 + J6 (or J4 - J6) is determined.
@@ -59,6 +67,11 @@ REACH_TOL_MM = 1e-9
 #: singularity: acos would turn rounding into ~1e-8 rad, so the angle is set to 0 (or pi).
 #: The pose then moves by ~1e-12 mm.
 ELBOW_SNAP = 1e-14
+#: [mm^2] The elbow this close to the shoulder-wrist line (a cross product of the upper arm and
+#: the wrist centre, ~1e-9 rad of elbow) is on it, and called BELOW. A tie that is decided by
+#: rounding would make ``solve`` and ``solve_batch`` (libm's and numpy's sin differ in the last
+#: bit) name the same solution differently.
+ABOVE_TIE_MM2 = 1e-6
 _TWO_PI = 2.0 * math.pi
 _PI = math.pi
 
@@ -194,7 +207,8 @@ def solve(
             if j2 is None or j3 is None:
                 continue
             # VAL's ABOVE: the elbow above the shoulder-wrist line, seen with the wrist in front
-            above = "ABOVE" if (abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > 0.0 else "BELOW"
+            side = abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)
+            above = "ABOVE" if side > ABOVE_TIE_MM2 else "BELOW"
             cb, sb = cos(beta), sin(beta)
             # W = Ry(beta)^T (R1^T R) = Rz(q4) Ry(q5) Rz(q6)
             w02 = cb * m02 - sb * r22
@@ -335,3 +349,261 @@ def _t6_target(robot: Robot, loc: Any, tool: Any) -> Any:
     M = np.eye(4)
     M[:3] = np.asarray(T_lab_tool)[:3]
     return (robot._base_inv @ M @ invert(T_t6_tool)).tolist()
+
+
+# ---------------------------------------------------------------------------- many poses
+#: Bits of a configuration code (:func:`solve_batch`): set = RIGHTY, BELOW, FLIP.
+RIGHTY_BIT, BELOW_BIT, FLIP_BIT = 1, 2, 4
+#: The words of each configuration code 0..7, as :func:`solve` spells them.
+CONFIG_NAMES = tuple(
+    f"{'RIGHTY' if c & RIGHTY_BIT else 'LEFTY'} {'BELOW' if c & BELOW_BIT else 'ABOVE'} "
+    f"{'FLIP' if c & FLIP_BIT else 'NOFLIP'}"
+    for c in range(8)
+)
+
+
+def config_words(codes: Any) -> np.ndarray:
+    """VAL's configuration words of configuration codes (any shape of ints 0..7), as strings."""
+    return np.asarray(CONFIG_NAMES)[np.asarray(codes, dtype=np.intp)]
+
+
+def branches(
+    T: np.ndarray,
+    a2: float,
+    a3: float,
+    d3: float,
+    d4: float,
+    flange: float,
+    sense: Sequence[float] = (1.0,) * 6,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The eight geometric solutions of each T6 pose, before any limit or turn is applied.
+
+    The same arithmetic as :func:`solve`, element-wise over the batch: branch
+    ``b = 4 * (RIGHTY) + 2 * (elbow down) + (flipped wrist)``, in :func:`solve`'s order. At the
+    wrist singularity J4 = 0 and only the first wrist exists; at the stretched or folded elbow
+    only the first elbow.
+
+    Args:
+        T: (N, 3 or 4, 4) T6 in the arm's base frame [mm].
+        a2: shoulder to elbow [mm].
+        a3: the forearm offset [mm].
+        d3: the shoulder offset [mm].
+        d4: elbow to wrist centre [mm].
+        flange: wrist centre to T6 [mm].
+        sense: each joint's sign.
+
+    Returns:
+        ``(q, exists, below)``: (N, 8, 6) [rad] in each joint's own sense, not yet shifted by
+        turns (each angle in about [-2 pi, 2 pi]); (N, 8) whether the branch exists; (N, 8)
+        VAL's BELOW.
+    """
+    n = T.shape[0]
+    r00, r01, r02, tx = T[:, 0, 0], T[:, 0, 1], T[:, 0, 2], T[:, 0, 3]
+    r10, r11, r12, ty = T[:, 1, 0], T[:, 1, 1], T[:, 1, 2], T[:, 1, 3]
+    r20, r21, r22, tz = T[:, 2, 0], T[:, 2, 1], T[:, 2, 2], T[:, 2, 3]
+    px, py, pz = tx - flange * r02, ty - flange * r12, tz - flange * r22
+    r2 = px * px + py * py
+    delta, snap = r2 - d3 * d3, 2.0 * abs(d3) * SHOULDER_SNAP_MM
+    inside = delta < -snap
+    X = np.where(delta > snap, np.sqrt(np.maximum(delta, 0.0)), 0.0)
+    L2 = a3 * a3 + d4 * d4
+    base = np.arctan2(py, px)
+    q = np.empty((n, 8, 6))
+    exists = np.zeros((n, 8), dtype=bool)
+    below = np.zeros((n, 8), dtype=bool)
+    sn = np.asarray(sense, dtype=np.float64)
+    for ia, arm in enumerate((1.0, -1.0)):
+        u = arm * X
+        rho = np.hypot(u, pz)
+        K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
+        ok = ~inside & (rho >= 1e-12) & (np.abs(K) <= rho + REACH_TOL_MM)
+        q1 = base - np.arctan2(d3, u)
+        gamma = np.arctan2(pz, u)
+        c = np.clip(K / np.where(rho > 0.0, rho, 1.0), -1.0, 1.0)
+        stretched, folded = c >= 1.0 - ELBOW_SNAP, c <= ELBOW_SNAP - 1.0
+        acos_k = np.where(stretched, 0.0, np.where(folded, _PI, np.arccos(c)))
+        two_elbows = ~(stretched | folded)
+        c1, s1 = np.cos(q1), np.sin(q1)
+        m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
+        m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
+        for ie, elbow in enumerate((1.0, -1.0)):
+            q2 = -gamma + elbow * acos_k
+            c2, s2 = np.cos(q2), np.sin(q2)
+            du, dw = u - a2 * c2, pz + a2 * s2
+            beta = np.arctan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
+            is_below = ~((np.abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > ABOVE_TIE_MM2)
+            cb, sb = np.cos(beta), np.sin(beta)
+            w02 = cb * m02 - sb * r22
+            w12 = m12
+            w22 = sb * m02 + cb * r22
+            s5 = np.hypot(w02, w12)
+            singular = s5 < WRIST_SINGULAR_SIN
+            w00, w10 = cb * m00 - sb * r20, m10
+            w20, w21 = sb * m00 + cb * r20, sb * m01 + cb * r21
+            q4 = np.where(singular, 0.0, np.arctan2(w12, w02))
+            q5 = np.where(singular, np.where(w22 > 0, 0.0, _PI), np.arctan2(s5, w22))
+            q6 = np.where(
+                singular,
+                np.where(w22 > 0, np.arctan2(w10, w00), -np.arctan2(-w10, -w00)),
+                np.arctan2(w21, -w20),
+            )
+            branch_ok = ok if ie == 0 else ok & two_elbows
+            for iw in range(2):
+                b = 4 * ia + 2 * ie + iw
+                qb = q[:, b]
+                qb[:, 0], qb[:, 1], qb[:, 2] = q1, q2, beta - q2
+                if iw == 0:
+                    qb[:, 3], qb[:, 4], qb[:, 5] = q4, q5, q6
+                    exists[:, b] = branch_ok
+                else:  # the flipped wrist: (q4 + pi, -q5, q6 + pi)
+                    qb[:, 3], qb[:, 4], qb[:, 5] = q4 + _PI, -q5, q6 + _PI
+                    exists[:, b] = branch_ok & ~singular
+                qb *= sn
+                below[:, b] = is_below
+    return q, exists, below
+
+
+def fit_turns(
+    q: np.ndarray,
+    exists: np.ndarray,
+    lo: Sequence[float] = (-math.inf,) * 6,
+    hi: Sequence[float] = (math.inf,) * 6,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Shift each joint by whole turns into [lo, hi], as :func:`solve` does, slot by slot.
+
+    Args:
+        q: (N, 8, 6) [rad] from :func:`branches`.
+        exists: (N, 8) from :func:`branches`.
+        lo: (6,) [rad] the lower joint limits.
+        hi: (6,) [rad] the upper joint limits.
+
+    Returns:
+        ``(q, valid)``: (N, K, 6) [rad] and (N, K), where K = 16 if J6 spans more than a turn
+        (slot ``2 b`` is branch b, slot ``2 b + 1`` the same a turn of J6 later), else K = 8.
+        A slot that is not valid holds NaN.
+    """
+    tau, eps = _TWO_PI, LIMIT_TOL
+    low = np.array([v if math.isfinite(v) else -_PI for v in lo])
+    high = np.asarray(hi, dtype=np.float64)
+    w = q - tau * np.floor((q - low + eps) * (1.0 / tau))
+    over, under = w > high, w < low
+    valid = exists & ~np.any(over & (w > high + eps), axis=-1)
+    w = np.where(over, high, np.where(under, low, w))
+    span6 = math.isfinite(lo[5] + hi[5]) and hi[5] - lo[5] >= tau - eps
+    if not span6:
+        return np.where(valid[..., None], w, np.nan), valid
+    n = q.shape[0]
+    out = np.full((n, 8, 2, 6), np.nan)
+    ok = np.empty((n, 8, 2), dtype=bool)
+    ok[:, :, 0] = valid
+    out[:, :, 0] = np.where(valid[..., None], w, np.nan)
+    j6 = w[..., 5]
+    ok[:, :, 1] = valid & (j6 + tau <= high[5] + eps)
+    out[:, :, 1, :5] = np.where(ok[:, :, 1, None], w[..., :5], np.nan)
+    out[:, :, 1, 5] = np.where(ok[:, :, 1], np.minimum(j6 + tau, high[5]), np.nan)
+    return out.reshape(n, 16, 6), ok.reshape(n, 16)
+
+
+def solve_batch(
+    T: np.ndarray,
+    a2: float,
+    a3: float,
+    d3: float,
+    d4: float,
+    flange: float,
+    sense: Sequence[float] = (1.0,) * 6,
+    lo: Sequence[float] = (-math.inf,) * 6,
+    hi: Sequence[float] = (math.inf,) * 6,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every in-limit solution of N T6 poses: :func:`solve` element-wise, in its order.
+
+    Worked in cache-sized blocks (a loop over N / 16384 blocks, none over poses).
+
+    Args:
+        T: (N, 3 or 4, 4) T6 in the arm's base frame [mm].
+        a2: shoulder to elbow [mm].
+        a3: the forearm offset [mm].
+        d3: the shoulder offset [mm].
+        d4: elbow to wrist centre [mm].
+        flange: wrist centre to T6 [mm].
+        sense: each joint's sign.
+        lo: (6,) [rad] the lower joint limits.
+        hi: (6,) [rad] the upper joint limits.
+
+    Returns:
+        ``(q, valid, config)``: (N, K, 6) [rad] (NaN where not valid), (N, K) bool, and
+        (N, K) uint8 configuration codes (:data:`CONFIG_NAMES`; 0 where not valid). The
+        valid slots of a row, in slot order, are :func:`solve`'s solutions in its order, with
+        J4 = 0 at the wrist singularity.
+    """
+    n = T.shape[0]
+    span6 = math.isfinite(lo[5] + hi[5]) and hi[5] - lo[5] >= _TWO_PI - LIMIT_TOL
+    if _kernels.enabled(n):
+        low = [v if math.isfinite(v) else -_PI for v in lo]
+        snaps = (
+            SHOULDER_SNAP_MM,
+            REACH_TOL_MM,
+            ELBOW_SNAP,
+            WRIST_SINGULAR_SIN,
+            LIMIT_TOL,
+            ABOVE_TIE_MM2,
+        )
+        return _kernels.ik(T, (a2, a3, d3, d4, flange), snaps, sense, low, hi, span6)
+    k = 16 if span6 else 8
+    q = np.empty((n, k, 6))
+    valid = np.empty((n, k), dtype=bool)
+    config = np.empty((n, k), dtype=np.uint8)
+    rep = 2 if span6 else 1
+    righty = np.repeat(np.arange(8) >= 4, rep)
+    for s in blocks(n):
+        raw, exists, below = branches(T[s], a2, a3, d3, d4, flange, sense)
+        q[s], valid[s] = fit_turns(raw, exists, lo, hi)
+        code = np.where(np.repeat(below, rep, axis=1), BELOW_BIT, 0) + np.where(
+            righty, RIGHTY_BIT, 0
+        )
+        flip = q[s][..., 4] < 0  # NaN (not valid) compares False
+        config[s] = np.where(valid[s], code + np.where(flip, FLIP_BIT, 0), 0)
+    return q, valid, config
+
+
+def t6_targets(robot: Robot, locs: Any, tool: Any = NULLTOOL) -> np.ndarray:
+    """T6 in the arm's base frame, (N, 4, 4) [mm], for N TOOL locations in LAB.
+
+    Args:
+        robot: the robot (its base and geometry).
+        locs: (N, 6) [mm, deg] Locs, or (N, 4, 4) [mm] TOOL in LAB (each checked rigid).
+        tool: the TOOL transform in force, one relative Loc [mm, deg].
+
+    Raises:
+        BadInput: a wrong shape, NaN or inf; NotRigid: a matrix that is not a rigid motion.
+    """
+    a = np.asarray(locs) if not isinstance(locs, np.ndarray) else locs
+    if a.ndim == 2 and a.shape[1] == 6:
+        T = matrix_from_loc(as_array(a, "locs", (6,)))
+    elif a.ndim == 3 and a.shape[1:] == (4, 4):
+        T = as_array(a, "locs", (4, 4))
+        check_rigid(T, "locs")
+    else:
+        raise BadInput(
+            f"locs must be Locs (N, 6) [mm, deg] or matrices (N, 4, 4) [mm], got shape {a.shape}"
+        )
+    T_t6_tool = matrix_from_loc(tool)
+    if T_t6_tool.ndim != 2:
+        raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
+    if robot._base_is_identity and np.array_equal(T_t6_tool, np.eye(4)):
+        return T
+    return np.asarray(robot._base_inv @ T @ invert(T_t6_tool))
+
+
+def robot_batch(
+    robot: Robot, locs: Any, tool: Any = NULLTOOL
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``Robot.ik_batch``'s work: N TOOL locations to every in-limit solution of each.
+
+    Returns:
+        ``(q (N, K, 6) [rad], valid (N, K), config (N, K) uint8)``; see :func:`solve_batch`.
+    """
+    T = t6_targets(robot, locs, tool)
+    g = robot.geometry
+    args = (g["a2"], g["a3"], g["d3"], g["d4"], g["flange"], robot._sense_list)
+    return solve_batch(T, *args, robot._lo_list, robot._hi_list)

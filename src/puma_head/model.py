@@ -456,6 +456,35 @@ class Robot:
             raise Unreachable(loc if not isinstance(loc, np.ndarray) else "matrix", reason, detail)
         return IKSolution(np.array(sols[0][0]), sols[0][1])
 
+    def ik_batch(self, locs: Any, tool: Any = NULLTOOL, *, configs: bool = False) -> Any:
+        """Every in-limit arm solution of N TOOL locations at once: :meth:`ik`, pose by pose.
+
+        Slot ``k`` of every row is one fixed geometric branch: ``k // r`` is
+        4 (RIGHTY) + 2 (the second elbow) + (the flipped wrist), and with J6 spanning more
+        than a turn (r = 2, the Puma's limits) ``k % 2`` is J6's second turn. A row's valid
+        slots, in slot order, are exactly ``ik(locs[i], tool)`` in its order. At the wrist
+        singularity J4 = 0, as :meth:`ik` does without ``near``. Compiled with numba when it
+        is installed (batches of 20 000 or more), else numpy in blocks; no Python loop over
+        poses.
+
+        Args:
+            locs: (N, 6) [mm, deg] absolute TOOL Locs, or (N, 4, 4) [mm] TOOL in LAB.
+            tool: the TOOL transform in force, a relative Loc [mm, deg].
+            configs: also return each slot's VAL configuration as a code 0..7;
+                ``puma_head.ik.config_words(codes)`` spells it ("LEFTY ABOVE NOFLIP", ...).
+
+        Returns:
+            ``(q, valid)``: (N, K, 6) [rad], NaN where not valid, and (N, K) bool, with
+            K = 16 for the Puma's limits (8 with J6 inside one turn). With ``configs``,
+            ``(q, valid, config)`` and config (N, K) uint8.
+
+        Raises:
+            BadInput: not (N, 6) or (N, 4, 4), NaN or inf; NotRigid: a matrix that is not a
+                rigid motion.
+        """
+        q, valid, config = ik.robot_batch(self, locs, tool)
+        return (q, valid, config) if configs else (q, valid)
+
     def _ik(
         self, loc: Any, tool: Any, config: str | None, near: Any, collision_free: bool = False
     ) -> tuple[list[tuple[tuple[float, ...], str]], str, str]:
