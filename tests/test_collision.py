@@ -159,7 +159,9 @@ def test_mujoco_sees_the_same_collisions(arm, head, bots, rng) -> None:
 def test_the_rig_refuses_a_self_colliding_target(rng) -> None:
     rig = Rig("puma560")
     before = (rig.q, rig.head, rig.tool)
-    with pytest.raises(SelfCollision, match="self-collision at the target: link4 with neck") as e:
+    # the path from zero folds the wrist onto the neck before it gets there
+    pattern = r"self-collision at sample \d+ of \d+ \([\d.]+ s\) of the path: link4 with neck"
+    with pytest.raises(SelfCollision, match=pattern) as e:
         rig.move(JntAng.from_radians(FOLDED_560))
     assert ("link4", "neck") in e.value.pairs
     assert isinstance(e.value, ph.PumaHeadError)

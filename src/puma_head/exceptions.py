@@ -65,12 +65,18 @@ class Unreachable(PumaHeadError):
     Attributes:
         loc: The location asked for.
         reason: Why: ``"out of reach"``, ``"outside joint limits"`` or
-            ``"configuration not available"``.
+            ``"configuration not available"``; for a path (``motion.moves``) also
+            ``"configuration change"``.
+        fraction: For a path, the first fraction of it, in [0, 1], that cannot be passed;
+            else None.
     """
 
-    def __init__(self, loc: object, reason: str, detail: str = "") -> None:
+    def __init__(
+        self, loc: object, reason: str, detail: str = "", *, fraction: float | None = None
+    ) -> None:
         self.loc = loc
         self.reason = reason
+        self.fraction = fraction
         msg = f"unreachable location {loc}: {reason}"
         super().__init__(msg + (f" ({detail})" if detail else ""))
 

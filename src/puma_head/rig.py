@@ -13,6 +13,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from . import motion
 from ._checks import as_array, choice, invert
 from .camera import Camera
 from .exceptions import BadInput, ControllerOutOfSync, SelfCollision
@@ -100,6 +101,8 @@ class Rig:
         self._cache: dict[str, np.ndarray] | None = None
         self.nose = np.zeros(3)
         self._speed = 100.0
+        #: every path the arm has followed (:class:`~puma_head.motion.Trajectory`), oldest first
+        self.history: list[motion.Trajectory] = []
 
     @property
     def speed(self) -> float:
@@ -183,12 +186,6 @@ class Rig:
         if pairs:
             raise SelfCollision(pairs, where)
 
-    def _commit_joints(self, q: np.ndarray) -> None:
-        self.controller.move_joints(q)  # may refuse: then nothing below happens
-        self._q = q
-        self._cache = None
-        self.modified["joints"] = time.time()
-
     def _send_tool(self, tool: Loc) -> None:
         send = getattr(self.controller, "set_tool", None)
         if send is not None:
@@ -225,35 +222,105 @@ class Rig:
                     ) from undo
             raise
 
-    def move(self, target: Any, *, config: str | None = None) -> np.ndarray:
-        """Move the arm (Rob_Move) to a :class:`Loc` (TOOL in LAB) or a :class:`JntAng`.
+    def move(self, target: Any, *, config: str | None = None, path: str = "joint") -> np.ndarray:
+        """Move the arm (Rob_Move) along a VAL motion to a :class:`Loc` or a :class:`JntAng`.
 
-        For a Loc, the IK solution nearest the current joints is taken, or the nearest with
-        VAL configuration ``config`` (e.g. ``"RIGHTY ABOVE"``).
+        ``path="joint"`` is VAL's MOVE (:func:`puma_head.motion.move`), ``"straight"`` its
+        MOVES (:func:`puma_head.motion.moves`, Loc targets only), both at :attr:`speed`. For a
+        Loc, MOVE takes the IK solution nearest the current joints (or the nearest with VAL
+        configuration ``config``, e.g. ``"RIGHTY ABOVE"``); MOVES keeps the configuration.
+        The whole path is checked (limits, reach, self-collision with the head as it is) before
+        the controller is sent anything; then it is sent whole (all-or-nothing, see
+        :class:`Controller`) and recorded in :attr:`history`.
 
         Returns:
             (6,) [rad] the new joints.
 
         Raises:
-            Unreachable: the Loc cannot be reached (within the limits, in that configuration).
+            Unreachable: the Loc (or, for MOVES, some of the line) cannot be reached; for a
+                line ``.fraction`` says where.
             OutsideLimits: the JntAng is outside the joint limits.
-            SelfCollision: the arm (with the head as it is) would strike itself there.
-            BadInput: neither a Loc nor a JntAng.
+            SelfCollision: the arm would strike itself somewhere on the path.
+            BadInput: neither a Loc nor a JntAng, a JntAng for MOVES, or an unknown ``path``.
         On any error the rig is left exactly as it was.
         """
-        if isinstance(target, JntAng):
-            q = target.radians
-            self.robot.check_limits(q, self._head)
-        elif isinstance(target, Loc):
-            q = self.robot.ik_or_raise(target, self.robot.tool, near=self._q, config=config).q
-        else:
+        kind = choice(path, "path", ("joint", "straight"))
+        if not isinstance(target, (JntAng, Loc)):
             raise BadInput(
                 f"move takes a Loc or a JntAng, got {type(target).__name__}; wrap "
                 "six numbers as Loc(...) [mm, deg] or JntAng(...) [deg]"
             )
-        q = np.array(q, dtype=float)
-        self._refuse_collision(q, self._head, "at the target")
-        self._commit_joints(q)
+        if kind == "straight":
+            if config is not None:
+                raise BadInput("a straight-line move keeps its configuration: config is for MOVE")
+            if isinstance(target, JntAng):
+                raise BadInput("a straight-line move (MOVES) takes a Loc, not a JntAng")
+            traj = motion.moves(self.robot, self._q, target, speed=self._speed)
+        else:
+            traj = motion.move(self.robot, self._q, target, config=config, speed=self._speed)
+        return self.follow(traj)
+
+    def appro(self, loc: Any, dist_mm: float, *, path: str = "joint") -> np.ndarray:
+        """VAL's APPRO (``path="straight"``: APPROS): to ``dist_mm`` back along loc's z.
+
+        See :func:`puma_head.motion.appro`; checked and sent as :meth:`move` is.
+        """
+        straight = choice(path, "path", ("joint", "straight")) == "straight"
+        traj = motion.appro(self.robot, self._q, loc, dist_mm, straight=straight, speed=self._speed)
+        return self.follow(traj)
+
+    def depart(self, dist_mm: float, *, path: str = "joint") -> np.ndarray:
+        """VAL's DEPART (``path="straight"``: DEPARTS): back ``dist_mm`` along TOOL z.
+
+        See :func:`puma_head.motion.depart`; checked and sent as :meth:`move` is.
+        """
+        straight = choice(path, "path", ("joint", "straight")) == "straight"
+        traj = motion.depart(self.robot, self._q, dist_mm, straight=straight, speed=self._speed)
+        return self.follow(traj)
+
+    def drive(self, joint: int, change_deg: float) -> np.ndarray:
+        """VAL's DRIVE: turn joint ``joint`` (1..6) by ``change_deg`` [deg], at :attr:`speed`.
+
+        See :func:`puma_head.motion.drive`; checked and sent as :meth:`move` is.
+        """
+        return self.follow(motion.drive(self.robot, self._q, joint, change_deg, speed=self._speed))
+
+    def follow(self, traj: motion.Trajectory) -> np.ndarray:
+        """Check a :class:`~puma_head.motion.Trajectory` whole, then send it and record it.
+
+        Args:
+            traj: a path that starts at the rig's joints.
+
+        Returns:
+            (6,) [rad] the joints at its end.
+
+        Raises:
+            BadInput: the path does not start at the current joints (within 1e-9 rad).
+            OutsideLimits: a sample outside the joint limits.
+            SelfCollision: a sample where the arm (with the head as it is) strikes itself.
+        The rig is unchanged on any error, and on a controller's refusal.
+        """
+        if not isinstance(traj, motion.Trajectory):
+            raise BadInput(f"follow takes a motion.Trajectory, got {type(traj).__name__}")
+        if np.abs(traj.q[0] - self._q).max() > 1e-9:
+            raise BadInput(
+                "the path does not start at the rig's joints: make it from rig.q "
+                f"({np.degrees(self._q).round(3).tolist()} deg)"
+            )
+        lo, hi = self.robot.lower[:6], self.robot.upper[:6]
+        outside = np.any((traj.q < lo) | (traj.q > hi), axis=1)
+        if outside.any():
+            k = int(np.argmax(outside))
+            self.robot.check_limits(traj.q[k], self._head)  # raises OutsideLimits, naming it
+        for k, qk in enumerate(traj.q):  # every sample, before anything is sent
+            if self.robot.in_collision(qk, self._head):
+                where = f"at sample {k} of {len(traj)} ({traj.t[k]:.3f} s) of the path"
+                self._refuse_collision(qk, self._head, where)
+        self._send_path(traj.q[1:] if len(traj) > 1 else traj.q)
+        self._q = traj.q[-1].copy()
+        self._cache = None
+        self.modified["joints"] = time.time()
+        self.history.append(traj)
         return self.q
 
     def move_head(self, alt: float, az_left: float, az_right: float) -> np.ndarray:

@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import contextlib
 import io
+import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .exceptions import PumaHeadError
+from .exceptions import BadInput, PumaHeadError
 
 __all__ = ["Scene", "plot_stereo_noise"]
 
@@ -111,6 +112,8 @@ class Scene:
         self._pviz.initViewer(viewer=self.viewer)
         self._pviz.loadViewerModel(rootNodeName="puma_head")
         self._set_view()
+        #: the last :meth:`animate`'s ``meshcat.animation.Animation``
+        self.animation: Any = None
 
     def _set_view(self) -> None:
         # Look from the window side (LAB -Y, TR 259 Figure 1), from the right and above.
@@ -184,6 +187,89 @@ class Scene:
             self.viewer["points"].set_object(
                 mg.PointsGeometry(pts.T, color=amber), mg.PointsMaterial(size=0.02)
             )
+
+    def animate(
+        self,
+        path: Any,
+        head: Any = (0.0, 0.0, 0.0),
+        *,
+        fps: float = 30.0,
+        trace: bool = True,
+        axes: float = 0.12,
+        frustum_depth: float = 600.0,
+    ) -> int:
+        """Play a :class:`~puma_head.motion.Trajectory` in the scene, as a meshcat animation.
+
+        The animation is part of the scene, so :meth:`save_html` writes a page that plays it
+        offline. The robot, FLANGE and the camera frames move; with ``trace`` the TOOL's path
+        is drawn as a line.
+
+        Args:
+            path: the Trajectory (``t`` [s], ``q`` (M, 6) [rad]).
+            head: (3,) [rad] the head angles, held during the motion.
+            fps: [1/s] animation frames per second of motion time.
+            trace: draw the TOOL origin's path.
+            axes: [m] the length of the frame axes.
+            frustum_depth: [mm] how far to draw the view frustums.
+
+        Returns:
+            The number of animation frames; the meshcat ``Animation`` is kept in
+            :attr:`animation`.
+        """
+        import meshcat.geometry as mg
+        import pinocchio as pin
+        from meshcat.animation import Animation
+
+        from .motion import Trajectory
+
+        if not isinstance(path, Trajectory):
+            raise BadInput(f"animate takes a motion.Trajectory, got {type(path).__name__}")
+        rate = float(fps)
+        if not (math.isfinite(rate) and 0.0 < rate <= 240.0):
+            raise BadInput(f"fps must be in (0, 240], got {fps!r}")
+        robot = self.robot
+        self.show(path.q[0], head, axes=axes)
+        times = np.arange(0.0, path.duration, 1.0 / rate)
+        times = np.append(times, path.duration) if path.duration > 0 else np.zeros(1)
+        qs = path.at(times)[0]
+        vm = robot.visual_model
+        vd = pin.GeometryData(vm)
+        data = robot.model.createData()
+        names = [
+            self._pviz.getViewerNodeName(o, pin.GeometryType.VISUAL) for o in vm.geometryObjects
+        ]
+        frames = {n: robot.model.getFrameId(n) for n in ("flange", "cam_left", "cam_right")}
+        frames = {n: i for n, i in frames.items() if i < robot.model.nframes}
+        anim = Animation(default_framerate=rate)
+        for k, qk in enumerate(qs):  # one meshcat keyframe per animation frame
+            x = robot._config_vector(qk, head).copy()
+            pin.forwardKinematics(robot.model, data, x)
+            pin.updateFramePlacements(robot.model, data)
+            pin.updateGeometryPlacements(robot.model, data, vm, vd)
+            with anim.at_frame(self.viewer, k) as frame:
+                for g, name in enumerate(names):
+                    frame[name].set_transform(vd.oMg[g].homogeneous)
+                for name, fid in frames.items():
+                    frame["frames"][name].set_transform(data.oMf[fid].homogeneous)
+        self.viewer.set_animation(anim, play=True, repetitions=1)
+        self.animation = anim
+        # the frustums ride on the camera frames, so they move with them
+        self.viewer["frustums"].delete()
+        self.viewer["gaze"].delete()
+        for eye, color in (("left", 0x2060D0), ("right", 0xD04020)):
+            lines = _frustum_lines(robot.camera, np.eye(4), frustum_depth)
+            self.viewer["frames"][f"cam_{eye}"]["frustum"].set_object(
+                mg.LineSegments(mg.PointsGeometry(lines), mg.LineBasicMaterial(color=color))
+            )
+        if trace:
+            tool = np.array(
+                [robot.placement("tool", qk)[:3, 3] for qk in path.q[:: max(1, len(path) // 400)]]
+            )
+            pts = np.vstack([tool, robot.placement("tool", path.q[-1])[:3, 3]]) / 1000.0
+            self.viewer["path"].set_object(
+                mg.Line(mg.PointsGeometry(pts.T), mg.LineBasicMaterial(color=0xD08000, linewidth=3))
+            )
+        return len(qs)
 
     def static_html(self) -> str:
         """A self-contained HTML page of the current scene (it opens offline)."""

@@ -16,12 +16,22 @@ kinematics:
 # ASSUMPTION (notes item 15): VAL's READY (0,-90,90,0,0,0) stands the arm straight up, which
 # fixes J2 and J3; J1, J4, J5, J6 right-handed as listed.
 joints:
-  j1: {axis: z, sense: 1, lower_deg: -160.0, upper_deg: 160.0, velocity_deg_s: 200.0, effort: 97.6}
-  j2: {axis: y, sense: 1, lower_deg: -225.0, upper_deg: 45.0, velocity_deg_s: 200.0, effort: 186.4}
-  j3: {axis: y, sense: 1, lower_deg: -45.0, upper_deg: 225.0, velocity_deg_s: 200.0, effort: 89.4}
-  j4: {axis: z, sense: 1, lower_deg: -110.0, upper_deg: 170.0, velocity_deg_s: 300.0, effort: 24.2}
-  j5: {axis: y, sense: 1, lower_deg: -100.0, upper_deg: 100.0, velocity_deg_s: 300.0, effort: 20.1}
-  j6: {axis: z, sense: 1, lower_deg: -266.0, upper_deg: 266.0, velocity_deg_s: 300.0, effort: 21.3}
+  j1: {axis: z, sense: 1, lower_deg: -160.0, upper_deg: 160.0, velocity_deg_s: 200.0, effort: 97.6,
+       accel_deg_s2: 350.0, jerk_deg_s3: 3500.0}
+  j2: {axis: y, sense: 1, lower_deg: -225.0, upper_deg: 45.0, velocity_deg_s: 200.0, effort: 186.4,
+       accel_deg_s2: 400.0, jerk_deg_s3: 4000.0}
+  j3: {axis: y, sense: 1, lower_deg: -45.0, upper_deg: 225.0, velocity_deg_s: 200.0, effort: 89.4,
+       accel_deg_s2: 900.0, jerk_deg_s3: 9000.0}
+  j4: {axis: z, sense: 1, lower_deg: -110.0, upper_deg: 170.0, velocity_deg_s: 300.0, effort: 24.2,
+       accel_deg_s2: 1500.0, jerk_deg_s3: 15000.0}
+  j5: {axis: y, sense: 1, lower_deg: -100.0, upper_deg: 100.0, velocity_deg_s: 300.0, effort: 20.1,
+       accel_deg_s2: 1300.0, jerk_deg_s3: 13000.0}
+  j6: {axis: z, sense: 1, lower_deg: -266.0, upper_deg: 266.0, velocity_deg_s: 300.0, effort: 21.3,
+       accel_deg_s2: 2500.0, jerk_deg_s3: 25000.0}
+# accel_deg_s2 and jerk_deg_s3 are for puma_head.motion (URDF has no field for them). ASSUMPTION,
+# not Unimation's: half the acceleration each joint's rated effort gives against its worst-case
+# gravity and its largest inertia (armature included), over 2000 random configurations,
+# rounded down; jerk is ten times it per second (docs/motion.md).
 # Visual and collision primitives. ASSUMPTION: plausible shapes (the masses are in `dynamics`).
 physical:
   pedestal_height_mm: 650.0    # floor to the shoulder; the pedestal is drawn below LAB's origin.

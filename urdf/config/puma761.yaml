@@ -15,12 +15,18 @@ kinematics:
 # ASSUMPTION: the 560's VAL joint limits and senses (see puma560.yaml); the 761 manual is not
 # at hand.
 joints:
-  j1: {axis: z, sense: 1, lower_deg: -160.0, upper_deg: 160.0, velocity_deg_s: 150.0, effort: 400.0}
-  j2: {axis: y, sense: 1, lower_deg: -225.0, upper_deg: 45.0, velocity_deg_s: 150.0, effort: 700.0}
-  j3: {axis: y, sense: 1, lower_deg: -45.0, upper_deg: 225.0, velocity_deg_s: 150.0, effort: 350.0}
-  j4: {axis: z, sense: 1, lower_deg: -110.0, upper_deg: 170.0, velocity_deg_s: 250.0, effort: 80.0}
-  j5: {axis: y, sense: 1, lower_deg: -100.0, upper_deg: 100.0, velocity_deg_s: 250.0, effort: 60.0}
-  j6: {axis: z, sense: 1, lower_deg: -266.0, upper_deg: 266.0, velocity_deg_s: 250.0, effort: 60.0}
+  j1: {axis: z, sense: 1, lower_deg: -160.0, upper_deg: 160.0, velocity_deg_s: 150.0, effort: 400.0,
+       accel_deg_s2: 550.0, jerk_deg_s3: 5500.0}
+  j2: {axis: y, sense: 1, lower_deg: -225.0, upper_deg: 45.0, velocity_deg_s: 150.0, effort: 700.0,
+       accel_deg_s2: 900.0, jerk_deg_s3: 9000.0}
+  j3: {axis: y, sense: 1, lower_deg: -45.0, upper_deg: 225.0, velocity_deg_s: 150.0, effort: 350.0,
+       accel_deg_s2: 1900.0, jerk_deg_s3: 19000.0}
+  j4: {axis: z, sense: 1, lower_deg: -110.0, upper_deg: 170.0, velocity_deg_s: 250.0, effort: 80.0,
+       accel_deg_s2: 2000.0, jerk_deg_s3: 20000.0}
+  j5: {axis: y, sense: 1, lower_deg: -100.0, upper_deg: 100.0, velocity_deg_s: 250.0, effort: 60.0,
+       accel_deg_s2: 1400.0, jerk_deg_s3: 14000.0}
+  j6: {axis: z, sense: 1, lower_deg: -266.0, upper_deg: 266.0, velocity_deg_s: 250.0, effort: 60.0,
+       accel_deg_s2: 4000.0, jerk_deg_s3: 40000.0}
 # ASSUMPTION: plausible shapes and masses, scaled up from the 560.
 physical:
   pedestal_height_mm: 900.0

@@ -1,0 +1,645 @@
+"""VAL's motions as time-parameterised joint paths: MOVE, MOVES, APPRO, DEPART and DRIVE.
+
+Every function returns a :class:`Trajectory`, sampled every ``dt`` seconds, that starts and
+ends at rest and never exceeds a joint velocity limit (the URDF's) or acceleration limit
+(``accel_deg_s2`` in the arm's YAML). Nothing moves here: :class:`~puma_head.Rig` checks a
+path whole (limits, reach, self-collision) and then sends it.
+
+Time scaling is `ruckig <https://ruckig.com>`_'s jerk-limited profile (a seven-phase S-curve:
+acceleration ramps, never steps):
+
+- a joint motion (``move``, ``drive``, and ``appro`` / ``depart`` by default) is the straight
+  line in joint space, VAL's joint-interpolated MOVE: every joint starts and stops together.
+  One ruckig profile runs on the line's parameter under the tightest joint's limits, which is
+  the time-optimal jerk-limited motion along that line. (Ruckig's own phase synchronisation
+  was tried first: for some moves it falls back to time synchronisation, off the line.);
+- a straight-line motion (``moves``, ``straight=True``) runs one ruckig profile on the path
+  parameter s in [0, 1]: position linear, orientation on the slerp, and IK (the same
+  closed-form branch all along) at every sample. The profile's limits on s come from the
+  largest |dq/ds| and |d2q/ds2| along the path, so the cruise is at constant tool speed, as
+  VAL's MOVES is. The samples and knots are then checked, and the profile time-scaled (limits
+  V c, A c^2, J c^3: the same path, c times as fast) until the tightest joint just meets its
+  velocity or acceleration limit.
+
+Why ruckig and not TOPP-RA (docs/motion.md has the comparison): ruckig bounds jerk, which a
+servo-driven arm needs and TOPP-RA does not (its acceleration steps); its profile is closed
+form, so every sample (and every knot between phases) is exactly within the limits, where
+TOPP-RA bounds only its grid points; and it needs nothing else (TOPP-RA needs SciPy). TOPP-RA is
+time-optimal along a given path, so MOVES through a near-singular stretch is slower here: the
+whole line runs at the speed its slowest point allows, which is VAL's constant-speed cruise.
+
+Speed is VAL's ``SPEED`` [percent]: velocity limits times p, acceleration times p^2 and jerk
+times p^3, so a path at 50 % is the same path taking exactly twice as long.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from . import ik
+from ._checks import as_array, check_rigid, invert
+from .exceptions import BadInput, OutsideLimits, Unreachable
+from .val import JntAng, Loc, matrix_from_loc
+
+if TYPE_CHECKING:
+    from .model import Robot
+
+__all__ = [
+    "JUMP_RAD",
+    "Trajectory",
+    "appro",
+    "depart",
+    "drive",
+    "limits",
+    "move",
+    "moves",
+]
+
+#: [rad] A joint that changes more than this between two of a straight path's grid points
+#: (1/1000 of the path apart) is passing through a singularity: the path needs a change of
+#: configuration, which MOVES cannot make.
+JUMP_RAD = 0.25
+#: Grid points along a straight path for its speed bounds (and the singularity check).
+_GRID = 1001
+#: Step in s for the derivatives dq/ds and d2q/ds2 of a straight path (finite differences of
+#: the closed-form IK: errors ~1e-10 and ~1e-6 relative).
+_H = 1e-5
+_TAU = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A time-parameterised arm path: samples every ``dt`` s, at rest at both ends.
+
+    Attributes:
+        t: (M,) [s] sample times, 0 to ``duration`` (the last step may be shorter).
+        q: (M, 6) [rad] joints.
+        qd: (M, 6) [rad/s] joint velocities.
+        qdd: (M, 6) [rad/s^2] joint accelerations.
+        kind: ``"joint"`` (joint-interpolated) or ``"straight"`` (TOOL on a line).
+        knots: [s] the times where the profile's phases meet (its jerk changes).
+        speed: VAL's SPEED [percent] it was made at.
+        config: VAL's configuration words at the end.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    kind: str
+    knots: np.ndarray
+    speed: float
+    config: str
+    _at: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]] = field(repr=False)
+
+    @property
+    def duration(self) -> float:
+        """[s] the time from start to stop."""
+        return float(self.t[-1])
+
+    def at(self, times: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(q, qd, qdd)`` at any times (K,) [s] in [0, duration]: (K, 6) each, rad and s."""
+        t = as_array(times, "times", ())
+        flat = np.atleast_1d(t).ravel()
+        if flat.size and (flat.min() < 0.0 or flat.max() > self.duration):
+            raise BadInput(f"times must be within [0, {self.duration:.6g}] s")
+        return self._at(flat)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+
+# ----------------------------------------------------------------------------- limits
+def limits(robot: Robot, speed: float = 100.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The arm's joint velocity, acceleration and jerk limits at VAL's SPEED ``speed``.
+
+    Args:
+        robot: the robot; velocity from its URDF, acceleration and jerk from its YAML.
+        speed: [percent] in (0, 100].
+
+    Returns:
+        (6,) [rad/s], (6,) [rad/s^2], (6,) [rad/s^3]; times p, p^2 and p^3 with p = speed/100.
+    """
+    v = as_array([speed], "speed", (1,))[0]
+    if not 0.0 < v <= 100.0:
+        raise BadInput(f"speed is a percentage in (0, 100], got {speed!r}")
+    p = v / 100.0
+    joints = robot.config["joints"]
+    names = [f"j{i}" for i in range(1, 7)]
+    vel = np.asarray(robot.model.velocityLimit[:6], dtype=float)
+    acc = np.radians([float(joints[j]["accel_deg_s2"]) for j in names])
+    jerk = np.radians([float(joints[j]["jerk_deg_s3"]) for j in names])
+    return vel * p, acc * p**2, jerk * p**3
+
+
+# ----------------------------------------------------------------------------- ruckig
+def _ruckig() -> Any:
+    try:
+        import ruckig
+    except ImportError as exc:  # pragma: no cover - ruckig is a core dependency
+        raise BadInput("puma_head.motion needs ruckig: pip install ruckig") from exc
+    return ruckig
+
+
+def _profiles(
+    start: np.ndarray, goal: np.ndarray, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Ruckig's phase-synchronised rest-to-rest profile: per DoF (phase ends, [p v a j])."""
+    rk = _ruckig()
+    n = len(start)
+    inp = rk.InputParameter(n)
+    inp.current_position = start.tolist()
+    inp.target_position = goal.tolist()
+    inp.current_velocity = inp.current_acceleration = [0.0] * n
+    inp.target_velocity = inp.target_acceleration = [0.0] * n
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = (
+        vmax.tolist(),
+        amax.tolist(),
+        jmax.tolist(),
+    )
+    inp.synchronization = rk.Synchronization.Phase
+    traj = rk.Trajectory(n)
+    result = rk.Ruckig(n).calculate(inp, traj)
+    if result not in (rk.Result.Working, rk.Result.Finished):  # pragma: no cover - ruckig
+        raise BadInput(f"ruckig could not time the path: {result}")
+    out = []
+    for prof in traj.profiles[0]:
+        ends = np.concatenate([[0.0], np.cumsum(prof.t)])
+        coef = np.column_stack([prof.p[:7], prof.v[:7], prof.a[:7], prof.j])
+        out.append((ends, coef))
+    return out
+
+
+def _evaluate(
+    profiles: list[tuple[np.ndarray, np.ndarray]], t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Position, velocity and acceleration (K, n) of piecewise-cubic profiles at times (K,)."""
+    k_, n = len(t), len(profiles)
+    p, v, a = np.empty((k_, n)), np.empty((k_, n)), np.empty((k_, n))
+    for d, (ends, c) in enumerate(profiles):  # a loop over the six joints, not the samples
+        k = np.clip(np.searchsorted(ends, t, side="right") - 1, 0, 6)
+        h = np.clip(t - ends[k], 0.0, None)
+        p0, v0, a0, j = c[k, 0], c[k, 1], c[k, 2], c[k, 3]
+        p[:, d] = p0 + h * (v0 + h * (a0 / 2.0 + h * j / 6.0))
+        v[:, d] = v0 + h * (a0 + h * j / 2.0)
+        a[:, d] = a0 + h * j
+    return p, v, a
+
+
+def _times(duration: float, dt: float) -> np.ndarray:
+    n = math.floor(duration / dt + 1e-9)
+    t = np.arange(n + 1) * dt
+    return t if duration - t[-1] <= 1e-12 else np.append(t, duration)
+
+
+def _check_dt(dt: float) -> float:
+    v = as_array([dt], "dt", (1,))[0]
+    if not 0.0 < v <= 1.0:
+        raise BadInput(f"dt is a sample period in (0, 1] s, got {dt!r}")
+    return float(v)
+
+
+# ----------------------------------------------------------------------------- joint moves
+def _joint_path(
+    robot: Robot, q0: np.ndarray, q1: np.ndarray, speed: float, dt: float, config: str
+) -> Trajectory:
+    vmax, amax, jmax = limits(robot, speed)
+    dt = _check_dt(dt)
+    if np.array_equal(q0, q1):
+        z = np.zeros((1, 6))
+
+        def still(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            return np.tile(q0, (len(t), 1)), np.zeros((len(t), 6)), np.zeros((len(t), 6))
+
+        return Trajectory(
+            np.zeros(1), q0[None].copy(), z, z, "joint", np.zeros(1), speed, config, still
+        )
+    # the joint line q0 + s (q1 - q0), one ruckig profile on s under the tightest joint's
+    # limits: every joint starts and stops together (ruckig's own phase synchronisation
+    # falls back to time synchronisation, off the line, for some moves)
+    delta = q1 - q0
+    size = np.maximum(np.abs(delta), 1e-300)
+    V, A, J = (float(np.min(lim / size)) for lim in (vmax, amax, jmax))
+    prof = _profiles(np.zeros(1), np.ones(1), np.array([V]), np.array([A]), np.array([J]))
+    knots = prof[0][0]
+
+    def at(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        s, sd, sdd = _timing(prof, t)
+        q = q0 + s[:, None] * delta
+        q[s >= 1.0] = q1  # exactly at the goal
+        return q, sd[:, None] * delta, sdd[:, None] * delta
+
+    t = _times(float(knots[-1]), dt)
+    q, qd, qdd = at(t)
+    return Trajectory(t, q, qd, qdd, "joint", knots, float(speed), config, at)
+
+
+def _config_of(robot: Robot, q: np.ndarray) -> str:
+    sols = robot.ik_solutions(robot.placement("tool", q), robot.tool, near=q)
+    return sols[0].config if sols else ""
+
+
+def _joint_target(robot: Robot, q_from: np.ndarray, target: Any, config: str | None) -> np.ndarray:
+    if isinstance(target, JntAng):
+        q = target.radians
+    elif isinstance(target, Loc) or (isinstance(target, np.ndarray) and target.shape == (4, 4)):
+        q = robot.ik_or_raise(target, robot.tool, near=q_from, config=config).q
+    else:
+        q = as_array(target, "target", (6,))
+        if q.ndim != 1:
+            raise BadInput(f"target must be one set of joints (6,) [rad], got {q.shape}")
+    q = np.array(q, dtype=float)
+    robot.check_limits(q, np.zeros(3)) if robot.has_head else robot.check_limits(q)
+    return q
+
+
+def _start(robot: Robot, q_from: Any) -> np.ndarray:
+    q = as_array(q_from, "q_from", (6,))
+    if q.ndim != 1:
+        raise BadInput(f"q_from must be one set of joints (6,) [rad], got {q.shape}")
+    robot.check_limits(q, np.zeros(3)) if robot.has_head else robot.check_limits(q)
+    return np.array(q, dtype=float)
+
+
+def move(
+    robot: Robot,
+    q_from: Any,
+    target: Any,
+    *,
+    config: str | None = None,
+    speed: float = 100.0,
+    dt: float = 1e-3,
+) -> Trajectory:
+    """VAL's MOVE: joint-interpolated, every joint starting and stopping together.
+
+    Args:
+        robot: the robot (its TOOL is in force for a Loc target).
+        q_from: (6,) [rad] the joints now.
+        target: a :class:`Loc` or (4, 4) [mm] TOOL in LAB (IK nearest ``q_from``), a
+            :class:`JntAng` [deg], or joints (6,) [rad].
+        config: for a Loc, the VAL configuration words to keep, e.g. ``"RIGHTY ABOVE"``.
+        speed: VAL's SPEED [percent], (0, 100].
+        dt: [s] the sample period (1 ms by default).
+
+    Returns:
+        The :class:`Trajectory`.
+
+    Raises:
+        Unreachable: a Loc with no in-limit solution (in that configuration).
+        OutsideLimits: ``q_from`` or the target joints outside the limits.
+        BadInput: wrong shape, NaN or inf; a speed outside (0, 100]; dt outside (0, 1] s.
+    """
+    q0 = _start(robot, q_from)
+    q1 = _joint_target(robot, q0, target, config)
+    return _joint_path(robot, q0, q1, speed, dt, _config_of(robot, q1))
+
+
+def drive(
+    robot: Robot,
+    q_from: Any,
+    joint: int,
+    change_deg: float,
+    *,
+    speed: float = 100.0,
+    dt: float = 1e-3,
+) -> Trajectory:
+    """VAL's DRIVE: turn one joint by ``change_deg``, the others still.
+
+    Args:
+        robot: the robot.
+        q_from: (6,) [rad] the joints now.
+        joint: VAL's joint number, 1 to 6.
+        change_deg: [deg] the change (VAL's units).
+        speed: VAL's SPEED [percent].
+        dt: [s] the sample period.
+
+    Raises:
+        OutsideLimits: the joint would leave its limits.
+        BadInput: a joint number outside 1..6, a change that is not finite.
+    """
+    if isinstance(joint, bool) or not isinstance(joint, (int, np.integer)) or not 1 <= joint <= 6:
+        raise BadInput(f"joint is VAL's joint number 1 to 6, got {joint!r}")
+    change = as_array([change_deg], "change_deg", (1,))[0]
+    q0 = _start(robot, q_from)
+    q1 = q0.copy()
+    q1[joint - 1] += math.radians(change)
+    try:
+        robot.check_limits(q1, np.zeros(3)) if robot.has_head else robot.check_limits(q1)
+    except OutsideLimits as exc:
+        lo, hi = np.degrees(robot.lower[joint - 1]), np.degrees(robot.upper[joint - 1])
+        raise OutsideLimits(
+            f"DRIVE {joint}, {change:g} deg: J{joint} would go to "
+            f"{math.degrees(q1[joint - 1]):.3f} deg, outside [{lo:.1f}, {hi:.1f}] deg",
+            exc.joints,
+        ) from None
+    return _joint_path(robot, q0, q1, speed, dt, _config_of(robot, q1))
+
+
+# ----------------------------------------------------------------------------- straight moves
+def _pose(target: Any) -> np.ndarray:
+    """One TOOL pose in LAB, (4, 4) [mm], from a Loc or a rigid matrix."""
+    if isinstance(target, JntAng):
+        raise BadInput("a straight-line motion takes a Loc or a (4, 4) TOOL pose, not a JntAng")
+    try:
+        shape = np.shape(target)
+    except ValueError:  # ragged
+        shape = None
+    if shape == (4, 4):
+        T = as_array(target, "target", (4, 4))
+        check_rigid(T, "target")
+        return T
+    if shape != (6,):
+        raise BadInput(
+            f"target must be one Loc (6,) [mm, deg] or a (4, 4) TOOL pose [mm], got shape {shape}"
+        )
+    return matrix_from_loc(as_array(target, "target", (6,)))
+
+
+def _rodrigues(w: np.ndarray) -> np.ndarray:
+    """(K, 3) rotation vectors -> (K, 3, 3) rotations."""
+    th = np.linalg.norm(w, axis=-1)
+    small = th < 1e-12
+    th_safe = np.where(small, 1.0, th)
+    k = w / th_safe[:, None]
+    K = np.zeros((len(w), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
+    s, c = np.where(small, 0.0, np.sin(th)), np.where(small, 1.0, np.cos(th))
+    return np.eye(3) + s[:, None, None] * K + (1.0 - c)[:, None, None] * (K @ K)
+
+
+def _log3(R: np.ndarray) -> np.ndarray:
+    import pinocchio as pin
+
+    return np.asarray(pin.log3(R))
+
+
+class _Line:
+    """TOOL poses on the line from T0 to T1: position linear in s, orientation on the slerp."""
+
+    def __init__(self, T0: np.ndarray, T1: np.ndarray) -> None:
+        self.T0, self.T1 = T0, T1
+        self.w = _log3(T0[:3, :3].T @ T1[:3, :3])  # in TOOL's axes at the start
+        self.dp = T1[:3, 3] - T0[:3, 3]
+
+    def __call__(self, s: np.ndarray) -> np.ndarray:
+        T = np.zeros((len(s), 4, 4))
+        T[:, :3, :3] = self.T0[:3, :3] @ _rodrigues(s[:, None] * self.w)
+        T[:, :3, 3] = self.T0[:3, 3] + s[:, None] * self.dp
+        T[:, 3, 3] = 1.0
+        return T
+
+
+class _Branch:
+    """One closed-form IK branch followed along a line from ``q0``, unwrapped.
+
+    The branch is the one ``q0`` is on at s = 0. It is followed on a grid of :data:`_GRID`
+    points (unwrapped step by step from ``q0``), and at any other s it is the branch's value
+    by whole turns nearest the grid's, so that ``at_s`` is continuous for any s in any order.
+    """
+
+    def __init__(self, robot: Robot, line: _Line, q0: np.ndarray) -> None:
+        self.robot, self.line = robot, line
+        g = robot.geometry
+        self.args = (g["a2"], g["a3"], g["d3"], g["d4"], g["flange"], robot._sense_list)
+        self.tool_inv = invert(matrix_from_loc(robot.tool))
+        if abs(math.sin(q0[4])) < 1e3 * ik.WRIST_SINGULAR_SIN:
+            raise Unreachable(
+                "the straight line",
+                "configuration change",
+                "it starts at the wrist singularity (J5 = 0), where only J4 + J6 is set; "
+                "move J5 off zero with a joint move (DRIVE 5) first",
+                fraction=0.0,
+            )
+        self.s = np.linspace(0.0, 1.0, _GRID)
+        raw, exists, anyb = self._raw(self.s)
+        err = np.where(exists[0], np.abs(_wrap(raw[0] - q0)).max(axis=1), np.inf)
+        self.b = int(np.argmin(err))
+        if err[self.b] > 1e-6:  # pragma: no cover - q0's own pose, solved in closed form
+            raise BadInput(f"no IK branch reaches q_from's pose (nearest {err[self.b]:.3g} rad)")
+        qb = raw[:, self.b]
+        steps = _wrap(np.diff(qb, axis=0))
+        self.q = q0 + np.concatenate([np.zeros((1, 6)), np.cumsum(steps, axis=0)])
+        self.exists, self.any_branch = exists[:, self.b], anyb
+
+    def _raw(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        T6 = self.robot._base_inv @ self.line(s) @ self.tool_inv  # rigid by construction
+        raw, exists, _ = ik.branches(T6, *self.args)
+        return raw, exists, np.asarray(exists.any(axis=1))
+
+    def at_s(self, s: np.ndarray) -> np.ndarray:
+        """(K, 6) [rad] the branch at path parameters s (K,) in [0, 1]."""
+        raw = self._raw(s)[0][:, self.b]
+        ref = np.column_stack([np.interp(s, self.s, self.q[:, j]) for j in range(6)])
+        return ref + _wrap(raw - ref)
+
+    def derivatives(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """dq/ds and d2q/ds2 (K, 6) at s, by differences of the branch (one-sided at 0, 1)."""
+        h = _H
+        lo = np.clip(s - h, 0.0, 1.0 - 2 * h)  # three points h apart, centred on s where
+        mid = lo + h  # they fit inside [0, 1]
+        raw = self._raw(np.concatenate([lo, mid, mid + h]))[0][:, self.b]
+        qa, qb, qc = np.split(raw, 3)
+        ba, bc = _wrap(qa - qb), _wrap(qc - qb)
+        d2 = (ba + bc) / (h * h)
+        d1 = (bc - ba) / (2 * h) + (s - mid)[:, None] * d2
+        return d1, d2
+
+
+def _wrap(a: np.ndarray) -> np.ndarray:
+    return (a + math.pi) % _TAU - math.pi
+
+
+def moves(
+    robot: Robot, q_from: Any, loc_to: Any, *, speed: float = 100.0, dt: float = 1e-3
+) -> Trajectory:
+    """VAL's MOVES: the TOOL on a straight line, its orientation on the slerp.
+
+    The configuration never changes on the way (no LEFTY/RIGHTY, ABOVE/BELOW or FLIP change):
+    IK follows the closed-form branch the arm starts in.
+
+    Args:
+        robot: the robot (its TOOL is the one moved in a line).
+        q_from: (6,) [rad] the joints now.
+        loc_to: a :class:`Loc` [mm, deg] or (4, 4) [mm], TOOL in LAB at the end.
+        speed: VAL's SPEED [percent].
+        dt: [s] the sample period.
+
+    Raises:
+        Unreachable: some of the line is out of reach, outside the joint limits, or needs a
+            change of configuration (through a singularity). ``.fraction`` is the first part
+            of the path, in [0, 1], where it fails.
+        BadInput: wrong shape, NaN or inf, a speed or dt out of range.
+    """
+    q0 = _start(robot, q_from)
+    T0 = robot.placement("tool", q0)
+    T1 = _pose(loc_to)
+    dt = _check_dt(dt)
+    vmax, amax, jmax = limits(robot, speed)
+    if np.allclose(T0, T1, rtol=0.0, atol=1e-12):
+        return _joint_path(robot, q0, q0, speed, dt, _config_of(robot, q0))
+    line = _Line(T0, T1)
+    branch = _Branch(robot, line, q0)
+    _refuse(robot, loc_to, branch)
+    d1, d2 = branch.derivatives(branch.s)
+    # |q' sdd + q'' sd^2| <= |q'| A + |q''| V^2: half of each joint's acceleration to each
+    m1 = np.maximum(np.abs(d1).max(axis=0), 1e-12)
+    m2 = np.maximum(np.abs(d2).max(axis=0), 1e-12)
+    V = float(min(np.min(vmax / m1), np.min(np.sqrt(0.5 * amax / m2))))
+    A = float(np.min(0.5 * amax / m1))
+    J = float(np.min(jmax / m1))
+    config = _config_of(robot, branch.q[-1])
+    # time-scale the profile (V c, A c^2, J c^3: the same path c times as fast) until the
+    # tightest joint just meets its limit: first on the grid's derivatives, interpolated
+    # (cheap), then checked with IK at every sample and knot
+    for _ in range(4):
+        prof = _profiles(np.zeros(1), np.ones(1), np.array([V]), np.array([A]), np.array([J]))
+        t = np.concatenate([_times(float(prof[0][0][-1]), dt), prof[0][0]])
+        s, sd, sdd = _timing(prof, t)
+        e1 = np.column_stack([np.interp(s, branch.s, d1[:, j]) for j in range(6)])
+        e2 = np.column_stack([np.interp(s, branch.s, d2[:, j]) for j in range(6)])
+        c = _scale(vmax, amax, e1 * sd[:, None], e1 * sdd[:, None] + e2 * (sd * sd)[:, None])
+        if abs(c - 1.0) < 1e-3:
+            break
+        V, A, J = V * c, A * c * c, J * c**3
+    for _ in range(4):
+        prof = _profiles(np.zeros(1), np.ones(1), np.array([V]), np.array([A]), np.array([J]))
+
+        def at(t: np.ndarray, prof: Any = prof) -> Any:
+            s, sd, sdd = _timing(prof, t)
+            q = _clip(robot, branch.at_s(s))
+            d1, d2 = branch.derivatives(s)
+            return q, d1 * sd[:, None], d1 * sdd[:, None] + d2 * (sd * sd)[:, None]
+
+        knots = prof[0][0]
+        t = _times(float(knots[-1]), dt)
+        q, qd, qdd = at(np.concatenate([t, knots]))
+        c = _scale(vmax, amax, qd, qdd)
+        if c >= 1.0:
+            n = len(t)
+            q[0] = q0
+            return Trajectory(
+                t, q[:n], qd[:n], qdd[:n], "straight", knots, float(speed), config, at
+            )
+        V, A, J = V * c, A * c * c, J * c**3
+    raise Unreachable(  # pragma: no cover - the scaling converges in one or two passes
+        loc_to, "cannot time the path", "its speed bounds did not converge"
+    )
+
+
+def _timing(prof: Any, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """s, ds/dt, d2s/dt2 of a one-DoF profile from 0 to 1, exactly 1 and at rest at its end."""
+    s, sd, sdd = (c[:, 0] for c in _evaluate(prof, t))
+    end = t >= prof[0][0][-1]
+    return np.where(end, 1.0, np.clip(s, 0.0, 1.0)), np.where(end, 0.0, sd), np.where(end, 0.0, sdd)
+
+
+def _scale(vmax: np.ndarray, amax: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> float:
+    """The time-scaling factor that brings the tightest velocity or acceleration to its limit."""
+    ratio_v = float(np.max(np.abs(qd) / vmax))
+    ratio_a = float(np.max(np.abs(qdd) / amax))
+    return min(1.0 / max(ratio_v, 1e-300), 1.0 / math.sqrt(max(ratio_a, 1e-300))) * (1.0 - 1e-9)
+
+
+def _clip(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """Clip joints within LIMIT_TOL of a limit onto it (as IK does)."""
+    return np.clip(q, robot.lower[:6], robot.upper[:6])
+
+
+def _refuse(robot: Robot, loc_to: Any, branch: _Branch) -> None:
+    """Raise Unreachable at the first grid point the straight path cannot pass."""
+    s, q, ok, any_branch = branch.s, branch.q, branch.exists, branch.any_branch
+    lo, hi, eps = robot.lower[:6], robot.upper[:6], ik.LIMIT_TOL
+    jump = np.zeros(len(s), dtype=bool)
+    jump[1:] = np.abs(np.diff(q, axis=0)).max(axis=1) > JUMP_RAD
+    outside = np.any((q < lo - eps) | (q > hi + eps), axis=1)
+    bad = ~ok | jump | outside
+    if not bad.any():
+        return
+    i = int(np.argmax(bad))
+    where = f"{s[i]:.4f} of the way along"
+    if not any_branch[i]:
+        reason, detail = "out of reach", f"the line leaves the arm's reach {where}"
+    elif not ok[i] or jump[i]:
+        j = int(np.argmax(np.abs(q[i] - q[i - 1]))) if i else 0
+        reason = "configuration change"
+        detail = (
+            f"the line passes a singularity {where} (J{j + 1} would jump); MOVES keeps its "
+            "configuration, so use a joint move"
+        )
+    else:
+        j = int(np.argmax((q[i] < lo - eps) | (q[i] > hi + eps)))
+        reason = "outside joint limits"
+        detail = f"J{j + 1} leaves its limits {where}, at {math.degrees(q[i, j]):.2f} deg"
+    raise Unreachable(loc_to, reason, detail, fraction=float(s[i]))
+
+
+def _along_tool_z(T: np.ndarray, dist_mm: float) -> np.ndarray:
+    """T moved by -dist_mm along its own z (VAL: a positive distance backs away)."""
+    d = as_array([dist_mm], "dist_mm", (1,))[0]
+    out = T.copy()
+    out[:3, 3] = T[:3, 3] - d * T[:3, 2]
+    return out
+
+
+def appro(
+    robot: Robot,
+    q_from: Any,
+    loc: Any,
+    dist_mm: float,
+    *,
+    straight: bool = False,
+    config: str | None = None,
+    speed: float = 100.0,
+    dt: float = 1e-3,
+) -> Trajectory:
+    """VAL's APPRO (and APPROS with ``straight=True``): to ``dist_mm`` short of ``loc``.
+
+    The goal is ``loc`` moved ``dist_mm`` back along its own approach axis (TOOL z): a
+    positive distance stops above a location whose z points down, as in VAL.
+
+    Args:
+        robot: the robot.
+        q_from: (6,) [rad] the joints now.
+        loc: a :class:`Loc` [mm, deg] or (4, 4) [mm] TOOL in LAB.
+        dist_mm: [mm] how far short of ``loc``, along -z of ``loc``.
+        straight: APPROS, the TOOL on a straight line; else joint-interpolated.
+        config: for a joint move, the VAL configuration words to keep.
+        speed: VAL's SPEED [percent].
+        dt: [s] the sample period.
+    """
+    goal = _along_tool_z(_pose(loc), dist_mm)
+    if straight:
+        return moves(robot, q_from, goal, speed=speed, dt=dt)
+    return move(robot, q_from, goal, config=config, speed=speed, dt=dt)
+
+
+def depart(
+    robot: Robot,
+    q_from: Any,
+    dist_mm: float,
+    *,
+    straight: bool = False,
+    speed: float = 100.0,
+    dt: float = 1e-3,
+) -> Trajectory:
+    """VAL's DEPART (and DEPARTS with ``straight=True``): back ``dist_mm`` along TOOL z.
+
+    Args:
+        robot: the robot.
+        q_from: (6,) [rad] the joints now.
+        dist_mm: [mm] how far; positive backs away along -z of the TOOL, as in VAL.
+        straight: DEPARTS, on a straight line; else joint-interpolated (same configuration).
+        speed: VAL's SPEED [percent].
+        dt: [s] the sample period.
+    """
+    q0 = _start(robot, q_from)
+    goal = _along_tool_z(robot.placement("tool", q0), dist_mm)
+    if straight:
+        return moves(robot, q0, goal, speed=speed, dt=dt)
+    return move(robot, q0, goal, config=_config_of(robot, q0), speed=speed, dt=dt)
