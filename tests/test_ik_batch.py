@@ -160,3 +160,31 @@ def test_ik_batch_bad_tool(robot: Robot) -> None:
 def test_config_words() -> None:
     assert ik.config_words(0) == "LEFTY ABOVE NOFLIP"
     assert list(ik.config_words([7, 5])) == ["RIGHTY BELOW FLIP", "RIGHTY ABOVE FLIP"]
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+@pytest.mark.parametrize(
+    ("bad", "match"),
+    [
+        (
+            (3, 0, 1, 0.3),
+            r"locs is not rigid: rotation block not orthonormal, max\|R\^T R - I\| = 0\.3",
+        ),
+        ((3, 3, 2, 1e-3), r"locs is not homogeneous: bottom row off by 0\.001"),
+    ],
+)
+def test_a_non_rigid_matrix_in_a_batch_is_named_the_same_way(
+    monkeypatch: pytest.MonkeyPatch, robot: Robot, compiled: bool, bad, match: str
+) -> None:
+    """The compiled path measures rigidity itself: the verdict and text are check_rigid's."""
+    if compiled:
+        pytest.importorskip("numba")
+    monkeypatch.setattr(_kernels, "enabled", lambda n: compiled)
+    T = np.tile(np.eye(4), (8, 1, 1))
+    T[:, :3, 3] = (500.0, 150.0, 300.0)
+    i, r, c, v = bad
+    T[i, r, c] += v
+    with pytest.raises(NotRigid, match=match):
+        robot.ik_batch(T)
+    T[i, r, c] -= v
+    robot.ik_batch(T)  # and the same batch, mended, is fine

@@ -219,6 +219,16 @@ def _kernels() -> dict[str, Callable[..., Any]]:
             for k in range(3):
                 X[i, k] = CL[k, 0] * x0 + CL[k, 1] * x1 + CL[k, 2] * x2 + CL[k, 3]
 
+    @nb.njit(inline="always")
+    def _fit(v: float, low: float, high: float, eps: float, tau: float) -> tuple[float, bool]:
+        # ik.solve's fit: the turn of v in [low - eps, low + 2 pi), clipped within eps
+        v -= tau * np.floor((v - low + eps) * (1.0 / tau))
+        if v > high:
+            return high, v <= high + eps
+        if v < low:
+            return low, True
+        return v, True
+
     @njit
     def ik(
         T: np.ndarray,
@@ -231,24 +241,24 @@ def _kernels() -> dict[str, Callable[..., Any]]:
         q: np.ndarray,
         valid: np.ndarray,
         config: np.ndarray,
+        rigid: np.ndarray,
     ) -> None:  # pragma: no cover - jit
-        # ik.solve pose by pose, into fixed slots (ik.solve_batch's layout)
+        # ik.solve pose by pose, into fixed slots (ik.solve_batch's layout); and each pose's
+        # rigidity errors (bottom row, max |R^T R - I|, |det R - 1|) for the caller to check
         a2, a3, d3, d4, fl = geo[0], geo[1], geo[2], geo[3], geo[4]
         # SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, LIMIT_TOL, ABOVE_TIE
-        shoulder_snap, reach_tol, elbow_snap, wrist_sin, eps = (
+        shoulder_snap, reach_tol, elbow_snap, wrist_sin, eps, tie = (
             snaps[0],
             snaps[1],
             snaps[2],
             snaps[3],
             snaps[4],
+            snaps[5],
         )
         tau = 2.0 * np.pi
-        inv_tau = 1.0 / tau
         rep = 2 if span6 else 1
         L2 = a3 * a3 + d4 * d4
-        w = np.empty(6)
         for i in prange(T.shape[0]):
-            w = np.empty(6)
             for k in range(q.shape[1]):
                 valid[i, k] = False
                 config[i, k] = 0
@@ -257,6 +267,18 @@ def _kernels() -> dict[str, Callable[..., Any]]:
             r00, r01, r02, tx = T[i, 0, 0], T[i, 0, 1], T[i, 0, 2], T[i, 0, 3]
             r10, r11, r12, ty = T[i, 1, 0], T[i, 1, 1], T[i, 1, 2], T[i, 1, 3]
             r20, r21, r22, tz = T[i, 2, 0], T[i, 2, 1], T[i, 2, 2], T[i, 2, 3]
+            row = max(abs(T[i, 3, 0]), abs(T[i, 3, 1]), abs(T[i, 3, 2]), abs(T[i, 3, 3] - 1.0))
+            orth = 0.0
+            for a in range(3):
+                for b in range(a, 3):
+                    d = T[i, 0, a] * T[i, 0, b] + T[i, 1, a] * T[i, 1, b] + T[i, 2, a] * T[i, 2, b]
+                    orth = max(orth, abs(d - (1.0 if a == b else 0.0)))
+            det = (
+                r00 * (r11 * r22 - r12 * r21)
+                - r01 * (r10 * r22 - r12 * r20)
+                + r02 * (r10 * r21 - r11 * r20)
+            )
+            rigid[i, 0], rigid[i, 1], rigid[i, 2] = row, orth, abs(det - 1.0)
             px, py, pz = tx - fl * r02, ty - fl * r12, tz - fl * r22
             r2 = px * px + py * py
             delta, snap = r2 - d3 * d3, 2.0 * abs(d3) * shoulder_snap
@@ -272,6 +294,9 @@ def _kernels() -> dict[str, Callable[..., Any]]:
                 if rho < 1e-12 or abs(K) > rho + reach_tol:
                     continue
                 q1 = base - np.arctan2(d3, u)
+                j1, ok1 = _fit(q1 * sense[0], low[0], high[0], eps, tau)
+                if not ok1:
+                    continue
                 gamma = np.arctan2(pz, u)
                 c = max(-1.0, min(1.0, K / rho))
                 n_elbows = 2
@@ -290,7 +315,11 @@ def _kernels() -> dict[str, Callable[..., Any]]:
                     c2, s2 = np.cos(q2), np.sin(q2)
                     du, dw = u - a2 * c2, pz + a2 * s2
                     beta = np.arctan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
-                    below = not ((abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > snaps[5])
+                    j2, ok2 = _fit(q2 * sense[1], low[1], high[1], eps, tau)
+                    j3, ok3 = _fit((beta - q2) * sense[2], low[2], high[2], eps, tau)
+                    if not (ok2 and ok3):
+                        continue
+                    below = not ((abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > tie)
                     cb, sb = np.cos(beta), np.sin(beta)
                     w02 = cb * m02 - sb * r22
                     w12 = m12
@@ -310,34 +339,23 @@ def _kernels() -> dict[str, Callable[..., Any]]:
                         q5 = np.arctan2(s5, w22)
                         q6 = np.arctan2(w21, -w20)
                     for iw in range(n_wrists):
-                        w[0], w[1], w[2] = q1, q2, beta - q2
-                        if iw == 0:
-                            w[3], w[4], w[5] = q4, q5, q6
-                        else:
-                            w[3], w[4], w[5] = q4 + np.pi, -q5, q6 + np.pi
-                        ok = True
-                        for j in range(6):
-                            v = w[j] * sense[j]
-                            v -= tau * np.floor((v - low[j] + eps) * inv_tau)
-                            if v > high[j]:
-                                if v > high[j] + eps:
-                                    ok = False
-                                v = high[j]
-                            elif v < low[j]:
-                                v = low[j]
-                            w[j] = v
-                        if not ok:
+                        if iw == 1:  # the flipped wrist: (q4 + pi, -q5, q6 + pi)
+                            q4, q5, q6 = q4 + np.pi, -q5, q6 + np.pi
+                        j5, ok5 = _fit(q5 * sense[4], low[4], high[4], eps, tau)
+                        j4, ok4 = _fit(q4 * sense[3], low[3], high[3], eps, tau)
+                        j6, ok6 = _fit(q6 * sense[5], low[5], high[5], eps, tau)
+                        if not (ok4 and ok5 and ok6):
                             continue
                         slot = (4 * ia + 2 * ie + iw) * rep
-                        code = (1 if ia == 1 else 0) + (2 if below else 0) + (4 if w[4] < 0 else 0)
-                        for j in range(6):
-                            q[i, slot, j] = w[j]
+                        code = (1 if ia == 1 else 0) + (2 if below else 0) + (4 if j5 < 0 else 0)
+                        q[i, slot, 0], q[i, slot, 1], q[i, slot, 2] = j1, j2, j3
+                        q[i, slot, 3], q[i, slot, 4], q[i, slot, 5] = j4, j5, j6
                         valid[i, slot] = True
                         config[i, slot] = code
-                        if span6 and w[5] + tau <= high[5] + eps:
-                            for j in range(5):
-                                q[i, slot + 1, j] = w[j]
-                            q[i, slot + 1, 5] = min(w[5] + tau, high[5])
+                        if span6 and j6 + tau <= high[5] + eps:
+                            q[i, slot + 1, 0], q[i, slot + 1, 1], q[i, slot + 1, 2] = j1, j2, j3
+                            q[i, slot + 1, 3], q[i, slot + 1, 4] = j4, j5
+                            q[i, slot + 1, 5] = min(j6 + tau, high[5])
                             valid[i, slot + 1] = True
                             config[i, slot + 1] = code
 
@@ -418,12 +436,17 @@ def ik(
     low: Any,
     high: Any,
     span6: bool,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(N, 4, 4) T6 poses -> (q (N, K, 6), valid, config): the compiled ``ik.solve_batch``."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(N, 4, 4) T6 poses -> (q (N, K, 6), valid, config, rigidity errors (N, 3)), compiled.
+
+    The compiled ``ik.solve_batch``, which also measures each pose's rigidity (bottom row,
+    max |R^T R - I|, |det R - 1|) in the same pass, for ``check_rigid``'s verdict.
+    """
     n, k = T.shape[0], 16 if span6 else 8
     q = np.empty((n, k, 6))
     valid = np.empty((n, k), dtype=np.bool_)
     config = np.empty((n, k), dtype=np.uint8)
+    rigid = np.empty((n, 3))
     _compile("ik")(
         np.ascontiguousarray(T),
         np.asarray(geo, dtype=np.float64),
@@ -435,5 +458,6 @@ def ik(
         q,
         valid,
         config,
+        rigid,
     )
-    return q, valid, config
+    return q, valid, config, rigid

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import _kernels
-from ._checks import as_array, blocks, check_rigid, invert
+from ._checks import as_array, blocks, check_rigid, invert, raise_if_not_rigid
 from .exceptions import BadInput
 from .val import NULLTOOL, matrix_from_loc
 
@@ -548,7 +548,7 @@ def solve_batch(
             LIMIT_TOL,
             ABOVE_TIE_MM2,
         )
-        return _kernels.ik(T, (a2, a3, d3, d4, flange), snaps, sense, low, hi, span6)
+        return _kernels.ik(T, (a2, a3, d3, d4, flange), snaps, sense, low, hi, span6)[:3]
     k = 16 if span6 else 8
     q = np.empty((n, k, 6))
     valid = np.empty((n, k), dtype=bool)
@@ -577,12 +577,21 @@ def t6_targets(robot: Robot, locs: Any, tool: Any = NULLTOOL) -> np.ndarray:
     Raises:
         BadInput: a wrong shape, NaN or inf; NotRigid: a matrix that is not a rigid motion.
     """
+    return _t6_targets(robot, locs, tool, defer=False)[0]
+
+
+def _t6_targets(robot: Robot, locs: Any, tool: Any, defer: bool) -> tuple[np.ndarray, bool]:
+    """:func:`t6_targets`, and whether the matrices are left unchecked.
+
+    With ``defer``, TOOL matrices that are already T6 (NULLTOOL, no base) are left unchecked
+    for the compiled solver to measure: ``(T, unchecked)``.
+    """
     a = np.asarray(locs) if not isinstance(locs, np.ndarray) else locs
+    matrices = a.ndim == 3 and a.shape[1:] == (4, 4)
     if a.ndim == 2 and a.shape[1] == 6:
         T = matrix_from_loc(as_array(a, "locs", (6,)))
-    elif a.ndim == 3 and a.shape[1:] == (4, 4):
+    elif matrices:
         T = as_array(a, "locs", (4, 4))
-        check_rigid(T, "locs")
     else:
         raise BadInput(
             f"locs must be Locs (N, 6) [mm, deg] or matrices (N, 4, 4) [mm], got shape {a.shape}"
@@ -591,8 +600,12 @@ def t6_targets(robot: Robot, locs: Any, tool: Any = NULLTOOL) -> np.ndarray:
     if T_t6_tool.ndim != 2:
         raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
     if robot._base_is_identity and np.array_equal(T_t6_tool, np.eye(4)):
-        return T
-    return np.asarray(robot._base_inv @ T @ invert(T_t6_tool))
+        if matrices and not defer:
+            check_rigid(T, "locs")
+        return T, matrices and defer
+    if matrices:
+        check_rigid(T, "locs")
+    return np.asarray(robot._base_inv @ T @ invert(T_t6_tool)), False
 
 
 def robot_batch(
@@ -600,10 +613,28 @@ def robot_batch(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``Robot.ik_batch``'s work: N TOOL locations to every in-limit solution of each.
 
+    With numba, TOOL matrices are checked rigid by the compiled solver in the same pass
+    (the errors are the same as :func:`~puma_head._checks.check_rigid`'s).
+
     Returns:
         ``(q (N, K, 6) [rad], valid (N, K), config (N, K) uint8)``; see :func:`solve_batch`.
     """
-    T = t6_targets(robot, locs, tool)
+    T, unchecked = _t6_targets(robot, locs, tool, defer=_kernels.enabled(len(locs)))
     g = robot.geometry
-    args = (g["a2"], g["a3"], g["d3"], g["d4"], g["flange"], robot._sense_list)
-    return solve_batch(T, *args, robot._lo_list, robot._hi_list)
+    args = (g["a2"], g["a3"], g["d3"], g["d4"], g["flange"])
+    lo, hi = robot._lo_list, robot._hi_list
+    if not unchecked:
+        return solve_batch(T, *args, robot._sense_list, lo, hi)
+    span6 = math.isfinite(lo[5] + hi[5]) and hi[5] - lo[5] >= _TWO_PI - LIMIT_TOL
+    low = [v if math.isfinite(v) else -_PI for v in lo]
+    snaps = (
+        SHOULDER_SNAP_MM,
+        REACH_TOL_MM,
+        ELBOW_SNAP,
+        WRIST_SINGULAR_SIN,
+        LIMIT_TOL,
+        ABOVE_TIE_MM2,
+    )
+    q, valid, config, rigid = _kernels.ik(T, args, snaps, robot._sense_list, low, hi, span6)
+    raise_if_not_rigid("locs", tuple(float(v) for v in rigid.max(axis=0)))  # type: ignore[arg-type]
+    return q, valid, config
