@@ -165,6 +165,102 @@ def main() -> None:
         p / o >= 10,
     )
     row("Robot.ik, one location, all solutions", fmt_t(o), "", "", "< 25 µs", o < 25e-6)
+    t_ikine_a = p
+    # many poses: FK of 2000 random in-limit joints, each turned about LAB z at random
+    rng = np.random.default_rng(259)
+    q_rand = robot.lower[:6] + rng.random((2000, 6)) * (robot.upper[:6] - robot.lower[:6])
+    T_fk = np.array([robot.placement("tool", qk) for qk in q_rand])
+    ang = rng.uniform(-np.pi, np.pi, N_BIG)
+    Rz = np.zeros((N_BIG, 4, 4))
+    Rz[:, 0, 0], Rz[:, 0, 1] = np.cos(ang), -np.sin(ang)
+    Rz[:, 1, 0], Rz[:, 1, 1] = np.sin(ang), np.cos(ang)
+    Rz[:, 2, 2] = Rz[:, 3, 3] = 1.0
+    T_many = Rz @ np.tile(T_fk, (N_BIG // 2000, 1, 1))
+    o, _ = interleaved(lambda: robot.ik_batch(T_many), lambda: None, 1, 1, rounds=5)
+    n_sol = int(robot.ik_batch(T_many[:20000])[1].sum() * (N_BIG / 20000))
+    row(
+        f"Robot.ik_batch, all solutions ({N_BIG:,} poses, ~{n_sol / N_BIG:.1f} each)",
+        fmt_t(o),
+        "",
+        f"{N_BIG / o / 1e6:.2f}M poses/s",
+        ">= 1M poses/s",
+        N_BIG / o >= 1e6,
+    )
+    row(
+        "Robot.ik_batch per pose vs Puma560.ikine_a (one solution)",
+        fmt_t(o / N_BIG),
+        fmt_t(t_ikine_a),
+        f"{t_ikine_a / (o / N_BIG):.0f}x",
+        ">= 200x faster",
+        t_ikine_a / (o / N_BIG) >= 200,
+    )
+    enabled_ = _kernels.enabled
+    try:
+        _kernels.enabled = lambda n: False  # type: ignore[assignment]
+        o_np, _ = interleaved(lambda: robot.ik_batch(T_many[:200_000]), lambda: None, 1, 1, 2)
+    finally:
+        _kernels.enabled = enabled_  # type: ignore[assignment]
+    row("  numpy fallback: Robot.ik_batch (200,000 poses)", fmt_t(o_np), "",
+        f"{200_000 / o_np / 1e6:.2f}M poses/s", "(reported)", None)  # fmt: skip
+    # the table map: 1 m x 1 m at 10 mm
+    from puma_head import workspace
+
+    r761 = ph.Robot("puma761")
+    xs, ys = np.arange(-495.0, 500.0, 10.0), np.arange(705.0, 1700.0, 10.0)
+    eye = workspace.eye_tool(r761, 400.0)
+    survey = workspace.survey_pose(r761, 0.0, 1200.0, -150.0, 500.0)
+    o, _ = interleaved(
+        lambda: workspace.table_map(r761, -150.0, (xs, ys), eye, view=survey), lambda: None, 1, 1
+    )
+    row(f"workspace.table_map, 1 m x 1 m at 10 mm ({xs.size * ys.size:,} points)", fmt_t(o), "",
+        "", "< 1 s", o < 1.0)  # fmt: skip
+    # MOVES: a straight line of about a second, sampled at 1 kHz
+    from puma_head import motion
+
+    q_line = np.radians([10, -150, 160, 20, 40, 30])
+    l0 = robot.loc(q_line)
+    goal = ph.Loc(l0.x + 150, l0.y - 100, l0.z - 80, l0.o + 5, l0.a - 5, l0.t + 10)
+    traj = motion.moves(robot, q_line, goal)
+    o, _ = interleaved(lambda: motion.moves(robot, q_line, goal), lambda: None, 5, 1)
+    per_s = o / traj.duration
+    row(f"motion.moves, {traj.duration:.2f} s of path at 1 kHz ({len(traj)} samples)", fmt_t(o),
+        "", f"{fmt_t(per_s)} per s", "< 50 ms per s", per_s < 0.05)  # fmt: skip
+    o_j, _ = interleaved(lambda: motion.move(robot, q_line, goal), lambda: None, 20, 1)
+    tj = motion.move(robot, q_line, goal)
+    row(f"motion.move (joint), {tj.duration:.2f} s of path at 1 kHz", fmt_t(o_j), "", "",
+        "(reported)", None)  # fmt: skip
+    try:  # TOPP-RA on the same geometric path: time-optimal, no jerk limit
+        import toppra
+        import toppra.algorithm as ta_algo
+        import toppra.constraint as ta_con
+
+        toppra.setup_logging("WARNING")
+        vmax, amax, _ = motion.limits(robot)
+        ss = np.linspace(0.0, 1.0, 201)
+        s_of_q = np.interp(
+            np.linspace(0, 1, 201), np.linspace(0, 1, len(traj)), np.arange(len(traj))
+        )
+        qs = traj.q[np.round(s_of_q).astype(int)]
+
+        def topp() -> object:
+            inst = ta_algo.TOPPRA(
+                [ta_con.JointVelocityConstraint(np.column_stack([-vmax, vmax])),
+                 ta_con.JointAccelerationConstraint(np.column_stack([-amax, amax]))],
+                toppra.SplineInterpolator(ss, qs), parametrizer="ParametrizeConstAccel",
+            )  # fmt: skip
+            return inst.compute_trajectory()
+
+        o_t, _ = interleaved(topp, lambda: None, 3, 1)
+        jt = topp()
+        tt = np.linspace(0, jt.duration, 4000)
+        over = max((np.abs(jt(tt, 1)) / vmax).max(), (np.abs(jt(tt, 2)) / amax).max())
+        row("  TOPP-RA on the same path (time-optimal, jerk unbounded)", fmt_t(o_t),
+            f"{jt.duration:.3f} s", f"ours {traj.duration / jt.duration:.2f}x longer",
+            "(reported)", None)  # fmt: skip
+        row("  TOPP-RA's worst limit ratio between its grid points", f"{over:.5f}", "", "",
+            "(reported)", None)  # fmt: skip
+    except ImportError:
+        row("  TOPP-RA comparison", "not run: pip install toppra", "", "", "(reported)", None)
     # aiming
     Tf = robot.placement("flange", q)
     point = Tf[:3, :3] @ np.array([60.0, -120.0, 1500.0]) + Tf[:3, 3]
@@ -402,6 +498,7 @@ def main() -> None:
         "triangulate midpoint": peak_mb(lambda: triangulate(pl, pr, CL, CR, method="midpoint")),
         "triangulate optimal": peak_mb(lambda: triangulate(pl, pr, CL, CR, method="optimal")),
         "Robot.aim (batched)": peak_mb(lambda: robot.aim(pts_lab, q, return_mask=True)),
+        "Robot.ik_batch": peak_mb(lambda: robot.ik_batch(T_many)),
     }
     worst = max(peaks, key=lambda k: peaks[k])
     row(
@@ -452,6 +549,8 @@ def main() -> None:
             "scipy",
             "opencv-python-headless",
             "numba",
+            "ruckig",
+            "toppra",
         )
     }
     lines = [

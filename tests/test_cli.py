@@ -216,6 +216,16 @@ def test_urdf_to_stdout_and_folder(tmp_path: Path) -> None:
             "--fix takes NAME=VALUE, got 'f_left:990'",
         ),
         (["calibrate", "no-such.csv"], None, "No such file or directory: no-such.csv"),
+        (["workspace", "--step", "0"], None, "--step is positive"),
+        (["workspace", "--x", "500", "-500"], None, "--x and --y go from low to high"),
+        (["workspace", "--step", "0.1"], None, "more than 4 million grid points"),
+        (["workspace", "--view", "0", "0"], None, "expected 6 arguments"),
+        (
+            ["workspace", "--survey-height", "3000", "--no-html"],
+            None,
+            r"unreachable location a survey pose 3000 mm above \(0, 1200, -150\): out of reach",
+        ),
+        (["workspace", "--tool", "1", "2"], None, "--tool"),
     ],
 )
 def test_bad_input_is_one_line_and_nonzero(args, stdin, match: str) -> None:
@@ -599,3 +609,22 @@ def test_dynamics_prints_the_librarys_torques() -> None:
     assert len(text.splitlines()) == 10  # nine joints with the head
     res = run("dynamics", "--joints", *["0"] * 6, "--rates", "1", "2")
     assert res.returncode == 2 and "--rates takes 9 numbers, got 2" in res.stderr
+
+
+def test_workspace_reports_the_map_python_makes(tmp_path: Path) -> None:
+    import json
+
+    from puma_head import Robot, workspace
+
+    out = json.loads(
+        ok("workspace", "--arm", "puma560", "--step", "50", "--json", "--out", str(tmp_path))
+    )
+    robot = Robot("puma560")
+    xs, ys = np.arange(-475.0, 500.0, 50.0), np.arange(225.0, 1200.0, 50.0)
+    view = workspace.survey_pose(robot, 0.0, 700.0, 100.0, 500.0)
+    tmap = workspace.table_map(robot, 100.0, (xs, ys), workspace.eye_tool(robot, 400.0), view=view)
+    for key, value in tmap.summary().items():
+        assert out[key] == pytest.approx(value, rel=1e-12), key
+    np.testing.assert_allclose(out["view_deg"], np.degrees(view), atol=1e-9)
+    assert Path(out["png"]).stat().st_size > 10_000
+    assert Path(out["html"]).stat().st_size > 100_000  # the scene, embedded (msgpack)

@@ -16,7 +16,7 @@ import numpy as np
 
 from .exceptions import BadInput, PumaHeadError
 
-__all__ = ["Scene", "plot_stereo_noise"]
+__all__ = ["Scene", "plot_stereo_noise", "plot_table_map"]
 
 
 def _pyplot() -> Any:
@@ -63,6 +63,67 @@ def plot_stereo_noise(study: dict[str, Any], path: str | Path) -> Path:
     ax2.set_title("Lateral (x) error")
     ax2.grid(True, alpha=0.3)
     ax2.legend()
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def plot_table_map(tmap: Any, path: str | Path) -> Path:
+    """Plot a :class:`~puma_head.workspace.TableMap` to a PNG.
+
+    Left: the best manipulability [m^3] where the TOOL reaches the table pointing down (white
+    where it cannot), with the outline of where both eyes can fixate too. Right: how many
+    configurations reach each point.
+
+    Args:
+        tmap: the map, on a grid.
+        path: the PNG to write.
+
+    Returns:
+        The path written.
+    """
+    if not tmap.grid:
+        raise BadInput("plot_table_map needs a map on a grid (xy_grid as (x, y))")
+    plt = _pyplot()
+    x, y = tmap.x / 1000.0, tmap.y / 1000.0
+    extent = (x[0], x[-1], y[0], y[-1])
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 5), constrained_layout=True)
+    w = np.ma.masked_where(~tmap.reachable, tmap.manipulability * 1e3)
+    im = ax1.imshow(w, origin="lower", extent=extent, cmap="viridis", aspect="equal")
+    fig.colorbar(im, ax=ax1, label="best manipulability |det J| [10⁻³ m³]")
+
+    def outline(mask: np.ndarray, style: str, label: str) -> None:
+        if mask.any() and not mask.all():
+            ax1.contour(
+                x,
+                y,
+                mask.astype(float),
+                levels=[0.5],
+                colors=style[0],
+                linestyles="-" if style[1:] == "-" else "--",
+                linewidths=1.5,
+            )
+        ax1.plot([], [], style, label=f"{label} ({mask.mean():.0%})")
+
+    outline(tmap.both, "r-", "both: reachable and fixatable")
+    if tmap.visible is not None:
+        outline(tmap.visible, "c--", "visible from the survey pose")
+    if x[0] <= 0 <= x[-1] and y[0] <= 0 <= y[-1]:
+        ax1.plot([0], [0], "k+", ms=12, label="J1 axis")
+    ax1.legend(loc="upper right", fontsize=8)
+    ax1.set_title(
+        f"TOOL down at z = {tmap.z_mm:.0f} mm: reachable {tmap.reachable.mean():.0%}, "
+        f"both {tmap.both.mean():.0%}"
+    )
+    n = np.ma.masked_where(tmap.configs == 0, tmap.configs)
+    im2 = ax2.imshow(n, origin="lower", extent=extent, cmap="magma", aspect="equal")
+    fig.colorbar(im2, ax=ax2, label="in-limit configurations")
+    ax2.set_title("configurations (J6's second turn counted)")
+    for ax in (ax1, ax2):
+        ax.set_xlabel("LAB x [m]")
+        ax.set_ylabel("LAB y [m]")
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=110)
@@ -270,6 +331,26 @@ class Scene:
                 mg.Line(mg.PointsGeometry(pts.T), mg.LineBasicMaterial(color=0xD08000, linewidth=3))
             )
         return len(qs)
+
+    def table_map(self, tmap: Any, *, size: float = 0.008) -> None:
+        """Mark a :class:`~puma_head.workspace.TableMap`'s points in the scene.
+
+        Green: reachable and fixatable; blue: reachable only; amber: fixatable only; grey:
+        neither.
+
+        Args:
+            tmap: the map.
+            size: [m] the point size.
+        """
+        import meshcat.geometry as mg
+
+        pts = tmap.points() / 1000.0
+        reach, fix = tmap.reachable.ravel(), tmap.fixatable.ravel()
+        palette = np.array([[0.6, 0.6, 0.6], [0.9, 0.6, 0.0], [0.15, 0.35, 0.85], [0.1, 0.7, 0.2]])
+        colors = palette[2 * reach.astype(int) + fix.astype(int)]
+        self.viewer["table_map"].set_object(
+            mg.PointsGeometry(pts.T, color=colors.T), mg.PointsMaterial(size=size)
+        )
 
     def static_html(self) -> str:
         """A self-contained HTML page of the current scene (it opens offline)."""

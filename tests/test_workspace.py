@@ -1,0 +1,201 @@
+"""Reachability and visibility maps over a table (issue: VAL's motions and ik_batch)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from puma_head import Loc, Robot, matrix_from_loc, workspace
+from puma_head.exceptions import BadInput, CannotAim, OutsideLimits, Unreachable
+
+from .conftest import random_q
+
+Z_TABLE = {"puma560": 100.0, "puma761": -150.0}  # the sim's table top: 750 mm above the floor
+SURVEY = {"puma560": (600.0, 400.0), "puma761": (1000.0, 500.0)}  # y [mm], height [mm]
+
+
+@pytest.fixture(scope="module", params=["puma560", "puma761"])
+def setup(request: pytest.FixtureRequest):
+    robot = Robot(request.param)
+    z = Z_TABLE[request.param]
+    xs = np.arange(-500.0, 500.0, 20.0) + 10
+    ys = np.arange(300.0, 1300.0, 20.0) + 10
+    tool = workspace.eye_tool(robot, 400.0)
+    y_view, height = SURVEY[request.param]
+    view = workspace.survey_pose(robot, 0.0, y_view, z, height)
+    tmap = workspace.table_map(robot, z, (xs, ys), tool, view=view)
+    return robot, z, xs, ys, tool, view, tmap
+
+
+def test_manipulability_is_det_j(robot: Robot, rng: np.random.Generator) -> None:
+    q = random_q(robot, rng, 200)
+    w = workspace.manipulability(robot, q)
+    for qk, wk in zip(q, w):
+        J = robot.jacobian(qk, warn=False).copy()
+        J[:3] /= 1000.0  # mm/s -> m/s
+        assert wk == pytest.approx(abs(np.linalg.det(J)), rel=1e-9, abs=1e-15)
+    # zero at the wrist singularity and at the stretched elbow
+    q0 = q[0].copy()
+    q0[4] = 0.0
+    assert workspace.manipulability(robot, q0) == pytest.approx(0.0, abs=1e-18)
+    g = robot.geometry
+    q0 = q[1].copy()
+    q0[2] = np.arctan2(-g["d4"], g["a3"])  # a3 s3 + d4 c3 = 0: the stretched elbow
+    assert workspace.manipulability(robot, q0) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_the_map_agrees_with_ik_and_aim_point_by_point(setup, rng) -> None:
+    robot, z, xs, ys, tool, view, tmap = setup
+    assert tmap.reachable.shape == (len(ys), len(xs))
+    assert 0.1 < tmap.reachable.mean() < 0.95  # a real boundary crosses the grid
+    idx = rng.choice(tmap.reachable.size, 150, replace=False)
+    idx = np.concatenate(
+        [idx, np.flatnonzero(tmap.reachable)[:20], np.flatnonzero(~tmap.reachable)[:20]]
+    )
+    for k in idx:
+        iy, ix = np.unravel_index(k, tmap.reachable.shape)
+        T = workspace.tool_down(xs[ix], ys[iy], z)[0]
+        point = T[:3, 3]
+        sols = robot.ik(T, tool)
+        assert tmap.reachable[iy, ix] == (len(sols) > 0)
+        assert tmap.configs[iy, ix] == len(sols)
+        if len(sols):
+            w = workspace.manipulability(robot, sols)
+            assert tmap.manipulability[iy, ix] == pytest.approx(w.max(), rel=1e-12)
+            best = tmap.best[iy, ix]
+            T_tool = robot.placement("t6", best) @ matrix_from_loc(tool)
+            np.testing.assert_allclose(T_tool[:3, 3], point, atol=1e-6)
+            # fixation from the reaching pose: aim succeeds and centres the point in both eyes
+            head = robot.aim(point, best)
+            np.testing.assert_allclose(head, tmap.head[iy, ix], atol=1e-9)
+            for eye in ("left", "right"):
+                px, front = robot.project(point, best, head, eye, return_mask=True)
+                assert front
+                np.testing.assert_allclose(px, robot.camera_for(eye).center, atol=1e-6)
+        else:
+            assert tmap.manipulability[iy, ix] == 0.0 and np.isnan(tmap.best[iy, ix]).all()
+        # and from the survey pose
+        try:
+            h = robot.aim(point, view)
+            ok = True
+        except CannotAim:
+            ok = False
+        assert tmap.visible[iy, ix] == ok
+        if ok:
+            np.testing.assert_allclose(h, tmap.view_head[iy, ix], atol=1e-9)
+
+
+def test_fixation_fails_where_aim_does(setup) -> None:
+    """A tool beside the head (beyond its 60 deg azimuth) or at the flange: never fixatable."""
+    robot, z, xs, ys, tool, _view, _ = setup
+    beside = Loc(tool.x + 800.0, *tool[1:])  # atan(800 / 400) = 63 deg > 60
+    for t, reach in ((beside, False), ((0, 0, 0, 90, -90, 0), True)):
+        m = workspace.table_map(robot, z + 300, (xs[::5], ys[::5]), t)
+        assert not m.fixatable.any() and np.isnan(m.head).all()
+        assert not m.both.any()
+        assert m.reachable.any() or not reach  # NULLTOOL reaches the table all the same
+
+
+def test_the_survey_pose_looks_straight_down(setup) -> None:
+    robot, z, _xs, _ys, _tool, view, _tmap = setup
+    F = robot.placement("flange", view)
+    np.testing.assert_allclose(F[:3, 2], [0, 0, -1], atol=1e-9)  # the cameras' z is down
+    head = robot.aim((0.0, SURVEY[robot.arm][0], z), view)
+    assert abs(head[0]) < 1e-9 and head[1] == pytest.approx(-head[2], abs=1e-9)
+    assert not robot.in_collision(view)
+    with pytest.raises(Unreachable):
+        workspace.survey_pose(robot, 0.0, 5000.0, z, 500.0)
+
+
+def test_eye_tool_sits_between_the_eyes(robot: Robot) -> None:
+    tool = workspace.eye_tool(robot, 300.0)
+    q = np.radians([10, -40, 70, 5, 30, 0])
+    r2 = Robot(robot.arm, tool=tool)
+    p = r2.placement("tool", q)[:3, 3]
+    F = robot.placement("flange", q)
+    local = F[:3, :3].T @ (p - F[:3, 3])
+    g = robot.head_geometry
+    np.testing.assert_allclose(local, [(g.left + g.right) / 2, g.neck + g.alt, 300.0], atol=1e-9)
+    with pytest.raises(BadInput, match="distance_mm must be positive"):
+        workspace.eye_tool(robot, 0.0)
+
+
+def test_points_form_and_summary(setup) -> None:
+    robot, z, xs, ys, tool, _view, tmap = setup
+    pts = np.column_stack([xs[:7], ys[:7]])
+    m = workspace.table_map(robot, z, pts, tool)
+    assert m.reachable.shape == (7,) and m.best.shape == (7, 6) and m.visible is None
+    for i in range(7):
+        assert m.reachable[i] == tmap.reachable[i, i]
+    s = tmap.summary()
+    assert s["points"] == tmap.reachable.size
+    assert s["both"] == pytest.approx(tmap.both.mean())
+    assert tmap.points().shape == (tmap.reachable.size, 3)
+
+
+@pytest.mark.parametrize(
+    ("grid", "error", "match"),
+    [
+        (np.zeros((4, 3)), BadInput, r"xy_grid must be \(x \(Nx,\), y \(Ny,\)\) or points"),
+        ((np.zeros((2, 2)), np.zeros(3)), BadInput, "two non-empty 1-D arrays"),
+        ((np.array([]), np.zeros(3)), BadInput, "two non-empty 1-D arrays"),
+        (np.full((3, 2), np.nan), BadInput, "must be finite"),
+    ],
+)
+def test_table_map_bad_grid(robot: Robot, grid, error, match: str) -> None:
+    with pytest.raises(error, match=match):
+        workspace.table_map(robot, 0.0, grid)
+
+
+def test_table_map_bad_input(robot: Robot) -> None:
+    grid = (np.zeros(2), np.zeros(2))
+    with pytest.raises(BadInput, match="z_mm must be finite"):
+        workspace.table_map(robot, np.nan, grid)
+    with pytest.raises(BadInput, match=r"view must be one set of joints"):
+        workspace.table_map(robot, 0.0, grid, view=np.zeros((2, 6)))
+    with pytest.raises(OutsideLimits):
+        workspace.table_map(robot, 0.0, grid, view=np.full(6, 4.0))
+    with pytest.raises(BadInput, match="Table maps need the head"):
+        workspace.table_map(Robot(robot.arm, head=False), 0.0, grid)
+    with pytest.raises(BadInput, match=r"tool must be one Loc"):
+        workspace.table_map(robot, 0.0, grid, np.zeros((2, 6)))
+
+
+def test_the_map_plots_and_shows(setup, tmp_path) -> None:
+    pytest.importorskip("matplotlib")
+    from PIL import Image
+
+    robot, *_rest, tmap = setup
+    png = tmap.plot(tmp_path / "map.png")
+    img = np.asarray(Image.open(png).convert("RGB")).astype(float)
+    assert img.shape[0] > 300 and img.std() > 20  # a picture, not a blank
+    pts = workspace.table_map(robot, tmap.z_mm, np.zeros((3, 2)))
+    with pytest.raises(BadInput, match="needs a map on a grid"):
+        pts.plot(tmp_path / "x.png")
+
+
+def test_the_scene_colours_each_point_by_what_it_allows(setup) -> None:
+    pytest.importorskip("meshcat")
+    from puma_head.viz import Scene
+
+    *_rest, tmap = setup
+    sent = {}
+
+    class Node:
+        def set_object(self, geometry, material):
+            sent["geometry"], sent["material"] = geometry, material
+
+    class Fake:
+        def __init__(self) -> None:
+            self.viewer = {"table_map": Node()}
+
+    Scene.table_map(Fake(), tmap)  # type: ignore[arg-type]
+    pts, colors = sent["geometry"].position.T * 1000.0, sent["geometry"].color.T
+    np.testing.assert_allclose(pts, tmap.points(), atol=1e-9)
+    reach, fix = tmap.reachable.ravel(), tmap.fixatable.ravel()
+    green = np.all(colors == [0.1, 0.7, 0.2], axis=1)
+    blue = np.all(colors == [0.15, 0.35, 0.85], axis=1)
+    amber = np.all(colors == [0.9, 0.6, 0.0], axis=1)
+    np.testing.assert_array_equal(green, reach & fix)
+    np.testing.assert_array_equal(blue, reach & ~fix)
+    np.testing.assert_array_equal(amber, ~reach & fix)
