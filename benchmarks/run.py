@@ -237,10 +237,9 @@ def main() -> None:
         toppra.setup_logging("WARNING")
         vmax, amax, _ = motion.limits(robot)
         ss = np.linspace(0.0, 1.0, 201)
-        s_of_q = np.interp(
-            np.linspace(0, 1, 201), np.linspace(0, 1, len(traj)), np.arange(len(traj))
-        )
-        qs = traj.q[np.round(s_of_q).astype(int)]
+        # the same geometric path: our IK branch at 201 evenly spaced points of the line
+        line = motion._Line(robot.placement("tool", q_line), ph.matrix_from_loc(goal))
+        qs = motion._Branch(robot, line, q_line).at_s(ss)
 
         def topp() -> object:
             inst = ta_algo.TOPPRA(
@@ -255,7 +254,7 @@ def main() -> None:
         tt = np.linspace(0, jt.duration, 4000)
         over = max((np.abs(jt(tt, 1)) / vmax).max(), (np.abs(jt(tt, 2)) / amax).max())
         row("  TOPP-RA on the same path (time-optimal, jerk unbounded)", fmt_t(o_t),
-            f"{jt.duration:.3f} s", f"ours {traj.duration / jt.duration:.2f}x longer",
+            f"its path {jt.duration:.3f} s", f"ours {traj.duration / jt.duration:.2f}x as long",
             "(reported)", None)  # fmt: skip
         row("  TOPP-RA's worst limit ratio between its grid points", f"{over:.5f}", "", "",
             "(reported)", None)  # fmt: skip

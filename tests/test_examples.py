@@ -26,6 +26,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "09_gravity_and_computed_torque.py": [str(tmp_path / "dynamics.png")],
         "10_render_detect_triangulate.py": [str(tmp_path)],
         "11_calibrate_head.py": [str(tmp_path)],
+        "12_motions_and_workspace.py": [str(tmp_path)],
     }.get(script.name, [])
     res = subprocess.run(
         [sys.executable, str(script), *args],
@@ -48,6 +49,12 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
             "left_eye.gif",
         ],
         "11_calibrate_head.py": ["calibrated_head.yaml"],
+        "12_motions_and_workspace.py": [
+            "joint_speeds.png",
+            "program.html",
+            "workspace.png",
+            "workspace.html",
+        ],
     }.get(script.name, []):
         assert (tmp_path / name).stat().st_size > 1000
 
@@ -108,3 +115,24 @@ def test_the_contract_page_is_the_contract() -> None:
     assert (ROOT / "docs" / "contract.md").read_text(encoding="utf-8") == shared.read_text(
         encoding="utf-8"
     )
+
+
+def test_every_other_readme_python_block_prints_what_its_comments_say() -> None:
+    """The README's later Python blocks run too, in a fresh namespace each, as promised."""
+    import contextlib
+    import io
+    import re
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)[1:]
+    runnable = [b for b in blocks if "import puma_head" in b]
+    assert runnable
+    for code in runnable:
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            exec(compile(code, "README.md", "exec"), {})
+        printed = out.getvalue().splitlines()
+        promised = [ln.split("  # ", 1)[1] for ln in code.splitlines() if ln.startswith("print(")]
+        assert len(printed) == len(promised)
+        for got, says in zip(printed, promised):
+            assert says.startswith(got), (got, says)

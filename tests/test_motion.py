@@ -376,8 +376,17 @@ def test_animate_moves_the_flange_along_the_path(tmp_path) -> None:
         np.testing.assert_allclose(np.array(keys.values), want, atol=1e-9)
         html = scene.save_html(tmp_path / "path.html").read_text()
         assert "set_animation" in html or "animation" in html
-        with pytest.raises(BadInput, match="takes a motion.Trajectory"):
+        with pytest.raises(BadInput, match="takes a motion.Trajectory or a list of them"):
             scene.animate(traj.q)
+        with pytest.raises(BadInput, match="takes a motion.Trajectory or a list of them"):
+            scene.animate([])
+        # a list plays in turn: the frames of both, the second starting where the first ends
+        back = motion.move(robot, traj.q[-1], q0)
+        n2 = scene.animate([traj, back], fps=20)
+        assert n2 == len(times) + len(np.append(np.arange(0.0, back.duration, 1 / 20), 1))
+        clips = {p.lower(): c for p, c in scene.animation.clips.items()}
+        keys = next(c for p, c in clips.items() if p.endswith("frames/flange")).tracks["position"]
+        np.testing.assert_allclose(keys.values[-1], robot.placement("flange", q0)[:3, 3] / 1e3)
         with pytest.raises(BadInput, match=r"fps must be in \(0, 240\]"):
             scene.animate(traj, fps=0)
     finally:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from puma_head import Loc, Robot, matrix_from_loc, workspace
+from puma_head import Loc, Robot, gaze, matrix_from_loc, workspace
 from puma_head.exceptions import BadInput, CannotAim, OutsideLimits, Unreachable
 
 from .conftest import random_q
@@ -30,10 +30,8 @@ def setup(request: pytest.FixtureRequest):
 def test_manipulability_is_det_j(robot: Robot, rng: np.random.Generator) -> None:
     q = random_q(robot, rng, 200)
     w = workspace.manipulability(robot, q)
-    for qk, wk in zip(q, w):
-        J = robot.jacobian(qk, warn=False).copy()
-        J[:3] /= 1000.0  # mm/s -> m/s
-        assert wk == pytest.approx(abs(np.linalg.det(J)), rel=1e-9, abs=1e-15)
+    for qk, wk in zip(q, w):  # the closed form against Pinocchio's Jacobian, in SI
+        assert wk == pytest.approx(gaze.manipulability(robot, qk), rel=1e-9, abs=1e-15)
     # zero at the wrist singularity and at the stretched elbow
     q0 = q[0].copy()
     q0[4] = 0.0

@@ -53,6 +53,16 @@ class IKSolution(NamedTuple):
     config: str
 
 
+def _describe(loc: Any) -> Any:
+    """A location for a message: a Loc as it is, a (4, 4) as the Loc it is."""
+    if isinstance(loc, np.ndarray) and loc.shape == (4, 4):
+        try:
+            return loc_from_matrix(loc)
+        except BadInput:
+            return "matrix"
+    return loc
+
+
 def base_from_val(dx: float, dy: float, dz: float, rz: float) -> np.ndarray:
     """The (4, 4) [mm] transform of VAL's ``BASE dx, dy, dz, rz`` (TR 259 §3.1).
 
@@ -453,7 +463,7 @@ class Robot:
         """
         sols, reason, detail = self._ik(loc, tool, config, near, collision_free)
         if not sols:
-            raise Unreachable(loc if not isinstance(loc, np.ndarray) else "matrix", reason, detail)
+            raise Unreachable(_describe(loc), reason, detail)
         return IKSolution(np.array(sols[0][0]), sols[0][1])
 
     def ik_batch(self, locs: Any, tool: Any = NULLTOOL, *, configs: bool = False) -> Any:

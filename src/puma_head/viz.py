@@ -259,14 +259,15 @@ class Scene:
         axes: float = 0.12,
         frustum_depth: float = 600.0,
     ) -> int:
-        """Play a :class:`~puma_head.motion.Trajectory` in the scene, as a meshcat animation.
+        """Play a :class:`~puma_head.motion.Trajectory` (or a list, in turn) as a meshcat animation.
 
         The animation is part of the scene, so :meth:`save_html` writes a page that plays it
         offline. The robot, FLANGE and the camera frames move; with ``trace`` the TOOL's path
         is drawn as a line.
 
         Args:
-            path: the Trajectory (``t`` [s], ``q`` (M, 6) [rad]).
+            path: the Trajectory (``t`` [s], ``q`` (M, 6) [rad]), or a list of them played one
+                after another, e.g. ``rig.history``.
             head: (3,) [rad] the head angles, held during the motion.
             fps: [1/s] animation frames per second of motion time.
             trace: draw the TOOL origin's path.
@@ -283,16 +284,23 @@ class Scene:
 
         from .motion import Trajectory
 
-        if not isinstance(path, Trajectory):
-            raise BadInput(f"animate takes a motion.Trajectory, got {type(path).__name__}")
+        paths = [path] if isinstance(path, Trajectory) else path
+        if not isinstance(paths, (list, tuple)) or not paths:
+            paths = [None]
+        if not all(isinstance(p, Trajectory) for p in paths):
+            raise BadInput(
+                f"animate takes a motion.Trajectory or a list of them, got {type(path).__name__}"
+            )
         rate = float(fps)
         if not (math.isfinite(rate) and 0.0 < rate <= 240.0):
             raise BadInput(f"fps must be in (0, 240], got {fps!r}")
         robot = self.robot
-        self.show(path.q[0], head, axes=axes)
-        times = np.arange(0.0, path.duration, 1.0 / rate)
-        times = np.append(times, path.duration) if path.duration > 0 else np.zeros(1)
-        qs = path.at(times)[0]
+        self.show(paths[0].q[0], head, axes=axes)
+        chunks = []
+        for p in paths:  # each path at the frame rate, its last sample included
+            times = np.arange(0.0, p.duration, 1.0 / rate)
+            chunks.append(p.at(np.append(times, p.duration) if p.duration > 0 else np.zeros(1))[0])
+        qs = np.concatenate(chunks)
         vm = robot.visual_model
         vd = pin.GeometryData(vm)
         data = robot.model.createData()
@@ -323,10 +331,9 @@ class Scene:
                 mg.LineSegments(mg.PointsGeometry(lines), mg.LineBasicMaterial(color=color))
             )
         if trace:
-            tool = np.array(
-                [robot.placement("tool", qk)[:3, 3] for qk in path.q[:: max(1, len(path) // 400)]]
-            )
-            pts = np.vstack([tool, robot.placement("tool", path.q[-1])[:3, 3]]) / 1000.0
+            q_all = np.concatenate([p.q for p in paths])
+            every = [*q_all[:: max(1, len(q_all) // 400)], q_all[-1]]
+            pts = np.array([robot.placement("tool", qk)[:3, 3] for qk in every]) / 1000.0
             self.viewer["path"].set_object(
                 mg.Line(mg.PointsGeometry(pts.T), mg.LineBasicMaterial(color=0xD08000, linewidth=3))
             )

@@ -14,7 +14,8 @@ reference point, and for the Puma's spherical wrist it factors in closed form:
 
 with X1 = a2 c2 - a3 c23 + d4 s23 the wrist centre's reach from the J1 axis (link 1's frame),
 zero at the shoulder singularity, the elbow term zero at the stretched elbow, and s5 zero at the
-wrist singularity. tests/test_workspace.py checks it against Pinocchio's Jacobian.
+wrist singularity. tests/test_workspace.py checks it against :func:`puma_head.gaze.manipulability`
+(Pinocchio's Jacobian, one configuration at a time).
 """
 
 from __future__ import annotations
