@@ -5,11 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
 
 from puma_head import JntAng, Loc, Rig, Robot, matrix_from_loc, motion
 from puma_head.exceptions import BadInput, NotRigid, OutsideLimits, SelfCollision, Unreachable
 
-from .conftest import random_q
+from .conftest import examples, random_q
 
 ARMS = ("puma560", "puma761")
 
@@ -391,3 +393,54 @@ def test_animate_moves_the_flange_along_the_path(tmp_path) -> None:
             scene.animate(traj, fps=0)
     finally:
         scene.close()
+
+
+# ------------------------------------------------------------------------ properties
+_ROBOTS = {a: Robot(a) for a in ARMS}
+
+
+@settings(max_examples=examples(30), deadline=None)
+@given(
+    st.sampled_from(ARMS),
+    st.lists(st.floats(0.0, 1.0), min_size=12, max_size=12),
+    st.floats(5.0, 100.0),
+)
+def test_property_a_joint_move_is_within_its_limits(arm: str, fractions, speed: float) -> None:
+    robot = _ROBOTS[arm]
+    f = np.asarray(fractions).reshape(2, 6)
+    q0, q1 = robot.lower[:6] + f * (robot.upper[:6] - robot.lower[:6])
+    traj = motion.move(robot, q0, q1, speed=speed)
+    within_limits(robot, traj, speed)
+    np.testing.assert_array_equal(traj.q[[0, -1]], [q0, q1])
+
+
+@settings(max_examples=examples(15), deadline=None)
+@given(
+    st.sampled_from(ARMS),
+    st.lists(st.floats(-0.6, 0.6), min_size=6, max_size=6),
+    st.lists(st.floats(-1.0, 1.0), min_size=6, max_size=6),
+)
+# found by the search: the exact check's ratios were 1 - 1e-9 and the time-scaling factor,
+# with its safety margin, just under 1, so a path within its limits was scaled for ever
+@example("puma761", [0.0, 0.0, 0.5, 0.5, 0.0, 0.0], [0.0, 0.0, 0.0, -0.25, -0.5, 0.25])
+def test_property_moves_stays_on_its_line_or_refuses(arm: str, frac, step) -> None:
+    """Any MOVES either keeps every limit and ends on its target, or says where it fails."""
+    robot = _ROBOTS[arm]
+    q0 = 0.5 * (robot.lower[:6] + robot.upper[:6]) + np.asarray(frac) * 0.5 * (
+        robot.upper[:6] - robot.lower[:6]
+    )
+    if abs(np.sin(q0[4])) < 0.05:  # the start at the wrist singularity is refused: tested above
+        q0[4] = 0.3
+    loc = robot.loc(q0)
+    d = np.asarray(step)
+    target = Loc(*(np.array(loc[:3]) + 150 * d[:3]), *(np.array(loc[3:]) + 20 * d[3:]))
+    try:
+        traj = motion.moves(robot, q0, target)
+    except Unreachable as exc:
+        assert exc.reason in ("out of reach", "outside joint limits", "configuration change")
+        assert 0.0 <= exc.fraction <= 1.0
+        return
+    within_limits(robot, traj)
+    np.testing.assert_allclose(
+        robot.placement("tool", traj.q[-1]), matrix_from_loc(target), atol=1e-8
+    )

@@ -507,7 +507,7 @@ def moves(
         if abs(c - 1.0) < 1e-3:
             break
         V, A, J = V * c, A * c * c, J * c**3
-    for _ in range(4):
+    for _ in range(8):
         prof = _profiles(np.zeros(1), np.ones(1), np.array([V]), np.array([A]), np.array([J]))
 
         def at(t: np.ndarray, prof: Any = prof) -> Any:
@@ -520,7 +520,7 @@ def moves(
         t = _times(float(knots[-1]), dt)
         q, qd, qdd = at(np.concatenate([t, knots]))
         c = _scale(vmax, amax, qd, qdd)
-        if c >= 1.0:
+        if np.all(np.abs(qd) <= vmax) and np.all(np.abs(qdd) <= amax):
             n = len(t)
             q[0] = q0
             return Trajectory(
