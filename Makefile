@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 DEMO_STAMP := $(VENV)/.installed-viz
 TEST_STAMP := $(VENV)/.installed-test
 
-.PHONY: demo test lint bench urdf mutate stress clean
+.PHONY: demo test lint bench urdf mutate stress docs gallery clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -17,7 +17,7 @@ $(DEMO_STAMP): $(BIN)/python pyproject.toml
 	touch $(DEMO_STAMP)
 
 $(TEST_STAMP): $(BIN)/python pyproject.toml
-	$(BIN)/python -m pip install --quiet -e '.[test,viz]'
+	$(BIN)/python -m pip install --quiet -e '.[test,viz,docs]'
 	touch $(TEST_STAMP) $(DEMO_STAMP)
 
 demo: $(DEMO_STAMP)
@@ -30,6 +30,14 @@ lint: $(TEST_STAMP)
 
 test: lint
 	$(BIN)/python -m pytest -q
+
+# the documentation site, offline, into out/site (warnings are errors, as in CI's test)
+docs: $(TEST_STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
+
+# run the examples again and refresh the gallery's figures (needs headless Chromium)
+gallery: $(TEST_STAMP)
+	$(BIN)/python docs/gallery.py --out docs/gallery
 
 urdf: $(DEMO_STAMP)
 	$(BIN)/puma-head urdf --all --out urdf

@@ -5,7 +5,7 @@
      machine); the Python package does not need it. -->
 <package format="3">
   <name>puma_head</name>
-  <version>0.1.0</version>
+  <version>0.2.0</version>
   <description>The Unimation Puma 560/761 and the Rochester two-camera head (TR 259): xacro, URDF, SRDF.</description>
   <maintainer email="puma-head@users.noreply.github.com">puma-head developers</maintainer>
   <license>BSD-3-Clause</license>

@@ -135,7 +135,56 @@ def main() -> None:
     print(f"held-out stereo 3-D error: median {np.median(before):.1f} mm with the report's "
           f"constants, {np.median(after):.2f} mm calibrated ({len(after)} points)")  # fmt: skip
     print(f"wrote {out / 'calibrated_head.yaml'}")
+    plot_residuals(obs, cal, out / "residuals.png")
+    print(f"wrote {out / 'residuals.png'}")
     opencv(obs, poses)
+
+
+def plot_residuals(obs: cb.Observations, cal: cb.Calibration, path: Path) -> None:
+    """Observed minus modelled pixels, with the report's constants and calibrated (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    report = Robot("puma761")
+    before = np.empty((len(obs), 2))
+    for eye in ("left", "right"):  # one batched projection per pose and eye
+        rows = np.flatnonzero(obs.eye == eye)
+        keys = np.round(np.column_stack([obs.q[rows], obs.head[rows]]), 12)
+        _, group = np.unique(keys, axis=0, return_inverse=True)
+        for g in np.unique(group):
+            r = rows[group.ravel() == g]
+            before[r] = obs.pixel[r] - report.project(
+                obs.point[r], obs.q[r[0]], obs.head[r[0]], eye
+            )
+    after = cal.residuals
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.4), constrained_layout=True)
+    for ax, res, title in (
+        (axes[0], before, "the report's constants"),
+        (axes[1], after, "calibrated"),
+    ):
+        for eye, colour in (("left", "tab:blue"), ("right", "tab:red")):
+            m = obs.eye == eye
+            ax.plot(res[m, 0], res[m, 1], ".", ms=3, alpha=0.5, color=colour, label=f"{eye} eye")
+        rms = np.sqrt(np.mean(np.sum(res**2, axis=1)))
+        ax.set_title(f"residuals, {title}: RMS {rms:.2f} px")
+        ax.set_xlabel("x [px]")
+        ax.set_ylabel("y [px]")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize=8)
+    d_b, d_a = np.linalg.norm(before, axis=1), np.linalg.norm(after, axis=1)
+    bins = np.logspace(np.log10(max(min(d_a.min(), d_b.min()), 1e-3)), np.log10(d_b.max()), 50)
+    axes[2].hist(d_b, bins=bins, alpha=0.6, label="report's constants")
+    axes[2].hist(d_a, bins=bins, alpha=0.6, label="calibrated")
+    axes[2].set_xscale("log")
+    axes[2].set_xlabel("|observed - modelled| [px]")
+    axes[2].set_ylabel("observations")
+    axes[2].legend()
+    axes[2].set_title(f"{len(obs)} observations, 0.3 px of noise")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 if __name__ == "__main__":

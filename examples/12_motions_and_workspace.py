@@ -31,7 +31,8 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
 
     # 1. a VAL program on the rig
-    rig = Rig("puma560", tool=Loc(0, 0, 120, 0, 0, 0))  # a 120 mm pointer along T6 z
+    # a 120 mm pointer along T6 z: (O, A, T) = (90, -90, 0) is the identity rotation in VAL
+    rig = Rig("puma560", tool=Loc(0, 0, 120, 90, -90, 0))
     rig.move(JntAng(10, -40, 70, 5, 60, 0))
     rig.speed = 50
     above = Loc(450, 100, -150, 0, 90, 0)  # A = 90: the pointer points down
@@ -76,7 +77,7 @@ def main() -> None:
     print(f"wrote {out / 'joint_speeds.png'} and {out / 'program.html'} ({frames} frames)")
 
     # 2. a line through the wrist singularity
-    robot = Robot("puma560", tool=Loc(0, 0, -56.25, 0, 0, 0))  # TOOL at the wrist centre
+    robot = Robot("puma560", tool=Loc(0, 0, -56.25, 90, -90, 0))  # TOOL at the wrist centre
     q0 = np.radians([10, -40, 70, 5, 20, 0])
     q1 = q0.copy()
     q1[4] = np.radians(-20)

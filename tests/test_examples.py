@@ -48,7 +48,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
             "stabilisation_seen.png",
             "left_eye.gif",
         ],
-        "11_calibrate_head.py": ["calibrated_head.yaml"],
+        "11_calibrate_head.py": ["calibrated_head.yaml", "residuals.png"],
         "12_motions_and_workspace.py": [
             "joint_speeds.png",
             "program.html",

@@ -195,7 +195,7 @@ def test_a_line_out_of_reach_says_where(arm_robot: Robot) -> None:
 
 def test_a_line_through_the_wrist_singularity_is_a_configuration_change(robot: Robot) -> None:
     """A TOOL at the wrist centre turned about J5's axis: J5 must pass 0, and MOVES refuses."""
-    robot = Robot(robot.arm, tool=Loc(0, 0, -robot.geometry["flange"], 0, 0, 0))
+    robot = Robot(robot.arm, tool=Loc(0, 0, -robot.geometry["flange"], 90, -90, 0))
     q0 = np.radians([10, -40, 70, 5, 20, 0])
     q1 = q0.copy()
     q1[4] = np.radians(-20)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -28,25 +27,10 @@ def chromium() -> str:
 def screenshot(html: Path, png: Path) -> np.ndarray:
     from PIL import Image
 
-    cmd = [
-        chromium(),
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--enable-unsafe-swiftshader",
-        "--use-angle=swiftshader",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        "--no-first-run",
-        f"--user-data-dir={png.parent / 'chromium-profile'}",
-        "--window-size=1100,800",
-        "--virtual-time-budget=8000",
-        f"--screenshot={png}",
-        html.resolve().as_uri(),
-    ]
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
-    assert png.exists(), res.stderr[-2000:]
+    from puma_head.viz import screenshot as take
+
+    chromium()  # skip, or fail in CI, without a browser
+    take(html, png)
     return np.asarray(Image.open(png).convert("RGB")).astype(int)
 
 

@@ -22,7 +22,18 @@ from .val import (
     matrix_from_loc,
 )
 
-__version__ = "0.1.0"
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("puma-head")
+    except PackageNotFoundError:  # a source tree that was never installed
+        return "0+unknown"
+
+
+#: The installed distribution's version (``pyproject.toml``), as ``puma-head --version`` prints.
+__version__ = _version()
 
 __all__ = [
     "FLANGE_TOOL",

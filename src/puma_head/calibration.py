@@ -188,7 +188,10 @@ def example_lab() -> tuple[dict[str, float], np.ndarray]:
 
 
 def defaults(robot: Robot | None = None) -> dict[str, float]:
-    """The report's values of every parameter (Section 13, no distortion, zero zeros)."""
+    """The report's values of every parameter (Section 13, no distortion, zero zeros).
+
+    A dict: focal lengths and centres [px], offsets [mm], encoder zeros [rad].
+    """
     from .model import Robot
 
     r = robot or Robot("puma761")

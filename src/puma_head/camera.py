@@ -59,7 +59,8 @@ class Camera:
         fstop: §15's ``Ca_Fstop``; ``None`` (the report gives no value). Neither enters the
             pinhole model: they record the lens setting the intrinsics belong to.
         distortion: (k1, k2, p1, p2, k3), OpenCV's order; default none (the report's model).
-        cx, cy: [px] the principal point, if given instead of ``center``.
+        cx: [px] the principal point's x, if given instead of ``center``.
+        cy: [px] the principal point's y, if given instead of ``center``.
     """
 
     def __init__(

@@ -38,7 +38,10 @@ SRDF_SEED = 259
 
 
 def model_name(arm: str | None, head: bool = True) -> str:
-    """The description's file stem: ``puma560_head``, ``puma761``, ``rochester_head``, ..."""
+    """The description's file stem: ``puma560_head``, ``puma761``, ``rochester_head``, ...
+
+    A name (no units).
+    """
     if arm is None:
         return "rochester_head"
     return f"{arm}_head" if head else arm
@@ -64,6 +67,8 @@ def srdf_string(
     arm: str | None, head: bool = True, *, samples: int = SRDF_SAMPLES, seed: int = SRDF_SEED
 ) -> str:
     """The SRDF of a description: disabled pairs found by sampling, and the named states.
+
+    Its group states are joint angles in radians, as SRDF wants them.
 
     Args:
         arm: ``"puma560"``, ``"puma761"``, or None for the head alone.
@@ -150,6 +155,8 @@ def _named_states(arm: str | None, joints: list[str]) -> Iterable[tuple[str, lis
 class SelfCollisionChecker:
     """The self-collision queries of one :class:`Robot` (its model, URDF and SRDF).
 
+    Joints in rad; distances in mm, as :meth:`Robot.distance` gives them.
+
     Args:
         robot: the robot; its Pinocchio ``model`` (with its BASE) places the geometry.
     """
@@ -185,7 +192,7 @@ class SelfCollisionChecker:
 
 
 def srdf_path(robot: Robot) -> str:
-    """The path of a robot's SRDF, ``urdf/<model>.srdf``."""
+    """The path of a robot's SRDF, ``urdf/<model>.srdf`` (no units)."""
     return str(description.urdf_dir() / f"{model_name(robot.arm, robot.has_head)}.srdf")
 
 

@@ -34,7 +34,10 @@ ARMS = ("puma560", "puma761")
 
 @functools.cache
 def urdf_dir() -> Path:
-    """The folder holding the xacro sources and ``config/``: the wheel's copy, else the repo's."""
+    """The folder holding the xacro sources and ``config/``: the wheel's copy, else the repo's.
+
+    A path (no units); the YAML files in ``config/`` are in mm and degrees.
+    """
     here = Path(__file__).resolve().parent
     for candidate in (here / "urdf", here.parent.parent / "urdf"):
         if (candidate / "puma_head.urdf.xacro").is_file():
@@ -54,7 +57,7 @@ def arm_config(arm: str) -> dict[str, Any]:
 
 
 def head_config(path: str | Path | None = None) -> dict[str, Any]:
-    """A head YAML, parsed: the package's own by default, or a calibrated one.
+    """A head YAML, parsed: the package's own by default, or a calibrated one (mm, degrees).
 
     The default is ``urdf/config/rochester_head.yaml``; ``Calibration.save`` writes the others.
     Do not mutate it.
@@ -174,6 +177,8 @@ def load(name: str) -> Any:
 
 def yourdfpy_model(name: str) -> Any:
     """A ``yourdfpy.URDF`` of a description with its collision geometry built (for trimesh).
+
+    Like the URDF it parses, it is SI: metres and radians.
 
     Args:
         name: as for :func:`load`.

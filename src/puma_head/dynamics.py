@@ -41,7 +41,10 @@ _ARM = ("j1", "j2", "j3", "j4", "j5", "j6")
 
 
 def motor_parameters(config: dict[str, Any], nv: int) -> dict[str, np.ndarray]:
-    """Joint-side motor terms (nv,) from a preset's YAML: armature, viscous, Coulomb +/-."""
+    """Joint-side motor terms (nv,) from a preset's YAML: armature, viscous, Coulomb +/-.
+
+    SI: armature [kg m^2], viscous [N m s/rad], Coulomb [N m], on the joint side of the gears.
+    """
     out = {k: np.zeros(nv) for k in ("armature", "viscous", "coulomb_pos", "coulomb_neg")}
     motors = config["dynamics"]["motors"]
     for i, j in enumerate(_ARM):

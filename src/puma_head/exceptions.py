@@ -9,6 +9,21 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
+__all__ = [
+    "BadInput",
+    "BehindCamera",
+    "CannotAim",
+    "ControllerOutOfSync",
+    "FrameNotFound",
+    "NotRigid",
+    "OutsideLimits",
+    "ParallelRays",
+    "PumaHeadError",
+    "SelfCollision",
+    "SingularityWarning",
+    "Unreachable",
+]
+
 
 class PumaHeadError(Exception):
     """Base class of every error raised on purpose by puma-head."""

@@ -363,7 +363,10 @@ CONFIG_NAMES = tuple(
 
 
 def config_words(codes: Any) -> np.ndarray:
-    """VAL's configuration words of configuration codes (any shape of ints 0..7), as strings."""
+    """VAL's configuration words of configuration codes (any shape of ints 0..7), as strings.
+
+    No units: codes from :meth:`Robot.ik_batch` with ``configs=True``.
+    """
     return np.asarray(CONFIG_NAMES)[np.asarray(codes, dtype=np.intp)]
 
 

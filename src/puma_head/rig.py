@@ -47,7 +47,11 @@ class Controller(Protocol):
 
 
 class SimulatedController:
-    """The simulated controller: it accepts every move and records it."""
+    """The simulated controller: it accepts every move and records it.
+
+    ``log`` holds ``("joints", q (6,) [rad])``, ``("head", (3,) [rad])`` and
+    ``("tool", Loc [mm, deg])`` entries, in the order they came.
+    """
 
     mode = "simulated"
 

@@ -136,14 +136,20 @@ def _spec(robot: Robot) -> Any:
 
 
 def model(arm: str = "puma761") -> Any:
-    """The ``mujoco.MjModel`` of an arm preset with the head, its cameras and the scene."""
+    """The ``mujoco.MjModel`` of an arm preset with the head, its cameras and the scene.
+
+    SI, as MuJoCo is: world = LAB in metres, joints in radians.
+    """
     from .model import Robot
 
     return _spec(Robot(choice(arm, "arm", description.ARMS))).compile()
 
 
 def mjcf(arm: str = "puma761") -> str:
-    """The same model as MJCF text (``puma-head mjcf``), for MuJoCo users' own scenes."""
+    """The same model as MJCF text (``puma-head mjcf``), for MuJoCo users' own scenes.
+
+    SI: metres and radians (``<compiler angle="radian">``).
+    """
     from .model import Robot
 
     spec = _spec(Robot(choice(arm, "arm", description.ARMS)))
@@ -162,6 +168,9 @@ class _Object:
 
 class Scene:
     """A MuJoCo scene with the robot: set its state, add objects, render the eyes.
+
+    Positions in LAB [mm] and joints [rad] in, as everywhere in puma-head; MuJoCo's own world
+    is SI (metres). Images are (H, W, 3) uint8 pixels.
 
     Args:
         robot: the robot (its preset, camera and head), default ``Robot("puma761")``.

@@ -9,6 +9,9 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+import shutil
+import subprocess
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +19,7 @@ import numpy as np
 
 from .exceptions import BadInput, PumaHeadError
 
-__all__ = ["Scene", "plot_stereo_noise", "plot_table_map"]
+__all__ = ["Scene", "plot_stereo_noise", "plot_table_map", "screenshot"]
 
 
 def _pyplot() -> Any:
@@ -35,6 +38,8 @@ def _pyplot() -> Any:
 
 def plot_stereo_noise(study: dict[str, Any], path: str | Path) -> Path:
     """Plot :func:`puma_head.stereo.noise_study` (depth and x error against distance) to a PNG.
+
+    The axes are distance [m] against error [mm].
 
     Args:
         study: the mapping ``noise_study`` returns.
@@ -131,6 +136,55 @@ def plot_table_map(tmap: Any, path: str | Path) -> Path:
     return out
 
 
+def screenshot(
+    html: str | Path, png: str | Path, *, size: tuple[int, int] = (1100, 800), wait_ms: int = 8000
+) -> Path:
+    """A picture of a page (e.g. :meth:`Scene.save_html`'s) taken by headless Chromium.
+
+    Args:
+        html: the page, a self-contained file.
+        png: the PNG to write.
+        size: (width, height) [px] of the window.
+        wait_ms: [ms] of virtual time the page gets to draw before the picture.
+
+    Returns:
+        The PNG's path.
+
+    Raises:
+        PumaHeadError: no Chromium (Debian: ``apt-get install chromium``), or it wrote nothing.
+    """
+    browser = next(
+        (p for n in ("chromium", "chromium-browser", "google-chrome") if (p := shutil.which(n))),
+        None,
+    )
+    if browser is None:
+        raise PumaHeadError("a screenshot needs headless Chromium: apt-get install chromium")
+    out = Path(png)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as profile:
+        cmd = [
+            browser,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--enable-unsafe-swiftshader",
+            "--use-angle=swiftshader",
+            "--disable-background-networking",  # this machine's network is closed
+            "--disable-component-update",
+            "--disable-sync",
+            "--no-first-run",
+            f"--user-data-dir={profile}",
+            f"--window-size={int(size[0])},{int(size[1])}",
+            f"--virtual-time-budget={int(wait_ms)}",
+            f"--screenshot={out.resolve()}",
+            Path(html).resolve().as_uri(),
+        ]
+        res = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+    if not out.exists():
+        raise PumaHeadError(f"Chromium wrote no picture of {html}: {res.stderr[-500:]}")
+    return out
+
+
 def _frustum_lines(camera: Any, T_lab_cam: np.ndarray, depth: float) -> np.ndarray:
     """(3, 2K) [m] line-segment endpoints of a camera's view frustum out to ``depth`` [mm]."""
     w, h = camera.size
@@ -148,6 +202,7 @@ def _frustum_lines(camera: Any, T_lab_cam: np.ndarray, depth: float) -> np.ndarr
 class Scene:
     """A meshcat scene of the robot, built on Pinocchio's ``MeshcatVisualizer``.
 
+    Its arguments are puma-head's: joints [rad], points [mm]; meshcat's own scene is in metres.
     It draws the arm and head visuals, the axes of LAB, FLANGE and both cameras, both view
     frustums (the 512x512 image corners at ``frustum_depth``), gaze rays to a fixation point,
     and triangulated points.

@@ -1,0 +1,237 @@
+"""The documentation site: quick starts that run, a reference with every public name, a gallery.
+
+The quick starts' code is extracted as the README's is: every ``python`` block of a page runs,
+in order, in one namespace, in a scratch folder, and each ``print(...)  # value`` must print
+that value; every ``sh`` block's lines run in bash there too. Blocks in other languages
+(``xml``, ``text``) are shown, not run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import inspect
+import io
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+QUICKSTARTS = sorted((ROOT / "docs" / "quickstart").glob("*.md"))
+BLOCK = re.compile(r"```(python|sh)\n(.*?)```", flags=re.S)
+#: a unit in a docstring: [mm], [rad], [deg], [px], [s], [m^3] ..., or a sentence saying so
+UNITS = re.compile(
+    r"(?i)\[(mm|rad|deg|px|s|m|n m|kg|percent|1/s|m\^3|mm\^2|rad/s)[^\]]*\]"
+    r"|\bmm\b|\bradians?\b|\bdegrees?\b|\bpixels?\b|\bSI\b|metres|no units"
+)
+
+
+def code_blocks(page: Path) -> list[tuple[str, str]]:
+    return BLOCK.findall(page.read_text(encoding="utf-8"))
+
+
+def run_python(code: str, namespace: dict, where: str) -> None:
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(code, where, "exec"), namespace)
+    printed = out.getvalue().splitlines()
+    promised = [ln.split("  # ", 1) for ln in code.splitlines() if ln.startswith("print(")]
+    checked = [p[1] for p in promised if len(p) == 2]
+    assert len(checked) == len(promised), f"{where}: a print() without the value it prints"
+    assert len(printed) == len(promised), (where, printed)
+    for got, says in zip(printed, checked):  # numpy's column spacing aside
+        assert " ".join(says.split()).startswith(" ".join(got.split())), (where, got, says)
+
+
+def run_sh(block: str, cwd: Path, where: str) -> None:
+    env = dict(os.environ)
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env['PATH']}"
+    for line in block.replace("\\\n", " ").splitlines():
+        line = line.split("  # ")[0].strip()
+        if not line or line.startswith("#") or line.startswith(("pip ", "make ")):
+            continue
+        res = subprocess.run(
+            ["bash", "-c", line], cwd=cwd, env=env, capture_output=True, text=True, timeout=300
+        )
+        assert res.returncode == 0, (where, line, res.stderr[-2000:])
+
+
+@pytest.mark.parametrize("page", QUICKSTARTS, ids=[p.stem for p in QUICKSTARTS])
+def test_every_quick_start_runs_as_written(
+    page: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    blocks = code_blocks(page)
+    assert blocks, f"{page.name} has no code"
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {"__name__": "__quickstart__"}
+    for k, (lang, code) in enumerate(blocks):
+        where = f"{page.name} block {k + 1}"
+        if lang == "python":
+            run_python(code, namespace, where)
+        else:
+            run_sh(code, tmp_path, where)
+
+
+def test_there_is_a_quick_start_for_each_user() -> None:
+    assert {p.stem for p in QUICKSTARTS} >= {
+        "pinocchio",
+        "mujoco",
+        "pybullet",
+        "ros2",
+        "vision",
+        "val",
+    }
+
+
+# ------------------------------------------------------------------------ the reference
+def _public() -> list[tuple[str, str, object]]:
+    sys.path.insert(0, str(ROOT / "docs"))
+    try:
+        hooks = importlib.import_module("hooks")
+    finally:
+        sys.path.pop(0)
+    out = []
+    for mod in ["puma_head", *hooks.public_modules()]:
+        m = importlib.import_module(mod)
+        assert hasattr(m, "__all__"), f"{mod} has no __all__"
+        out += [(mod, n, getattr(m, n)) for n in m.__all__]
+    return out
+
+
+def test_every_public_name_has_a_docstring_with_units() -> None:
+    no_doc, no_units, methods = [], [], []
+    for mod, name, obj in _public():
+        if not (callable(obj) or inspect.isclass(obj)):
+            continue  # constants: documented by the comment above them, shown in the table
+        doc = inspect.getdoc(obj) or ""
+        if not doc.strip():
+            no_doc.append(f"{mod}.{name}")
+        elif not UNITS.search(doc) and not (inspect.isclass(obj) and issubclass(obj, Exception)):
+            no_units.append(f"{mod}.{name}")
+        if inspect.isclass(obj):
+            for attr, value in vars(obj).items():
+                f = value.fget if isinstance(value, property) else value
+                if not attr.startswith("_") and callable(f) and not inspect.getdoc(f):
+                    methods.append(f"{mod}.{name}.{attr}")
+    assert not no_doc, f"no docstring: {no_doc}"
+    assert not no_units, f"no units in the docstring: {no_units}"
+    assert not methods, f"public methods with no docstring: {methods}"
+
+
+@pytest.fixture(scope="module")
+def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The site, built as CI builds it: ``mkdocs build --strict`` (warnings are errors)."""
+    pytest.importorskip("mkdocs")
+    pytest.importorskip("mkdocstrings")
+    out = tmp_path_factory.mktemp("site")
+    res = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(out)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, "NO_MKDOCS_2_WARNING": "1"},  # Material's end-of-life banner
+    )
+    assert res.returncode == 0, res.stderr[-4000:]
+    assert "WARNING" not in res.stderr, res.stderr[-4000:]
+    return out
+
+
+def test_the_site_builds_strict_and_offline(site: Path) -> None:
+    index = (site / "index.html").read_text(encoding="utf-8")
+    assert "puma-head" in index
+    assert "fonts.googleapis.com" not in index  # it reads offline
+    for page in ("api.html", "cli.html", "gallery.html", "changelog.html", "quickstart/val.html"):
+        assert (site / page).exists(), page
+
+
+def test_the_reference_shows_every_public_name(site: Path) -> None:
+    html = (site / "api.html").read_text(encoding="utf-8")
+    ids = set(re.findall(r'id="(puma_head[\w.]*)"', html))
+    missing = []
+    links = set(re.findall(r'href="#(puma_head[\w.]*)"', html))
+    for mod, name, _obj in _public():
+        if mod == "puma_head":  # the top-level table links each name to its section
+            target = next((t for t in links if t.rsplit(".", 1)[-1] == name), None)
+            if target is None or target not in ids:
+                missing.append(f"ph.{name}")
+        elif f"{mod}.{name}" not in ids:
+            missing.append(f"{mod}.{name}")
+    assert not missing, f"not in the reference: {missing}"
+
+
+def test_the_cli_page_has_every_command(site: Path) -> None:
+    from puma_head.cli import COMMANDS
+
+    html = (site / "cli.html").read_text(encoding="utf-8")
+    for cmd in COMMANDS:
+        assert f"puma-head {cmd}" in html, cmd
+
+
+# ------------------------------------------------------------------------ the gallery
+GALLERY = ROOT / "docs" / "gallery"
+
+
+def _gallery_images() -> list[str]:
+    text = (ROOT / "docs" / "gallery.md").read_text(encoding="utf-8")
+    return re.findall(r"\]\(gallery/([\w.-]+\.png)\)", text)
+
+
+def assert_not_blank(png: Path) -> None:
+    from PIL import Image
+
+    img = np.asarray(Image.open(png).convert("RGB")).astype(float)
+    assert img.shape[0] >= 200 and img.shape[1] >= 200, (png.name, img.shape)
+    assert img.std() > 10, (png.name, img.std())  # not one flat colour
+    # and not mostly one colour with a speck: at least 2 % of the pixels off the commonest
+    flat = img.reshape(-1, 3).round()
+    _, counts = np.unique(flat, axis=0, return_counts=True)
+    assert counts.max() < 0.98 * len(flat), png.name
+
+
+def test_the_gallery_shows_each_figure_with_its_command() -> None:
+    images = _gallery_images()
+    assert len(images) >= 6
+    text = (ROOT / "docs" / "gallery.md").read_text(encoding="utf-8")
+    for name in images:
+        assert_not_blank(GALLERY / name)
+        section = next(sec for sec in text.split("\n## ") if f"(gallery/{name})" in sec)
+        assert "`python examples/" in section or "`puma-head " in section, name
+
+
+@pytest.mark.browser
+def test_make_gallery_regenerates_every_figure(tmp_path: Path) -> None:
+    """``make gallery`` (docs/gallery.py) writes every image the page shows, none blank."""
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "docs" / "gallery.py"), "--out", str(tmp_path)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    assert res.returncode == 0, res.stderr[-3000:]
+    for name in _gallery_images():
+        assert_not_blank(tmp_path / name)
+
+
+# ------------------------------------------------------------------------ release habits
+def test_one_version_everywhere() -> None:
+    """pyproject.toml's version is the package's, package.xml's, and the changelog's latest."""
+    from importlib.metadata import version
+
+    import puma_head
+
+    pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    want = re.search(r'^version = "([^"]+)"$', pyproject, flags=re.M).group(1)
+    assert puma_head.__version__ == version("puma-head") == want
+    xml = (ROOT / "package.xml").read_text(encoding="utf-8")
+    assert f"<version>{want}</version>" in xml
+    changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
+    releases = re.findall(r"^## \[(\d+\.\d+\.\d+)\] - \d{4}-\d{2}-\d{2}$", changelog, flags=re.M)
+    assert releases and releases[0] == want, releases
+    assert "## [Unreleased]" in changelog
