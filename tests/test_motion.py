@@ -273,6 +273,11 @@ def test_at_evaluates_the_same_path(robot: Robot, rng) -> None:
         (lambda r, q: motion.move(r, q, q, speed=0), BadInput, r"speed is a percentage"),
         (lambda r, q: motion.move(r, q, q, speed=101), BadInput, r"speed is a percentage"),
         (lambda r, q: motion.move(r, q, q, dt=0), BadInput, r"dt is a sample period"),
+        (
+            lambda r, q: motion.move(r, q, q + 0.5, speed=1e-4, dt=1e-6),
+            BadInput,
+            r"more than 10,000,000 samples at dt = 1e-06 s",
+        ),
         (lambda r, q: motion.move(r, q[:5], q), BadInput, r"q_from must"),
         (lambda r, q: motion.move(r, q, np.zeros((2, 6))), BadInput, r"target must be one"),
         (lambda r, q: motion.move(r, q, np.full(6, np.nan)), BadInput, r"must be finite"),

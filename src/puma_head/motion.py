@@ -51,6 +51,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "JUMP_RAD",
+    "MAX_SAMPLES",
     "Trajectory",
     "appro",
     "depart",
@@ -64,6 +65,8 @@ __all__ = [
 #: (1/1000 of the path apart) is passing through a singularity: the path needs a change of
 #: configuration, which MOVES cannot make.
 JUMP_RAD = 0.25
+#: The most samples a path may have (10 000 s at 1 kHz): beyond it a dt or a speed is wrong.
+MAX_SAMPLES = 10_000_000
 #: Grid points along a straight path for its speed bounds (and the singularity check).
 _GRID = 1001
 #: Step in s for the derivatives dq/ds and d2q/ds2 of a straight path (finite differences of
@@ -149,7 +152,7 @@ def _ruckig() -> Any:
 def _profiles(
     start: np.ndarray, goal: np.ndarray, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray
 ) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Ruckig's phase-synchronised rest-to-rest profile: per DoF (phase ends, [p v a j])."""
+    """Ruckig's time-optimal rest-to-rest profile: per DoF (phase ends, [p v a j] per phase)."""
     rk = _ruckig()
     n = len(start)
     inp = rk.InputParameter(n)
@@ -192,6 +195,11 @@ def _evaluate(
 
 
 def _times(duration: float, dt: float) -> np.ndarray:
+    if duration / dt > MAX_SAMPLES:
+        raise BadInput(
+            f"the path takes {duration:.4g} s: more than {MAX_SAMPLES:,} samples at dt = {dt:g} "
+            "s; take a larger dt or a higher speed"
+        )
     n = math.floor(duration / dt + 1e-9)
     t = np.arange(n + 1) * dt
     return t if duration - t[-1] <= 1e-12 else np.append(t, duration)
