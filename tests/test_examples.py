@@ -118,21 +118,14 @@ def test_the_contract_page_is_the_contract() -> None:
 
 
 def test_every_other_readme_python_block_prints_what_its_comments_say() -> None:
-    """The README's later Python blocks run too, in a fresh namespace each, as promised."""
-    import contextlib
-    import io
+    """The README's later Python blocks run too, checked as the quick starts are."""
     import re
+
+    from .test_docs import run_python
 
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)[1:]
     runnable = [b for b in blocks if "import puma_head" in b]
     assert runnable
-    for code in runnable:
-        out = io.StringIO()
-        with contextlib.redirect_stdout(out):
-            exec(compile(code, "README.md", "exec"), {})
-        printed = out.getvalue().splitlines()
-        promised = [ln.split("  # ", 1)[1] for ln in code.splitlines() if ln.startswith("print(")]
-        assert len(printed) == len(promised)
-        for got, says in zip(printed, promised):
-            assert says.startswith(got), (got, says)
+    for k, code in enumerate(runnable):
+        run_python(code, {}, f"README.md python block {k + 2}")
