@@ -197,3 +197,12 @@ def test_the_scene_colours_each_point_by_what_it_allows(setup) -> None:
     np.testing.assert_array_equal(green, reach & fix)
     np.testing.assert_array_equal(blue, reach & ~fix)
     np.testing.assert_array_equal(amber, ~reach & fix)
+
+
+def test_the_map_is_the_same_in_chunks(setup, monkeypatch: pytest.MonkeyPatch) -> None:
+    robot, z, xs, ys, tool, view, whole = setup
+    monkeypatch.setattr(workspace, "CHUNK", 7)  # 2500 points in chunks of 7, a last of 1
+    chunked = workspace.table_map(robot, z, (xs, ys), tool, view=view)
+    for name in ("reachable", "configs", "manipulability", "fixatable", "visible"):
+        np.testing.assert_array_equal(getattr(chunked, name), getattr(whole, name), err_msg=name)
+    np.testing.assert_array_equal(chunked.best, whole.best)

@@ -26,13 +26,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ._checks import as_array, invert
+from ._checks import as_array, blocks, invert
 from .exceptions import BadInput, Unreachable
 from .head import aim_in_flange, campos_from_angles
 from .val import Loc, loc_from_matrix, matrix_from_loc
 
 if TYPE_CHECKING:
     from .model import Robot
+
+#: Points per IK batch in :func:`table_map` (its solutions take 768 bytes a point).
+CHUNK = 262_144
 
 __all__ = ["TableMap", "eye_tool", "manipulability", "survey_pose", "table_map", "tool_down"]
 
@@ -229,13 +232,18 @@ def table_map(
     else:
         X, Y, shape = xs, ys, xs.shape
     T_tool = tool_down(X, Y, z, yaw)
-    q, valid = robot.ik_batch(T_tool, tuple(float(v) for v in tool_loc))
     n = len(T_tool)
-    configs = valid.sum(axis=1)
-    w = np.where(valid, manipulability(robot, np.where(valid[..., None], q, 0.0)), -1.0)
-    k = np.argmax(w, axis=1)
-    best_w = np.maximum(w[np.arange(n), k], 0.0)
-    best_q = np.where((configs > 0)[:, None], q[np.arange(n), k], np.nan)
+    configs = np.empty(n, dtype=np.intp)
+    best_w, best_q = np.empty(n), np.empty((n, 6))
+    tool_tuple = tuple(float(v) for v in tool_loc)
+    for s in blocks(n, CHUNK):  # IK's output is 768 bytes a point: bound it, chunk by chunk
+        q, valid = robot.ik_batch(T_tool[s], tool_tuple)
+        m = len(q)
+        configs[s] = valid.sum(axis=1)
+        w = np.where(valid, manipulability(robot, np.where(valid[..., None], q, 0.0)), -1.0)
+        k = np.argmax(w, axis=1)
+        best_w[s] = np.maximum(w[np.arange(m), k], 0.0)
+        best_q[s] = np.where((configs[s] > 0)[:, None], q[np.arange(m), k], np.nan)
     # the head: the point in FLANGE, for the flange of this TOOL pose (any configuration)
     T_lab_flange = T_tool @ invert(T_t6_tool) @ _t6_to_flange(robot)
     points = np.column_stack([X.ravel(), Y.ravel(), np.full(n, z)])
