@@ -58,6 +58,8 @@ def test_named_states(bots) -> None:
     assert r.loc(r.named_state("init")[0]) == ph.Loc(650, 190.13, 975, 90, -90, 0)  # INIT
     with pytest.raises(BadInput, match="no named state 'home'; this model has zero, ready"):
         r.named_state("home")
+    q[:] = 1.0  # the SRDF is read once: what a caller does to a copy does not come back
+    np.testing.assert_allclose(r.named_state("ready")[0], np.radians([0, -90, 90, 0, 0, 0]))
 
 
 def test_named_and_demo_poses_are_collision_free(bots) -> None:

@@ -130,6 +130,7 @@ class Robot:
         self.urdf = description.urdf_string(arm, head, str(head_config or ""))
         self.model = pin.buildModelFromXML(self.urdf)
         self._visual_model: pin.GeometryModel | None = None
+        self._states: dict[str, tuple[np.ndarray, np.ndarray]] | None = None
         self._collision: Any = None
         self._wrapper: Any = None
         body = {pin.FrameType.BODY, pin.FrameType.OP_FRAME}
@@ -680,18 +681,21 @@ class Robot:
         """[mm] The least distance between the enabled pairs (0 or less when touching)."""
         return self._checker().distance(self._config_vector(q, head).copy())
 
+    def _named(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        if self._states is None:  # the SRDF, read once (it was 136 us a call)
+            from .collision import named_states
+
+            self._states = named_states(self)
+        return self._states
+
     @property
     def named_states(self) -> tuple[str, ...]:
         """The SRDF's group states: ``zero``, ``ready`` and (puma761) ``init``."""
-        from .collision import named_states
-
-        return tuple(named_states(self))
+        return tuple(self._named())
 
     def named_state(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """``(q (6,), head (3,))`` [rad] of an SRDF group state, e.g. ``"ready"``."""
-        from .collision import named_states
-
-        states = named_states(self)
+        states = self._named()
         if name not in states:
             raise BadInput(f"no named state {name!r}; this model has {', '.join(states)}")
         q, head = states[name]
