@@ -257,3 +257,30 @@ def test_a_distorted_camera_is_refused_not_rendered_wrong() -> None:
     robot.eye_cameras["left"] = Camera(distortion=(-0.2, 0, 0, 0, 0))
     with pytest.raises(BadInput, match="MuJoCo renders a pinhole camera"):
         sim.Scene(robot).render("left")
+
+
+def test_a_head_with_two_different_eyes_triangulates_with_each_eyes_camera() -> None:
+    """A calibrated head's eyes differ: each is rendered, and triangulated, with its own."""
+    from puma_head.camera import Camera
+
+    robot = Robot("puma761")
+    robot.eye_cameras = {
+        "left": Camera(990.0, 1.01, (249.0, 258.0)),
+        "right": Camera(1012.0, 0.99, (261.0, 251.0)),
+    }
+    q = np.radians([10, -35, 75, 0, 35, 0])
+    point = np.array([850.0, 1600.0, 250.0])
+    try:
+        res = sim.fixate_and_locate(robot, q, point, radius_mm=RADIUS)
+    except sim.RenderUnavailable as exc:
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    np.testing.assert_allclose(res["detected"], res["predicted"], atol=0.3)
+    assert res["error_mm"] < 2.0
+    shared = triangulate(  # the same pixels through one camera for both: clearly off
+        res["detected"][0],
+        res["detected"][1],
+        robot.placement("cam_left", q, res["head"]),
+        robot.placement("cam_right", q, res["head"]),
+        camera=robot.camera_for("left"),
+    )
+    assert np.linalg.norm(shared - point) > 5 * max(res["error_mm"], 1.0)

@@ -541,3 +541,56 @@ def test_triangulate_undistorts_first(rng: np.random.Generator) -> None:
         down = triangulate(pl[k] - d[:2], pr[k] - d[2:], CL, CR, camera=cam)
         J[:, :, c] = (up - down) / (2 * h)
     np.testing.assert_allclose(cov, np.einsum("nik,njk->nij", J, J), rtol=1e-5, atol=1e-9)
+
+
+# ------------------------------------------------------------------------ two different eyes
+def _two_eyes_scene(rng: np.random.Generator, n: int = 200):
+    """Verged cameras with different intrinsics (the right with its own lens), and points."""
+    left = Camera(985.0, 1.03, (250.0, 258.0))
+    right = Camera(1012.0, 0.98, (262.0, 249.0), distortion=(-0.08, 0.02, 1e-4, -2e-4, 0.0))
+    phi, th_l, th_r = 0.05, 0.04, -0.04
+    CL = campos_from_angles(phi, th_l, "left")
+    CR = campos_from_angles(phi, th_r, "right")
+    X = np.column_stack(
+        [rng.uniform(-150, 150, n), rng.uniform(-150, 150, n), rng.uniform(1200, 2500, n)]
+    )
+    local_l = (X - CL[:3, 3]) @ CL[:3, :3]
+    local_r = (X - CR[:3, 3]) @ CR[:3, :3]
+    return left, right, CL, CR, X, left.project(local_l), right.project(local_r)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_each_eye_with_its_own_intrinsics(method: str, rng: np.random.Generator) -> None:
+    left, right, CL, CR, X, pl, pr = _two_eyes_scene(rng)
+    got = triangulate(pl, pr, CL, CR, method=method, camera=left, camera_right=right)
+    np.testing.assert_allclose(got, X, atol=1e-6)
+    # one camera for both, the old way, is several mm off: the test can tell
+    shared = triangulate(pl, pr, CL, CR, method=method, camera=left)
+    assert np.abs(shared - X).max() > 5.0
+
+
+@pytest.mark.parametrize("method", ["pinv", "midpoint"])
+def test_two_eyes_covariance_is_the_finite_difference_jacobian(method: str, rng) -> None:
+    left, right, CL, CR, _, pl, pr = _two_eyes_scene(rng, 5)
+    _, cov = triangulate(
+        pl, pr, CL, CR, method=method, camera=left, camera_right=right, return_cov=True, sigma=0.7
+    )
+    h = 1e-4
+    for i in range(5):
+        J = np.empty((3, 4))
+        for k in range(4):
+            d = np.zeros(4)
+            d[k] = h
+            up = triangulate(
+                pl[i] + d[:2], pr[i] + d[2:], CL, CR, method=method, camera=left, camera_right=right
+            )
+            dn = triangulate(
+                pl[i] - d[:2], pr[i] - d[2:], CL, CR, method=method, camera=left, camera_right=right
+            )
+            J[:, k] = (up - dn) / (2 * h)
+        np.testing.assert_allclose(cov[i], 0.49 * J @ J.T, rtol=1e-4, atol=1e-6)
+
+
+def test_camera_right_must_be_a_camera() -> None:
+    with pytest.raises(BadInput, match="camera and camera_right must be Camera objects"):
+        triangulate([255, 255], [255, 255], np.eye(4), np.eye(4), camera_right="right")

@@ -435,7 +435,8 @@ def fixate_and_locate(
         robot.placement("cam_left", q, head),
         robot.placement("cam_right", q, head),
         method=method,
-        camera=robot.camera,
+        camera=robot.camera_for("left"),
+        camera_right=robot.camera_for("right"),
     )
     predicted = np.array([robot.project(p, q, head, eye) for eye in EYES])
     return {

@@ -71,6 +71,7 @@ def triangulate(
     min_angle: float = MIN_RAY_ANGLE,
     return_cov: bool = False,
     sigma: float = 1.0,
+    camera_right: Camera | None = None,
 ) -> Any:
     """3-D points from pixel pairs seen by the two cameras.
 
@@ -84,7 +85,14 @@ def triangulate(
             CamPosL^-1 CamPosR for verged cameras) or ``"optimal"`` (Lindstrom's 2010 two-step
             correction of both pixels onto the epipolar constraint, minimising the squared
             pixel error, then the exact intersection).
-        camera: the intrinsics; default :class:`Camera` ().
+        camera: the intrinsics (of the left eye, if ``camera_right`` is given); default
+            :class:`Camera` ().
+        camera_right: the right eye's intrinsics when they differ (a calibrated head:
+            ``Robot.camera_for("right")``); default ``camera``. Each eye's pixels are then
+            undistorted by its own lens, and the right eye's are carried onto the left's
+            pinhole through their rays, so ``"midpoint"`` is exact; ``"pinv"`` and
+            ``"optimal"`` weigh the right eye's equations as if it had the left's focal length
+            (a difference of f_R / f_L - 1, about 1 % for a real pair).
         on_degenerate: ``"raise"`` (default) or ``"nan"``: return NaN rows and a mask for
             parallel rays and points behind a camera instead of raising.
         min_angle: rays closer than this to parallel [rad] are degenerate.
@@ -113,13 +121,24 @@ def triangulate(
         raise BadInput(
             f"px_left and px_right must have the same length, got {len(pl)} and {len(pr)}"
         )
-    cam = camera or Camera()
-    # a lens with distortion: undistort first, then the pinhole equations of §11 and §12
-    undistorted = cam.has_distortion
+    cam_l = camera or Camera()
+    cam_r = cam_l if camera_right is None else camera_right
+    if not isinstance(cam_l, Camera) or not isinstance(cam_r, Camera):
+        raise BadInput("camera and camera_right must be Camera objects")
+    two = cam_r is not cam_l
+    # a lens with distortion, or two eyes: undistort each eye by its own lens, carry the right
+    # eye's pixels onto the left's pinhole, then the pinhole equations of §11 and §12
+    undistorted = cam_l.has_distortion or cam_r.has_distortion or two
+    cam = cam_l
     if undistorted:
         pl_seen, pr_seen = pl, pr
-        pl, pr = cam.undistort(pl), cam.undistort(pr)
-        cam = cam.pinhole()
+        if cam_l.has_distortion:
+            pl = cam_l.undistort(pl)
+        if cam_r.has_distortion:
+            pr = cam_r.undistort(pr)
+        cam = cam_l.pinhole()
+        if two:
+            pr = cam.project(cam_r.pinhole().rays(pr))
     CL, CR = _pose(campos_left, "campos_left"), _pose(campos_right, "campos_right")
     T_lr = invert(CL) @ CR  # the right camera in the left camera's frame
     sin2 = np.sin(min_angle) ** 2
@@ -162,10 +181,16 @@ def triangulate(
         xl, yl = _normalised(pl, cam)
         xr0, yr0 = _normalised(pr, cam)
         J = _jacobian(method, X, xl, yl, xr0, yr0, T_lr, cam)  # (N, 3, 4) in the left frame
-        if undistorted:  # chain through d(undistorted)/d(seen) of each eye's pixel
+        if undistorted:  # chain through d(pixel used)/d(pixel seen) of each eye
             D = np.zeros((len(pl), 4, 4))
-            D[:, :2, :2] = _undistort_jacobian(camera, pl_seen)  # type: ignore[arg-type]
-            D[:, 2:, 2:] = _undistort_jacobian(camera, pr_seen)  # type: ignore[arg-type]
+            D[:, :2, :2] = (
+                _undistort_jacobian(cam_l, pl_seen) if cam_l.has_distortion else np.eye(2)
+            )
+            D[:, 2:, 2:] = (
+                _undistort_jacobian(cam_r, pr_seen) if cam_r.has_distortion else np.eye(2)
+            )
+            if two:  # the right eye's pinhole onto the left's: a scaling of each axis
+                D[:, 2:, 2:] = np.diag([cam.f / cam_r.f, cam.fy / cam_r.fy]) @ D[:, 2:, 2:]
             J = J @ D
         Rl = CL[:3, :3]
         J = np.einsum("ij,njk->nik", Rl, J)
