@@ -235,3 +235,29 @@ def test_one_version_everywhere() -> None:
     releases = re.findall(r"^## \[(\d+\.\d+\.\d+)\] - \d{4}-\d{2}-\d{2}$", changelog, flags=re.M)
     assert releases and releases[0] == want, releases
     assert "## [Unreleased]" in changelog
+
+
+def test_site_markdown_nests_lists_the_way_python_markdown_reads_them() -> None:
+    """MkDocs' Markdown nests a list at 4 spaces and wants a blank line before one.
+
+    A 2-space nested list, or a list right under a paragraph line, renders as run-on text on
+    the site (GitHub shows both as lists, so nothing else would notice).
+    """
+    bad = []
+    for page in [*sorted((ROOT / "docs").rglob("*.md")), ROOT / "CHANGELOG.md"]:
+        lines, code = page.read_text(encoding="utf-8").splitlines(), False
+        for i, line in enumerate(lines):
+            if line.lstrip().startswith("```"):
+                code = not code
+            if code:
+                continue
+            if re.match(r"^ {1,3}[-*] ", line):
+                bad.append(f"{page.name}:{i + 1}: nested at fewer than 4 spaces")
+            prev = lines[i - 1] if i else ""
+            if (
+                re.match(r"^[-*] ", line)
+                and prev.strip()
+                and not re.match(r"^\s*([-*]|\d+\.) |^\s|^#", prev)
+            ):
+                bad.append(f"{page.name}:{i + 1}: a list right under a paragraph line")
+    assert not bad, bad
