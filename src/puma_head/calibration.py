@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ._checks import as_array, indices_text
+from .camera import Camera
 from .exceptions import BadInput, BehindCamera, PumaHeadError
 
 if TYPE_CHECKING:
@@ -48,6 +49,7 @@ __all__ = [
     "defaults",
     "example_lab",
     "plan",
+    "read_head",
     "simulate",
 ]
 
@@ -610,6 +612,33 @@ def _warn_if_inseparable(est: tuple[str, ...], JtJ_n: np.ndarray, cov: np.ndarra
 
 
 # ------------------------------------------------------------------------- plans and data
+def read_head(config: dict[str, Any]) -> tuple[dict[str, Camera], np.ndarray]:
+    """The per-eye cameras and encoder zeros of a head YAML, as :meth:`Calibration.save` writes.
+
+    Args:
+        config: a parsed head YAML (``description.head_config(path)``).
+
+    Returns:
+        ``({eye: Camera}, zeros (3,) [rad])``: no cameras and zero zeros for the report's
+        head; focal lengths and centres [px] and distortion as calibrated.
+    """
+    from .model import HEAD_JOINTS
+
+    zeros = config["head"].get("encoder_zeros_rad", {})
+    size = tuple(config["camera"]["image_size_px"])
+    cameras = {
+        eye: Camera(
+            float(c["f_px"]),
+            float(c["s"]),
+            (float(c["cx_px"]), float(c["cy_px"])),
+            size,
+            distortion=tuple(c.get("distortion", (0.0,) * 5)),
+        )
+        for eye, c in config.get("cameras", {}).items()
+    }
+    return cameras, np.array([float(zeros.get(n, 0.0)) for n in HEAD_JOINTS])
+
+
 def plan(
     arm: str, target_points: Any, n_poses: int = 40, *, seed: int = 0
 ) -> list[tuple[np.ndarray, np.ndarray]]:

@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import description
+from .exceptions import BadInput
 
 if TYPE_CHECKING:
     from .model import Robot
@@ -26,6 +27,7 @@ __all__ = [
     "SRDF_SEED",
     "SelfCollisionChecker",
     "model_name",
+    "named_state",
     "named_states",
     "srdf_path",
     "srdf_string",
@@ -196,14 +198,38 @@ def srdf_path(robot: Robot) -> str:
     return str(description.urdf_dir() / f"{model_name(robot.arm, robot.has_head)}.srdf")
 
 
+#: Each SRDF's states, read once: {(SRDF path, with the head): {name: (q, head)}}.
+_STATES: dict[tuple[str, bool], dict[str, tuple[np.ndarray, np.ndarray]]] = {}
+
+
 def named_states(robot: Robot) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """The SRDF's group states, read by Pinocchio: ``{name: (q (6,), head (3,))}`` [rad]."""
-    model = pin.Model(robot.model)  # a copy: the robot's own model is left as it is
-    pin.loadReferenceConfigurations(model, srdf_path(robot), False)
-    found = {str(e.key()): np.array(e.data()) for e in model.referenceConfigurations}
-    order = ["zero", "ready", "init"]  # as written; any other state after them, by name
-    names = [n for n in order if n in found] + sorted(set(found) - set(order))
-    return {n: (found[n][:6], found[n][6:9] if robot.has_head else np.zeros(3)) for n in names}
+    """The SRDF's group states, read by Pinocchio: ``{name: (q (6,), head (3,))}`` [rad].
+
+    The file is read once per SRDF (136 us a call otherwise); the arrays returned are copies.
+    """
+    key = (str(srdf_path(robot)), robot.has_head)
+    if key not in _STATES:
+        model = pin.Model(robot.model)  # a copy: the robot's own model is left as it is
+        pin.loadReferenceConfigurations(model, key[0], False)
+        found = {str(e.key()): np.array(e.data()) for e in model.referenceConfigurations}
+        order = ["zero", "ready", "init"]  # as written; any other state after them, by name
+        names = [n for n in order if n in found] + sorted(set(found) - set(order))
+        _STATES[key] = {
+            n: (found[n][:6], found[n][6:9] if robot.has_head else np.zeros(3)) for n in names
+        }
+    return {n: (q.copy(), h.copy()) for n, (q, h) in _STATES[key].items()}
+
+
+def named_state(robot: Robot, name: str) -> tuple[np.ndarray, np.ndarray]:
+    """``(q (6,), head (3,))`` [rad] of one SRDF group state, e.g. ``"ready"``.
+
+    Raises:
+        BadInput: no state of that name, naming the ones there are.
+    """
+    states = named_states(robot)
+    if name not in states:
+        raise BadInput(f"no named state {name!r}; this model has {', '.join(states)}")
+    return states[name]
 
 
 def pairs_text(pairs: Iterable[tuple[str, str]]) -> str:

@@ -16,6 +16,7 @@ friction).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -28,6 +29,8 @@ if TYPE_CHECKING:
     from .model import Robot
 
 __all__ = [
+    "Motors",
+    "attach",
     "forward_dynamics",
     "friction",
     "gravity",
@@ -38,6 +41,33 @@ __all__ = [
 ]
 
 _ARM = ("j1", "j2", "j3", "j4", "j5", "j6")
+
+
+@dataclass
+class Motors:
+    """A robot's motor terms, on the joint side of the gears (``Robot._motors``).
+
+    Attributes:
+        terms: (nv,) each of ``armature`` [kg m^2], ``viscous`` [N m s/rad],
+            ``coulomb_pos`` and ``coulomb_neg`` [N m].
+        lower_triangle: the mass matrix's strictly lower indices, which CRBA leaves empty.
+        link6: link 6's inertia without a payload (kept by the first ``set_payload``).
+    """
+
+    terms: dict[str, np.ndarray]
+    lower_triangle: tuple[np.ndarray, np.ndarray]
+    link6: Any = None
+
+
+def attach(robot: Robot) -> Motors:
+    """A new :class:`Robot`'s motors; their armature Jm G^2 [kg m^2] goes into its model.
+
+    Called by ``Robot.__init__`` before it creates its ``data``, so the armature is in the
+    model every dynamics call uses.
+    """
+    terms = motor_parameters(robot.config, robot.model.nv)
+    robot.model.armature = terms["armature"]  # Jm G^2, joint side
+    return Motors(terms, np.tril_indices(robot.model.nv, -1))
 
 
 def motor_parameters(config: dict[str, Any], nv: int) -> dict[str, np.ndarray]:
@@ -79,7 +109,7 @@ def friction(robot: Robot, v: Any) -> np.ndarray:
     with its sign reversed.
     """
     qd = _vec(robot, v, "v")
-    m = robot._motors
+    m = robot._motors.terms
     # Coulomb: Tc+ where moving forward, Tc- backward, nothing at rest
     return m["viscous"] * qd + np.where(qd > 0, m["coulomb_pos"], m["coulomb_neg"]) * (qd != 0)
 
@@ -94,7 +124,7 @@ def mass_matrix(robot: Robot, x: Any) -> np.ndarray:
     """(nv, nv) [kg m^2] the joint-space inertia at ``x``, armature included; symmetric."""
     q = _vec(robot, x, "x")
     M = pin.crba(robot.model, robot.data, q).copy()
-    low = robot._lower_triangle
+    low = robot._motors.lower_triangle
     M[low] = M.T[low]  # CRBA fills the upper triangle
     return M
 
@@ -138,9 +168,9 @@ def set_payload(robot: Robot, mass_kg: float, com_mm: Any, inertia: Any = None) 
     if np.abs(inertia_m - inertia_m.T).max() > 1e-12 or np.linalg.eigvalsh(inertia_m).min() < 0:
         raise BadInput("inertia must be symmetric positive semi-definite [kg m^2]")
     j6 = robot.model.getJointId("j6")
-    if robot._link6_inertia is None:
-        robot._link6_inertia = robot.model.inertias[j6].copy()
+    if robot._motors.link6 is None:
+        robot._motors.link6 = robot.model.inertias[j6].copy()
     tool = robot.model.frames[robot.frame_id("tool")].placement  # TOOL in j6's frame (SI)
     payload = tool.act(pin.Inertia(m, c / 1000.0, inertia_m))  # from TOOL to j6's frame
-    robot.model.inertias[j6] = robot._link6_inertia + payload
+    robot.model.inertias[j6] = robot._motors.link6 + payload
     robot.payload = (float(m), c.copy(), inertia_m.copy())

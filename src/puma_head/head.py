@@ -32,6 +32,7 @@ __all__ = [
     "EYES",
     "HeadGeometry",
     "NotAHeadPose",
+    "aim_from_flange_pose",
     "aim_in_flange",
     "angles_from_campos",
     "campos_from_angles",
@@ -165,6 +166,58 @@ def angles_from_campos(
             f"{worst:.3g} (mm or rotation entries); tolerance {tol:g}"
         )
     return np.stack([phi, theta], axis=-1)
+
+
+def aim_from_flange_pose(
+    T_lab_flange: np.ndarray,
+    point: Any,
+    geometry: HeadGeometry,
+    zeros: np.ndarray | None = None,
+    *,
+    return_mask: bool = False,
+) -> Any:
+    """Head readings [rad] that centre LAB points in both cameras, given FLANGE's pose.
+
+    ``Robot.aim`` and the workspace maps both come here. One point without ``return_mask``
+    takes a scalar fast path (about a placement's cost); a batch goes through
+    :func:`aim_in_flange`. The angles are in front of both lenses by construction: a point
+    that aims is on each optical axis, at its range minus the nodal offset AZ (> 0).
+
+    Args:
+        T_lab_flange: (4, 4) [mm] FLANGE in LAB, or (N, 4, 4), one per point.
+        point: (3,) or (N, 3) [mm] in LAB.
+        geometry: the head's constants.
+        zeros: (3,) [rad] the encoders' zeros (a reading is the true angle minus its zero);
+            None for zero zeros.
+        return_mask: if True, return ``(angles, valid)`` with NaN rows instead of raising.
+
+    Returns:
+        (3,) or (N, 3) [rad] (phi, theta_L, theta_R), as encoder readings.
+
+    Raises:
+        CannotAim: as :func:`aim_in_flange`.
+    """
+    T = T_lab_flange
+    if T.ndim == 2 and not return_mask and np.ndim(point) == 1 and len(point) == 3:
+        # one point: scalar floats, no numpy temporaries
+        (a, b, c, tx), (d, e, f, ty), (g, h, i, tz), _ = T.tolist()
+        try:
+            px, py, pz = float(point[0]) - tx, float(point[1]) - ty, float(point[2]) - tz
+        except (TypeError, ValueError):
+            px = py = pz = math.nan
+        out = aim_one_in_flange(
+            px * a + py * d + pz * g, px * b + py * e + pz * h, px * c + py * f + pz * i, geometry
+        )
+        if out is not None:
+            return out if zeros is None else out - zeros
+    p = as_array(point, "point", (3,))
+    local = np.einsum("...ji,...j->...i", T[..., :3, :3], p - T[..., :3, 3])
+    res = aim_in_flange(local, geometry, return_mask=return_mask)
+    if zeros is None:
+        return res
+    if return_mask:  # the encoder readings that give these true angles
+        return res[0] - zeros, res[1]
+    return res - zeros
 
 
 def aim_in_flange(

@@ -22,8 +22,8 @@ import numpy as np
 
 from . import _kernels
 from ._checks import as_array, blocks, check_rigid, invert, raise_if_not_rigid
-from .exceptions import BadInput
-from .val import NULLTOOL, matrix_from_loc
+from .exceptions import BadInput, Unreachable
+from .val import NULLTOOL, loc_from_matrix, matrix_from_loc
 
 if TYPE_CHECKING:
     from .model import Robot
@@ -317,6 +317,26 @@ def robot_solutions(
         qn = q_near.tolist()
         sols.sort(key=lambda s: sum((a - b) ** 2 for a, b in zip(s[0], qn)))
     return sols, "", ""
+
+
+def first_or_raise(
+    robot: Robot, loc: Any, tool: Any, config: str | None, near: Any, collision_free: bool
+) -> tuple[tuple[float, ...], str]:
+    """``Robot.ik_or_raise``'s work: the first (nearest) solution, or :class:`Unreachable`."""
+    sols, reason, detail = robot_solutions(robot, loc, tool, config, near, collision_free)
+    if not sols:
+        raise Unreachable(_describe(loc), reason, detail)
+    return sols[0]
+
+
+def _describe(loc: Any) -> Any:
+    """A location for a message: a Loc as it is, a (4, 4) as the Loc it is."""
+    if isinstance(loc, np.ndarray) and loc.shape == (4, 4):
+        try:
+            return loc_from_matrix(loc)
+        except BadInput:
+            return "matrix"
+    return loc
 
 
 def _t6_target(robot: Robot, loc: Any, tool: Any) -> Any:

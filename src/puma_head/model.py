@@ -12,12 +12,12 @@ from typing import Any, NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from . import description, dynamics, gaze, ik
+from . import collision, description, dynamics, gaze, ik
 from ._checks import as_array, check_rigid, choice, invert
 from .camera import Camera
-from .exceptions import BadInput, FrameNotFound, OutsideLimits, Unreachable
+from .exceptions import BadInput, FrameNotFound, OutsideLimits
 from .frames import REPORT_FRAMES, frame_table
-from .head import EYES, HeadGeometry, aim_in_flange, aim_one_in_flange
+from .head import EYES, HeadGeometry, aim_from_flange_pose
 from .val import NULLTOOL, Loc, loc_from_matrix, matrix_from_loc
 
 __all__ = [
@@ -51,16 +51,6 @@ class IKSolution(NamedTuple):
 
     q: np.ndarray
     config: str
-
-
-def _describe(loc: Any) -> Any:
-    """A location for a message: a Loc as it is, a (4, 4) as the Loc it is."""
-    if isinstance(loc, np.ndarray) and loc.shape == (4, 4):
-        try:
-            return loc_from_matrix(loc)
-        except BadInput:
-            return "matrix"
-    return loc
 
 
 def base_from_val(dx: float, dy: float, dz: float, rz: float) -> np.ndarray:
@@ -130,7 +120,6 @@ class Robot:
         self.urdf = description.urdf_string(arm, head, str(head_config or ""))
         self.model = pin.buildModelFromXML(self.urdf)
         self._visual_model: pin.GeometryModel | None = None
-        self._states: dict[str, tuple[np.ndarray, np.ndarray]] | None = None
         self._collision: Any = None
         self._wrapper: Any = None
         body = {pin.FrameType.BODY, pin.FrameType.OP_FRAME}
@@ -165,13 +154,8 @@ class Robot:
             self.set_base(base)
         self.tool = NULLTOOL
         self.set_tool(tool)
-        from .dynamics import motor_parameters
-
-        self._motors = motor_parameters(self.config, self.model.nv)
-        self.model.armature = self._motors["armature"]  # Jm G^2, joint side
-        self._lower_triangle = np.tril_indices(self.model.nv, -1)
-        self._link6_inertia: Any = None
         self.payload: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._motors = dynamics.attach(self)  # armature and friction, before the data is made
         self.data = self.model.createData()
         self._q = pin.neutral(self.model)
         self.camera = Camera()
@@ -183,8 +167,10 @@ class Robot:
             else HeadGeometry.from_config(self.head_config)
         )
         self.head_zeros = np.zeros(3)
-        if head_config is not None:
-            self._load_calibrated_head()
+        if head_config is not None:  # per-eye cameras and encoder zeros, if it has them
+            from .calibration import read_head
+
+            self.eye_cameras, self.head_zeros = read_head(self.head_config)
 
     @property
     def head_zeros(self) -> np.ndarray:
@@ -202,20 +188,6 @@ class Robot:
             raise BadInput(f"head_zeros must have shape (3,), got {z.shape}")
         self._head_zeros = z.copy()
         self._zeros_set = bool(np.any(z != 0.0))
-
-    def _load_calibrated_head(self) -> None:
-        """Per-eye cameras and encoder zeros from a calibrated head YAML, if it has them."""
-        h = self.head_config["head"]
-        zeros = h.get("encoder_zeros_rad", {})
-        self.head_zeros = np.array([float(zeros.get(n, 0.0)) for n in HEAD_JOINTS])
-        for eye, c in self.head_config.get("cameras", {}).items():
-            self.eye_cameras[eye] = Camera(
-                float(c["f_px"]),
-                float(c["s"]),
-                (float(c["cx_px"]), float(c["cy_px"])),
-                tuple(self.head_config["camera"]["image_size_px"]),
-                distortion=tuple(c.get("distortion", (0.0,) * 5)),
-            )
 
     # ----------------------------------------------------------------- TOOL and BASE
     def _root_frames(self) -> list[tuple[str, int]]:
@@ -428,7 +400,7 @@ class Robot:
         Returns:
             The solutions; an empty list if there are none.
         """
-        sols = self._ik(loc, tool, config, near, collision_free)[0]
+        sols = ik.robot_solutions(self, loc, tool, config, near, collision_free)[0]
         return [IKSolution(np.array(q), w) for q, w in sols]
 
     def ik(
@@ -444,7 +416,7 @@ class Robot:
 
         See :meth:`ik_solutions` for the arguments and the wrist-singularity choice.
         """
-        sols = self._ik(loc, tool, config, near, collision_free)[0]
+        sols = ik.robot_solutions(self, loc, tool, config, near, collision_free)[0]
         return np.array([q for q, _ in sols]).reshape(len(sols), 6)
 
     def ik_or_raise(
@@ -462,44 +434,31 @@ class Robot:
             Unreachable: with ``reason`` "out of reach", "outside joint limits",
                 "configuration not available" or "self-collision".
         """
-        sols, reason, detail = self._ik(loc, tool, config, near, collision_free)
-        if not sols:
-            raise Unreachable(_describe(loc), reason, detail)
-        return IKSolution(np.array(sols[0][0]), sols[0][1])
+        q, words = ik.first_or_raise(self, loc, tool, config, near, collision_free)
+        return IKSolution(np.array(q), words)
 
     def ik_batch(self, locs: Any, tool: Any = NULLTOOL, *, configs: bool = False) -> Any:
         """Every in-limit arm solution of N TOOL locations at once: :meth:`ik`, pose by pose.
 
-        Slot ``k`` of every row is one fixed geometric branch: ``k // r`` is
-        4 (RIGHTY) + 2 (the second elbow) + (the flipped wrist), and with J6 spanning more
-        than a turn (r = 2, the Puma's limits) ``k % 2`` is J6's second turn. A row's valid
-        slots, in slot order, are exactly ``ik(locs[i], tool)`` in its order. At the wrist
-        singularity J4 = 0, as :meth:`ik` does without ``near``. Compiled with numba when it
-        is installed (batches of 20 000 or more), else numpy in blocks; no Python loop over
-        poses.
+        Slot k of a row is one fixed branch (:func:`puma_head.ik.solve_batch` gives the
+        layout); its valid slots, in order, are ``ik(locs[i], tool)``. numba-compiled for
+        20 000 poses or more, else numpy in blocks: no Python loop over poses.
 
         Args:
             locs: (N, 6) [mm, deg] absolute TOOL Locs, or (N, 4, 4) [mm] TOOL in LAB.
             tool: the TOOL transform in force, a relative Loc [mm, deg].
-            configs: also return each slot's VAL configuration as a code 0..7;
-                ``puma_head.ik.config_words(codes)`` spells it ("LEFTY ABOVE NOFLIP", ...).
+            configs: also return each slot's VAL configuration, a code 0..7 that
+                ``puma_head.ik.config_words`` spells.
 
         Returns:
-            ``(q, valid)``: (N, K, 6) [rad], NaN where not valid, and (N, K) bool, with
-            K = 16 for the Puma's limits (8 with J6 inside one turn). With ``configs``,
-            ``(q, valid, config)`` and config (N, K) uint8.
+            ``(q (N, K, 6) [rad], valid (N, K))``, NaN where not valid, K = 16 for the Puma's
+            limits; with ``configs``, also ``config (N, K)`` uint8.
 
         Raises:
-            BadInput: not (N, 6) or (N, 4, 4), NaN or inf; NotRigid: a matrix that is not a
-                rigid motion.
+            BadInput: not (N, 6) or (N, 4, 4), NaN or inf; NotRigid: a matrix not rigid.
         """
         q, valid, config = ik.robot_batch(self, locs, tool)
         return (q, valid, config) if configs else (q, valid)
-
-    def _ik(
-        self, loc: Any, tool: Any, config: str | None, near: Any, collision_free: bool = False
-    ) -> tuple[list[tuple[tuple[float, ...], str]], str, str]:
-        return ik.robot_solutions(self, loc, tool, config, near, collision_free)
 
     # ----------------------------------------------------------------- head and cameras
     def campos(self, head: Any, eye: str) -> np.ndarray:
@@ -579,29 +538,10 @@ class Robot:
                 lens, or outside the head's limits; the message says which.
         """
         self._need_head("Aiming")
-        T = self.placement("flange", q)
-        if not return_mask and np.ndim(point) == 1 and len(point) == 3:
-            # one point: scalar floats, no numpy temporaries (the cost of one placement)
-            (a, b, c, tx), (d, e, f, ty), (g, h, i, tz), _ = T.tolist()
-            try:
-                px, py, pz = float(point[0]) - tx, float(point[1]) - ty, float(point[2]) - tz
-            except (TypeError, ValueError):
-                px = py = pz = math.nan
-            out = aim_one_in_flange(
-                px * a + py * d + pz * g,
-                px * b + py * e + pz * h,
-                px * c + py * f + pz * i,
-                self.head_geometry,
-            )
-            if out is not None:
-                return out - self._head_zeros if self._zeros_set else out
-        p = as_array(point, "point", (3,))
-        res = aim_in_flange((p - T[:3, 3]) @ T[:3, :3], self.head_geometry, return_mask=return_mask)
-        if not self._zeros_set:
-            return res
-        if return_mask:  # the encoder readings that give these true angles
-            return res[0] - self._head_zeros, res[1]
-        return res - self._head_zeros
+        zeros = self._head_zeros if self._zeros_set else None
+        return aim_from_flange_pose(
+            self.placement("flange", q), point, self.head_geometry, zeros, return_mask=return_mask
+        )
 
     # ----------------------------------------------------------------- Jacobians and gaze
     def image_jacobian(self, point: Any, q: Any, head: Any, eye: str) -> np.ndarray:
@@ -681,25 +621,14 @@ class Robot:
         """[mm] The least distance between the enabled pairs (0 or less when touching)."""
         return self._checker().distance(self._config_vector(q, head).copy())
 
-    def _named(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        if self._states is None:  # the SRDF, read once (it was 136 us a call)
-            from .collision import named_states
-
-            self._states = named_states(self)
-        return self._states
-
     @property
     def named_states(self) -> tuple[str, ...]:
         """The SRDF's group states: ``zero``, ``ready`` and (puma761) ``init``."""
-        return tuple(self._named())
+        return tuple(collision.named_states(self))
 
     def named_state(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """``(q (6,), head (3,))`` [rad] of an SRDF group state, e.g. ``"ready"``."""
-        states = self._named()
-        if name not in states:
-            raise BadInput(f"no named state {name!r}; this model has {', '.join(states)}")
-        q, head = states[name]
-        return q.copy(), head.copy()
+        return collision.named_state(self, name)
 
     @property
     def wrapper(self) -> Any:

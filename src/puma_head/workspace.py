@@ -28,7 +28,7 @@ import numpy as np
 
 from ._checks import as_array, blocks, invert
 from .exceptions import BadInput, Unreachable
-from .head import aim_in_flange, campos_from_angles
+from .head import aim_from_flange_pose
 from .val import Loc, loc_from_matrix, matrix_from_loc
 
 if TYPE_CHECKING:
@@ -279,23 +279,15 @@ def table_map(
 def _fixation(robot: Robot, T_lab_flange: np.ndarray, points: np.ndarray) -> tuple[Any, Any]:
     """Whether both eyes can fixate each point (N, 3) [mm] from flange poses (N, 4, 4).
 
-    Returns ``(fixatable (N,), head (N, 3) [rad] encoder readings, NaN where not)``.
+    Aim's own validity is the answer: within the head's limits, and (by construction) in
+    front of both lenses. Returns ``(fixatable (N,), head (N, 3) [rad] encoder readings, NaN
+    where not)``.
     """
-    n = len(points)
-    local = np.einsum("nji,nj->ni", T_lab_flange[:, :3, :3], points - T_lab_flange[:, :3, 3])
-    angles, can = aim_in_flange(local, robot.head_geometry, return_mask=True)
-    in_front = np.ones(n, dtype=bool)
-    for i, eye in enumerate(("left", "right")):  # and in front of both lenses, as aimed
-        C = campos_from_angles(
-            np.where(can, angles[:, 0], 0.0),
-            np.where(can, angles[:, 1 + i], 0.0),
-            eye,
-            robot.head_geometry,
-        )
-        depth = np.einsum("ni,ni->n", C[:, :3, 2], local - C[:, :3, 3])
-        in_front &= depth > 0.0
-    fix = can & in_front
-    return fix, np.where(fix[:, None], angles - robot.head_zeros, np.nan)
+    zeros = robot.head_zeros if np.any(robot.head_zeros) else None
+    head, fix = aim_from_flange_pose(
+        T_lab_flange, points, robot.head_geometry, zeros, return_mask=True
+    )
+    return fix, head
 
 
 def _t6_to_flange(robot: Robot) -> np.ndarray:
