@@ -43,6 +43,7 @@ __all__ = [
     "robot_batch",
     "solve",
     "solve_batch",
+    "to_t6",
 ]
 
 #: Below this |sin J5| the wrist is singular: only J4 + J6 (or J4 - J6) is determined.
@@ -74,6 +75,19 @@ ELBOW_SNAP = 1e-14
 ABOVE_TIE_MM2 = 1e-6
 _TWO_PI = 2.0 * math.pi
 _PI = math.pi
+#: The tolerances above, in the order the compiled solver takes them.
+_SNAPS = (SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, LIMIT_TOL, ABOVE_TIE_MM2)
+
+
+def _span6(lo: Sequence[float], hi: Sequence[float]) -> bool:
+    """True if J6's finite limits span a turn or more: each solution also comes a turn away."""
+    return math.isfinite(lo[5] + hi[5]) and hi[5] - lo[5] >= _TWO_PI - LIMIT_TOL
+
+
+def _lows(lo: Sequence[float]) -> list[float]:
+    """The lower limits a turn is fitted from: -pi where a joint has none."""
+    return [v if math.isfinite(v) else -_PI for v in lo]
+
 
 Matrix = list[list[float]]
 
@@ -136,9 +150,8 @@ def solve(
     """
     atan2, cos, sin, floor = math.atan2, math.cos, math.sin, math.floor
     tau, inv_tau, eps = _TWO_PI, 1.0 / _TWO_PI, LIMIT_TOL
-    lows = [v if math.isfinite(v) else -_PI for v in lo]
-    # J6's range spans more than a turn: each solution also comes a turn away (finite limits)
-    span6 = math.isfinite(lo[5] + hi[5]) and hi[5] - lo[5] >= tau - eps
+    lows = _lows(lo)
+    span6 = _span6(lo, hi)
 
     def fit(i: int, v: float) -> float | None:
         # the turn of sense * v in [low - eps, low + 2 pi), if it is within the limits
@@ -368,7 +381,7 @@ def _t6_target(robot: Robot, loc: Any, tool: Any) -> Any:
         raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
     M = np.eye(4)
     M[:3] = np.asarray(T_lab_tool)[:3]
-    return (robot._base_inv @ M @ invert(T_t6_tool)).tolist()
+    return to_t6(robot, M, T_t6_tool).tolist()
 
 
 # ---------------------------------------------------------------------------- many poses
@@ -506,14 +519,13 @@ def fit_turns(
         A slot that is not valid holds NaN.
     """
     tau, eps = _TWO_PI, LIMIT_TOL
-    low = np.array([v if math.isfinite(v) else -_PI for v in lo])
+    low = np.array(_lows(lo))
     high = np.asarray(hi, dtype=np.float64)
     w = q - tau * np.floor((q - low + eps) * (1.0 / tau))
     over, under = w > high, w < low
     valid = exists & ~np.any(over & (w > high + eps), axis=-1)
     w = np.where(over, high, np.where(under, low, w))
-    span6 = math.isfinite(lo[5] + hi[5]) and hi[5] - lo[5] >= tau - eps
-    if not span6:
+    if not _span6(lo, hi):
         return np.where(valid[..., None], w, np.nan), valid
     n = q.shape[0]
     out = np.full((n, 8, 2, 6), np.nan)
@@ -560,18 +572,9 @@ def solve_batch(
         J4 = 0 at the wrist singularity.
     """
     n = T.shape[0]
-    span6 = math.isfinite(lo[5] + hi[5]) and hi[5] - lo[5] >= _TWO_PI - LIMIT_TOL
     if _kernels.enabled(n):
-        low = [v if math.isfinite(v) else -_PI for v in lo]
-        snaps = (
-            SHOULDER_SNAP_MM,
-            REACH_TOL_MM,
-            ELBOW_SNAP,
-            WRIST_SINGULAR_SIN,
-            LIMIT_TOL,
-            ABOVE_TIE_MM2,
-        )
-        return _kernels.ik(T, (a2, a3, d3, d4, flange), snaps, sense, low, hi, span6)[:3]
+        return _compiled(T, (a2, a3, d3, d4, flange), sense, lo, hi)[:3]
+    span6 = _span6(lo, hi)
     k = 16 if span6 else 8
     q = np.empty((n, k, 6))
     valid = np.empty((n, k), dtype=bool)
@@ -589,25 +592,22 @@ def solve_batch(
     return q, valid, config
 
 
-def t6_targets(robot: Robot, locs: Any, tool: Any = NULLTOOL) -> np.ndarray:
-    """T6 in the arm's base frame, (N, 4, 4) [mm], for N TOOL locations in LAB.
-
-    Args:
-        robot: the robot (its base and geometry).
-        locs: (N, 6) [mm, deg] Locs, or (N, 4, 4) [mm] TOOL in LAB (each checked rigid).
-        tool: the TOOL transform in force, one relative Loc [mm, deg].
-
-    Raises:
-        BadInput: a wrong shape, NaN or inf; NotRigid: a matrix that is not a rigid motion.
-    """
-    return _t6_targets(robot, locs, tool, defer=False)[0]
+def _compiled(
+    T: np.ndarray, geo: tuple[float, ...], sense: Sequence[float], lo: Any, hi: Any
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The numba solver: ``(q, valid, config, rigidity errors (N, 3))``."""
+    return _kernels.ik(T, geo, _SNAPS, sense, _lows(lo), hi, _span6(lo, hi))
 
 
 def _t6_targets(robot: Robot, locs: Any, tool: Any, defer: bool) -> tuple[np.ndarray, bool]:
-    """:func:`t6_targets`, and whether the matrices are left unchecked.
+    """T6 in the arm's base frame (N, 4, 4) [mm] for N TOOL locations in LAB, checked.
 
     With ``defer``, TOOL matrices that are already T6 (NULLTOOL, no base) are left unchecked
-    for the compiled solver to measure: ``(T, unchecked)``.
+    for the compiled solver to measure in its own pass (a separate check costs 60 ms per
+    million with numba, 0.37 s with numpy): ``(T, unchecked)``.
+
+    Raises:
+        BadInput: a wrong shape, NaN or inf; NotRigid: a matrix that is not a rigid motion.
     """
     a = np.asarray(locs) if not isinstance(locs, np.ndarray) else locs
     matrices = a.ndim == 3 and a.shape[1:] == (4, 4)
@@ -628,7 +628,15 @@ def _t6_targets(robot: Robot, locs: Any, tool: Any, defer: bool) -> tuple[np.nda
         return T, matrices and defer
     if matrices:
         check_rigid(T, "locs")
-    return np.asarray(robot._base_inv @ T @ invert(T_t6_tool)), False
+    return to_t6(robot, T, T_t6_tool), False
+
+
+def to_t6(robot: Robot, T_lab_tool: np.ndarray, T_t6_tool: np.ndarray) -> np.ndarray:
+    """T6 in the arm's base frame, (..., 4, 4) [mm], of rigid TOOL poses (..., 4, 4) in LAB.
+
+    BASE undone on the left, the TOOL transform (4, 4) [mm] on the right; not checked.
+    """
+    return np.asarray(robot._base_inv @ T_lab_tool @ invert(T_t6_tool))
 
 
 def robot_batch(
@@ -648,16 +656,6 @@ def robot_batch(
     lo, hi = robot._lo_list, robot._hi_list
     if not unchecked:
         return solve_batch(T, *args, robot._sense_list, lo, hi)
-    span6 = math.isfinite(lo[5] + hi[5]) and hi[5] - lo[5] >= _TWO_PI - LIMIT_TOL
-    low = [v if math.isfinite(v) else -_PI for v in lo]
-    snaps = (
-        SHOULDER_SNAP_MM,
-        REACH_TOL_MM,
-        ELBOW_SNAP,
-        WRIST_SINGULAR_SIN,
-        LIMIT_TOL,
-        ABOVE_TIE_MM2,
-    )
-    q, valid, config, rigid = _kernels.ik(T, args, snaps, robot._sense_list, low, hi, span6)
+    q, valid, config, rigid = _compiled(T, args, robot._sense_list, lo, hi)
     raise_if_not_rigid("locs", tuple(float(v) for v in rigid.max(axis=0)))  # type: ignore[arg-type]
     return q, valid, config

@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import ik
-from ._checks import as_array, check_rigid, invert
+from ._checks import as_array, check_rigid
 from .exceptions import BadInput, OutsideLimits, Unreachable
 from .val import JntAng, Loc, matrix_from_loc
 
@@ -415,7 +415,7 @@ class _Branch:
         self.robot, self.line = robot, line
         g = robot.geometry
         self.args = (g["a2"], g["a3"], g["d3"], g["d4"], g["flange"], robot._sense_list)
-        self.tool_inv = invert(matrix_from_loc(robot.tool))
+        self.T_t6_tool = matrix_from_loc(robot.tool)
         if abs(math.sin(q0[4])) < 1e3 * ik.WRIST_SINGULAR_SIN:
             raise Unreachable(
                 "the straight line",
@@ -436,7 +436,7 @@ class _Branch:
         self.exists, self.any_branch = exists[:, self.b], anyb
 
     def _raw(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        T6 = self.robot._base_inv @ self.line(s) @ self.tool_inv  # rigid by construction
+        T6 = ik.to_t6(self.robot, self.line(s), self.T_t6_tool)  # rigid by construction
         raw, exists, _ = ik.branches(T6, *self.args)
         return raw, exists, np.asarray(exists.any(axis=1))
 
