@@ -449,3 +449,26 @@ def test_property_moves_stays_on_its_line_or_refuses(arm: str, frac, step) -> No
     np.testing.assert_allclose(
         robot.placement("tool", traj.q[-1]), matrix_from_loc(target), atol=1e-8
     )
+
+
+def test_a_sample_between_grid_points_that_leaves_a_limit_is_refused(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """J5 peaks at about s = 0.17 on this line, between the grid's points when the grid is
+    coarse (0.1 apart): with a limit just under the peak, the samples must refuse the line,
+    not clip it onto the limit (which leaves the line)."""
+    robot = Robot("puma560")
+    q0 = np.radians([61.79, -75.95, 91.03, 18.27, 17.52, -97.09])
+    d = np.array([-0.122, 0.294, -0.385, -0.567, -0.787, 0.609])
+    loc = robot.loc(q0)
+    target = Loc(*(np.array(loc[:3]) + 150 * d[:3]), *(np.array(loc[3:]) + 20 * d[3:]))
+    fine = motion.moves(robot, q0, target)  # within the real limits
+    j5 = fine.q[:, 4]
+    monkeypatch.setattr(motion, "_GRID", 11)  # grid points 0.1 apart
+    line = motion._Line(robot.placement("tool", q0), matrix_from_loc(target))
+    at_grid = motion._Branch(robot, line, q0).at_s(np.linspace(0.0, 1.0, 11))[:, 4].max()
+    assert j5.max() - at_grid > 1e-4  # J5 peaks between two of them
+    robot.upper[4] = 0.5 * (j5.max() + at_grid)
+    with pytest.raises(Unreachable, match="J5 leaves its limits") as info:
+        motion.moves(robot, q0, target)
+    assert info.value.reason == "outside joint limits" and 0.1 < info.value.fraction < 0.2

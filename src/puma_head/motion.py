@@ -520,7 +520,7 @@ def moves(
 
         def at(t: np.ndarray, prof: Any = prof) -> Any:
             s, sd, sdd = _timing(prof, t)
-            q = _clip(robot, branch.at_s(s))
+            q = _within_limits(robot, loc_to, s, branch.at_s(s))
             d1, d2 = branch.derivatives(s)
             return q, d1 * sd[:, None], d1 * sdd[:, None] + d2 * (sd * sd)[:, None]
 
@@ -554,19 +554,38 @@ def _scale(vmax: np.ndarray, amax: np.ndarray, qd: np.ndarray, qdd: np.ndarray) 
     return min(1.0 / max(ratio_v, 1e-300), 1.0 / math.sqrt(max(ratio_a, 1e-300))) * (1.0 - 1e-9)
 
 
-def _clip(robot: Robot, q: np.ndarray) -> np.ndarray:
-    """Clip joints within LIMIT_TOL of a limit onto it (as IK does)."""
+def _outside(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """(K, 6) joints more than ``ik.LIMIT_TOL`` outside their limits."""
+    lo, hi, eps = robot.lower[:6], robot.upper[:6], ik.LIMIT_TOL
+    return np.asarray((q < lo - eps) | (q > hi + eps))
+
+
+def _leaves_limits(loc_to: Any, s: float, q: np.ndarray, outside: np.ndarray) -> Unreachable:
+    j = int(np.argmax(outside))
+    detail = f"J{j + 1} leaves its limits {s:.4f} of the way along, at {math.degrees(q[j]):.2f} deg"
+    return Unreachable(loc_to, "outside joint limits", detail, fraction=float(s))
+
+
+def _within_limits(robot: Robot, loc_to: Any, s: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Samples q (K, 6) at path parameters s, clipped onto limits they touch by rounding.
+
+    Raises:
+        Unreachable: a sample between the grid's points leaves a limit by more than that.
+    """
+    outside = _outside(robot, q)
+    if outside.any():
+        i = int(np.argmax(outside.any(axis=1)))
+        raise _leaves_limits(loc_to, s[i], q[i], outside[i])
     return np.clip(q, robot.lower[:6], robot.upper[:6])
 
 
 def _refuse(robot: Robot, loc_to: Any, branch: _Branch) -> None:
     """Raise Unreachable at the first grid point the straight path cannot pass."""
     s, q, ok, any_branch = branch.s, branch.q, branch.exists, branch.any_branch
-    lo, hi, eps = robot.lower[:6], robot.upper[:6], ik.LIMIT_TOL
     jump = np.zeros(len(s), dtype=bool)
     jump[1:] = np.abs(np.diff(q, axis=0)).max(axis=1) > JUMP_RAD
-    outside = np.any((q < lo - eps) | (q > hi + eps), axis=1)
-    bad = ~ok | jump | outside
+    outside = _outside(robot, q)
+    bad = ~ok | jump | outside.any(axis=1)
     if not bad.any():
         return
     i = int(np.argmax(bad))
@@ -581,9 +600,7 @@ def _refuse(robot: Robot, loc_to: Any, branch: _Branch) -> None:
             "configuration, so use a joint move"
         )
     else:
-        j = int(np.argmax((q[i] < lo - eps) | (q[i] > hi + eps)))
-        reason = "outside joint limits"
-        detail = f"J{j + 1} leaves its limits {where}, at {math.degrees(q[i, j]):.2f} deg"
+        raise _leaves_limits(loc_to, s[i], q[i], outside[i])
     raise Unreachable(loc_to, reason, detail, fraction=float(s[i]))
 
 
