@@ -90,17 +90,28 @@ def test_there_is_a_quick_start_for_each_user() -> None:
 
 # ------------------------------------------------------------------------ the reference
 def _public() -> list[tuple[str, str, object]]:
-    sys.path.insert(0, str(ROOT / "docs"))
-    try:
-        hooks = importlib.import_module("hooks")
-    finally:
-        sys.path.pop(0)
+    hooks = _hooks()
     out = []
     for mod in ["puma_head", *hooks.public_modules()]:
         m = importlib.import_module(mod)
         assert hasattr(m, "__all__"), f"{mod} has no __all__"
         out += [(mod, n, getattr(m, n)) for n in m.__all__]
     return out
+
+
+def _hooks():
+    """docs/hooks.py, the module MkDocs runs."""
+    sys.path.insert(0, str(ROOT / "docs"))
+    try:
+        return importlib.import_module("hooks")
+    finally:
+        sys.path.pop(0)
+
+
+def test_a_top_level_name_no_module_exports_stops_the_build() -> None:
+    hooks = _hooks()
+    with pytest.raises(RuntimeError, match=r"puma_head.stray is in no submodule's __all__"):
+        hooks._home("stray", object(), hooks.public_modules())
 
 
 def test_every_public_name_has_a_docstring_with_units() -> None:

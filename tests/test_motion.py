@@ -372,7 +372,9 @@ def test_animate_moves_the_flange_along_the_path(tmp_path) -> None:
     traj = motion.moves(robot, q0, Loc(loc.x - 80, loc.y - 50, loc.z - 60, *loc[3:]))
     scene = Scene(robot)
     try:
-        n = scene.animate(traj, fps=20)
+        scene.show(traj.q[0])
+        still = len(scene.static_html())
+        n = scene.animate(traj, fps=20, trace=False)
         times = np.append(np.arange(0.0, traj.duration, 1 / 20), traj.duration)
         assert n == len(times) > 10
         clips = {p.lower(): c for p, c in scene.animation.clips.items()}
@@ -381,8 +383,9 @@ def test_animate_moves_the_flange_along_the_path(tmp_path) -> None:
         assert keys.frames == list(range(len(times)))
         want = np.array([robot.placement("flange", q)[:3, 3] for q in traj.at(times)[0]]) / 1e3
         np.testing.assert_allclose(np.array(keys.values), want, atol=1e-9)
+        # the saved page carries the keyframes (meshcat's page names set_animation anyway)
         html = scene.save_html(tmp_path / "path.html").read_text()
-        assert "set_animation" in html or "animation" in html
+        assert len(html) - still > 2000 * n  # ~3.5 kB a frame; without them ~20 bytes change
         with pytest.raises(BadInput, match="takes a motion.Trajectory or a list of them"):
             scene.animate(traj.q)
         with pytest.raises(BadInput, match="takes a motion.Trajectory or a list of them"):

@@ -94,3 +94,22 @@ def test_stereo_noise_plot_is_written(tmp_path: Path) -> None:
 
     img = np.asarray(Image.open(path).convert("RGB"))
     assert img.shape[0] > 300 and img.std() > 10
+
+
+def test_a_screenshot_without_chromium_says_how_to_get_it(tmp_path, monkeypatch) -> None:
+    from puma_head.exceptions import PumaHeadError
+    from puma_head.viz import screenshot as take
+
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    with pytest.raises(PumaHeadError, match="needs headless Chromium: apt-get install chromium"):
+        take(tmp_path / "page.html", tmp_path / "page.png")
+    assert not (tmp_path / "page.png").exists()
+
+
+def test_a_screenshot_chromium_did_not_write_is_an_error(tmp_path, monkeypatch) -> None:
+    from puma_head.exceptions import PumaHeadError
+    from puma_head.viz import screenshot as take
+
+    monkeypatch.setattr(shutil, "which", lambda name: "/bin/true")  # runs, writes nothing
+    with pytest.raises(PumaHeadError, match="Chromium wrote no picture of"):
+        take(tmp_path / "page.html", tmp_path / "page.png")

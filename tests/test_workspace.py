@@ -172,11 +172,16 @@ def test_the_map_plots_and_shows(setup, tmp_path) -> None:
         pts.plot(tmp_path / "x.png")
 
 
-def test_the_scene_colours_each_point_by_what_it_allows(setup) -> None:
+def test_the_scene_colours_each_point_by_what_it_allows(setup, rng) -> None:
     pytest.importorskip("meshcat")
+    from dataclasses import replace
+
     from puma_head.viz import Scene
 
-    *_rest, tmap = setup
+    *_rest, real = setup
+    # a rigid TOOL makes fixatable the same everywhere: mix all four cases on purpose
+    shape = real.reachable.shape
+    tmap = replace(real, reachable=rng.random(shape) < 0.5, fixatable=rng.random(shape) < 0.5)
     sent = {}
 
     class Node:
@@ -197,6 +202,7 @@ def test_the_scene_colours_each_point_by_what_it_allows(setup) -> None:
     np.testing.assert_array_equal(green, reach & fix)
     np.testing.assert_array_equal(blue, reach & ~fix)
     np.testing.assert_array_equal(amber, ~reach & fix)
+    assert green.any() and blue.any() and amber.any() and not (green | blue | amber).all()
 
 
 def test_the_map_is_the_same_in_chunks(setup, monkeypatch: pytest.MonkeyPatch) -> None:
