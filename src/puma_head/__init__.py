@@ -23,17 +23,22 @@ from .val import (
 )
 
 
-def _version() -> str:
+def __getattr__(name: str) -> str:
+    """``__version__``, read from the package metadata on first use, not at import.
+
+    importlib.metadata costs ~20 ms to import; ``import puma_head`` does not pay it.
+    """
+    if name != "__version__":
+        raise AttributeError(f"module 'puma_head' has no attribute {name!r}")
     from importlib.metadata import PackageNotFoundError, version
 
     try:
-        return version("puma-head")
+        value = version("puma-head")
     except PackageNotFoundError:  # a source tree that was never installed
-        return "0+unknown"
+        value = "0+unknown"
+    globals()["__version__"] = value
+    return value
 
-
-#: The installed distribution's version (``pyproject.toml``), as ``puma-head --version`` prints.
-__version__ = _version()
 
 __all__ = [
     "FLANGE_TOOL",

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from typing import TYPE_CHECKING
-from xml.sax.saxutils import quoteattr
 
 import numpy as np
 import pinocchio as pin
@@ -81,6 +80,8 @@ def srdf_string(
     Returns:
         The SRDF text, in the form example-robot-data's files take.
     """
+    from xml.sax.saxutils import quoteattr  # it imports urllib: ~20 ms, only to write
+
     urdf = description.urdf_string(arm, head)
     model = pin.buildModelFromXML(urdf)
     data = model.createData()
