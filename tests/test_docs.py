@@ -240,6 +240,8 @@ def test_one_version_everywhere() -> None:
     pyproject = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
     want = re.search(r'^version = "([^"]+)"$', pyproject, flags=re.M).group(1)
     assert puma_head.__version__ == version("puma-head") == want
+    with pytest.raises(AttributeError, match="module 'puma_head' has no attribute 'nope'"):
+        puma_head.nope  # noqa: B018
     xml = (ROOT / "package.xml").read_text(encoding="utf-8")
     assert f"<version>{want}</version>" in xml
     changelog = (ROOT / "CHANGELOG.md").read_text(encoding="utf-8")
