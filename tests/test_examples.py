@@ -108,13 +108,19 @@ def test_docs_link_only_to_files_in_the_repo() -> None:
         assert "../shared" not in text, page.name
 
 
-def test_the_contract_page_is_the_contract() -> None:
+def test_the_contract_page_keeps_every_line_of_the_contract_in_order() -> None:
+    """docs/contract.md is ../shared/API.md plus what later issues added: the contract may grow,
+    never lose or change a line (blank lines aside, which MkDocs needs before a list)."""
     shared = ROOT.parent / "shared" / "API.md"
     if not shared.exists():
         pytest.skip("no ../shared/API.md beside this checkout")
-    assert (ROOT / "docs" / "contract.md").read_text(encoding="utf-8") == shared.read_text(
-        encoding="utf-8"
-    )
+    page = [ln for ln in (ROOT / "docs" / "contract.md").read_text("utf-8").splitlines() if ln]
+    at = 0
+    for line in filter(None, shared.read_text("utf-8").splitlines()):
+        assert line in page[at:], (
+            f"docs/contract.md lost or changed this line of the contract:\n{line}"
+        )
+        at = page.index(line, at) + 1
 
 
 def test_every_other_readme_python_block_prints_what_its_comments_say() -> None:
