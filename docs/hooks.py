@@ -4,22 +4,32 @@
   lives and the first line of its docstring), then one mkdocstrings section per public module,
   restricted to that module's ``__all__``.
 - ``<!-- cli-help -->`` becomes every command's ``--help``, as ``puma-head`` prints it.
-- The docstrings' Sphinx roles (``:func:``, ``:class:`` ...) are dropped from the HTML.
+- The docstrings' Sphinx roles (``:func:`x```, ``:class:`x``` ...) become links to ``x``'s
+  section of the reference, looked up as Python would from the docstring's own scope (method,
+  class, module, ``puma_head``), then by a unique last name anywhere in it. A role that names
+  nothing in the reference is a warning, so ``mkdocs build --strict`` fails on it.
 """
 
 from __future__ import annotations
 
+import bisect
+import builtins
 import contextlib
 import importlib
 import inspect
 import io
+import logging
 import pkgutil
 import re
 from typing import Any
 
-#: The docstrings use Sphinx's cross-reference roles (``:func:`x```), which Markdown shows as
-#: text: on the site they become plain code.
-ROLE = re.compile(r":(?:func|class|meth|data|attr|mod|exc|obj):(?=<code>)")
+#: A Sphinx cross-reference role as Markdown renders it: ``:func:`~a.b``` is
+#: ``:func:<code>~a.b</code>`` in the HTML. ``~`` shows the last name only, as in Sphinx.
+ROLE = re.compile(r":(func|class|meth|data|attr|mod|exc|obj):<code>(~?)([\w.]+)</code>")
+#: The anchor of each object's section, as mkdocstrings writes it (its full dotted path).
+ANCHOR = re.compile(r'id="(puma_head(?:\.\w+)+)"')
+
+LOG = logging.getLogger("mkdocs.hooks.puma_head")
 
 #: Modules with no reference section: the CLI has its own page, the demo is a script.
 SKIP = {"cli", "demo"}
@@ -93,9 +103,96 @@ def cli_help() -> str:
     return "\n".join(out)
 
 
+def _object(path: str) -> Any:
+    """The Python object at a dotted path under puma_head (None if there is none)."""
+    parts = path.split(".")
+    for k in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:k]))
+        except ImportError:
+            continue
+        for attr in parts[k:]:
+            obj = getattr(obj, attr, None)
+        return obj
+    return None
+
+
+def documented_attributes(cls: Any) -> set[str]:
+    """The names in a class docstring's Google-style ``Attributes:`` section."""
+    doc = inspect.getdoc(cls) or ""
+    section = re.search(r"^Attributes:\n((?:(?: {4}.*)?\n?)*)", doc, re.M)
+    return set(re.findall(r"^ {4}(\w+):", section.group(1), re.M)) if section else set()
+
+
+def _resolve(
+    name: str, kind: str, scope: str, ids: set[str], by_last: dict[str, list[str]]
+) -> str | None:
+    """The anchor ``name`` means in the docstring of ``scope`` (a dotted path), or None.
+
+    Only a ``:mod:`` role names a module (``:attr:`frames``` in Robot is ``Robot.frames``, not
+    the module ``puma_head.frames``). An attribute documented in its class's ``Attributes:``
+    section has no section of its own: it links to the class.
+    """
+    name = name.removeprefix("puma_head.")
+
+    def fits(cand: str) -> bool:
+        return cand in ids and inspect.ismodule(_object(cand)) == (kind == "mod")
+
+    parts = scope.split(".") if scope else ["puma_head"]
+    for k in range(len(parts), 0, -1):  # innermost scope first, as Python looks names up
+        if fits(cand := ".".join([*parts[:k], name])):
+            return cand
+    hits = [h for h in by_last.get(name, []) if fits(h)]
+    if len(hits) == 1:
+        return hits[0]
+    owner, _, attr = name.rpartition(".")
+    classes = [_resolve(owner, "class", scope, ids, by_last)] if owner else []
+    classes += [".".join(parts[:k]) for k in range(len(parts), 1, -1)]
+    for cls in filter(None, classes):
+        if inspect.isclass(obj := _object(cls)) and attr in documented_attributes(obj):
+            return cls
+    return None
+
+
+def link_roles(html: str) -> tuple[str, list[str]]:
+    """The page with each role linked to its section; and the roles that name nothing."""
+    anchors = [(m.start(), m.group(1)) for m in ANCHOR.finditer(html)]
+    ids = {a for _, a in anchors}
+    by_last: dict[str, list[str]] = {}
+    for a in sorted(ids):
+        parts = a.split(".")
+        for k in range(1, len(parts)):  # "Robot.ik" as well as "ik"
+            by_last.setdefault(".".join(parts[k:]), []).append(a)
+    starts = [p for p, _ in anchors]
+    unresolved: list[str] = []
+
+    def link(m: re.Match[str]) -> str:
+        kind, tilde, name = m.groups()
+        k = bisect.bisect(starts, m.start())
+        scope = anchors[k - 1][1] if k else ""
+        shown = name.rsplit(".", 1)[-1] if tilde else name
+        target = _resolve(name, kind, scope, ids, by_last)
+        if target is None and hasattr(builtins, name):  # ValueError, float ...: Python's
+            return f"<code>{shown}</code>"
+        if target is None:
+            unresolved.append(f"{name} (in {scope or 'the page'})")
+            return f"<code>{shown}</code>"
+        return f'<a class="xref" href="#{target}"><code>{shown}</code></a>'
+
+    return ROLE.sub(link, html), unresolved
+
+
 def on_page_content(html: str, page: Any, config: Any, files: Any) -> str:
-    """Drop the Sphinx roles in front of the rendered docstrings' code spans."""
-    return ROLE.sub("", html)
+    """Link the docstrings' Sphinx roles to the sections they name.
+
+    A role that names nothing (a stale name in a docstring) is a warning.
+    """
+    html, unresolved = link_roles(html)
+    for role in unresolved:
+        LOG.warning(
+            f"{page.file.src_path}: a docstring's role names nothing in the reference: {role}"
+        )
+    return html
 
 
 def on_page_markdown(markdown: str, page: Any, config: Any, files: Any) -> str:

@@ -114,6 +114,34 @@ def test_a_top_level_name_no_module_exports_stops_the_build() -> None:
         hooks._home("stray", object(), hooks.public_modules())
 
 
+#: Functions and classes without an underscore that are plumbing between modules, not API: each
+#: is called by the module that owns the concept (Robot, the rig), which is what users call.
+INTERNAL = {
+    "puma_head.collision.pairs_text",  # SelfCollision's message
+    "puma_head.head.aim_one_in_flange",  # aim's scalar fast path
+    "puma_head.ik.robot_solutions",  # Robot.ik_solutions' work
+    "puma_head.ik.first_or_raise",  # Robot.ik's Unreachable
+}
+
+
+def test_every_public_definition_is_in_its_modules_all() -> None:
+    """A function or class a module defines without an underscore is in its ``__all__`` (so in
+    the reference), or is named above as plumbing. gaze.stabilise, gaze.manipulability and
+    stereo.noise_study, which the examples use, were missing from the reference this way."""
+    stray = []
+    for mod in _hooks().public_modules():
+        m = importlib.import_module(mod)
+        for name, obj in vars(m).items():
+            if name.startswith("_") or name in m.__all__ or f"{mod}.{name}" in INTERNAL:
+                continue
+            if (inspect.isfunction(obj) or inspect.isclass(obj)) and obj.__module__ == mod:
+                stray.append(f"{mod}.{name}")
+    assert not stray, f"public but in no __all__ (so not in the reference): {stray}"
+    for name in INTERNAL:
+        mod, _, attr = name.rpartition(".")
+        assert hasattr(importlib.import_module(mod), attr), f"{name} is gone: drop it here"
+
+
 def test_every_public_name_has_a_docstring_with_units() -> None:
     no_doc, no_units, methods = [], [], []
     for mod, name, obj in _public():
@@ -174,6 +202,49 @@ def test_the_reference_shows_every_public_name(site: Path) -> None:
         elif f"{mod}.{name}" not in ids:
             missing.append(f"{mod}.{name}")
     assert not missing, f"not in the reference: {missing}"
+
+
+def test_the_docstrings_cross_references_link_to_their_sections(site: Path) -> None:
+    roles = re.compile(r":(func|class|meth|data|attr|mod|exc|obj):<code>")  # as it renders
+    for page in site.rglob("*.html"):
+        assert not roles.search(page.read_text(encoding="utf-8")), f"a raw role on {page.name}"
+    html = (site / "api.html").read_text(encoding="utf-8")
+    ids = set(re.findall(r'id="([^"]+)"', html))
+    links = re.findall(r'<a class="xref" href="#([^"]+)"><code>([^<]*)</code></a>', html)
+    assert len(links) >= 100 and all(target in ids for target, _ in links)
+    links_set = set(links)
+    for target, shown in [
+        ("puma_head.rig.Rig.move", "move"),  # :meth:`move` in Rig.appro: the method beside it
+        ("puma_head.model.Robot", "frames"),  # :attr:`frames` in Robot: not the frames module
+        ("puma_head.val.Loc", "Loc"),  # from any module: the one Loc
+        ("puma_head.motion.Trajectory", "Trajectory"),  # :class:`~puma_head.motion.Trajectory`
+        ("puma_head.workspace.TableMap", "TableMap.visible"),  # an attribute: its class
+        ("puma_head.gaze.stabilise", "puma_head.gaze.stabilise"),
+    ]:
+        assert (target, shown) in links_set, (target, shown)
+
+
+def test_a_role_that_names_nothing_fails_the_strict_build(caplog) -> None:
+    hooks = _hooks()
+    html = (
+        '<h3 id="puma_head.rig">m</h3><h3 id="puma_head.rig.Rig">c</h3>'
+        '<h3 id="puma_head.rig.Rig.move">f</h3><p>:meth:<code>move</code> and '
+        ":func:<code>movee</code>, :class:<code>ValueError</code>, "
+        ":mod:<code>~puma_head.rig</code>, :class:<code>puma_head.rig.Rig</code></p>"
+    )
+    out, unresolved = hooks.link_roles(html)
+    assert unresolved == ["movee (in puma_head.rig.Rig.move)"]
+    assert '<a class="xref" href="#puma_head.rig.Rig.move"><code>move</code></a>' in out
+    assert '<a class="xref" href="#puma_head.rig"><code>rig</code></a>' in out  # ~: last name
+    assert '<a class="xref" href="#puma_head.rig.Rig"><code>puma_head.rig.Rig</code></a>' in out
+    assert " <code>movee</code>, <code>ValueError</code>," in out  # plain code, no link
+    page = type("Page", (), {"file": type("File", (), {"src_path": "api.md"})()})()
+    with caplog.at_level("WARNING", logger="mkdocs.hooks.puma_head"):
+        hooks.on_page_content(html, page, None, None)
+    assert [r.getMessage() for r in caplog.records] == [
+        "api.md: a docstring's role names nothing in the reference: movee (in "
+        "puma_head.rig.Rig.move)"
+    ]
 
 
 def test_the_cli_page_has_every_command(site: Path) -> None:

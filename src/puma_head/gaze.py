@@ -30,13 +30,16 @@ if TYPE_CHECKING:
 __all__ = [
     "GazeRates",
     "Singularity",
+    "Stabilisation",
     "arm_jacobian",
     "arm_rates_for_head",
     "gaze_rates",
     "image_jacobian",
+    "manipulability",
     "orbit",
     "remote_tool",
     "singularity",
+    "stabilise",
 ]
 
 #: |sin J5| below this warns of the wrist singularity (5 deg).

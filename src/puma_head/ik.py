@@ -645,7 +645,8 @@ def robot_batch(
     """``Robot.ik_batch``'s work: N TOOL locations to every in-limit solution of each.
 
     With numba, TOOL matrices are checked rigid by the compiled solver in the same pass
-    (the errors are the same as :func:`~puma_head._checks.check_rigid`'s).
+    (with the same errors as every other check: :class:`~puma_head.exceptions.NotRigid`
+    with the measured error).
 
     Returns:
         ``(q (N, K, 6) [rad], valid (N, K), config (N, K) uint8)``; see :func:`solve_batch`.

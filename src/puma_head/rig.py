@@ -90,6 +90,9 @@ class Rig:
         nose: (3,) [mm] §15's ``Hd_Nose``, the end of the head's nose in FLANGE; zero by
             default (the report gives no value).
         camera: the :class:`Camera`, with §15's ``Ca_Focus_Dist`` and ``Ca_Fstop``.
+        modified: {part: [s] ``time.time()``} when each part last changed.
+        history: every path the arm has followed (:class:`~puma_head.motion.Trajectory`),
+            oldest first.
     """
 
     def __init__(
@@ -105,7 +108,6 @@ class Rig:
         self._cache: dict[str, np.ndarray] | None = None
         self.nose = np.zeros(3)
         self._speed = 100.0
-        #: every path the arm has followed (:class:`~puma_head.motion.Trajectory`), oldest first
         self.history: list[motion.Trajectory] = []
 
     @property

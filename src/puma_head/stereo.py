@@ -19,7 +19,7 @@ from ._checks import as_array, blocks, check_rigid, choice, indices_text, invert
 from .camera import Camera
 from .exceptions import BadInput, BehindCamera, ParallelRays
 
-__all__ = ["METHODS", "fundamental_matrix", "triangulate", "triangulate_views"]
+__all__ = ["METHODS", "fundamental_matrix", "noise_study", "triangulate", "triangulate_views"]
 
 METHODS = ("pinv", "midpoint", "optimal")
 #: Default smallest angle between two rays [rad] that still gives a depth (about 0.2").
