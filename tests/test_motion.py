@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import example, given, settings
+from hypothesis import event, example, given, settings
 from hypothesis import strategies as st
 
 from puma_head import JntAng, Loc, Rig, Robot, matrix_from_loc, motion
@@ -432,7 +432,8 @@ def test_property_a_joint_move_is_within_its_limits(arm: str, fractions, speed: 
 # with its safety margin, just under 1, so a path within its limits was scaled for ever
 @example("puma761", [0.0, 0.0, 0.5, 0.5, 0.0, 0.0], [0.0, 0.0, 0.0, -0.25, -0.5, 0.25])
 def test_property_moves_stays_on_its_line_or_refuses(arm: str, frac, step) -> None:
-    """Any MOVES either keeps every limit and ends on its target, or says where it fails."""
+    """Any MOVES either keeps every limit and ends on its target, or says truly where it
+    fails."""
     robot = _ROBOTS[arm]
     q0 = 0.5 * (robot.lower[:6] + robot.upper[:6]) + np.asarray(frac) * 0.5 * (
         robot.upper[:6] - robot.lower[:6]
@@ -445,9 +446,23 @@ def test_property_moves_stays_on_its_line_or_refuses(arm: str, frac, step) -> No
     try:
         traj = motion.moves(robot, q0, target)
     except Unreachable as exc:
+        event(f"refused: {exc.reason}")
         assert exc.reason in ("out of reach", "outside joint limits", "configuration change")
         assert 0.0 <= exc.fraction <= 1.0
+        # the fraction is the *first* that cannot be passed: the same line stopped short of it
+        # is a path, and (for what is geometric: reach and limits) one just past it is not.
+        # A configuration change is a jump between the grid's points, which are 1/1000 of the
+        # path apart, so a shorter path may pass where this one could not.
+        T = motion._Line(robot.placement("tool", q0), matrix_from_loc(target))
+        f = exc.fraction
+        if f > 0.02:
+            within_limits(robot, motion.moves(robot, q0, T(np.array([f - 0.01]))[0]))
+        if exc.reason != "configuration change" and f < 0.99:
+            with pytest.raises(Unreachable) as past:
+                motion.moves(robot, q0, T(np.array([f + 0.01]))[0])
+            assert past.value.reason == exc.reason
         return
+    event("a path")
     within_limits(robot, traj)
     np.testing.assert_allclose(
         robot.placement("tool", traj.q[-1]), matrix_from_loc(target), atol=1e-8
