@@ -121,12 +121,20 @@ def test_drive_turns_one_joint(robot: Robot) -> None:
     np.testing.assert_allclose(np.degrees(traj.q[-1] - q0), [0, 0, -25, 0, 0, 0], atol=1e-9)
     assert np.all(traj.q[:, [0, 1, 3, 4, 5]] == q0[[0, 1, 3, 4, 5]])
     within_limits(robot, traj)
-    with pytest.raises(OutsideLimits, match=r"DRIVE 2, 200 deg: J2 would go to 160\.000 deg"):
+    lo, hi = np.degrees([robot.lower[1], robot.upper[1]])
+    with pytest.raises(
+        OutsideLimits,
+        match=rf"DRIVE 2, 200 deg: J2 would go to 160\.000 deg, outside \[{lo:.1f}, {hi:.1f}\] deg",
+    ) as info:
         motion.drive(robot, q0, 2, 200.0)
+    assert info.value.joints == [robot.joint_names[1]]
+    words = robot.ik_or_raise(robot.loc(traj.q[-1]), near=traj.q[-1]).config
+    assert traj.config == words  # the configuration it ends in
+    assert motion.drive(robot, q0, 3, -25.0, speed=50).duration == pytest.approx(2 * traj.duration)
     for bad in (0, 7, 2.0, True):
         with pytest.raises(BadInput, match="VAL's joint number 1 to 6"):
             motion.drive(robot, q0, bad, 5.0)
-    with pytest.raises(BadInput, match="must be finite"):
+    with pytest.raises(BadInput, match="change_deg must be finite"):
         motion.drive(robot, q0, 1, float("nan"))
 
 
@@ -236,6 +244,12 @@ def test_appro_stops_short_along_the_locations_z(robot: Robot) -> None:
         np.testing.assert_allclose(T[:3, :3], matrix_from_loc(down)[:3, :3], atol=1e-12)
         assert traj.kind == ("straight" if straight else "joint")
         within_limits(robot, traj)
+        slow = motion.appro(robot, q0, down, 50.0, straight=straight, speed=50, dt=2e-3)
+        assert slow.duration == pytest.approx(2 * traj.duration, rel=1e-6)  # SPEED 50
+        assert len(slow) == pytest.approx(len(traj), abs=2)  # twice as long, half as often
+    assert motion.appro(robot, q0, down, 50.0).kind == "joint"  # APPRO, not APPROS
+    other = motion.appro(robot, q0, down, 50.0, config="RIGHTY")
+    assert "RIGHTY" in other.config and "RIGHTY" not in traj.config
 
 
 def test_depart_backs_away_along_tool_z(robot: Robot) -> None:
@@ -247,6 +261,10 @@ def test_depart_backs_away_along_tool_z(robot: Robot) -> None:
         np.testing.assert_allclose(T[:3, 3], T0[:3, 3] - 80.0 * T0[:3, 2], atol=1e-9)
         cfg = robot.ik_or_raise(robot.loc(q0), near=q0).config
         assert traj.config == cfg  # the same configuration
+        slow = motion.depart(robot, q0, 80.0, straight=straight, speed=50, dt=2e-3)
+        assert slow.duration == pytest.approx(2 * traj.duration, rel=1e-6)
+        assert len(slow) == pytest.approx(len(traj), abs=2)
+    assert motion.depart(robot, q0, 80.0).kind == "joint"
     # and DEPARTS stays on its line
     traj = motion.depart(robot, q0, 80.0, straight=True)
     pos = np.array([robot.placement("tool", q)[:3, 3] for q in traj.q])
@@ -285,7 +303,11 @@ def test_at_evaluates_the_same_path(robot: Robot, rng) -> None:
         (lambda r, q: motion.move(r, q, Loc(5000, 0, 0, 0, 0, 0)), Unreachable, "out of reach"),
         (lambda r, q: motion.moves(r, q, JntAng(0, 0, 0, 0, 0, 0)), BadInput, "not a JntAng"),
         (lambda r, q: motion.moves(r, q, np.eye(4) * 2), NotRigid, "target is not homogeneous"),
-        (lambda r, q: motion.appro(r, q, Loc(500, 0, 0, 0, 90, 0), np.inf), BadInput, "finite"),
+        (
+            lambda r, q: motion.appro(r, q, Loc(500, 0, 0, 0, 90, 0), np.inf),
+            BadInput,
+            "dist_mm must be finite",
+        ),
         (lambda r, q: motion.moves(r, q, np.eye(4)[:3]), BadInput, r"one Loc \(6,\)"),
     ],
 )
@@ -489,4 +511,8 @@ def test_a_sample_between_grid_points_that_leaves_a_limit_is_refused(
     robot.upper[4] = 0.5 * (j5.max() + at_grid)
     with pytest.raises(Unreachable, match="J5 leaves its limits") as info:
         motion.moves(robot, q0, target)
+    assert info.value.loc == target and str(target) in str(info.value)
+    assert "J5 leaves its limits" in info.value.detail and f"({info.value.detail})" in str(
+        info.value
+    )
     assert info.value.reason == "outside joint limits" and 0.1 < info.value.fraction < 0.2
