@@ -83,6 +83,43 @@ def test_the_map_agrees_with_ik_and_aim_point_by_point(setup, rng) -> None:
             np.testing.assert_allclose(h, tmap.view_head[iy, ix], atol=1e-9)
 
 
+def test_a_turned_tool_on_a_calibrated_head_agrees_point_by_point(tmp_path) -> None:
+    """The map with a yawed TOOL, and a head with its own offsets and encoder zeros: the
+    maps' fixation must use this robot's head, and the TOOL turned as asked."""
+    from puma_head import calibration as cb
+
+    p = cb.defaults(Robot("puma761"))
+    p.update(altitude_zero=0.02, azimuth_left_zero=-0.015, azimuth_right_zero=0.01)
+    p.update(NECK_OFFSET=p["NECK_OFFSET"] + 12.0, LEFT_OFFSET=p["LEFT_OFFSET"] + 5.0)
+    none = np.zeros(0, dtype=int)
+    cal = cb.Calibration(p, {}, np.zeros((0, 0)), (), 0, 0, np.zeros((0, 2)), none, "puma761", 0, 0)
+    robot = cal.robot(tmp_path / "head.yaml")
+    assert np.all(robot.head_zeros != 0)
+    z, tool, yaw = Z_TABLE["puma761"], workspace.eye_tool(robot, 400.0), 35.0
+    xs, ys = np.linspace(-400.0, 400.0, 7), np.linspace(400.0, 1200.0, 7)
+    view = workspace.survey_pose(robot, 0.0, 1000.0, z, 500.0)
+    m = workspace.table_map(robot, z, (xs, ys), tool, yaw_deg=yaw, view=view)
+    assert m.yaw_deg == yaw and m.tool == tuple(tool)
+    assert m.both.any() and not m.both.all()  # both cases below
+    for iy, ix in np.ndindex(m.reachable.shape):
+        T = workspace.tool_down(xs[ix], ys[iy], z, yaw)[0]
+        sols = robot.ik(T, tool)
+        assert m.configs[iy, ix] == len(sols)
+        if len(sols):
+            T_tool = robot.placement("t6", m.best[iy, ix]) @ matrix_from_loc(tool)
+            np.testing.assert_allclose(T_tool, T, atol=1e-6)  # turned by the yaw, too
+            if m.fixatable[iy, ix]:
+                head = robot.aim(T[:3, 3], m.best[iy, ix])
+                np.testing.assert_allclose(head, m.head[iy, ix], atol=1e-9)
+        try:
+            h, ok = robot.aim(T[:3, 3], view), True
+        except CannotAim:
+            ok = False
+        assert m.visible[iy, ix] == ok
+        if ok:
+            np.testing.assert_allclose(h, m.view_head[iy, ix], atol=1e-9)
+
+
 def test_fixation_fails_where_aim_does(setup) -> None:
     """A tool beside the head (beyond its 60 deg azimuth) or at the flange: never fixatable."""
     robot, z, xs, ys, tool, _view, _ = setup
@@ -101,8 +138,25 @@ def test_the_survey_pose_looks_straight_down(setup) -> None:
     head = robot.aim((0.0, SURVEY[robot.arm][0], z), view)
     assert abs(head[0]) < 1e-9 and head[1] == pytest.approx(-head[2], abs=1e-9)
     assert not robot.in_collision(view)
-    with pytest.raises(Unreachable):
+    # the best conditioned of the configurations that look down without striking themselves
+    tool = workspace.eye_tool(robot, SURVEY[robot.arm][1])
+    T = workspace.tool_down(0.0, SURVEY[robot.arm][0], z)[0]
+    free = [s.q for s in robot.ik_solutions(T, tool, collision_free=True)]
+    every = [s.q for s in robot.ik_solutions(T, tool)]
+    w = workspace.manipulability(robot, np.array(free))
+    assert len(free) > 1 and w.max() > w.min()  # a real choice
+    np.testing.assert_array_equal(view, free[int(np.argmax(w))])
+    if len(every) > len(free):  # and one that strikes itself is never taken
+        assert all(
+            robot.in_collision(q) for q in every if not any(np.array_equal(q, f) for f in free)
+        )
+    with pytest.raises(
+        Unreachable,
+        match=rf"unreachable location a survey pose 500 mm above \(0, 5000, {z:g}\): "
+        r"out of reach \(.+\)",
+    ) as info:
         workspace.survey_pose(robot, 0.0, 5000.0, z, 500.0)
+    assert info.value.reason == "out of reach" and info.value.detail
 
 
 def test_eye_tool_sits_between_the_eyes(robot: Robot) -> None:
@@ -126,9 +180,24 @@ def test_points_form_and_summary(setup) -> None:
     for i in range(7):
         assert m.reachable[i] == tmap.reachable[i, i]
     s = tmap.summary()
-    assert s["points"] == tmap.reachable.size
-    assert s["both"] == pytest.approx(tmap.both.mean())
-    assert tmap.points().shape == (tmap.reachable.size, 3)
+    assert s == pytest.approx(
+        {
+            "points": tmap.reachable.size,
+            "reachable": tmap.reachable.mean(),
+            "fixatable": tmap.fixatable.mean(),
+            "visible": tmap.visible.mean(),
+            "both": tmap.both.mean(),
+            "best_manipulability_m3": tmap.manipulability.max(),
+        },
+        rel=1e-12,
+    )
+    assert 0 < s["reachable"] < 1 and s["visible"] > 0 and s["best_manipulability_m3"] > 0
+    assert "visible" not in m.summary()
+    X, Y = np.meshgrid(xs, ys)
+    np.testing.assert_array_equal(
+        tmap.points(), np.column_stack([X.ravel(), Y.ravel(), np.full(X.size, z)])
+    )
+    np.testing.assert_array_equal(m.points(), np.column_stack([xs[:7], ys[:7], np.full(7, z)]))
 
 
 @pytest.mark.parametrize(

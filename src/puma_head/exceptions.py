@@ -84,6 +84,7 @@ class Unreachable(PumaHeadError):
             ``"configuration change"``.
         fraction: For a path, the first fraction of it, in [0, 1], that cannot be passed;
             else None.
+        detail: What exactly failed, e.g. which joint leaves its limits ("" if nothing more).
     """
 
     def __init__(
@@ -92,6 +93,7 @@ class Unreachable(PumaHeadError):
         self.loc = loc
         self.reason = reason
         self.fraction = fraction
+        self.detail = detail
         msg = f"unreachable location {loc}: {reason}"
         super().__init__(msg + (f" ({detail})" if detail else ""))
 

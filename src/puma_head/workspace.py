@@ -314,6 +314,6 @@ def survey_pose(
             robot.ik_or_raise(T, tool, collision_free=True)
         except Unreachable as exc:  # say what was asked for, not "matrix"
             where = f"a survey pose {height_mm:g} mm above ({x_mm:g}, {y_mm:g}, {z_mm:g})"
-            raise Unreachable(where, exc.reason, str(exc).split("(", 1)[-1].rstrip(")")) from None
+            raise Unreachable(where, exc.reason, exc.detail) from None
     qs = np.array([s.q for s in sols])
     return np.asarray(qs[int(np.argmax(manipulability(robot, qs)))])
