@@ -47,12 +47,13 @@ bench: $(TEST_STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[bench]'
 	$(BIN)/python benchmarks/run.py --out out/bench
 
-# mutation testing over val, ik, head, camera, stereo, gaze (not in CI: about an hour);
-# the survivors and the verdict on each are in docs/testing.md
+# mutation testing of every module but the glue ([tool.mutmut] in pyproject.toml); not in CI.
+# MUTANTS narrows it to some mutants' names, e.g. MUTANTS='puma_head.motion.* puma_head.workspace.*'
+# The survivors and the verdict on each are in docs/testing.md
 mutate: $(TEST_STAMP)
 	$(BIN)/python -m pip install --quiet 'mutmut==3.8.1'
 	rm -rf mutants
-	PUMA_HEAD_NUMBA=0 CI=true $(BIN)/mutmut run --max-children 2 || true
+	PUMA_HEAD_NUMBA=0 CI=true $(BIN)/mutmut run --max-children 2 $(MUTANTS) || true
 	$(BIN)/mutmut results
 
 # the property tests' random search, 20 runs in a row, each with a fresh database and twenty

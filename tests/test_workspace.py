@@ -170,6 +170,28 @@ def test_eye_tool_sits_between_the_eyes(robot: Robot) -> None:
     np.testing.assert_allclose(local, [(g.left + g.right) / 2, g.neck + g.alt, 300.0], atol=1e-9)
     with pytest.raises(BadInput, match="distance_mm must be positive"):
         workspace.eye_tool(robot, 0.0)
+    with pytest.raises(BadInput, match="distance_mm must be finite"):
+        workspace.eye_tool(robot, np.nan)
+    assert workspace.eye_tool(robot, 0.5).y == 0.5  # any d > 0 (along the cameras' z)
+    assert workspace.eye_tool(robot) == workspace.eye_tool(robot, 500.0)  # the default
+    # printed as VAL prints it: no 69.85000000000001, and no -0 (A is -0.0 before rounding)
+    assert tool == (69.85, 300.0, 214.3, 180.0, 0.0, -90.0) and "-0" not in str(tool)
+    assert all(np.copysign(1.0, v) > 0 for v in tool if v == 0)
+
+
+def test_two_points_are_points_not_a_grid(setup) -> None:
+    """A (2, 2) array has len 2 like an (x, y) pair: only a tuple is a grid."""
+    robot, z, xs, ys, tool, _view, tmap = setup
+    m = workspace.table_map(robot, z, np.array([[xs[3], ys[3]], [xs[9], ys[9]]]), tool)
+    assert m.reachable.shape == (2,) and not m.grid
+    assert list(m.reachable) == [tmap.reachable[3, 3], tmap.reachable[9, 9]]
+    y = SURVEY[robot.arm][0]
+    assert workspace.survey_pose(robot, 0.0, y, z) == pytest.approx(
+        workspace.survey_pose(robot, 0.0, y, z, 600.0)  # the default height
+    )
+    assert workspace.survey_pose(robot, 0.0, y, z) != pytest.approx(
+        workspace.survey_pose(robot, 0.0, y, z, 650.0)  # which is not any height
+    )
 
 
 def test_points_form_and_summary(setup) -> None:
@@ -206,7 +228,9 @@ def test_points_form_and_summary(setup) -> None:
         (np.zeros((4, 3)), BadInput, r"xy_grid must be \(x \(Nx,\), y \(Ny,\)\) or points"),
         ((np.zeros((2, 2)), np.zeros(3)), BadInput, "two non-empty 1-D arrays"),
         ((np.array([]), np.zeros(3)), BadInput, "two non-empty 1-D arrays"),
-        (np.full((3, 2), np.nan), BadInput, "must be finite"),
+        (np.full((3, 2), np.nan), BadInput, "xy_grid must be finite"),
+        ((np.array([0.0, np.inf]), np.zeros(3)), BadInput, "x must be finite"),
+        ((np.zeros(3), np.array([np.nan])), BadInput, "y must be finite"),
     ],
 )
 def test_table_map_bad_grid(robot: Robot, grid, error, match: str) -> None:
@@ -224,8 +248,14 @@ def test_table_map_bad_input(robot: Robot) -> None:
         workspace.table_map(robot, 0.0, grid, view=np.full(6, 4.0))
     with pytest.raises(BadInput, match="Table maps need the head"):
         workspace.table_map(Robot(robot.arm, head=False), 0.0, grid)
-    with pytest.raises(BadInput, match=r"tool must be one Loc"):
+    with pytest.raises(BadInput, match=r"tool must be one Loc of shape \(6,\), got \(2, 6\)"):
         workspace.table_map(robot, 0.0, grid, np.zeros((2, 6)))
+    with pytest.raises(BadInput, match="yaw_deg must be finite"):
+        workspace.table_map(robot, 0.0, grid, yaw_deg=np.inf)
+    with pytest.raises(BadInput, match="view must be finite"):
+        workspace.table_map(robot, 0.0, grid, view=np.full(6, np.nan))
+    with pytest.raises(BadInput, match=r"q must have shape \(\.\.\., 6\) \[rad\], got \(5,\)"):
+        workspace.manipulability(robot, np.zeros(5))
 
 
 def test_the_map_plots_and_shows(setup, tmp_path) -> None:
