@@ -136,6 +136,10 @@ def test_drive_turns_one_joint(robot: Robot) -> None:
             motion.drive(robot, q0, bad, 5.0)
     with pytest.raises(BadInput, match="change_deg must be finite"):
         motion.drive(robot, q0, 1, float("nan"))
+    bare = Robot(robot.arm, head=False)  # the arm alone: no head angles to check
+    np.testing.assert_allclose(motion.drive(bare, q0, 3, -25.0).q, traj.q, atol=1e-12)
+    with pytest.raises(OutsideLimits, match=r"DRIVE 2, 200 deg: J2 would go to 160\.000 deg"):
+        motion.drive(bare, q0, 2, 200.0)
 
 
 def test_a_move_to_where_the_arm_is_is_one_sample(robot: Robot) -> None:
