@@ -50,12 +50,10 @@ class Motors:
     Attributes:
         terms: (nv,) each of ``armature`` [kg m^2], ``viscous`` [N m s/rad],
             ``coulomb_pos`` and ``coulomb_neg`` [N m].
-        lower_triangle: the mass matrix's strictly lower indices, which CRBA leaves empty.
         link6: link 6's inertia without a payload (kept by the first ``set_payload``).
     """
 
     terms: dict[str, np.ndarray]
-    lower_triangle: tuple[np.ndarray, np.ndarray]
     link6: Any = None
 
 
@@ -67,7 +65,7 @@ def attach(robot: Robot) -> Motors:
     """
     terms = motor_parameters(robot.config, robot.model.nv)
     robot.model.armature = terms["armature"]  # Jm G^2, joint side
-    return Motors(terms, np.tril_indices(robot.model.nv, -1))
+    return Motors(terms)
 
 
 def motor_parameters(config: dict[str, Any], nv: int) -> dict[str, np.ndarray]:
@@ -123,10 +121,9 @@ def gravity(robot: Robot, x: Any) -> np.ndarray:
 def mass_matrix(robot: Robot, x: Any) -> np.ndarray:
     """(nv, nv) [kg m^2] the joint-space inertia at ``x``, armature included; symmetric."""
     q = _vec(robot, x, "x")
-    M = pin.crba(robot.model, robot.data, q).copy()
-    low = robot._motors.lower_triangle
-    M[low] = M.T[low]  # CRBA fills the upper triangle
-    return M
+    # C++ CRBA fills the upper triangle; Pinocchio's Python binding has always returned the
+    # whole symmetric matrix (its crba_proxy makes it symmetric)
+    return np.asarray(pin.crba(robot.model, robot.data, q).copy())
 
 
 def inverse_dynamics(
