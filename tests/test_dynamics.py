@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from puma_head import Robot, description
+from puma_head import Loc, Robot, description
 from puma_head.exceptions import BadInput
 
 from . import _published_dynamics as pub
@@ -90,6 +90,10 @@ def test_gravity_mass_matrix_and_rne_equal_roboticstoolbox(arm: str, bare, rng) 
         )
         # roboticstoolbox's friction is the torque friction applies: minus ours
         np.testing.assert_allclose(robot.friction(v), -p.friction(v), rtol=1e-12)
+    # at rest and at round speeds: no Coulomb torque at exactly 0, its own sign's on each side
+    v = np.array([0.0, 1.0, -1.0, 0.5, -2.0, 0.0])
+    np.testing.assert_allclose(robot.friction(v), -p.friction(v), rtol=1e-12, atol=0.0)
+    assert robot.friction(np.zeros(6)).tolist() == [0.0] * 6
 
 
 # ------------------------------------------------------------------ physics' own checks
@@ -270,6 +274,37 @@ def test_a_payload_at_tool(bare) -> None:
         robot.set_payload(-1.0, [0, 0, 0])
     with pytest.raises(BadInput, match="inertia must be symmetric positive semi-definite"):
         robot.set_payload(1.0, [0, 0, 0], -np.eye(3))
+    skew = np.diag([0.02, 0.03, 0.015])
+    skew[0, 1] = 1e-9  # not symmetric by a hair: still refused
+    with pytest.raises(BadInput, match="inertia must be symmetric positive semi-definite"):
+        robot.set_payload(1.0, [0, 0, 0], skew)
+    with pytest.raises(BadInput, match="com_mm must be finite"):
+        robot.set_payload(1.0, [0, np.nan, 0])
+    with pytest.raises(BadInput, match="inertia must be finite"):
+        robot.set_payload(1.0, [0, 0, 0], np.full((3, 3), np.inf))
+
+
+def test_a_payloads_inertia_in_a_turned_tool() -> None:
+    """The payload's inertia, given about its centre in TOOL axes, as the mass matrix sees it:
+    m Jv^T Jv + Jw^T (R I R^T) Jw, with Jv at its centre and R TOOL's axes in LAB."""
+    robot = Robot("puma560", head=False, tool=Loc(10, -20, 80, 30, 60, -45))
+    x = np.radians([20, -60, 100, 40, 50, -30])
+    M0 = robot.mass_matrix(x)
+    m, c = 1.5, np.array([5.0, -10.0, 60.0])
+    inertia = np.array([[0.02, 0.001, 0.0], [0.001, 0.03, 0.002], [0.0, 0.002, 0.015]])
+    robot.set_payload(m, c, inertia)
+    T = robot.placement("tool", x)
+    R = T[:3, :3]
+    r = (R @ c) / 1000.0  # TOOL's origin to the payload's centre [m], LAB axes
+    J = robot.jacobian(x, "tool", warn=False)
+    Jv, Jw = J[:3] / 1000.0 - np.cross(r, J[3:].T).T, J[3:]
+    expected = m * Jv.T @ Jv + Jw.T @ (R @ inertia @ R.T) @ Jw
+    np.testing.assert_allclose(robot.mass_matrix(x) - M0, expected, atol=1e-12)
+    assert robot.payload[0] == m
+    np.testing.assert_array_equal(robot.payload[1], c)
+    np.testing.assert_array_equal(robot.payload[2], inertia)
+    robot.set_payload(m, c)  # replaces it: a point mass now
+    np.testing.assert_allclose(robot.mass_matrix(x) - M0, m * Jv.T @ Jv, atol=1e-12)
 
 
 def test_dynamics_bad_input(bare) -> None:
