@@ -119,6 +119,36 @@ def test_in_collision_agrees_with_pinocchio_on_the_urdf_and_srdf(arm, head, bots
 
 
 @pytest.mark.parametrize(("arm", "head"), ROBOTS)
+def test_distance_is_mujocos_least_distance_over_the_checked_pairs(arm, head, bots, rng) -> None:
+    """Robot.distance [mm] against MuJoCo's mj_geomDistance [m] on the same URDF, pair by pair
+    among those the SRDF checks: agreeing to 0.01 mm (seen: 0.0014 mm at worst)."""
+    mujoco = pytest.importorskip("mujoco")
+    r = bots[(arm, head)]
+    m = mujoco.MjModel.from_xml_path(str(REPO / "urdf" / f"{model_name(arm, head)}.urdf"))
+    d = mujoco.MjData(m)
+    geoms: dict[str, list[int]] = {}
+    for g in range(m.ngeom):
+        if m.geom_contype[g] or m.geom_conaffinity[g]:
+            geoms.setdefault(m.body(m.geom_bodyid[g]).name, []).append(g)
+    checked = {tuple(sorted(p)) for p in r._checker().pairs}
+    adr = [m.joint(n).qposadr[0] for n in r.joint_names]
+    ours, theirs = [], []
+    for q, h in _sample(r, rng, 30):
+        d.qpos[adr] = np.concatenate([q, h])[: len(adr)]
+        mujoco.mj_forward(m, d)
+        least = min(
+            mujoco.mj_geomDistance(m, d, ga, gb, 2.0, None)
+            for a, b in checked
+            for ga in geoms[a]
+            for gb in geoms[b]
+        )
+        ours.append(r.distance(q, h))
+        theirs.append(1000.0 * least)
+    np.testing.assert_allclose(ours, theirs, rtol=0.0, atol=0.01)
+    assert max(ours) > 20.0  # far enough apart that a scale error shows
+
+
+@pytest.mark.parametrize(("arm", "head"), ROBOTS)
 def test_mujoco_sees_the_same_collisions(arm, head, bots, rng) -> None:
     """MuJoCo's contact list, among the pairs the SRDF checks, against ours."""
     mujoco = pytest.importorskip("mujoco")
