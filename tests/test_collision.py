@@ -48,7 +48,10 @@ def test_committed_srdf_is_the_sampled_one(arm, head) -> None:
     assert "10000 random in-limit configurations" in committed
 
 
-def test_named_states(bots) -> None:
+def test_named_states(bots, monkeypatch: pytest.MonkeyPatch) -> None:
+    from puma_head import collision
+
+    monkeypatch.setattr(collision, "_STATES", {})  # read the SRDFs here, whatever ran before
     r = bots[("puma761", True)]
     assert r.named_states == ("zero", "ready", "init")
     assert bots[("puma560", True)].named_states == ("zero", "ready")
@@ -60,6 +63,10 @@ def test_named_states(bots) -> None:
         r.named_state("home")
     q[:] = 1.0  # the SRDF is read once: what a caller does to a copy does not come back
     np.testing.assert_allclose(r.named_state("ready")[0], np.radians([0, -90, 90, 0, 0, 0]))
+    assert len(collision._STATES) == 2  # once per SRDF
+    bare = bots[("puma560", False)]
+    assert bare.named_states == ("zero", "ready")
+    np.testing.assert_array_equal(bare.named_state("ready")[1], np.zeros(3))
 
 
 def test_named_and_demo_poses_are_collision_free(bots) -> None:
