@@ -27,6 +27,17 @@ def setup(request: pytest.FixtureRequest):
     return robot, z, xs, ys, tool, view, tmap
 
 
+def assert_seen_from_the_view(robot, point, view, tmap, at) -> None:
+    """The map's ``visible`` and ``view_head`` at ``at`` are what ``Robot.aim`` says."""
+    try:
+        h, ok = robot.aim(point, view), True
+    except CannotAim:
+        ok = False
+    assert tmap.visible[at] == ok
+    if ok:
+        np.testing.assert_allclose(h, tmap.view_head[at], atol=1e-9)
+
+
 def test_manipulability_is_det_j(robot: Robot, rng: np.random.Generator) -> None:
     q = random_q(robot, rng, 200)
     w = workspace.manipulability(robot, q)
@@ -73,14 +84,7 @@ def test_the_map_agrees_with_ik_and_aim_point_by_point(setup, rng) -> None:
         else:
             assert tmap.manipulability[iy, ix] == 0.0 and np.isnan(tmap.best[iy, ix]).all()
         # and from the survey pose
-        try:
-            h = robot.aim(point, view)
-            ok = True
-        except CannotAim:
-            ok = False
-        assert tmap.visible[iy, ix] == ok
-        if ok:
-            np.testing.assert_allclose(h, tmap.view_head[iy, ix], atol=1e-9)
+        assert_seen_from_the_view(robot, point, view, tmap, (iy, ix))
 
 
 def test_a_turned_tool_on_a_calibrated_head_agrees_point_by_point(tmp_path) -> None:
@@ -111,13 +115,7 @@ def test_a_turned_tool_on_a_calibrated_head_agrees_point_by_point(tmp_path) -> N
             if m.fixatable[iy, ix]:
                 head = robot.aim(T[:3, 3], m.best[iy, ix])
                 np.testing.assert_allclose(head, m.head[iy, ix], atol=1e-9)
-        try:
-            h, ok = robot.aim(T[:3, 3], view), True
-        except CannotAim:
-            ok = False
-        assert m.visible[iy, ix] == ok
-        if ok:
-            np.testing.assert_allclose(h, m.view_head[iy, ix], atol=1e-9)
+        assert_seen_from_the_view(robot, T[:3, 3], view, m, (iy, ix))
 
 
 def test_fixation_fails_where_aim_does(setup) -> None:
