@@ -179,6 +179,18 @@ def test_save_load_reproduces_the_calibrated_robot(cal, obs, tmp_path: Path) -> 
     np.testing.assert_allclose(loaded.head_zeros, [cal.params[n] for n in cb._ZEROS])
 
 
+def test_the_saved_head_projects_as_the_fitted_model(cal, obs, tmp_path: Path) -> None:
+    """The YAML written, read back by Robot, against the fit's own model (observed minus
+    residuals): every number the writer drops or renames shows here, not when one file is
+    compared with itself."""
+    robot = ph.Robot("puma761", head_config=cal.save(tmp_path / "head.yaml"))
+    modelled = obs.pixel - cal.residuals
+    for k in range(len(obs)):
+        px = robot.project(obs.point[k], obs.q[k], obs.head[k], obs.eye[k])
+        np.testing.assert_allclose(px, modelled[k], atol=1e-6, err_msg=f"row {k}")
+    assert cal.params["AZ_OFFSET_left"] != cal.params["AZ_OFFSET_right"]  # per eye, really
+
+
 def test_a_head_yaml_saved_again_to_the_same_path_is_read_again(cal, obs, tmp_path: Path) -> None:
     """The head-YAML caches key on the file's bytes: no stale head from an earlier save."""
     from puma_head import description
