@@ -234,6 +234,20 @@ def test_observations_round_trip_through_csv(obs, tmp_path: Path) -> None:
         cb.Observations(obs.q[:1], obs.head[:1], ["middle"], obs.point[:1], obs.pixel[:1])
     with pytest.raises(BadInput, match="must all have N rows"):
         cb.Observations(obs.q[:2], obs.head[:1], ["left"], obs.point[:1], obs.pixel[:1])
+    one = (obs.q[:1], obs.head[:1], ["left"], obs.point[:1], obs.pixel[:1])
+    for i, name in enumerate(("q", "head", None, "point", "pixel")):
+        if name is None:
+            continue
+        row = list(one)
+        row[i] = row[i][0]  # one observation without its row axis: refused, by name
+        with pytest.raises(BadInput, match=rf"^{name} must"):
+            cb.Observations(*row)
+    # a spreadsheet's CSV starts with a byte-order mark: read as if it had none
+    obs.to_csv(f)
+    f.write_bytes(b"\xef\xbb\xbf" + f.read_bytes())
+    bom = cb.Observations.from_csv(f)
+    np.testing.assert_array_equal(bom.pixel, obs.pixel)
+    assert bom.eye.tolist() == obs.eye.tolist()
 
 
 def test_the_cli_calibrates_and_the_urdf_takes_the_head(obs, tmp_path: Path) -> None:
