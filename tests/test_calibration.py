@@ -179,6 +179,17 @@ def test_save_load_reproduces_the_calibrated_robot(cal, obs, tmp_path: Path) -> 
     np.testing.assert_allclose(loaded.head_zeros, [cal.params[n] for n in cb._ZEROS])
 
 
+def test_simulated_pixels_are_inside_the_image_less_its_margin(poses) -> None:
+    """simulate keeps the points at least 5 px inside the image (before noise); some are
+    near that edge, so the bound is what decides."""
+    from puma_head.description import head_config
+
+    size = np.array(head_config()["camera"]["image_size_px"], dtype=float)
+    clean = cb.simulate(TRUTH, poses, target(), 0.0, seed=2)
+    assert np.all((clean.pixel > 5.0) & (clean.pixel < size - 5.0))
+    assert clean.pixel.max() > size.max() - 10.0 and clean.pixel.min() < 10.0
+
+
 def test_the_saved_head_projects_as_the_fitted_model(cal, obs, tmp_path: Path) -> None:
     """The YAML written, read back by Robot, against the fit's own model (observed minus
     residuals): every number the writer drops or renames shows here, not when one file is
