@@ -85,14 +85,23 @@ def test_a_rendered_sphere_is_where_project_says(robot, scene, rng) -> None:
     assert n == 24
 
 
-def test_an_aimed_sphere_renders_at_the_centre_and_triangulates(robot) -> None:
-    """The end to end: aim, render, detect, triangulate; within the detection noise's spread."""
-    q = np.radians([10, -35, 75, 0, 35, 0])
-    point = np.array([850.0, 1600.0, 250.0])
+#: The end-to-end tests' pose [rad] and sphere [mm, LAB]: 1.8 m ahead, in view of both eyes.
+Q_AIM = np.radians([10, -35, 75, 0, 35, 0])
+P_AIM = np.array([850.0, 1600.0, 250.0])
+
+
+def _fixate_and_locate(robot: Robot) -> dict:
+    """sim.fixate_and_locate at Q_AIM on P_AIM, or skip where nothing renders offscreen."""
     try:
-        res = sim.fixate_and_locate(robot, q, point, radius_mm=RADIUS)
+        return sim.fixate_and_locate(robot, Q_AIM, P_AIM, radius_mm=RADIUS)
     except sim.RenderUnavailable as exc:
         pytest.skip(f"no offscreen OpenGL here: {exc}")
+
+
+def test_an_aimed_sphere_renders_at_the_centre_and_triangulates(robot) -> None:
+    """The end to end: aim, render, detect, triangulate; within the detection noise's spread."""
+    q, point = Q_AIM, P_AIM
+    res = _fixate_and_locate(robot)
     np.testing.assert_allclose(res["detected"], 255.0, atol=0.3)
     np.testing.assert_allclose(res["predicted"], 255.0, atol=1e-6)
     # the detection noise measured here, and the covariance it predicts for the estimate
@@ -268,12 +277,8 @@ def test_a_head_with_two_different_eyes_triangulates_with_each_eyes_camera() -> 
         "left": Camera(990.0, 1.01, (249.0, 258.0)),
         "right": Camera(1012.0, 0.99, (261.0, 251.0)),
     }
-    q = np.radians([10, -35, 75, 0, 35, 0])
-    point = np.array([850.0, 1600.0, 250.0])
-    try:
-        res = sim.fixate_and_locate(robot, q, point, radius_mm=RADIUS)
-    except sim.RenderUnavailable as exc:
-        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    q, point = Q_AIM, P_AIM
+    res = _fixate_and_locate(robot)
     np.testing.assert_allclose(res["detected"], res["predicted"], atol=0.3)
     assert res["error_mm"] < 2.0
     shared = triangulate(  # the same pixels through one camera for both: clearly off
