@@ -66,6 +66,7 @@ nav:
       - VAL users: quickstart/val.md
   - Gallery: gallery.md
   - Conventions: conventions.md
+  - Architecture: architecture.md
   - TR 259 errata: tr259-errata.md
   - Motions, ik_batch, workspace maps: motion.md
   - API reference: api.md

@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from puma_head import Robot
-from puma_head.gaze import orbit, remote_tool, stabilise
+from puma_head.gaze import stabilise
+from puma_head.motion import orbit, remote_tool
 
 
 def main(out: str = "out") -> None:
@@ -64,10 +65,10 @@ def main(out: str = "out") -> None:
     drift = max(np.abs(robot.project(point, qk, head, "left") - 255).max() for qk in path)
     print(f"orbit: {len(locs)} Locs from {locs[0]} to {locs[-1]}; drift {drift:.1e} px")
     try:
-        from puma_head.viz import Scene
+        from puma_head.viz import Viewer
     except ImportError:
         return
-    scene = Scene(robot)
+    scene = Viewer(robot)
     try:
         scene.show(
             path[-1],

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 from puma_head import Robot
-from puma_head.viz import Scene
+from puma_head.viz import Viewer
 
 
 def main(path: str = "out/scene.html") -> None:
@@ -16,7 +16,7 @@ def main(path: str = "out/scene.html") -> None:
     q = np.radians([10, -35, 75, 0, 35, 0])
     point = np.array([850.0, 1600.0, 250.0])
     head = robot.aim(point, q)
-    scene = Scene(robot)
+    scene = Viewer(robot)
     try:
         scene.show(q, head, fixation=point)
         print(f"wrote {scene.save_html(path)}; a live viewer was at {scene.url()}")

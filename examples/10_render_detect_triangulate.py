@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from puma_head import Robot, sim
-from puma_head.viz import Scene
+from puma_head.viz import Viewer
 
 
 def main() -> None:
@@ -36,7 +36,7 @@ def main() -> None:
           f"error {res['error_mm']:.3f} mm")  # fmt: skip
     png = sim.side_by_side(res["images"], res["detected"], str(out / "stereo_pair.png"))
     print(f"wrote {png}")
-    scene = Scene(robot)
+    scene = Viewer(robot)
     try:
         scene.show(q, res["head"], fixation=target, points=res["estimate"][None])
         print(f"wrote {scene.save_html(out / 'render_scene.html')}")

@@ -23,7 +23,7 @@ import numpy as np
 
 from puma_head import JntAng, Loc, Rig, Robot, motion, workspace
 from puma_head.exceptions import Unreachable
-from puma_head.viz import Scene
+from puma_head.viz import Viewer
 
 
 def main() -> None:
@@ -68,7 +68,7 @@ def main() -> None:
         ax.grid(alpha=0.3)
     fig.savefig(out / "joint_speeds.png", dpi=110)
     plt.close(fig)
-    scene = Scene(rig.robot)
+    scene = Viewer(rig.robot)
     try:
         frames = scene.animate(program, fps=25)  # the four motions, one after another
         scene.save_html(out / "program.html")
@@ -98,7 +98,7 @@ def main() -> None:
         f"the survey pose {s['visible']:.0%}, both {s['both']:.0%}"
     )
     png = tmap.plot(out / "workspace.png")
-    scene = Scene(r761)
+    scene = Viewer(r761)
     try:
         centre = np.array([0.0, 1200.0, z])
         scene.show(survey, r761.aim(centre, survey), fixation=centre)

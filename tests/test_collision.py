@@ -478,8 +478,8 @@ def test_the_rig_checks_every_step_of_an_orbit(monkeypatch) -> None:
     p = rig.flange[:3, :3] @ np.array([69.85, -200.0, 1200.0]) + rig.flange[:3, 3]
     rig.look_at(p)
     angles = np.radians(np.linspace(0, 30, 7))
-    _, qs = ph.gaze.orbit(
-        rig.robot, rig.q, ph.gaze.remote_tool(rig.robot, p, rig.q), angles, (1, 0, 0)
+    _, qs = ph.motion.orbit(
+        rig.robot, rig.q, ph.motion.remote_tool(rig.robot, p, rig.q), angles, (1, 0, 0)
     )
     real = rig.robot.collisions
 

@@ -120,7 +120,7 @@ INTERNAL = {
     "puma_head.collision.pairs_text",  # SelfCollision's message
     "puma_head.head.aim_one_in_flange",  # aim's scalar fast path
     "puma_head.ik.robot_solutions",  # Robot.ik_solutions' work
-    "puma_head.ik.first_or_raise",  # Robot.ik's Unreachable
+    "puma_head.ik.robot_batch",  # Robot.ik_batch's work
 }
 
 
@@ -215,7 +215,8 @@ def test_the_docstrings_cross_references_link_to_their_sections(site: Path) -> N
     links_set = set(links)
     for target, shown in [
         ("puma_head.rig.Rig.move", "move"),  # :meth:`move` in Rig.appro: the method beside it
-        ("puma_head.model.Robot", "frames"),  # :attr:`frames` in Robot: not the frames module
+        # :attr:`frames` in Kinematics.placement: the attribute, not the frames module
+        ("puma_head.kinematics.Kinematics", "frames"),
         ("puma_head.val.Loc", "Loc"),  # from any module: the one Loc
         ("puma_head.motion.Trajectory", "Trajectory"),  # :class:`~puma_head.motion.Trajectory`
         ("puma_head.workspace.TableMap", "TableMap.visible"),  # an attribute: its class

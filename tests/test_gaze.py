@@ -9,14 +9,8 @@ import pytest
 
 from puma_head import Loc, Robot, matrix_from_loc
 from puma_head.exceptions import BadInput, BehindCamera, SingularityWarning
-from puma_head.gaze import (
-    arm_rates_for_head,
-    gaze_rates,
-    manipulability,
-    orbit,
-    remote_tool,
-    stabilise,
-)
+from puma_head.gaze import arm_rates_for_head, gaze_rates, manipulability, stabilise
+from puma_head.motion import orbit, remote_tool
 
 from .conftest import random_head, random_q
 

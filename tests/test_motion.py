@@ -390,13 +390,13 @@ def test_rig_motion_bad_input() -> None:
 # ------------------------------------------------------------------------ meshcat
 def test_animate_moves_the_flange_along_the_path(tmp_path) -> None:
     pytest.importorskip("meshcat")
-    from puma_head.viz import Scene
+    from puma_head.viz import Viewer
 
     robot = Robot("puma560")
     q0 = np.radians([10, -40, 70, 5, 30, 0])
     loc = robot.loc(q0)
     traj = motion.moves(robot, q0, Loc(loc.x - 80, loc.y - 50, loc.z - 60, *loc[3:]))
-    scene = Scene(robot)
+    scene = Viewer(robot)
     try:
         scene.show(traj.q[0])
         still = len(scene.static_html())

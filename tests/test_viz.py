@@ -35,12 +35,12 @@ def screenshot(html: Path, png: Path) -> np.ndarray:
 
 
 def scene_page(tmp_path: Path, name: str, hide_robot: bool) -> Path:
-    from puma_head.viz import Scene
+    from puma_head.viz import Viewer
 
     robot = Robot("puma761")
     q = np.radians([10, -35, 75, 0, 35, 0])
     point = np.array([850.0, 1600.0, 250.0])
-    scene = Scene(robot)
+    scene = Viewer(robot)
     try:
         scene.show(q, robot.aim(point, q), fixation=point, points=[point])
         if hide_robot:

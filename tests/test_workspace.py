@@ -273,7 +273,7 @@ def test_the_scene_colours_each_point_by_what_it_allows(setup, rng) -> None:
     pytest.importorskip("meshcat")
     from dataclasses import replace
 
-    from puma_head.viz import Scene
+    from puma_head.viz import Viewer
 
     *_rest, real = setup
     # a rigid TOOL makes fixatable the same everywhere: mix all four cases on purpose
@@ -289,7 +289,7 @@ def test_the_scene_colours_each_point_by_what_it_allows(setup, rng) -> None:
         def __init__(self) -> None:
             self.viewer = {"table_map": Node()}
 
-    Scene.table_map(Fake(), tmap)  # type: ignore[arg-type]
+    Viewer.table_map(Fake(), tmap)  # type: ignore[arg-type]
     pts, colors = sent["geometry"].position.T * 1000.0, sent["geometry"].color.T
     np.testing.assert_allclose(pts, tmap.points(), atol=1e-9)
     reach, fix = tmap.reachable.ravel(), tmap.fixatable.ravel()

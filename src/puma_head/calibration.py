@@ -24,20 +24,22 @@ from __future__ import annotations
 
 import csv
 import math
+import tempfile
+import time
 import warnings
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
+import yaml
 
 from ._checks import as_array, indices_text
-from .camera import Camera
+from .description import head_config
 from .exceptions import BadInput, BehindCamera, PumaHeadError
-
-if TYPE_CHECKING:
-    from .model import Robot
+from .head import EYES, HEAD_JOINTS, read_head
+from .model import Robot
 
 __all__ = [
     "OUTLIER_FACTOR",
@@ -62,12 +64,9 @@ _HEAD_PARAMS = (
     "AZ_OFFSET_left",
     "AZ_OFFSET_right",
 )
-_ZEROS = ("altitude_zero", "azimuth_left_zero", "azimuth_right_zero")
+_ZEROS = tuple(f"{j}_zero" for j in HEAD_JOINTS)
 #: Every parameter's name, in the solver's order.
-PARAMETERS = (
-    tuple(f"{p}_{e}" for e in ("left", "right") for p in _EYE_PARAMS) + _HEAD_PARAMS + _ZEROS
-)
-_EYES = ("left", "right")
+PARAMETERS = tuple(f"{p}_{e}" for e in EYES for p in _EYE_PARAMS) + _HEAD_PARAMS + _ZEROS
 #: An observation is an outlier when |d pixel| exceeds this many times the median |d pixel|.
 #: For Gaussian pixel noise |d pixel| is Rayleigh, with median 1.18 sigma: 5 medians is
 #: 5.9 sigma, which an honest observation passes with odds of 1e-8.
@@ -105,7 +104,7 @@ class Observations:
         n = len(self.q)
         if not (len(self.head) == len(self.point) == len(self.pixel) == len(self.eye) == n):
             raise BadInput("q, head, eye, point and pixel must all have N rows")
-        bad = ~np.isin(self.eye, _EYES)
+        bad = ~np.isin(self.eye, EYES)
         if bad.any():
             raise BadInput(f"eye must be 'left' or 'right', got {self.eye[bad][0]!r}")
 
@@ -194,12 +193,10 @@ def defaults(robot: Robot | None = None) -> dict[str, float]:
 
     A dict: focal lengths and centres [px], offsets [mm], encoder zeros [rad].
     """
-    from .model import Robot
-
     r = robot or Robot("puma761")
     g = r.head_geometry
     out: dict[str, float] = {}
-    for eye in _EYES:
+    for eye in EYES:
         cam = r.camera_for(eye)
         k1, k2, p1, p2, _ = cam.distortion
         vals = (cam.f, cam.s, cam.cx, cam.cy, k1, k2, p1, p2)
@@ -397,8 +394,6 @@ class Calibration:
 
     def head_yaml(self) -> dict[str, Any]:
         """The head YAML (``rochester_head.yaml``'s form) of this calibration."""
-        from .description import head_config
-
         cfg = {k: (dict(v) if isinstance(v, dict) else v) for k, v in head_config().items()}
         p = self.params
         cfg["head"] = {
@@ -423,7 +418,7 @@ class Calibration:
                 "cy_px": p[f"cy_{eye}"],
                 "distortion": [p[f"k1_{eye}"], p[f"k2_{eye}"], p[f"p1_{eye}"], p[f"p2_{eye}"], 0.0],
             }
-            for eye in _EYES
+            for eye in EYES
         }
         cfg["calibration"] = {
             "rms_px": self.rms_px,
@@ -434,8 +429,6 @@ class Calibration:
 
     def save(self, path: str | Path) -> Path:
         """Write the head YAML; ``Robot(arm, head_config=path)`` loads it."""
-        import yaml
-
         out = Path(path)
         out.write_text(
             "# A calibrated Rochester head (puma_head.calibration); mm, degrees, rad, px.\n"
@@ -449,10 +442,6 @@ class Calibration:
 
         The head YAML is saved to ``path`` (default: a new temporary folder) and loaded.
         """
-        import tempfile
-
-        from .model import Robot
-
         if path is None:
             target = Path(tempfile.mkdtemp(prefix="puma_head_")) / f"calibrated_{self.arm}.yaml"
         else:
@@ -504,11 +493,7 @@ def calibrate(
     Warns:
         CalibrationWarning: parameters the data cannot separate, named.
     """
-    import time
-
     from scipy.optimize import least_squares
-
-    from .model import Robot
 
     if not isinstance(obs, Observations):
         raise BadInput("obs must be an Observations")
@@ -612,33 +597,6 @@ def _warn_if_inseparable(est: tuple[str, ...], JtJ_n: np.ndarray, cov: np.ndarra
 
 
 # ------------------------------------------------------------------------- plans and data
-def read_head(config: dict[str, Any]) -> tuple[dict[str, Camera], np.ndarray]:
-    """The per-eye cameras and encoder zeros of a head YAML, as :meth:`Calibration.save` writes.
-
-    Args:
-        config: a parsed head YAML (``description.head_config(path)``).
-
-    Returns:
-        ``({eye: Camera}, zeros (3,) [rad])``: no cameras and zero zeros for the report's
-        head; focal lengths and centres [px] and distortion as calibrated.
-    """
-    from .model import HEAD_JOINTS
-
-    zeros = config["head"].get("encoder_zeros_rad", {})
-    size = tuple(config["camera"]["image_size_px"])
-    cameras = {
-        eye: Camera(
-            float(c["f_px"]),
-            float(c["s"]),
-            (float(c["cx_px"]), float(c["cy_px"])),
-            size,
-            distortion=tuple(c.get("distortion", (0.0,) * 5)),
-        )
-        for eye, c in config.get("cameras", {}).items()
-    }
-    return cameras, np.array([float(zeros.get(n, 0.0)) for n in HEAD_JOINTS])
-
-
 def plan(
     arm: str, target_points: Any, n_poses: int = 40, *, seed: int = 0
 ) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -657,8 +615,6 @@ def plan(
     Returns:
         ``[(q (6,), head (3,)), ...]`` [rad].
     """
-    from .model import Robot
-
     robot = Robot(arm)
     pts = as_array(target_points, "target_points", (3,), min_batch_dims=1)
     centre = pts.mean(axis=0)
@@ -709,15 +665,13 @@ def simulate(
     Returns:
         The points each eye sees inside its image, 5 px from the edge.
     """
-    from .model import Robot
-
     robot = Robot(arm)
     pts = as_array(target_points, "target_points", (3,), min_batch_dims=1)
     p = {**defaults(robot), **truth}
     x = np.array([p[n] for n in PARAMETERS])
     rows = []
     for q, h in poses:
-        for eye in _EYES:
+        for eye in EYES:
             obs = Observations(
                 np.tile(q, (len(pts), 1)),
                 np.tile(h, (len(pts), 1)),

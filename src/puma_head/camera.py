@@ -202,8 +202,16 @@ class Camera:
             y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * xy,
         )
 
-    def _distort_jacobian(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """d(x'', y'')/d(x', y'): (..., 2, 2)."""
+    def distortion_jacobian(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The lens's Jacobian d(x'', y'')/d(x', y'): (..., 2, 2), unitless.
+
+        Args:
+            x: (...) normalised image x' = X / Z of undistorted points (no units).
+            y: (...) normalised y' = Y / Z, the same shape.
+
+        Returns:
+            (..., 2, 2): the derivative of the distorted normalised point by the undistorted.
+        """
         k1, k2, p1, p2, k3 = self.distortion
         r2 = x * x + y * y
         radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3))
@@ -238,14 +246,14 @@ class Camera:
         for _ in range(iterations):
             fx, fy_ = self._distort(x, y)
             ex, ey = fx - xd, fy_ - yd
-            J = self._distort_jacobian(x, y)
+            J = self.distortion_jacobian(x, y)
             det = J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
             with np.errstate(divide="ignore", invalid="ignore"):
                 x = x - (J[..., 1, 1] * ex - J[..., 0, 1] * ey) / det
                 y = y - (-J[..., 1, 0] * ex + J[..., 0, 0] * ey) / det
         fx, fy_ = self._distort(x, y)
         err = np.hypot(fx - xd, fy_ - yd) * self.f
-        J = self._distort_jacobian(x, y)
+        J = self.distortion_jacobian(x, y)
         # on the lens's own side of its fold the map keeps its orientation (det > 0) and does
         # not turn the image inside out (trace > 0): near the centre J is the identity
         det = J[..., 0, 0] * J[..., 1, 1] - J[..., 0, 1] * J[..., 1, 0]
@@ -299,7 +307,7 @@ class Camera:
         N[..., 1, 1] = 1.0 / z
         N[..., 1, 2] = -y / z**2
         if self.has_distortion:
-            N = self._distort_jacobian(x / z, y / z) @ N
+            N = self.distortion_jacobian(x / z, y / z) @ N
         N[..., 0, :] *= self.f
         N[..., 1, :] *= self.fy
         return N

@@ -9,17 +9,16 @@ configurations. :func:`srdf_string` writes it, :class:`SelfCollisionChecker` rea
 
 from __future__ import annotations
 
+import threading
+import warnings
 from collections.abc import Iterable
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from . import description
 from .exceptions import BadInput
-
-if TYPE_CHECKING:
-    from .model import Robot
+from .kinematics import Kinematics
 
 __all__ = [
     "SRDF_SAMPLES",
@@ -147,7 +146,7 @@ def srdf_string(
 
 def _named_states(arm: str | None, joints: list[str]) -> Iterable[tuple[str, list[float]]]:
     """zero, VAL's READY and (for the Rochester arm) TR 259's INIT, with the head at zero."""
-    ready = dict(zip(("j1", "j2", "j3", "j4", "j5", "j6"), np.radians([0, -90, 90, 0, 0, 0])))
+    ready = dict(zip(description.ARM_JOINTS, np.radians([0, -90, 90, 0, 0, 0])))
     yield "zero", [0.0] * len(joints)
     if arm is not None:
         yield "ready", [float(ready.get(j, 0.0)) for j in joints]
@@ -155,46 +154,80 @@ def _named_states(arm: str | None, joints: list[str]) -> Iterable[tuple[str, lis
         yield "init", [0.0] * len(joints)
 
 
-class SelfCollisionChecker:
-    """The self-collision queries of one :class:`Robot` (its model, URDF and SRDF).
+def _exact_geometry_data(geometry: pin.GeometryModel) -> pin.GeometryData:
+    """Geometry data whose GJK starts every query from its default guess.
 
-    Joints in rad; distances in mm, as :meth:`Robot.distance` gives them.
+    A warm start from the last query's answer made a distance depend on the calls before it
+    (by ~1e-14 mm), so the same call gave another answer after another call, or in another
+    thread. coal deprecates the flag (even reading it warns) but still honours it; it is set
+    once here, and each thread's data is a copy.
+    """
+    gd = pin.GeometryData(geometry)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        for req in [*gd.distanceRequests, *gd.collisionRequests]:
+            req.enable_cached_gjk_guess = False
+    return gd
+
+
+class _Datas(threading.local):
+    """One thread's Pinocchio and geometry data, made on its first query."""
+
+    def __init__(self, model: pin.Model, template: pin.GeometryData) -> None:
+        self.data = model.createData()
+        self.geometry = template.copy()
+
+
+class SelfCollisionChecker:
+    """The self-collision queries of one robot (its model, URDF and SRDF).
+
+    Joints in rad; distances in mm, as :meth:`Robot.distance` gives them. Each thread has its
+    own Pinocchio and geometry data, so one checker serves many threads.
 
     Args:
-        robot: the robot; its Pinocchio ``model`` (with its BASE) places the geometry.
+        robot: the kinematic core; its Pinocchio ``model`` (with its BASE) places the geometry.
     """
 
-    def __init__(self, robot: Robot) -> None:
+    def __init__(self, robot: Kinematics) -> None:
         self.model = robot.model
-        self.data = self.model.createData()
         self.geometry = _geometry(self.model, robot.urdf)
         with open(srdf_path(robot), encoding="utf-8") as f:
             pin.removeCollisionPairsFromXML(self.model, self.geometry, f.read())
-        self.geometry_data = pin.GeometryData(self.geometry)
+        self._datas = _Datas(self.model, _exact_geometry_data(self.geometry))
         links = _links(self.model, self.geometry)
         self.pairs = [(links[p.first], links[p.second]) for p in self.geometry.collisionPairs]
 
+    @property
+    def data(self) -> pin.Data:
+        """The calling thread's ``pinocchio.Data`` of the model."""
+        return self._datas.data
+
+    @property
+    def geometry_data(self) -> pin.GeometryData:
+        """The calling thread's ``pinocchio.GeometryData``."""
+        return self._datas.geometry
+
     def collisions(self, x: np.ndarray) -> list[tuple[str, str]]:
         """The colliding link pairs at the full configuration ``x`` (nq,) [rad], sorted."""
-        pin.computeCollisions(self.model, self.data, self.geometry, self.geometry_data, x, False)
-        res = self.geometry_data.collisionResults
+        d = self._datas
+        pin.computeCollisions(self.model, d.data, self.geometry, d.geometry, x, False)
+        res = d.geometry.collisionResults
         found = {tuple(sorted(pair)) for pair, r in zip(self.pairs, res) if r.isCollision()}
         return sorted(found)
 
     def in_collision(self, x: np.ndarray) -> bool:
         """True if any checked pair collides at ``x`` (stops at the first)."""
-        return bool(
-            pin.computeCollisions(self.model, self.data, self.geometry, self.geometry_data, x, True)
-        )
+        d = self._datas
+        return bool(pin.computeCollisions(self.model, d.data, self.geometry, d.geometry, x, True))
 
     def distance(self, x: np.ndarray) -> float:
         """[mm] The least distance between checked pairs at ``x`` (0 or less when touching)."""
-        pin.computeDistances(self.model, self.data, self.geometry, self.geometry_data, x)
-        d = min(r.min_distance for r in self.geometry_data.distanceResults)
-        return float(d) * 1000.0
+        d = self._datas
+        pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
+        return float(min(r.min_distance for r in d.geometry.distanceResults)) * 1000.0
 
 
-def srdf_path(robot: Robot) -> str:
+def srdf_path(robot: Kinematics) -> str:
     """The path of a robot's SRDF, ``urdf/<model>.srdf`` (no units)."""
     return str(description.urdf_dir() / f"{model_name(robot.arm, robot.has_head)}.srdf")
 
@@ -203,7 +236,7 @@ def srdf_path(robot: Robot) -> str:
 _STATES: dict[tuple[str, bool], dict[str, tuple[np.ndarray, np.ndarray]]] = {}
 
 
-def named_states(robot: Robot) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+def named_states(robot: Kinematics) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """The SRDF's group states, read by Pinocchio: ``{name: (q (6,), head (3,))}`` [rad].
 
     The file is read once per SRDF (136 us a call otherwise); the arrays returned are copies.
@@ -221,7 +254,7 @@ def named_states(robot: Robot) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return {n: (q.copy(), h.copy()) for n, (q, h) in _STATES[key].items()}
 
 
-def named_state(robot: Robot, name: str) -> tuple[np.ndarray, np.ndarray]:
+def named_state(robot: Kinematics, name: str) -> tuple[np.ndarray, np.ndarray]:
     """``(q (6,), head (3,))`` [rad] of one SRDF group state, e.g. ``"ready"``.
 
     Raises:

@@ -126,9 +126,9 @@ def run(
 
     if scene:
         say.step("starting meshcat to draw the scene ...")
-        from .viz import Scene
+        from .viz import Viewer
 
-        sc = Scene(rig.robot)
+        sc = Viewer(rig.robot)
         try:
             sc.show(rig.q, rig.head, fixation=point, points=rig.locate(nl[:50], nr[:50]))
             html = sc.save_html(outdir / "scene.html")

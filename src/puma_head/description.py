@@ -18,6 +18,7 @@ from ._checks import choice
 
 __all__ = [
     "ARMS",
+    "ARM_JOINTS",
     "MODELS",
     "URDF_FILES",
     "arm_config",
@@ -30,6 +31,8 @@ __all__ = [
 
 #: The arm presets, each a ``urdf/config/<arm>.yaml``.
 ARMS = ("puma560", "puma761")
+#: The arm's joint names, in VAL's order.
+ARM_JOINTS = ("j1", "j2", "j3", "j4", "j5", "j6")
 
 
 @functools.cache

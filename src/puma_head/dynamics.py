@@ -16,21 +16,17 @@ friction).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from ._checks import as_array
 from .exceptions import BadInput
-
-if TYPE_CHECKING:
-    from .model import Robot
+from .kinematics import Kinematics, Motors, motor_parameters
 
 __all__ = [
     "Motors",
-    "attach",
     "forward_dynamics",
     "friction",
     "gravity",
@@ -40,52 +36,8 @@ __all__ = [
     "set_payload",
 ]
 
-_ARM = ("j1", "j2", "j3", "j4", "j5", "j6")
 
-
-@dataclass
-class Motors:
-    """A robot's motor terms, on the joint side of the gears (``Robot._motors``).
-
-    Attributes:
-        terms: (nv,) each of ``armature`` [kg m^2], ``viscous`` [N m s/rad],
-            ``coulomb_pos`` and ``coulomb_neg`` [N m].
-        link6: link 6's inertia without a payload (kept by the first ``set_payload``).
-    """
-
-    terms: dict[str, np.ndarray]
-    link6: Any = None
-
-
-def attach(robot: Robot) -> Motors:
-    """A new :class:`Robot`'s motors; their armature Jm G^2 [kg m^2] goes into its model.
-
-    Called by ``Robot.__init__`` before it creates its ``data``, so the armature is in the
-    model every dynamics call uses.
-    """
-    terms = motor_parameters(robot.config, robot.model.nv)
-    robot.model.armature = terms["armature"]  # Jm G^2, joint side
-    return Motors(terms)
-
-
-def motor_parameters(config: dict[str, Any], nv: int) -> dict[str, np.ndarray]:
-    """Joint-side motor terms (nv,) from a preset's YAML: armature, viscous, Coulomb +/-.
-
-    SI: armature [kg m^2], viscous [N m s/rad], Coulomb [N m], on the joint side of the gears.
-    """
-    out = {k: np.zeros(nv) for k in ("armature", "viscous", "coulomb_pos", "coulomb_neg")}
-    motors = config["dynamics"]["motors"]
-    for i, j in enumerate(_ARM):
-        m = motors[j]
-        g = float(m["gear"])
-        out["armature"][i] = float(m["jm_kgm2"]) * g * g
-        out["viscous"][i] = float(m["viscous_nms"]) * g * g
-        out["coulomb_pos"][i] = abs(g) * float(m["coulomb_pos_nm"])
-        out["coulomb_neg"][i] = abs(g) * float(m["coulomb_neg_nm"])
-    return out
-
-
-def _vec(robot: Robot, x: Any, name: str) -> np.ndarray:
+def _vec(robot: Kinematics, x: Any, name: str) -> np.ndarray:
     n = robot.model.nq
     # the fast path (a float64 array of the right length): one sum checks NaN and inf
     if type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64:
@@ -99,7 +51,7 @@ def _vec(robot: Robot, x: Any, name: str) -> np.ndarray:
     return as_array(x, name, (n,))
 
 
-def friction(robot: Robot, v: Any) -> np.ndarray:
+def friction(robot: Kinematics, v: Any) -> np.ndarray:
     """(nv,) [N m] the torque that friction takes at joint rates ``v`` (nv,) [rad/s].
 
     Viscous B G^2 v plus Coulomb |G| Tc+ for v > 0, |G| Tc- (negative) for v < 0, and none at
@@ -107,18 +59,18 @@ def friction(robot: Robot, v: Any) -> np.ndarray:
     with its sign reversed.
     """
     qd = _vec(robot, v, "v")
-    m = robot._motors.terms
+    m = robot.motors.terms
     # Coulomb: Tc+ where moving forward, Tc- backward, nothing at rest
     return m["viscous"] * qd + np.where(qd > 0, m["coulomb_pos"], m["coulomb_neg"]) * (qd != 0)
 
 
-def gravity(robot: Robot, x: Any) -> np.ndarray:
+def gravity(robot: Kinematics, x: Any) -> np.ndarray:
     """(nv,) [N m] the torques that hold ``x`` (nq,) [rad] against gravity."""
     q = _vec(robot, x, "x")
     return pin.computeGeneralizedGravity(robot.model, robot.data, q).copy()
 
 
-def mass_matrix(robot: Robot, x: Any) -> np.ndarray:
+def mass_matrix(robot: Kinematics, x: Any) -> np.ndarray:
     """(nv, nv) [kg m^2] the joint-space inertia at ``x``, armature included; symmetric."""
     q = _vec(robot, x, "x")
     # C++ CRBA fills the upper triangle; Pinocchio's Python binding has always returned the
@@ -127,7 +79,7 @@ def mass_matrix(robot: Robot, x: Any) -> np.ndarray:
 
 
 def inverse_dynamics(
-    robot: Robot, x: Any, v: Any, a: Any, *, friction_on: bool = True
+    robot: Kinematics, x: Any, v: Any, a: Any, *, friction_on: bool = True
 ) -> np.ndarray:
     """(nv,) [N m] the torques for accelerations ``a`` at ``x``, ``v`` (RNEA, armature included)."""
     q, qd, qdd = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, a, "a")
@@ -136,7 +88,7 @@ def inverse_dynamics(
 
 
 def forward_dynamics(
-    robot: Robot, x: Any, v: Any, tau: Any, *, friction_on: bool = True
+    robot: Kinematics, x: Any, v: Any, tau: Any, *, friction_on: bool = True
 ) -> np.ndarray:
     """(nv,) [rad/s^2] the accelerations that torques ``tau`` give at ``x``, ``v`` (ABA)."""
     q, qd, t = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, tau, "tau")
@@ -145,7 +97,7 @@ def forward_dynamics(
     return pin.aba(robot.model, robot.data, q, qd, t).copy()
 
 
-def set_payload(robot: Robot, mass_kg: float, com_mm: Any, inertia: Any = None) -> None:
+def set_payload(robot: Kinematics, mass_kg: float, com_mm: Any, inertia: Any = None) -> None:
     """Carry a payload at TOOL: link 6 gains its mass and inertia (replacing any earlier one).
 
     The payload is placed at the TOOL in force when this is called.
@@ -165,9 +117,9 @@ def set_payload(robot: Robot, mass_kg: float, com_mm: Any, inertia: Any = None) 
     if np.abs(inertia_m - inertia_m.T).max() > 1e-12 or np.linalg.eigvalsh(inertia_m).min() < 0:
         raise BadInput("inertia must be symmetric positive semi-definite [kg m^2]")
     j6 = robot.model.getJointId("j6")
-    if robot._motors.link6 is None:
-        robot._motors.link6 = robot.model.inertias[j6].copy()
+    if robot.motors.link6 is None:
+        robot.motors.link6 = robot.model.inertias[j6].copy()
     tool = robot.model.frames[robot.frame_id("tool")].placement  # TOOL in j6's frame (SI)
     payload = tool.act(pin.Inertia(m, c / 1000.0, inertia_m))  # from TOOL to j6's frame
-    robot.model.inertias[j6] = robot._motors.link6 + payload
+    robot.model.inertias[j6] = robot.motors.link6 + payload
     robot.payload = (float(m), c.copy(), inertia_m.copy())

@@ -21,7 +21,7 @@ def frame_table(placements: dict[str, np.ndarray], names: Any = None) -> str:
     """A text table of frames: origin [mm] and the LAB direction of each axis.
 
     Args:
-        placements: ``{name: (4, 4) [mm]}``, e.g. from :meth:`Robot.placements`.
+        placements: ``{name: (4, 4) [mm]}``, e.g. from :meth:`Kinematics.placements`.
         names: the rows to show, in order; default all.
     """
     rows: list[tuple[str, ...]] = [

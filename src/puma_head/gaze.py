@@ -1,6 +1,7 @@
-"""Head Jacobians and gaze control: the report's "obvious lack" (TR 259 §1).
+"""Where the eyes look: projection, aiming, and the head Jacobians (TR 259 §1's "obvious lack").
 
-Also the §3.2 remote-TOOL orbit.
+Everything here takes the kinematic core (:class:`~puma_head.kinematics.Kinematics`, which a
+``Robot`` is) and reads only its public members.
 
 Jacobians come from Pinocchio's ``computeFrameJacobian``. The camera's is taken in its
 ``LOCAL`` frame: the projection needs the point's velocity in camera coordinates, and a static
@@ -14,30 +15,28 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
 from ._checks import as_array, choice, skew
 from .exceptions import BadInput, SingularityWarning
-from .head import EYES
-from .val import Loc, loc_from_matrix, matrix_from_loc
-
-if TYPE_CHECKING:
-    from .model import Robot
+from .head import EYES, aim_from_flange_pose
+from .kinematics import HEAD_ZERO, Kinematics
 
 __all__ = [
     "GazeRates",
     "Singularity",
     "Stabilisation",
+    "aim",
     "arm_jacobian",
     "arm_rates_for_head",
     "gaze_rates",
     "image_jacobian",
     "manipulability",
-    "orbit",
-    "remote_tool",
+    "project",
+    "rays",
     "singularity",
     "stabilise",
 ]
@@ -50,7 +49,82 @@ ELBOW_WARN = math.sin(math.radians(5.0))
 SHOULDER_WARN_MM = 50.0
 
 
-def image_jacobian(robot: Robot, point: Any, q: Any, head: Any, eye: str) -> np.ndarray:
+def _world_to_cam(robot: Kinematics, q: Any, head: Any, eye: str) -> tuple[np.ndarray, np.ndarray]:
+    robot.need_head("Projection and rays")
+    T = robot.placement("cam_" + choice(eye, "eye", EYES), q, head)
+    return T[:3, :3], T[:3, 3]
+
+
+def project(
+    robot: Kinematics, point: Any, q: Any, head: Any, eye: str, *, return_mask: bool = False
+) -> Any:
+    """Pixels of LAB points through the whole LAB-to-camera chain (TR 259 §11).
+
+    Args:
+        robot: the model.
+        point: (3,) or (N, 3) [mm] in LAB.
+        q: (6,) [rad] arm joints.
+        head: (3,) [rad] (phi, theta_L, theta_R) readings.
+        eye: ``"left"`` or ``"right"``; its own camera (:meth:`Kinematics.camera_for`).
+        return_mask: as in :meth:`Camera.project`.
+
+    Returns:
+        (2,) or (N, 2) [px].
+
+    Raises:
+        BehindCamera: a point at or behind the lens plane.
+    """
+    p = as_array(point, "point", (3,))
+    R, t = _world_to_cam(robot, q, head, eye)
+    return robot.camera_for(eye).project((p - t) @ R, return_mask=return_mask)
+
+
+def rays(
+    robot: Kinematics, pixels: Any, q: Any, head: Any, eye: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """Viewing rays of pixels, in LAB, through the eye's own camera.
+
+    Args:
+        robot: the model.
+        pixels: (2,) or (N, 2) [px].
+        q: (6,) [rad] arm joints.
+        head: (3,) [rad] (phi, theta_L, theta_R) readings.
+        eye: ``"left"`` or ``"right"``.
+
+    Returns:
+        ``(origin, directions)``: the lens centre (3,) [mm] and unit directions (N, 3).
+    """
+    R, t = _world_to_cam(robot, q, head, eye)
+    return t, robot.camera_for(eye).rays(pixels) @ R.T
+
+
+def aim(robot: Kinematics, point: Any, q: Any, *, return_mask: bool = False) -> Any:
+    """Head readings (phi, theta_L, theta_R) [rad] that centre a LAB point in both cameras.
+
+    Closed form (TR 259 §10 with the notes' corrections), no iteration: one forward
+    kinematics call for FLANGE, then the head geometry; the encoder zeros are taken off.
+
+    Args:
+        robot: the model.
+        point: (3,) or (N, 3) [mm] in LAB.
+        q: (6,) [rad] arm joints.
+        return_mask: if True, return ``(angles, valid)`` with NaN rows instead of raising.
+
+    Returns:
+        (3,) or (N, 3) [rad].
+
+    Raises:
+        CannotAim: within |ALT_OFFSET| of the pitch axis, behind the head, closer than the
+            lens, or outside the head's limits; the message says which.
+    """
+    robot.need_head("Aiming")
+    zeros = robot.head_zeros if robot.zeros_set else None
+    return aim_from_flange_pose(
+        robot.placement("flange", q), point, robot.head_geometry, zeros, return_mask=return_mask
+    )
+
+
+def image_jacobian(robot: Kinematics, point: Any, q: Any, head: Any, eye: str) -> np.ndarray:
     """d(pixel)/d(j1..j6, phi, theta_L, theta_R) of a static LAB point: (2, 9) [px/rad].
 
     Args:
@@ -68,24 +142,25 @@ def image_jacobian(robot: Robot, point: Any, q: Any, head: Any, eye: str) -> np.
 
 
 def _image_jacobians(
-    robot: Robot, point: Any, q: Any, head: Any, eyes: tuple[str, ...] = EYES
+    robot: Kinematics, point: Any, q: Any, head: Any, eyes: tuple[str, ...] = EYES
 ) -> tuple[np.ndarray, np.ndarray]:
     """Stacked image Jacobians (2E, 9) and pixels (E, 2) of the eyes, from one kinematics pass.
 
     ``computeJointJacobians`` runs the forward kinematics (data.oMi) once for every eye;
     ``computeFrameJacobian`` alone leaves data.oMi stale, and the frame placements wrong.
     """
-    robot._need_head("Image Jacobians and gaze rates")
+    robot.need_head("Image Jacobians and gaze rates")
     p = as_array(point, "point", (3,))
     if p.ndim != 1:
         raise BadInput(f"point must have shape (3,), got {p.shape}")
-    x = robot._config_vector(q, head)
-    pin.computeJointJacobians(robot.model, robot.data, x)
+    x = robot.config_vector(q, head)
+    data = robot.data
+    pin.computeJointJacobians(robot.model, data, x)
     rows, pixels = [], []
     for eye in eyes:
         fid = robot.frame_id("cam_" + eye)
-        M = pin.updateFramePlacement(robot.model, robot.data, fid)
-        J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL)  # v = (q, head)
+        M = pin.updateFramePlacement(robot.model, data, fid)
+        J6 = pin.getFrameJacobian(robot.model, data, fid, pin.LOCAL)  # v = (q, head)
         p_c = M.rotation.T @ (p - M.translation * 1000.0)
         dp = -1000.0 * J6[:3] + skew(p_c) @ J6[3:]  # [mm/rad]
         cam = robot.camera_for(eye)
@@ -106,7 +181,7 @@ class GazeRates(NamedTuple):
     residual: float
 
 
-def gaze_rates(robot: Robot, point: Any, q: Any, head: Any, qdot: Any) -> GazeRates:
+def gaze_rates(robot: Kinematics, point: Any, q: Any, head: Any, qdot: Any) -> GazeRates:
     """Head rates that keep a fixated point still in both cameras while the arm moves.
 
     Solves the four image constraints J_head h_dot = -J_arm q_dot (two per camera) by least
@@ -129,7 +204,9 @@ def gaze_rates(robot: Robot, point: Any, q: Any, head: Any, qdot: Any) -> GazeRa
     return GazeRates(rates, float(np.linalg.norm(J[:, 6:] @ rates - b)))
 
 
-def arm_rates_for_head(robot: Robot, point: Any, q: Any, head: Any, head_rates: Any) -> np.ndarray:
+def arm_rates_for_head(
+    robot: Kinematics, point: Any, q: Any, head: Any, head_rates: Any
+) -> np.ndarray:
     """The "vice-versa": minimum-norm arm rates (6,) [rad/s] that keep the point still.
 
     For commanded head rates (3,) [rad/s], solves J_arm q_dot = -J_head h_dot (four
@@ -160,12 +237,12 @@ class Singularity(NamedTuple):
     near: tuple[str, ...]
 
 
-def singularity(robot: Robot, q: Any) -> Singularity:
+def singularity(robot: Kinematics, q: Any) -> Singularity:
     """The arm's singularity measures at ``q`` (6,) [rad]."""
     qa = as_array(q, "q", (6,))
     if qa.ndim != 1:
         raise BadInput(f"q must have shape (6,), got {qa.shape}")
-    qr = qa * robot._sense
+    qr = qa * robot.sense
     g = robot.geometry
     L = math.hypot(g["a3"], g["d4"])
     wrist = abs(math.sin(qr[4]))
@@ -184,7 +261,9 @@ def singularity(robot: Robot, q: Any) -> Singularity:
     return Singularity(wrist, elbow, shoulder, near)
 
 
-def arm_jacobian(robot: Robot, q: Any, frame: str = "tool", *, warn: bool = True) -> np.ndarray:
+def arm_jacobian(
+    robot: Kinematics, q: Any, frame: str = "tool", *, warn: bool = True
+) -> np.ndarray:
     """The arm's 6x6 Jacobian of a frame in LAB: rows (v [mm/s], w [rad/s]) per joint rate.
 
     Args:
@@ -197,10 +276,11 @@ def arm_jacobian(robot: Robot, q: Any, frame: str = "tool", *, warn: bool = True
         (6, 6): d(origin velocity in LAB [mm/s]; angular velocity in LAB [rad/s]) / d(q_dot).
     """
     fid = robot.frame_id(frame)
-    x = robot._config_vector(q, (0.0, 0.0, 0.0))
-    pin.computeJointJacobians(robot.model, robot.data, x)
-    pin.updateFramePlacement(robot.model, robot.data, fid)
-    J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.LOCAL_WORLD_ALIGNED)
+    x = robot.config_vector(q, HEAD_ZERO)
+    data = robot.data
+    pin.computeJointJacobians(robot.model, data, x)
+    pin.updateFramePlacement(robot.model, data, fid)
+    J = pin.getFrameJacobian(robot.model, data, fid, pin.LOCAL_WORLD_ALIGNED)
     J = J[:, :6].copy()  # the arm's columns
     J[:3] *= 1000.0
     if warn:
@@ -212,91 +292,44 @@ def arm_jacobian(robot: Robot, q: Any, frame: str = "tool", *, warn: bool = True
     return J
 
 
-def manipulability(robot: Robot, q: Any, frame: str = "tool") -> float:
-    """Yoshikawa's measure sqrt(det(J J^T)) = |det J| of the 6x6 arm Jacobian, in SI (m, rad).
+def manipulability(robot: Kinematics, q: Any, frame: str = "tool") -> Any:
+    """Yoshikawa's measure sqrt(det(J J^T)) = |det J| of the 6x6 arm Jacobian, in SI [m^3].
 
-    SI keeps the number independent of our mm convention's scaling of the linear rows.
-    """
-    J = arm_jacobian(robot, q, frame, warn=False)
-    J[:3] /= 1000.0
-    return float(abs(np.linalg.det(J)))
-
-
-def remote_tool(robot: Robot, point: Any, q: Any) -> Loc:
-    """A TOOL transform (relative Loc) whose origin is a LAB point and whose axes are FLANGE's.
-
-    With it, VAL's motions about the TOOL origin turn the head about the point while the
-    wrist, not the camera motors, keeps the cameras on it (TR 259 §3.2).
+    SI keeps the number independent of our mm convention's scaling of the linear rows. For a
+    frame rigid to link 6 (``tool``, ``flange``, ``t6``, the head's frames with the head
+    still) it is the closed form |a2 (a2 c2 - a3 c23 + d4 s23) (a3 s3 + d4 c3) s5|, the same for
+    every such frame, and batched; another frame's Jacobian is taken from Pinocchio.
 
     Args:
-        robot: the model.
-        point: (3,) [mm] in LAB, e.g. a fixated point.
-        q: (6,) [rad] the current arm joints.
-    """
-    p = as_array(point, "point", (3,))
-    T_lab_t6 = robot.placement("t6", q)
-    T_t6_flange = robot.relative("flange", "t6", q)
-    T = T_t6_flange.copy()
-    T[:3, 3] = T_lab_t6[:3, :3].T @ (p - T_lab_t6[:3, 3])
-    out = loc_from_matrix(T)
-    assert isinstance(out, Loc)
-    return out
-
-
-def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    a = axis / np.linalg.norm(axis)
-    K = skew(a)
-    R = np.eye(4)
-    R[:3, :3] = np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
-    return R
-
-
-def orbit(
-    robot: Robot,
-    q: Any,
-    tool: Any,
-    angles: Any,
-    axis: Any = (0.0, 1.0, 0.0),
-    *,
-    config: str | None = None,
-) -> tuple[list[Loc], np.ndarray]:
-    """Locations and joints that turn the head about the remote TOOL origin (§3.2).
-
-    Each step rotates TOOL about its own origin, about ``axis`` given in TOOL axes, by the
-    cumulative angle; the head motors stay still. Each step's joints are the IK solution
-    nearest the previous step's.
-
-    Args:
-        robot: the model.
-        q: (6,) [rad] the start.
-        tool: the remote TOOL (relative Loc), e.g. from :func:`remote_tool`.
-        angles: (K,) [rad] rotation angles from the start.
-        axis: (3,) the rotation axis in TOOL axes; with :func:`remote_tool`, (0, 1, 0) is
-            FLANGE's Y (down at JntAng = 0): the head circles the point sideways.
-        config: hold this VAL configuration (default: whatever is nearest).
+        robot: the model (its lengths and joint senses).
+        q: (6,) [rad], or (..., 6) where NaN rows (:meth:`Robot.ik_batch`'s empty slots) give
+            NaN.
+        frame: the frame whose Jacobian is measured.
 
     Returns:
-        The K TOOL locations and their joints (K, 6) [rad].
+        A float for (6,); an array (...) for a stack.
 
     Raises:
-        Unreachable: a step the arm cannot reach within its limits.
+        BadInput: not (..., 6), or a single q that is not finite.
     """
-    ang = as_array(angles, "angles", ())
-    ax = as_array(axis, "axis", (3,))
-    if ang.ndim != 1 or ax.ndim != 1 or np.linalg.norm(ax) == 0:
-        raise BadInput("angles must be (K,) and axis a nonzero (3,)")
-    T_start = robot.placement("t6", q) @ matrix_from_loc(tool)
-    q_prev = as_array(q, "q", (6,))
-    locs: list[Loc] = []
-    qs = []
-    for a in ang:  # a path: each step's IK starts from the previous one
-        loc = loc_from_matrix(T_start @ _axis_rotation(ax, float(a)))
-        assert isinstance(loc, Loc)
-        sol = robot.ik_or_raise(loc, tool, near=q_prev, config=config)
-        locs.append(loc)
-        qs.append(sol.q)
-        q_prev = sol.q
-    return locs, np.array(qs).reshape(len(qs), 6)
+    fid = robot.frame_id(frame)
+    a = np.asarray(q, dtype=np.float64)
+    if a.shape[-1:] != (6,):
+        raise BadInput(f"q must have shape (..., 6) [rad], got {a.shape}")
+    if a.ndim == 1 and not np.isfinite(a).all():
+        raise BadInput(f"q must be finite, got {a}")
+    if robot.model.frames[fid].parentJoint < robot.model.getJointId("j6"):
+        J = arm_jacobian(robot, a, frame, warn=False)  # a frame before the wrist
+        J[:3] /= 1000.0
+        return float(abs(np.linalg.det(J)))
+    p = robot.ik_params
+    geo = a * np.asarray(p.sense)  # the solver's right-handed angles
+    q2, q3, q5 = geo[..., 1], geo[..., 2], geo[..., 4]
+    q23 = q2 + q3
+    reach = p.a2 * np.cos(q2) - p.a3 * np.cos(q23) + p.d4 * np.sin(q23)
+    elbow = p.a3 * np.sin(q3) + p.d4 * np.cos(q3)
+    w = np.abs(p.a2 * reach * elbow * np.sin(q5)) * 1e-9  # mm^3 to m^3
+    return float(w) if a.ndim == 1 else np.asarray(w)
 
 
 class Stabilisation(NamedTuple):
@@ -317,7 +350,7 @@ class Stabilisation(NamedTuple):
 
 
 def stabilise(
-    robot: Robot,
+    robot: Kinematics,
     point: Any,
     qs: Any,
     qdots: Any,

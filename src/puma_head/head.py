@@ -25,20 +25,26 @@ from typing import Any
 import numpy as np
 
 from ._checks import as_array, check_rigid, choice
+from .camera import Camera
 from .description import head_config
 from .exceptions import BadInput, CannotAim
 
 __all__ = [
     "EYES",
+    "HEAD_JOINTS",
     "HeadGeometry",
     "NotAHeadPose",
     "aim_from_flange_pose",
     "aim_in_flange",
     "angles_from_campos",
     "campos_from_angles",
+    "read_head",
 ]
 
+#: The two eyes, in the order every per-eye array uses: left, then right.
 EYES = ("left", "right")
+#: The head's joint names: the shared altitude phi, then theta_L and theta_R.
+HEAD_JOINTS = ("altitude", "azimuth_left", "azimuth_right")
 
 
 class NotAHeadPose(BadInput):
@@ -70,7 +76,7 @@ class HeadGeometry:
         """Read a head YAML's constants: ``urdf/config/rochester_head.yaml`` by default."""
         cfg = head_config() if cfg is None else cfg
         h, j = cfg["head"], cfg["joints"]
-        names = ("altitude", "azimuth_left", "azimuth_right")
+        names = HEAD_JOINTS
         return cls(
             neck=float(h["neck_offset_mm"]),
             left=float(h["left_offset_mm"]),
@@ -103,7 +109,7 @@ def campos_from_angles(
 ) -> np.ndarray:
     """CamPos in FLANGE from (phi, theta) [rad], written out (§6); batched over any shape.
 
-    :meth:`Robot.campos` computes the same from the Pinocchio model; this closed form serves
+    :meth:`Kinematics.campos` computes the same from the Pinocchio model; this closed form serves
     batches and tests.
 
     Args:
@@ -321,3 +327,28 @@ def aim_one_in_flange(x: float, y: float, z: float, g: HeadGeometry) -> np.ndarr
     ):
         return None
     return np.array((phi, th_l, th_r))
+
+
+def read_head(config: dict[str, Any]) -> tuple[dict[str, Camera], np.ndarray]:
+    """The per-eye cameras and encoder zeros of a head YAML, as ``Calibration.save`` writes.
+
+    Args:
+        config: a parsed head YAML (``description.head_config(path)``).
+
+    Returns:
+        ``({eye: Camera}, zeros (3,) [rad])``: no cameras and zero zeros for the report's
+        head; focal lengths and centres [px] and distortion as calibrated.
+    """
+    zeros = config["head"].get("encoder_zeros_rad", {})
+    size = tuple(config["camera"]["image_size_px"])
+    cameras = {
+        eye: Camera(
+            float(c["f_px"]),
+            float(c["s"]),
+            (float(c["cx_px"]), float(c["cy_px"])),
+            size,
+            distortion=tuple(c.get("distortion", (0.0,) * 5)),
+        )
+        for eye, c in config.get("cameras", {}).items()
+    }
+    return cameras, np.array([float(zeros.get(n, 0.0)) for n in HEAD_JOINTS])

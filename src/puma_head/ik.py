@@ -16,34 +16,25 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from . import _kernels
 from ._checks import as_array, blocks, check_rigid, invert, raise_if_not_rigid
 from .exceptions import BadInput, Unreachable
+from .kinematics import Kinematics
 from .val import NULLTOOL, loc_from_matrix, matrix_from_loc
 
-if TYPE_CHECKING:
-    from .model import Robot
-
 __all__ = [
-    "ABOVE_TIE_MM2",
     "CONFIG_NAMES",
-    "ELBOW_SNAP",
-    "LIMIT_TOL",
-    "REACH_TOL_MM",
-    "SHOULDER_SNAP_MM",
-    "WRIST_SINGULAR_SIN",
+    "Solutions",
     "branches",
+    "config_of",
     "config_words",
     "fit_turns",
-    "loc_matrix",
-    "robot_batch",
     "solve",
     "solve_batch",
-    "to_t6",
 ]
 
 #: Below this |sin J5| the wrist is singular: only J4 + J6 (or J4 - J6) is determined.
@@ -92,7 +83,7 @@ def _lows(lo: Sequence[float]) -> list[float]:
 Matrix = list[list[float]]
 
 
-def loc_matrix(x: float, y: float, z: float, o: float, a: float, t: float) -> Matrix:
+def _loc_matrix(x: float, y: float, z: float, o: float, a: float, t: float) -> Matrix:
     """The 3x4 [R | p] of a VAL Loc (mm, deg), as nested lists; see ``val.matrix_from_loc``."""
     o, a, t = math.radians(o), math.radians(a), math.radians(t)
     so, co, sa, ca, st, ct = (
@@ -127,9 +118,9 @@ def solve(
     Each joint angle is shifted by whole turns into its limits (with infinite limits, into
     [-pi, pi)); a joint whose range spans more than a turn (J6) yields both turns. Branches
     whose shoulder or elbow angles fit no turn are dropped before their wrists are solved.
-    A joint within :data:`LIMIT_TOL` of a limit is clipped onto it. At the shoulder and
-    elbow singularities rounding is snapped away (:data:`SHOULDER_SNAP_MM`,
-    :data:`ELBOW_SNAP`), so an in-limit pose at a singularity is always found.
+    A joint within ``LIMIT_TOL`` of a limit is clipped onto it. At the shoulder and
+    elbow singularities rounding is snapped away (``SHOULDER_SNAP_MM``,
+    ``ELBOW_SNAP``), so an in-limit pose at a singularity is always found.
 
     Args:
         T: T6 in the base frame, rows of floats [mm].
@@ -278,15 +269,55 @@ def solve(
     return out, reachable, why
 
 
+class Solutions(list[Any]):
+    """IK's solutions of one location, a list, that also says why it is empty.
+
+    Each item is ``(q (six floats) [rad], VAL's configuration words)``.
+
+    Attributes:
+        loc: the location asked for, as given.
+        reason: with no solution, the :class:`Unreachable` reason ("out of reach", "outside
+            joint limits", "configuration not available", "self-collision"); else "".
+        detail: with no solution, what failed; else "".
+    """
+
+    def __init__(
+        self, items: Any = (), loc: Any = None, reason: str = "", detail: str = ""
+    ) -> None:
+        super().__init__(items)
+        self.loc, self.reason, self.detail = loc, reason, detail
+
+    def none_because(self, reason: str, detail: str) -> Solutions:
+        """An empty :class:`Solutions` of the same location, for ``reason`` and ``detail``."""
+        return Solutions((), self.loc, reason, detail)
+
+    def error(self) -> Unreachable:
+        """The :class:`Unreachable` that says why there is no solution (only when empty)."""
+        return Unreachable(_describe(self.loc), self.reason, self.detail)
+
+    def first(self) -> tuple[tuple[float, ...], str]:
+        """The first (nearest) solution, or raise :meth:`error`."""
+        if not self:
+            raise self.error()
+        return self[0]
+
+
 def robot_solutions(
-    robot: Robot, loc: Any, tool: Any, config: str | None, near: Any, collision_free: bool = False
-) -> tuple[list[tuple[tuple[float, ...], str]], str, str]:
+    kin: Kinematics, loc: Any, tool: Any, config: str | None, near: Any
+) -> Solutions:
     """``Robot.ik``'s work: a TOOL location to its in-limit solutions, filtered and sorted.
 
+    Args:
+        kin: the kinematic core (its :class:`~puma_head.kinematics.IKParams` and BASE).
+        loc: (6,) [mm, deg] the TOOL location, or a (4, 4) [mm] TOOL in LAB.
+        tool: the TOOL transform in force (relative Loc).
+        config: VAL's words to keep, or None.
+        near: (6,) [rad] to sort by distance from, or None.
+
     Returns:
-        ``(solutions, reason, detail)``; with no solution, the ``Unreachable`` reason and why.
+        The solutions; when empty, their ``reason`` and ``detail`` say why.
     """
-    T = _t6_target(robot, loc, tool)
+    T = _t6_target(kin, loc, tool)
     q_near = None
     if near is not None:
         q_near = as_array(near, "near", (6,))
@@ -300,46 +331,76 @@ def robot_solutions(
             f"unknown VAL configuration word(s) {sorted(want - CONFIG_WORDS)}; use "
             "LEFTY/RIGHTY, ABOVE/BELOW, FLIP/NOFLIP"
         )
-    g = robot.geometry
-    q4_ref = 0.0 if q_near is None else float(q_near[3]) * robot._sense_list[3]
+    p = kin.ik_params
+    q4_ref = 0.0 if q_near is None else float(q_near[3]) * p.sense[3]
     sols, reachable, why = solve(
-        T,
-        g["a2"],
-        g["a3"],
-        g["d3"],
-        g["d4"],
-        g["flange"],
-        q4_ref,
-        robot._sense_list,
-        robot._lo_list,
-        robot._hi_list,
+        T, p.a2, p.a3, p.d3, p.d4, p.flange, q4_ref, p.sense, p.lower, p.upper
     )
+    out = Solutions((), loc)
     if not reachable:
-        return [], "out of reach", why
+        return out.none_because("out of reach", why)
     if not sols:
-        return [], "outside joint limits", "a solution exists, but none within the limits"
+        return out.none_because(
+            "outside joint limits", "a solution exists, but none within the limits"
+        )
     if want:
         sols = [s for s in sols if want <= set(s[1].split())]
         if not sols:
-            return [], "configuration not available", f"no in-limit solution is {config}"
-    if collision_free:
-        sols = [s for s in sols if not robot.in_collision(np.array(s[0]))]
-        if not sols:
-            return [], "self-collision", "every in-limit solution strikes itself"
+            return out.none_because(
+                "configuration not available", f"no in-limit solution is {config}"
+            )
     if q_near is not None:
         qn = q_near.tolist()
         sols.sort(key=lambda s: sum((a - b) ** 2 for a, b in zip(s[0], qn)))
-    return sols, "", ""
+    out.extend(sols)
+    return out
 
 
-def first_or_raise(
-    robot: Robot, loc: Any, tool: Any, config: str | None, near: Any, collision_free: bool
-) -> tuple[tuple[float, ...], str]:
-    """``Robot.ik_or_raise``'s work: the first (nearest) solution, or :class:`Unreachable`."""
-    sols, reason, detail = robot_solutions(robot, loc, tool, config, near, collision_free)
-    if not sols:
-        raise Unreachable(_describe(loc), reason, detail)
-    return sols[0]
+def config_of(q: Any, robot: Kinematics | None = None) -> Any:
+    """VAL's configuration words of arm joints ``q``, from sign tests (no IK is solved).
+
+    The same words :func:`solve` gives the solution ``q``: LEFTY when the wrist centre is on
+    the +X side of link 1 (X1 > 0, the module docstring's X1), ABOVE when the elbow is above
+    the shoulder-wrist line as :func:`solve` decides it, FLIP when J5 < 0.
+
+    Args:
+        q: (6,) or (N, 6) [rad] arm joints, in the joints' own senses.
+        robot: the arm (its lengths and senses, e.g. a ``Robot``); default the Puma 560's.
+            Give it for the puma761: ABOVE and LEFTY depend on the lengths.
+
+    Returns:
+        ``"LEFTY ABOVE NOFLIP"`` and the like for (6,); an (N,) array of them for (N, 6).
+
+    Raises:
+        BadInput: not (6,) or (N, 6), or not finite.
+    """
+    a = as_array(q, "q", (6,))
+    p = (robot or _default_kinematics()).ik_params
+    g = a * np.asarray(p.sense)  # the solver's right-handed angles
+    q2, q3 = g[..., 1], g[..., 2]
+    s2, c2 = np.sin(q2), np.cos(q2)
+    s23, c23 = np.sin(q2 + q3), np.cos(q2 + q3)
+    u = p.a2 * c2 - p.a3 * c23 + p.d4 * s23  # X1: the wrist centre along link 1's x
+    pz = -p.a2 * s2 + p.a3 * s23 + p.d4 * c23  # Z1
+    arm = np.where(u >= 0.0, 1.0, -1.0)
+    side = np.abs(u) * (-p.a2 * s2) - pz * (arm * p.a2 * c2)  # as solve() decides ABOVE
+    code = (
+        np.where(arm < 0, RIGHTY_BIT, 0)
+        + np.where(side > ABOVE_TIE_MM2, 0, BELOW_BIT)
+        + np.where(a[..., 4] < 0, FLIP_BIT, 0)
+    )
+    words = config_words(code)
+    return str(words) if a.ndim == 1 else words
+
+
+def _default_kinematics() -> Kinematics:
+    global _DEFAULT
+    if _DEFAULT is None:
+        _DEFAULT = Kinematics("puma560", head=False)
+    return _DEFAULT
+
+
+_DEFAULT: Kinematics | None = None
 
 
 def _describe(loc: Any) -> Any:
@@ -352,7 +413,7 @@ def _describe(loc: Any) -> Any:
     return loc
 
 
-def _t6_target(robot: Robot, loc: Any, tool: Any) -> Any:
+def _t6_target(kin: Kinematics, loc: Any, tool: Any) -> Any:
     """T6 in the Puma's base frame (rows of floats, mm) for a TOOL location and tool."""
     T_lab_tool: Any
     if isinstance(loc, tuple) and len(loc) == 6:  # a Loc: the scalar fast path
@@ -362,7 +423,7 @@ def _t6_target(robot: Robot, loc: Any, tool: Any) -> Any:
             raise BadInput(f"loc must be six numbers, got {loc!r}") from None
         if not math.isfinite(x + y + z + o + a_ + t):
             raise BadInput(f"loc must be finite, got {loc}")
-        T_lab_tool = loc_matrix(x, y, z, o, a_, t)
+        T_lab_tool = _loc_matrix(x, y, z, o, a_, t)
     else:
         a = np.asarray(loc, dtype=np.float64)
         if a.shape == (4, 4):
@@ -370,18 +431,18 @@ def _t6_target(robot: Robot, loc: Any, tool: Any) -> Any:
             check_rigid(T_lab_tool, "loc")
             T_lab_tool = T_lab_tool.tolist()
         elif a.shape == (6,):
-            T_lab_tool = loc_matrix(*as_array(a, "loc", (6,)).tolist())
+            T_lab_tool = _loc_matrix(*as_array(a, "loc", (6,)).tolist())
         else:
             raise BadInput(f"loc must be a Loc (6,) or a matrix (4, 4), got shape {a.shape}")
     tool_key = tuple(tool) if isinstance(tool, tuple) else None
-    if tool_key == tuple(NULLTOOL) and robot._base_is_identity:
+    if tool_key == tuple(NULLTOOL) and kin.base_is_identity:
         return T_lab_tool
     T_t6_tool = matrix_from_loc(tool)
     if T_t6_tool.ndim != 2:
         raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
     M = np.eye(4)
     M[:3] = np.asarray(T_lab_tool)[:3]
-    return to_t6(robot, M, T_t6_tool).tolist()
+    return _to_t6(kin, M, T_t6_tool).tolist()
 
 
 # ---------------------------------------------------------------------------- many poses
@@ -599,7 +660,7 @@ def _compiled(
     return _kernels.ik(T, geo, _SNAPS, sense, _lows(lo), hi, _span6(lo, hi))
 
 
-def _t6_targets(robot: Robot, locs: Any, tool: Any, defer: bool) -> tuple[np.ndarray, bool]:
+def _t6_targets(kin: Kinematics, locs: Any, tool: Any, defer: bool) -> tuple[np.ndarray, bool]:
     """T6 in the arm's base frame (N, 4, 4) [mm] for N TOOL locations in LAB, checked.
 
     With ``defer``, TOOL matrices that are already T6 (NULLTOOL, no base) are left unchecked
@@ -622,25 +683,25 @@ def _t6_targets(robot: Robot, locs: Any, tool: Any, defer: bool) -> tuple[np.nda
     T_t6_tool = matrix_from_loc(tool)
     if T_t6_tool.ndim != 2:
         raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
-    if robot._base_is_identity and np.array_equal(T_t6_tool, np.eye(4)):
+    if kin.base_is_identity and np.array_equal(T_t6_tool, np.eye(4)):
         if matrices and not defer:
             check_rigid(T, "locs")
         return T, matrices and defer
     if matrices:
         check_rigid(T, "locs")
-    return to_t6(robot, T, T_t6_tool), False
+    return _to_t6(kin, T, T_t6_tool), False
 
 
-def to_t6(robot: Robot, T_lab_tool: np.ndarray, T_t6_tool: np.ndarray) -> np.ndarray:
+def _to_t6(kin: Kinematics, T_lab_tool: np.ndarray, T_t6_tool: np.ndarray) -> np.ndarray:
     """T6 in the arm's base frame, (..., 4, 4) [mm], of rigid TOOL poses (..., 4, 4) in LAB.
 
     BASE undone on the left, the TOOL transform (4, 4) [mm] on the right; not checked.
     """
-    return np.asarray(robot._base_inv @ T_lab_tool @ invert(T_t6_tool))
+    return np.asarray(kin.base_inv @ T_lab_tool @ invert(T_t6_tool))
 
 
 def robot_batch(
-    robot: Robot, locs: Any, tool: Any = NULLTOOL
+    kin: Kinematics, locs: Any, tool: Any = NULLTOOL
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``Robot.ik_batch``'s work: N TOOL locations to every in-limit solution of each.
 
@@ -651,12 +712,11 @@ def robot_batch(
     Returns:
         ``(q (N, K, 6) [rad], valid (N, K), config (N, K) uint8)``; see :func:`solve_batch`.
     """
-    T, unchecked = _t6_targets(robot, locs, tool, defer=_kernels.enabled(len(locs)))
-    g = robot.geometry
-    args = (g["a2"], g["a3"], g["d3"], g["d4"], g["flange"])
-    lo, hi = robot._lo_list, robot._hi_list
+    T, unchecked = _t6_targets(kin, locs, tool, defer=_kernels.enabled(len(locs)))
+    p = kin.ik_params
+    args, lo, hi = p.lengths, p.lower, p.upper
     if not unchecked:
-        return solve_batch(T, *args, robot._sense_list, lo, hi)
-    q, valid, config, rigid = _compiled(T, args, robot._sense_list, lo, hi)
+        return solve_batch(T, *args, p.sense, lo, hi)
+    q, valid, config, rigid = _compiled(T, args, p.sense, lo, hi)
     raise_if_not_rigid("locs", tuple(float(v) for v in rigid.max(axis=0)))  # type: ignore[arg-type]
     return q, valid, config

@@ -1,24 +1,29 @@
-"""The Pinocchio model of a Puma arm with the Rochester head, in the report's frames.
+"""The facade: :class:`Robot`, a Puma arm with the Rochester head, in the report's frames.
 
-:class:`Robot` owns Pinocchio's ``model`` and ``data``. Pinocchio works in SI; the boundary
-speaks mm and rad, and every pose returned is a fresh (4, 4) copy.
+``Robot`` is the kinematic core (:class:`~puma_head.kinematics.Kinematics`: the model, frames,
+TOOL, BASE, cameras and forward kinematics) with one method per capability, each a
+delegation to the module that owns it: ``ik``, ``gaze``, ``dynamics``, ``collision``. The
+capabilities take the core and read only its public members (``docs/architecture.md``).
+
+Threads: a ``Robot`` shared by many threads gives exactly the answers of one thread; each
+thread has its own ``pinocchio.Data`` and collision data. Changing it (``set_tool``,
+``set_base``, ``set_payload``, ``head_zeros``) while other threads use it is not supported.
 """
 
 from __future__ import annotations
 
-import math
+import threading
 from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-from . import collision, description, dynamics, gaze, ik
-from ._checks import as_array, check_rigid, choice, invert
-from .camera import Camera
-from .exceptions import BadInput, FrameNotFound, OutsideLimits
+from . import collision, dynamics, gaze, ik
+from .description import ARM_JOINTS
 from .frames import REPORT_FRAMES, frame_table
-from .head import EYES, HeadGeometry, aim_from_flange_pose
-from .val import NULLTOOL, Loc, loc_from_matrix, matrix_from_loc
+from .head import HEAD_JOINTS
+from .kinematics import HEAD_ZERO, Kinematics, base_from_val
+from .val import NULLTOOL
 
 __all__ = [
     "ARM_JOINTS",
@@ -29,16 +34,6 @@ __all__ = [
     "base_from_val",
     "frame_table",
 ]
-
-#: The arm's joint names, in VAL's order.
-ARM_JOINTS = ("j1", "j2", "j3", "j4", "j5", "j6")
-#: The head's joint names: the shared altitude phi, then theta_L and theta_R.
-HEAD_JOINTS = ("altitude", "azimuth_left", "azimuth_right")
-
-_ZERO6 = np.zeros(6)
-#: The default head angles (0, 0, 0) [rad], an array so that calls skip a conversion.
-HEAD_ZERO = np.zeros(3)
-HEAD_ZERO.flags.writeable = False
 
 
 class IKSolution(NamedTuple):
@@ -53,31 +48,7 @@ class IKSolution(NamedTuple):
     config: str
 
 
-def base_from_val(dx: float, dy: float, dz: float, rz: float) -> np.ndarray:
-    """The (4, 4) [mm] transform of VAL's ``BASE dx, dy, dz, rz`` (TR 259 §3.1).
-
-    Args:
-        dx: translation along LAB X [mm].
-        dy: translation along LAB Y [mm].
-        dz: translation along LAB Z [mm].
-        rz: rotation about Z [deg].
-
-    Returns:
-        T_lab_base = Tr(dx, dy, dz) . Rz(rz): the Puma's base frame in LAB.
-    """
-    v = as_array([dx, dy, dz, rz], "BASE", (4,))
-    c, s = math.cos(math.radians(v[3])), math.sin(math.radians(v[3]))
-    T = np.eye(4)
-    T[:2, :2] = [[c, -s], [s, c]]
-    T[:3, 3] = v[:3]
-    return T
-
-
-def _se3_from_mm(T: np.ndarray) -> pin.SE3:
-    return pin.SE3(np.ascontiguousarray(T[:3, :3]), T[:3, 3] / 1000.0)
-
-
-class Robot:
+class Robot(Kinematics):
     """A Puma arm with the Rochester head, as a Pinocchio model.
 
     Args:
@@ -88,18 +59,23 @@ class Robot:
             ``tool`` frame. VAL's default is NULLTOOL, the identity.
         base: VAL's BASE as a (4, 4) [mm] transform, a translation and a rotation about Z
             (see :func:`base_from_val`); LAB placements follow it. ``None`` is the identity.
+        head_config: a calibrated head YAML (its path): its constants, per-eye cameras and
+            encoder zeros replace the report's.
 
     Attributes:
         model: the ``pinocchio.Model`` (SI).
-        data: its ``pinocchio.Data``, owned by this object.
+        data: the calling thread's ``pinocchio.Data`` (each thread has its own).
         arm: the preset's name.
         frames: every frame name (links, and ``tool``).
         geometry: the arm's lengths a2, a3, d3, d4, flange [mm], from the preset's YAML.
         lower, upper: (nq,) [rad] joint limits of j1..j6, then (with the head) altitude,
             azimuth_left, azimuth_right.
         has_head: whether the model carries the head.
-        camera: the :class:`Camera` both eyes use.
+        camera: the :class:`Camera` an eye without its own uses; ``eye_cameras`` the
+            per-eye ones of a calibrated head (:meth:`Kinematics.camera_for`).
         head_geometry: the head's Section 13.1 constants and limits.
+
+    The rest of the core's members are in :class:`~puma_head.kinematics.Kinematics`.
     """
 
     def __init__(
@@ -111,265 +87,37 @@ class Robot:
         base: Any = None,
         head_config: Any = None,
     ) -> None:
-        self.arm = choice(arm, "arm", description.ARMS)
-        if not isinstance(head, bool):
-            raise BadInput(f"head must be True or False, got {head!r}")
-        self.has_head = head
-        self.config = description.arm_config(arm)
-        self.head_config = description.head_config(head_config)
-        self.urdf = description.urdf_string(arm, head, str(head_config or ""))
-        self.model = pin.buildModelFromXML(self.urdf)
+        super().__init__(arm, head=head, tool=tool, base=base, head_config=head_config)
         self._visual_model: pin.GeometryModel | None = None
-        self._collision: Any = None
+        self._collision: collision.SelfCollisionChecker | None = None
         self._wrapper: Any = None
-        body = {pin.FrameType.BODY, pin.FrameType.OP_FRAME}
-        self._fid: dict[str, int] = {
-            f.name: i for i, f in enumerate(self.model.frames) if f.type in body
-        }
-        t6_frame = self.model.frames[self._fid["t6"]]
-        self.frames: tuple[str, ...] = tuple(self._fid)
-        names = ARM_JOINTS + (HEAD_JOINTS if head else ())
-        self.joint_names = names
-        # Pinocchio orders joints depth-first; our description gives j1..j6, altitude,
-        # azimuth_left, azimuth_right, so its q and v vectors are exactly (q, head).
-        order = [self.model.joints[self.model.getJointId(n)].idx_q for n in names]
-        assert order == list(range(len(names))) and self.model.nv == len(names), order
-        self.lower = self.model.lowerPositionLimit.copy()
-        self.upper = self.model.upperPositionLimit.copy()
-        k = self.config["kinematics"]
-        self.geometry = {n: float(k[f"{n}_mm"]) for n in ("a2", "a3", "d3", "d4", "flange")}
-        self._sense = np.array([float(self.config["joints"][j]["sense"]) for j in ARM_JOINTS])
-        self._t6_joint_placement = t6_frame.placement.copy()
-        self._base_placements = {
-            "joint": self.model.jointPlacements[1].copy(),
-            **{n: self.model.frames[i].placement.copy() for n, i in self._root_frames()},
-        }
-        self.base = np.eye(4)
-        self._base_inv = np.eye(4)
-        self._base_is_identity = True
-        self._sense_list = self._sense.tolist()
-        self._lo_list = self.lower[:6].tolist()
-        self._hi_list = self.upper[:6].tolist()
-        if base is not None:
-            self.set_base(base)
-        self.tool = NULLTOOL
-        self.set_tool(tool)
-        self.payload: tuple[float, np.ndarray, np.ndarray] | None = None
-        self._motors = dynamics.attach(self)  # armature and friction, before the data is made
-        self.data = self.model.createData()
-        self._q = pin.neutral(self.model)
-        self.camera = Camera()
-        #: per-eye cameras (e.g. after calibration); an eye not here uses ``camera``
-        self.eye_cameras: dict[str, Camera] = {}
-        self.head_geometry = (
-            HeadGeometry.default()
-            if head_config is None
-            else HeadGeometry.from_config(self.head_config)
+        self._lazy = threading.Lock()  # builds the collision checker once, whichever thread
+
+    def __repr__(self) -> str:
+        return (
+            f"Robot({self.arm!r}, head={self.has_head}, tool={tuple(self.tool)}, "
+            f"head_config={self.head_config_path!r})"
         )
-        self.head_zeros = np.zeros(3)
-        if head_config is not None:  # per-eye cameras and encoder zeros, if it has them
-            from .calibration import read_head
 
-            self.eye_cameras, self.head_zeros = read_head(self.head_config)
-
-    @property
-    def head_zeros(self) -> np.ndarray:
-        """(3,) [rad] the head encoders' zeros: a true angle is the reading plus its zero.
-
-        Every head argument of this robot is a reading (``project``, ``placement``, ``aim``'s
-        result, ...). Zero for the report's head; a calibrated head sets them.
-        """
-        return self._head_zeros.copy()
-
-    @head_zeros.setter
-    def head_zeros(self, zeros: Any) -> None:
-        z = as_array(zeros, "head_zeros", (3,))
-        if z.ndim != 1:
-            raise BadInput(f"head_zeros must have shape (3,), got {z.shape}")
-        self._head_zeros = z.copy()
-        self._zeros_set = bool(np.any(z != 0.0))
-
-    # ----------------------------------------------------------------- TOOL and BASE
-    def _root_frames(self) -> list[tuple[str, int]]:
-        return [
-            (f.name, i)
-            for i, f in enumerate(self.model.frames)
-            if f.parentJoint == 0 and f.name not in ("universe", "lab")
-        ]
-
-    def _rebuild_mm_model(self) -> None:
-        """A private copy of the model in millimetres, for forward kinematics at the boundary.
-
-        Placements then come out of Pinocchio in mm with no per-call conversion. ``model``
-        stays SI; this copy is rebuilt whenever the TOOL or BASE changes it.
-        """
-        mm = pin.Model(self.model)
-        for i in range(mm.njoints):
-            M = mm.jointPlacements[i]
-            mm.jointPlacements[i] = pin.SE3(M.rotation, M.translation * 1000.0)
-        for f in mm.frames:
-            f.placement = pin.SE3(f.placement.rotation, f.placement.translation * 1000.0)
-        self._mm_model = mm
-        self._mm_data = mm.createData()
-
-    def set_tool(self, tool: Any) -> None:
-        """Set the TOOL transform (relative to T6) that places the ``tool`` frame.
-
-        Args:
-            tool: (6,) [mm, deg] a relative :class:`Loc`; a remote point in front of the
-                cameras is allowed (TR 259 §3.2).
-        """
-        T = matrix_from_loc(tool)
-        if T.ndim != 2:
-            raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
-        self.model.frames[self._fid["tool"]].placement = self._t6_joint_placement * _se3_from_mm(T)
-        self.tool = Loc(*(float(v) for v in np.asarray(tool, dtype=float)))
-        self._T_t6_tool = T
-        self._rebuild_mm_model()
-
-    def set_base(self, base: Any) -> None:
-        """Set VAL's BASE: the Puma's base frame in LAB, (4, 4) [mm], a rotation about Z only.
-
-        Raises:
-            BadInput: not (4, 4), not rigid, or rotating about anything but Z.
-        """
-        B = as_array(base, "base", (4, 4))
-        if B.ndim != 2:
-            raise BadInput(f"base must have shape (4, 4), got {B.shape}")
-        check_rigid(B, "base")
-        tilt = float(np.abs(B[:3, 2] - (0.0, 0.0, 1.0)).max())
-        if tilt > 1e-9:
-            raise BadInput(f"VAL's BASE only rotates about Z; this one tilts Z by {tilt:.3g}")
-        M = _se3_from_mm(B)
-        self.model.jointPlacements[1] = M * self._base_placements["joint"]
-        for name, i in self._root_frames():
-            self.model.frames[i].placement = M * self._base_placements[name]
-        self.base = B.copy()
-        self._rebuild_mm_model()
-        self._base_inv = invert(B)
-        self._base_is_identity = bool(np.array_equal(B, np.eye(4)))
-
-    # ----------------------------------------------------------------- configurations
-    def _config_vector(self, q: Any, head: Any) -> np.ndarray:
-        qa = q if type(q) is np.ndarray else np.asarray(q, dtype=np.float64)
-        ha = head if type(head) is np.ndarray else np.asarray(head, dtype=np.float64)
-        if qa.shape != (6,):
-            raise BadInput(f"q must have shape (6,) [rad], got {qa.shape}")
-        if ha.shape != (3,):
-            raise BadInput(
-                f"head must have shape (3,) [rad] (phi, theta_L, theta_R), got {ha.shape}"
-            )
-        x = self._q
-        try:
-            x[:6] = qa
-            if self.has_head:
-                x[6:] = ha
-                if self._zeros_set:
-                    x[6:] += self._head_zeros
-            else:
-                moved = ha is not HEAD_ZERO and bool(np.any(ha.astype(np.float64) != 0.0))
-        except (TypeError, ValueError):
-            raise BadInput(f"q and head must be numbers, got {q!r} and {head!r}") from None
-        if not self.has_head and moved:
-            self._need_head("Head angles")
-        if not math.isfinite(sum(x.tolist()) + (0.0 if self.has_head else sum(ha.tolist()))):
-            raise BadInput(f"q and head must be finite, got q={qa}, head={ha}")
-        return x
-
-    def _need_head(self, what: str) -> None:
-        """Raise :class:`BadInput` on a bare arm: ``what`` needs the head."""
-        if not self.has_head:
-            raise BadInput(
-                f"{what} need the head, and this is the bare {self.arm} "
-                f"(Robot({self.arm!r}, head=False)); use Robot({self.arm!r}) for the arm with "
-                "the head"
-            )
-
-    def check_limits(self, q: Any, head: Any = HEAD_ZERO) -> None:
-        """Raise :class:`OutsideLimits` unless ``q`` (6,) and ``head`` (3,) [rad] are in limits."""
-        x = np.concatenate([as_array(q, "q", (6,)).ravel(), as_array(head, "head", (3,)).ravel()])
-        if x.shape != (9,):
-            raise BadInput(f"q must be (6,) and head (3,), got {np.shape(q)} and {np.shape(head)}")
-        if not self.has_head:
-            if np.any(x[6:] != 0.0):
-                self._need_head("head angles")
-            x = x[:6]
-        else:
-            x[6:] += self._head_zeros  # the limits are on the true angles
-        bad = (x < self.lower - 1e-12) | (x > self.upper + 1e-12)
-        if bad.any():
-            parts = [
-                f"{n}={math.degrees(v):.3f} deg not in [{math.degrees(lo):.1f}, "
-                f"{math.degrees(hi):.1f}]"
-                for n, v, lo, hi, b in zip(self.joint_names, x, self.lower, self.upper, bad)
-                if b
-            ]
-            raise OutsideLimits(
-                "outside joint limits: " + "; ".join(parts),
-                [n for n, b in zip(self.joint_names, bad) if b],
-            )
-
-    def frame_id(self, frame: str) -> int:
-        """Pinocchio's id of a frame. Raises :class:`FrameNotFound` (never ``nframes``)."""
-        try:
-            return self._fid[frame]
-        except (KeyError, TypeError):
-            raise FrameNotFound(str(frame), self.frames) from None
-
-    # ----------------------------------------------------------------- forward kinematics
-    def placement(self, frame: str, q: Any, head: Any = HEAD_ZERO) -> np.ndarray:
-        """One frame's pose in LAB.
-
-        Args:
-            frame: a name from :attr:`frames`, e.g. ``"flange"`` or ``"cam_left"``.
-            q: (6,) [rad] arm joints j1..j6.
-            head: (3,) [rad] (phi, theta_L, theta_R).
-
-        Returns:
-            (4, 4) [mm] T_lab_frame.
-        """
-        fid = self.frame_id(frame)
-        x = self._config_vector(q, head)
-        pin.forwardKinematics(self._mm_model, self._mm_data, x)
-        return pin.updateFramePlacement(self._mm_model, self._mm_data, fid).homogeneous
-
-    def placements(self, q: Any, head: Any = HEAD_ZERO) -> dict[str, np.ndarray]:
-        """Every frame's pose in LAB, from one forward-kinematics call.
-
-        Args:
-            q: (6,) [rad] arm joints.
-            head: (3,) [rad] (phi, theta_L, theta_R).
-
-        Returns:
-            ``{name: (4, 4) [mm]}`` for every name in :attr:`frames`.
-        """
-        x = self._config_vector(q, head)
-        pin.framesForwardKinematics(self._mm_model, self._mm_data, x)
-        oMf = self._mm_data.oMf
-        return {n: oMf[i].homogeneous for n, i in self._fid.items()}
-
-    def relative(self, frame: str, to: str, q: Any, head: Any = HEAD_ZERO) -> np.ndarray:
-        """(4, 4) [mm] T_to_frame: ``frame``'s pose expressed in frame ``to``."""
-        a, b = self.frame_id(frame), self.frame_id(to)
-        x = self._config_vector(q, head)
-        pin.forwardKinematics(self._mm_model, self._mm_data, x)
-        Ma = pin.updateFramePlacement(self._mm_model, self._mm_data, a)
-        Mb = pin.updateFramePlacement(self._mm_model, self._mm_data, b)
-        return Mb.actInv(Ma).homogeneous
-
-    def loc(self, q: Any, tool: Any = NULLTOOL) -> Loc:
-        """The :class:`Loc` VAL would report for TOOL at arm joints ``q`` (6,) [rad].
-
-        Args:
-            q: (6,) [rad].
-            tool: the TOOL transform in force (relative Loc, mm and deg).
-        """
-        T_lab_t6 = self.placement("t6", q)
-        out = loc_from_matrix(T_lab_t6 @ matrix_from_loc(tool))
-        assert isinstance(out, Loc)
-        return out
+    def __str__(self) -> str:
+        head = "the Rochester head" if self.has_head else "no head"
+        if self.has_head and self.head_config_path:
+            head += f", calibrated ({self.head_config_path})"
+        base = "" if self.base_is_identity else f", BASE at {self.base[:3, 3].round(3).tolist()}"
+        return f"Robot: {self.arm} with {head}; TOOL {self.tool}{base}"
 
     # ----------------------------------------------------------------- inverse kinematics
+    def _solutions(
+        self, loc: Any, tool: Any, config: str | None, near: Any, collision_free: bool
+    ) -> ik.Solutions:
+        sols = ik.robot_solutions(self, loc, tool, config, near)
+        if collision_free and sols:
+            free = [s for s in sols if not self.in_collision(np.array(s[0]))]
+            if not free:
+                return sols.none_because("self-collision", "every in-limit solution strikes itself")
+            sols[:] = free
+        return sols
+
     def ik_solutions(
         self,
         loc: Any,
@@ -398,10 +146,12 @@ class Robot:
                 itself (:meth:`in_collision`).
 
         Returns:
-            The solutions; an empty list if there are none.
+            The solutions, an :class:`~puma_head.ik.Solutions` list; when it is empty, its
+            ``reason`` and ``detail`` say why and ``error()`` is the :class:`Unreachable`.
         """
-        sols = ik.robot_solutions(self, loc, tool, config, near, collision_free)[0]
-        return [IKSolution(np.array(q), w) for q, w in sols]
+        sols = self._solutions(loc, tool, config, near, collision_free)
+        sols[:] = [IKSolution(np.array(q), w) for q, w in sols]
+        return sols
 
     def ik(
         self,
@@ -416,7 +166,7 @@ class Robot:
 
         See :meth:`ik_solutions` for the arguments and the wrist-singularity choice.
         """
-        sols = ik.robot_solutions(self, loc, tool, config, near, collision_free)[0]
+        sols = self._solutions(loc, tool, config, near, collision_free)
         return np.array([q for q, _ in sols]).reshape(len(sols), 6)
 
     def ik_or_raise(
@@ -434,7 +184,7 @@ class Robot:
             Unreachable: with ``reason`` "out of reach", "outside joint limits",
                 "configuration not available" or "self-collision".
         """
-        q, words = ik.first_or_raise(self, loc, tool, config, near, collision_free)
+        q, words = self._solutions(loc, tool, config, near, collision_free).first()
         return IKSolution(np.array(q), words)
 
     def ik_batch(self, locs: Any, tool: Any = NULLTOOL, *, configs: bool = False) -> Any:
@@ -460,90 +210,25 @@ class Robot:
         q, valid, config = ik.robot_batch(self, locs, tool)
         return (q, valid, config) if configs else (q, valid)
 
-    # ----------------------------------------------------------------- head and cameras
-    def campos(self, head: Any, eye: str) -> np.ndarray:
-        """CamPos: the camera's pose in FLANGE (TR 259 §6), from the Pinocchio model.
-
-        Args:
-            head: (3,) [rad] (phi, theta_L, theta_R).
-            eye: ``"left"`` or ``"right"``.
-
-        Returns:
-            (4, 4) [mm] T_flange_cam.
-        """
-        self._need_head("CamPos and the cameras")
-        cam = "cam_" + choice(eye, "eye", EYES)
-        return self.relative(cam, "flange", _ZERO6, head)
-
-    def camera_for(self, eye: str) -> Camera:
-        """That eye's :class:`Camera`: ``eye_cameras[eye]`` if set, else the shared ``camera``."""
-        return self.eye_cameras.get(choice(eye, "eye", EYES), self.camera)
-
-    def _world_to_cam(self, q: Any, head: Any, eye: str) -> tuple[np.ndarray, np.ndarray]:
-        self._need_head("Projection and rays")
-        T = self.placement("cam_" + choice(eye, "eye", EYES), q, head)
-        return T[:3, :3], T[:3, 3]
-
+    # ----------------------------------------------------------------- the eyes
     def project(self, point: Any, q: Any, head: Any, eye: str, *, return_mask: bool = False) -> Any:
-        """Pixels of LAB points through the whole LAB-to-camera chain (TR 259 §11).
-
-        Args:
-            point: (3,) or (N, 3) [mm] in LAB.
-            q: (6,) [rad] arm joints.
-            head: (3,) [rad] (phi, theta_L, theta_R).
-            eye: ``"left"`` or ``"right"``.
-            return_mask: as in :meth:`Camera.project`.
-
-        Returns:
-            (2,) or (N, 2) [px].
-
-        Raises:
-            BehindCamera: a point at or behind the lens plane.
-        """
-        p = as_array(point, "point", (3,))
-        R, t = self._world_to_cam(q, head, eye)
-        return self.camera_for(eye).project((p - t) @ R, return_mask=return_mask)
+        """(2,) or (N, 2) [px] of LAB points (3,) or (N, 3) [mm]; see :func:`gaze.project`."""
+        return gaze.project(self, point, q, head, eye, return_mask=return_mask)
 
     def rays(self, pixels: Any, q: Any, head: Any, eye: str) -> tuple[np.ndarray, np.ndarray]:
-        """Viewing rays of pixels, in LAB.
-
-        Args:
-            pixels: (2,) or (N, 2) [px].
-            q: (6,) [rad] arm joints.
-            head: (3,) [rad] (phi, theta_L, theta_R).
-            eye: ``"left"`` or ``"right"``.
-
-        Returns:
-            ``(origin, directions)``: the lens centre (3,) [mm] and unit directions (N, 3).
-        """
-        R, t = self._world_to_cam(q, head, eye)
-        return t, self.camera_for(eye).rays(pixels) @ R.T
+        """``(origin (3,) [mm], directions (N, 3))`` in LAB of pixels; see :func:`gaze.rays`."""
+        return gaze.rays(self, pixels, q, head, eye)
 
     def aim(self, point: Any, q: Any, *, return_mask: bool = False) -> Any:
-        """Head angles (phi, theta_L, theta_R) [rad] that centre a LAB point in both cameras.
+        """Head readings (phi, theta_L, theta_R) [rad] that centre a LAB point in both cameras.
 
-        Closed form (TR 259 §10 with the notes' corrections), no iteration: one forward
-        kinematics call for FLANGE, then the head geometry.
-
-        Args:
-            point: (3,) or (N, 3) [mm] in LAB.
-            q: (6,) [rad] arm joints.
-            return_mask: if True, return ``(angles, valid)`` with NaN rows instead of raising.
-
-        Returns:
-            (3,) or (N, 3) [rad].
+        See :func:`puma_head.gaze.aim`: closed form, (3,) or (N, 3) [mm] points in LAB.
 
         Raises:
-            CannotAim: within |ALT_OFFSET| of the pitch axis, behind the head, closer than the
-                lens, or outside the head's limits; the message says which.
+            CannotAim: the point cannot be centred; the message says why.
         """
-        self._need_head("Aiming")
-        zeros = self._head_zeros if self._zeros_set else None
-        return aim_from_flange_pose(
-            self.placement("flange", q), point, self.head_geometry, zeros, return_mask=return_mask
-        )
+        return gaze.aim(self, point, q, return_mask=return_mask)
 
-    # ----------------------------------------------------------------- Jacobians and gaze
     def image_jacobian(self, point: Any, q: Any, head: Any, eye: str) -> np.ndarray:
         """(2, 9) [px/rad]: d(pixel)/d(j1..j6, phi, theta_L, theta_R) of a static LAB point.
 
@@ -602,24 +287,24 @@ class Robot:
         dynamics.set_payload(self, mass_kg, com_mm, inertia)
 
     # ----------------------------------------------------------------- collision, SRDF
-    def _checker(self) -> Any:
+    def _checker(self) -> collision.SelfCollisionChecker:
         if self._collision is None:
-            from .collision import SelfCollisionChecker
-
-            self._collision = SelfCollisionChecker(self)
+            with self._lazy:
+                if self._collision is None:
+                    self._collision = collision.SelfCollisionChecker(self)
         return self._collision
 
     def collisions(self, q: Any, head: Any = HEAD_ZERO) -> list[tuple[str, str]]:
         """The colliding ``(link_a, link_b)`` pairs among those the SRDF enables; see collision."""
-        return self._checker().collisions(self._config_vector(q, head).copy())
+        return self._checker().collisions(self.config_vector(q, head))
 
     def in_collision(self, q: Any, head: Any = HEAD_ZERO) -> bool:
         """True if the robot strikes itself at ``q`` (6,) and ``head`` (3,) [rad]."""
-        return self._checker().in_collision(self._config_vector(q, head).copy())
+        return self._checker().in_collision(self.config_vector(q, head))
 
     def distance(self, q: Any, head: Any = HEAD_ZERO) -> float:
         """[mm] The least distance between the enabled pairs (0 or less when touching)."""
-        return self._checker().distance(self._config_vector(q, head).copy())
+        return self._checker().distance(self.config_vector(q, head))
 
     @property
     def named_states(self) -> tuple[str, ...]:

@@ -11,8 +11,7 @@ acceleration ramps, never steps):
 - a joint motion (``move``, ``drive``, and ``appro`` / ``depart`` by default) is the straight
   line in joint space, VAL's joint-interpolated MOVE: every joint starts and stops together.
   One ruckig profile runs on the line's parameter under the tightest joint's limits, which is
-  the time-optimal jerk-limited motion along that line. (Ruckig's own phase synchronisation
-  was tried first: for some moves it falls back to time synchronisation, off the line.);
+  the time-optimal jerk-limited motion along that line;
 - a straight-line motion (``moves``, ``straight=True``) runs one ruckig profile on the path
   parameter s in [0, 1]: position linear, orientation on the slerp, and IK (the same
   closed-form branch all along) at every sample. The profile's limits on s come from the
@@ -21,15 +20,11 @@ acceleration ramps, never steps):
   V c, A c^2, J c^3: the same path, c times as fast) until the tightest joint just meets its
   velocity or acceleration limit.
 
-Why ruckig and not TOPP-RA (docs/motion.md has the comparison): ruckig bounds jerk, which a
-servo-driven arm needs and TOPP-RA does not (its acceleration steps); its profile is closed
-form, so every sample (and every knot between phases) is exactly within the limits, where
-TOPP-RA bounds only its grid points; and it needs nothing else (TOPP-RA needs SciPy). TOPP-RA is
-time-optimal along a given path, so MOVES through a near-singular stretch is slower here: the
-whole line runs at the speed its slowest point allows, which is VAL's constant-speed cruise.
-
 Speed is VAL's ``SPEED`` [percent]: velocity limits times p, acceleration times p^2 and jerk
 times p^3, so a path at 50 % is the same path taking exactly twice as long.
+
+Also here: the §3.2 remote TOOL (:func:`remote_tool`) and the orbit about it (:func:`orbit`).
+Why ruckig and not TOPP-RA, and what was tried first, is in ``docs/motion.md``.
 """
 
 from __future__ import annotations
@@ -37,17 +32,15 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from . import ik
-from ._checks import as_array, check_rigid
+from ._checks import as_array, check_rigid, invert, skew
 from .exceptions import BadInput, OutsideLimits, Unreachable
-from .val import JntAng, Loc, matrix_from_loc
-
-if TYPE_CHECKING:
-    from .model import Robot
+from .model import Robot
+from .val import JntAng, Loc, loc_from_matrix, matrix_from_loc
 
 __all__ = [
     "JUMP_RAD",
@@ -59,6 +52,8 @@ __all__ = [
     "limits",
     "move",
     "moves",
+    "orbit",
+    "remote_tool",
 ]
 
 #: [rad] A joint that changes more than this between two of a straight path's grid points
@@ -248,8 +243,7 @@ def _joint_path(
 
 
 def _config_of(robot: Robot, q: np.ndarray) -> str:
-    sols = robot.ik_solutions(robot.placement("tool", q), robot.tool, near=q)
-    return sols[0].config if sols else ""
+    return str(ik.config_of(q, robot))
 
 
 def _joint_target(robot: Robot, q_from: np.ndarray, target: Any, config: str | None) -> np.ndarray:
@@ -413,9 +407,9 @@ class _Branch:
 
     def __init__(self, robot: Robot, line: _Line, q0: np.ndarray) -> None:
         self.robot, self.line = robot, line
-        g = robot.geometry
-        self.args = (g["a2"], g["a3"], g["d3"], g["d4"], g["flange"], robot._sense_list)
-        self.T_t6_tool = matrix_from_loc(robot.tool)
+        p = robot.ik_params
+        self.args = (*p.lengths, p.sense)
+        self.t6_from_tool = robot.base_inv, invert(matrix_from_loc(robot.tool))
         if abs(math.sin(q0[4])) < 1e3 * ik.WRIST_SINGULAR_SIN:
             raise Unreachable(
                 "the straight line",
@@ -436,7 +430,8 @@ class _Branch:
         self.exists, self.any_branch = exists[:, self.b], anyb
 
     def _raw(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        T6 = ik.to_t6(self.robot, self.line(s), self.T_t6_tool)  # rigid by construction
+        base_from_lab, tool_from_t6 = self.t6_from_tool
+        T6 = base_from_lab @ self.line(s) @ tool_from_t6  # T6 in the base frame; rigid
         raw, exists, _ = ik.branches(T6, *self.args)
         return raw, exists, np.asarray(exists.any(axis=1))
 
@@ -668,3 +663,81 @@ def depart(
     if straight:
         return moves(robot, q0, goal, speed=speed, dt=dt)
     return move(robot, q0, goal, config=_config_of(robot, q0), speed=speed, dt=dt)
+
+
+# ---------------------------------------------------------------------------- the remote TOOL
+def remote_tool(robot: Robot, point: Any, q: Any) -> Loc:
+    """A TOOL transform (relative Loc) whose origin is a LAB point and whose axes are FLANGE's.
+
+    With it, VAL's motions about the TOOL origin turn the head about the point while the
+    wrist, not the camera motors, keeps the cameras on it (TR 259 §3.2).
+
+    Args:
+        robot: the model.
+        point: (3,) [mm] in LAB, e.g. a fixated point.
+        q: (6,) [rad] the current arm joints.
+    """
+    p = as_array(point, "point", (3,))
+    T_lab_t6 = robot.placement("t6", q)
+    T_t6_flange = robot.relative("flange", "t6", q)
+    T = T_t6_flange.copy()
+    T[:3, 3] = T_lab_t6[:3, :3].T @ (p - T_lab_t6[:3, 3])
+    out = loc_from_matrix(T)
+    assert isinstance(out, Loc)
+    return out
+
+
+def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    a = axis / np.linalg.norm(axis)
+    K = skew(a)
+    R = np.eye(4)
+    R[:3, :3] = np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * (K @ K)
+    return R
+
+
+def orbit(
+    robot: Robot,
+    q: Any,
+    tool: Any,
+    angles: Any,
+    axis: Any = (0.0, 1.0, 0.0),
+    *,
+    config: str | None = None,
+) -> tuple[list[Loc], np.ndarray]:
+    """Locations and joints that turn the head about the remote TOOL origin (§3.2).
+
+    Each step rotates TOOL about its own origin, about ``axis`` given in TOOL axes, by the
+    cumulative angle; the head motors stay still. Each step's joints are the IK solution
+    nearest the previous step's.
+
+    Args:
+        robot: the model.
+        q: (6,) [rad] the start.
+        tool: the remote TOOL (relative Loc), e.g. from :func:`remote_tool`.
+        angles: (K,) [rad] rotation angles from the start.
+        axis: (3,) the rotation axis in TOOL axes; with :func:`remote_tool`, (0, 1, 0) is
+            FLANGE's Y (down at JntAng = 0): the head circles the point sideways.
+        config: hold this VAL configuration (default: whatever is nearest).
+
+    Returns:
+        The K TOOL locations and their joints (K, 6) [rad].
+
+    Raises:
+        Unreachable: a step the arm cannot reach within its limits.
+    """
+    ang = as_array(angles, "angles", ())
+    ax = as_array(axis, "axis", (3,))
+    if ang.ndim != 1 or ax.ndim != 1 or np.linalg.norm(ax) == 0:
+        raise BadInput("angles must be (K,) and axis a nonzero (3,)")
+    T_start = robot.placement("t6", q) @ matrix_from_loc(tool)
+    q_prev = as_array(q, "q", (6,))
+    locs: list[Loc] = []
+    qs = []
+    for a in ang:  # a path: each step's IK starts from the previous one
+        loc = loc_from_matrix(T_start @ _axis_rotation(ax, float(a)))
+        assert isinstance(loc, Loc)
+        sol = robot.ik_or_raise(loc, tool, near=q_prev, config=config)
+        locs.append(loc)
+        qs.append(sol.q)
+        q_prev = sol.q
+    return locs, np.array(qs).reshape(len(qs), 6)

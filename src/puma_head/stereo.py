@@ -209,7 +209,7 @@ def _undistort_jacobian(cam: Camera, seen: np.ndarray) -> np.ndarray:
     x = (ideal[:, 0] - cam.center[0]) / cam.f
     y = (ideal[:, 1] - cam.center[1]) / cam.fy
     S = np.diag([cam.f, cam.fy])
-    Dp = S @ cam._distort_jacobian(x, y) @ np.linalg.inv(S)  # d(seen)/d(ideal), in pixels
+    Dp = S @ cam.distortion_jacobian(x, y) @ np.linalg.inv(S)  # d(seen)/d(ideal), in pixels
     return np.linalg.inv(Dp)
 
 

@@ -12,28 +12,17 @@ import math
 import shutil
 import subprocess
 import tempfile
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ._plots import pyplot
 from .exceptions import BadInput, PumaHeadError
+from .workspace import plot_table_map
 
-__all__ = ["Scene", "plot_stereo_noise", "plot_table_map", "screenshot"]
-
-
-def _pyplot() -> Any:
-    try:
-        import matplotlib
-    except ImportError as exc:  # pragma: no cover - depends on the install
-        raise PumaHeadError(
-            "plots need matplotlib: pip install -e '.[viz]' in the puma-head checkout "
-            "(make demo does it)"
-        ) from exc
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+__all__ = ["Scene", "Viewer", "plot_stereo_noise", "plot_table_map", "screenshot"]
 
 
 def plot_stereo_noise(study: dict[str, Any], path: str | Path) -> Path:
@@ -48,7 +37,7 @@ def plot_stereo_noise(study: dict[str, Any], path: str | Path) -> Path:
     Returns:
         The path written.
     """
-    plt = _pyplot()
+    plt = pyplot()
     d = np.asarray(study["distance"]) / 1000.0
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
     ax1.plot(d, study["depth_std_mc"], "o", label=f"Monte Carlo, σ = {study['sigma']:g} px")
@@ -75,71 +64,10 @@ def plot_stereo_noise(study: dict[str, Any], path: str | Path) -> Path:
     return out
 
 
-def plot_table_map(tmap: Any, path: str | Path) -> Path:
-    """Plot a :class:`~puma_head.workspace.TableMap` to a PNG.
-
-    Left: the best manipulability [m^3] where the TOOL reaches the table pointing down (white
-    where it cannot), with the outline of where both eyes can fixate too. Right: how many
-    configurations reach each point.
-
-    Args:
-        tmap: the map, on a grid.
-        path: the PNG to write.
-
-    Returns:
-        The path written.
-    """
-    if not tmap.grid:
-        raise BadInput("plot_table_map needs a map on a grid (xy_grid as (x, y))")
-    plt = _pyplot()
-    x, y = tmap.x / 1000.0, tmap.y / 1000.0
-    extent = (x[0], x[-1], y[0], y[-1])
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 5), constrained_layout=True)
-    w = np.ma.masked_where(~tmap.reachable, tmap.manipulability * 1e3)
-    im = ax1.imshow(w, origin="lower", extent=extent, cmap="viridis", aspect="equal")
-    fig.colorbar(im, ax=ax1, label="best manipulability |det J| [10⁻³ m³]")
-
-    def outline(mask: np.ndarray, style: str, label: str) -> None:
-        if mask.any() and not mask.all():
-            ax1.contour(
-                x,
-                y,
-                mask.astype(float),
-                levels=[0.5],
-                colors=style[0],
-                linestyles="-" if style[1:] == "-" else "--",
-                linewidths=1.5,
-            )
-        ax1.plot([], [], style, label=f"{label} ({mask.mean():.0%})")
-
-    outline(tmap.both, "r-", "both: reachable and fixatable")
-    if tmap.visible is not None:
-        outline(tmap.visible, "c--", "visible from the survey pose")
-    if x[0] <= 0 <= x[-1] and y[0] <= 0 <= y[-1]:
-        ax1.plot([0], [0], "k+", ms=12, label="J1 axis")
-    ax1.legend(loc="upper right", fontsize=8)
-    ax1.set_title(
-        f"TOOL down at z = {tmap.z_mm:.0f} mm: reachable {tmap.reachable.mean():.0%}, "
-        f"both {tmap.both.mean():.0%}"
-    )
-    n = np.ma.masked_where(tmap.configs == 0, tmap.configs)
-    im2 = ax2.imshow(n, origin="lower", extent=extent, cmap="magma", aspect="equal")
-    fig.colorbar(im2, ax=ax2, label="in-limit configurations")
-    ax2.set_title("configurations (J6's second turn counted)")
-    for ax in (ax1, ax2):
-        ax.set_xlabel("LAB x [m]")
-        ax.set_ylabel("LAB y [m]")
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
-
-
 def screenshot(
     html: str | Path, png: str | Path, *, size: tuple[int, int] = (1100, 800), wait_ms: int = 8000
 ) -> Path:
-    """A picture of a page (e.g. :meth:`Scene.save_html`'s) taken by headless Chromium.
+    """A picture of a page (e.g. :meth:`Viewer.save_html`'s) taken by headless Chromium.
 
     Args:
         html: the page, a self-contained file.
@@ -199,7 +127,7 @@ def _frustum_lines(camera: Any, T_lab_cam: np.ndarray, depth: float) -> np.ndarr
     return np.array(segs).T / 1000.0
 
 
-class Scene:
+class Viewer:
     """A meshcat scene of the robot, built on Pinocchio's ``MeshcatVisualizer``.
 
     Its arguments are puma-head's: joints [rad], points [mm]; meshcat's own scene is in metres.
@@ -271,7 +199,7 @@ class Scene:
         import meshcat.geometry as mg
 
         robot = self.robot
-        x = robot._config_vector(q, head).copy()
+        x = robot.config_vector(q, head)
         self._pviz.display(x)
         P = robot.placements(q, head)
         for name in ("lab", "flange", "cam_left", "cam_right"):
@@ -281,7 +209,7 @@ class Scene:
             node.set_object(mg.triad(axes))
             node.set_transform(T)
         for eye, color in (("left", 0x2060D0), ("right", 0xD04020)):
-            lines = _frustum_lines(robot.camera, P[f"cam_{eye}"], frustum_depth)
+            lines = _frustum_lines(robot.camera_for(eye), P[f"cam_{eye}"], frustum_depth)
             self.viewer["frustums"][eye].set_object(
                 mg.LineSegments(mg.PointsGeometry(lines), mg.LineBasicMaterial(color=color))
             )
@@ -366,7 +294,7 @@ class Scene:
         frames = {n: i for n, i in frames.items() if i < robot.model.nframes}
         anim = Animation(default_framerate=rate)
         for k, qk in enumerate(qs):  # one meshcat keyframe per animation frame
-            x = robot._config_vector(qk, head).copy()
+            x = robot.config_vector(qk, head)
             pin.forwardKinematics(robot.model, data, x)
             pin.updateFramePlacements(robot.model, data)
             pin.updateGeometryPlacements(robot.model, data, vm, vd)
@@ -381,7 +309,7 @@ class Scene:
         self.viewer["frustums"].delete()
         self.viewer["gaze"].delete()
         for eye, color in (("left", 0x2060D0), ("right", 0xD04020)):
-            lines = _frustum_lines(robot.camera, np.eye(4), frustum_depth)
+            lines = _frustum_lines(robot.camera_for(eye), np.eye(4), frustum_depth)
             self.viewer["frames"][f"cam_{eye}"]["frustum"].set_object(
                 mg.LineSegments(mg.PointsGeometry(lines), mg.LineBasicMaterial(color=color))
             )
@@ -432,3 +360,20 @@ class Scene:
         if server is not None:
             server.kill()
             server.wait()
+
+
+class Scene(Viewer):
+    """Deprecated: the meshcat viewer is :class:`Viewer` now; ``Scene`` goes in 0.3.
+
+    The name clashed with :class:`puma_head.sim.Scene`, MuJoCo's. Takes :class:`Viewer`'s
+    arguments (joints [rad], points [mm]) and warns at each construction with a
+    ``DeprecationWarning``.
+    """
+
+    def __init__(self, robot: Any, *, zmq_url: str | None = None) -> None:
+        warnings.warn(
+            "puma_head.viz.Scene is deprecated and goes in 0.3: use puma_head.viz.Viewer",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        super().__init__(robot, zmq_url=zmq_url)

@@ -22,45 +22,30 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ._checks import as_array, blocks, invert
+from ._plots import pyplot
 from .exceptions import BadInput, Unreachable
+from .gaze import manipulability
 from .head import aim_from_flange_pose
+from .model import Robot
 from .val import Loc, loc_from_matrix, matrix_from_loc
-
-if TYPE_CHECKING:
-    from .model import Robot
 
 #: Points per IK batch in :func:`table_map` (its solutions take 768 bytes a point).
 CHUNK = 262_144
 
-__all__ = ["TableMap", "eye_tool", "manipulability", "survey_pose", "table_map", "tool_down"]
-
-
-def manipulability(robot: Robot, q: Any) -> np.ndarray:
-    """|det J| [m^3] of the arm at joints q (..., 6) [rad]: 0 at every singularity.
-
-    Args:
-        robot: the robot (its lengths and joint senses).
-        q: (..., 6) [rad]; NaN rows (e.g. :meth:`Robot.ik_batch`'s empty slots) give NaN.
-
-    Returns:
-        (...) [m^3] Yoshikawa's measure sqrt(det(J J^T)) = |det J|.
-    """
-    a = np.asarray(q, dtype=np.float64)
-    if a.shape[-1:] != (6,):
-        raise BadInput(f"q must have shape (..., 6) [rad], got {a.shape}")
-    g = robot.geometry
-    a2, a3, d4 = g["a2"], g["a3"], g["d4"]
-    geo = a * robot._sense  # the solver's right-handed angles
-    q2, q3, q5 = geo[..., 1], geo[..., 2], geo[..., 4]
-    q23 = q2 + q3
-    reach = a2 * np.cos(q2) - a3 * np.cos(q23) + d4 * np.sin(q23)
-    elbow = a3 * np.sin(q3) + d4 * np.cos(q3)
-    return np.asarray(np.abs(a2 * reach * elbow * np.sin(q5)) * 1e-9)
+__all__ = [
+    "TableMap",
+    "eye_tool",
+    "manipulability",
+    "plot_table_map",
+    "survey_pose",
+    "table_map",
+    "tool_down",
+]
 
 
 def tool_down(x: Any, y: Any, z_mm: float, yaw_deg: float = 0.0) -> np.ndarray:
@@ -168,8 +153,6 @@ class TableMap:
 
     def plot(self, path: str | Path) -> Path:
         """A PNG: manipulability where reachable, hatched where both eyes can fixate too."""
-        from .viz import plot_table_map
-
         return plot_table_map(self, path)
 
 
@@ -218,7 +201,7 @@ def table_map(
         BadInput: a grid that is not two 1-D arrays or (M, 2) points, NaN or inf, or a robot
             without the head.
     """
-    robot._need_head("Table maps")
+    robot.need_head("Table maps")
     xs, ys, is_grid = _grid(xy_grid)
     z = float(as_array([z_mm], "z_mm", (1,))[0])
     yaw = float(as_array([yaw_deg], "yaw_deg", (1,))[0])
@@ -283,7 +266,7 @@ def _fixation(robot: Robot, T_lab_flange: np.ndarray, points: np.ndarray) -> tup
     front of both lenses. Returns ``(fixatable (N,), head (N, 3) [rad] encoder readings, NaN
     where not)``.
     """
-    zeros = robot.head_zeros if np.any(robot.head_zeros) else None
+    zeros = robot.head_zeros if robot.zeros_set else None
     head, fix = aim_from_flange_pose(
         T_lab_flange, points, robot.head_geometry, zeros, return_mask=True
     )
@@ -309,11 +292,69 @@ def survey_pose(
     T = tool_down(x_mm, y_mm, z_mm)[0]
     tool = eye_tool(robot, height_mm)
     sols = robot.ik_solutions(T, tool, collision_free=True)
-    if not sols:
-        try:
-            robot.ik_or_raise(T, tool, collision_free=True)
-        except Unreachable as exc:  # say what was asked for, not "matrix"
-            where = f"a survey pose {height_mm:g} mm above ({x_mm:g}, {y_mm:g}, {z_mm:g})"
-            raise Unreachable(where, exc.reason, exc.detail) from None
+    if not sols:  # say what was asked for, not "matrix"
+        where = f"a survey pose {height_mm:g} mm above ({x_mm:g}, {y_mm:g}, {z_mm:g})"
+        raise Unreachable(where, sols.reason, sols.detail)  # type: ignore[attr-defined]
     qs = np.array([s.q for s in sols])
     return np.asarray(qs[int(np.argmax(manipulability(robot, qs)))])
+
+
+def plot_table_map(tmap: Any, path: str | Path) -> Path:
+    """Plot a :class:`~puma_head.workspace.TableMap` to a PNG.
+
+    Left: the best manipulability [m^3] where the TOOL reaches the table pointing down (white
+    where it cannot), with the outline of where both eyes can fixate too. Right: how many
+    configurations reach each point.
+
+    Args:
+        tmap: the map, on a grid.
+        path: the PNG to write.
+
+    Returns:
+        The path written.
+    """
+    if not tmap.grid:
+        raise BadInput("plot_table_map needs a map on a grid (xy_grid as (x, y))")
+    plt = pyplot()
+    x, y = tmap.x / 1000.0, tmap.y / 1000.0
+    extent = (x[0], x[-1], y[0], y[-1])
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 5), constrained_layout=True)
+    w = np.ma.masked_where(~tmap.reachable, tmap.manipulability * 1e3)
+    im = ax1.imshow(w, origin="lower", extent=extent, cmap="viridis", aspect="equal")
+    fig.colorbar(im, ax=ax1, label="best manipulability |det J| [10⁻³ m³]")
+
+    def outline(mask: np.ndarray, style: str, label: str) -> None:
+        if mask.any() and not mask.all():
+            ax1.contour(
+                x,
+                y,
+                mask.astype(float),
+                levels=[0.5],
+                colors=style[0],
+                linestyles="-" if style[1:] == "-" else "--",
+                linewidths=1.5,
+            )
+        ax1.plot([], [], style, label=f"{label} ({mask.mean():.0%})")
+
+    outline(tmap.both, "r-", "both: reachable and fixatable")
+    if tmap.visible is not None:
+        outline(tmap.visible, "c--", "visible from the survey pose")
+    if x[0] <= 0 <= x[-1] and y[0] <= 0 <= y[-1]:
+        ax1.plot([0], [0], "k+", ms=12, label="J1 axis")
+    ax1.legend(loc="upper right", fontsize=8)
+    ax1.set_title(
+        f"TOOL down at z = {tmap.z_mm:.0f} mm: reachable {tmap.reachable.mean():.0%}, "
+        f"both {tmap.both.mean():.0%}"
+    )
+    n = np.ma.masked_where(tmap.configs == 0, tmap.configs)
+    im2 = ax2.imshow(n, origin="lower", extent=extent, cmap="magma", aspect="equal")
+    fig.colorbar(im2, ax=ax2, label="in-limit configurations")
+    ax2.set_title("configurations (J6's second turn counted)")
+    for ax in (ax1, ax2):
+        ax.set_xlabel("LAB x [m]")
+        ax.set_ylabel("LAB y [m]")
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
