@@ -258,14 +258,17 @@ def test_stabilisation_seen_in_the_images(robot) -> None:
     assert len(on["frames"]) == len(on["t"]) == 10
 
 
-def test_a_distorted_camera_is_refused_not_rendered_wrong() -> None:
+def test_eyes_mujoco_cannot_render_are_refused_not_rendered_wrong() -> None:
     from puma_head import Camera
     from puma_head.exceptions import BadInput
 
     robot = Robot("puma761")
-    robot.eye_cameras["left"] = Camera(distortion=(-0.2, 0, 0, 0, 0))
-    with pytest.raises(BadInput, match="MuJoCo renders a pinhole camera"):
+    robot.eye_cameras["left"] = Camera(size=(640, 480))
+    with pytest.raises(BadInput, match="MuJoCo renders both eyes at one size: the left eye's"):
         sim.Scene(robot).render("left")
+    robot.eye_cameras["left"] = Camera(distortion=(-3.0, 0, 0, 0, 0))  # folds inside the image
+    with pytest.raises(BadInput, match="undistort did not converge"):
+        sim.Scene(robot)
 
 
 def test_a_head_with_two_different_eyes_triangulates_with_each_eyes_camera() -> None:
@@ -289,3 +292,33 @@ def test_a_head_with_two_different_eyes_triangulates_with_each_eyes_camera() -> 
         camera=robot.camera_for("left"),
     )
     assert np.linalg.norm(shared - point) > 5 * max(res["error_mm"], 1.0)
+
+
+def test_a_lens_is_rendered_as_robot_project_predicts(tmp_path) -> None:
+    """A calibrated head with distortion: each eye's image is warped through its own lens, so
+    what OpenCV finds is where Robot.project (lens included) puts it, not the pinhole's pixel."""
+    from .test_one_robot import two_eyed_head
+
+    robot = Robot("puma761", head_config=two_eyed_head(tmp_path))
+    head = robot.aim(P_AIM, Q_AIM)
+    T = robot.placement("cam_left", Q_AIM, head)
+    # a sphere off the centre, where the lens moves it by pixels
+    p = T[:3, :3] @ np.array([260.0, -200.0, 1300.0]) + T[:3, 3]
+    s = sim.Scene(robot)
+    try:
+        s.set_state(Q_AIM, head)
+        s.add_sphere(p, 10.0, (1, 0, 0, 1))
+        images = s.render_stereo()
+    except sim.RenderUnavailable as exc:
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    finally:
+        s.close()
+    for eye, img in zip(("left", "right"), images):
+        assert img.shape == (512, 512, 3)
+        found = sim.detect_blobs(img, (255, 0, 0))[0]
+        cam = robot.camera_for(eye)
+        pc = robot.placement(f"cam_{eye}", Q_AIM, head)
+        local = (p - pc[:3, 3]) @ pc[:3, :3]
+        lens, pinhole = cam.project(local), cam.pinhole().project(local)
+        assert np.linalg.norm(pinhole - lens) > 2.5  # the lens moves it: 2.8 and 3.9 px here
+        np.testing.assert_allclose(found, lens, atol=0.5)

@@ -168,10 +168,11 @@ def _batch(path: str | None, values: list[str] | None, n: int, row: str, one: st
     raise CliError(f"give {one} or --input FILE")
 
 
-def _robot(a: argparse.Namespace) -> Any:
+def _robot(a: argparse.Namespace, **kw: Any) -> Any:
+    """The command's Robot: its --arm, and its --head-config where it takes one."""
     from .model import Robot
 
-    return Robot(a.arm)
+    return Robot(a.arm, head_config=getattr(a, "head_config", None) or None, **kw)
 
 
 def _q(a: argparse.Namespace) -> np.ndarray:
@@ -237,7 +238,7 @@ def _cmd_ik(a: argparse.Namespace) -> Any:
     near = np.radians(_floats(a.near, 6, "--near")) if a.near else None
     sols = robot.ik_solutions(loc, tool, config=a.config, near=near)
     if not sols:
-        robot.ik_or_raise(loc, tool, config=a.config)  # raises, saying why
+        raise sols.error()  # says why: out of reach, limits, configuration
     # J6 spans more than a turn: a solution and its twin 360 deg away share the VAL words, so
     # say which turn each is (0 for J6 in (-180, 180], else +-1)
     turns = [round((s.q[5] - math.remainder(s.q[5], 2 * math.pi)) / (2 * math.pi)) for s in sols]
@@ -300,13 +301,16 @@ def _cmd_aim(a: argparse.Namespace) -> Any:
 
 
 def _cmd_project(a: argparse.Namespace) -> Any:
+    from .head import EYES
+
     robot = _robot(a)
     q, head = _state(a, robot)
     pts = _batch(a.input, a.point, 3, "x, y, z [mm]", "a point X Y Z [mm]")
     eyes = {}
-    for eye in ("left", "right"):
+    for eye in EYES:
         px, in_front = robot.project(pts, q, head, eye, return_mask=True)
-        eyes[eye] = (px, in_front, in_front & robot.camera.in_image(np.nan_to_num(px, nan=-1.0)))
+        inside = robot.camera_for(eye).in_image(np.nan_to_num(px, nan=-1.0))
+        eyes[eye] = (px, in_front, in_front & inside)
     if a.json:
         return {
             **{
@@ -316,7 +320,7 @@ def _cmd_project(a: argparse.Namespace) -> Any:
             "in_front": {e: fr for e, (_, fr, _) in eyes.items()},
             "in_image": {e: inside for e, (_, _, inside) in eyes.items()},
         }
-    w, h = robot.camera.size
+    w, h = robot.camera_for("left").size
 
     def cell(px: np.ndarray, in_front: bool, inside: bool) -> str:
         if not in_front:
@@ -335,14 +339,16 @@ def _cmd_triangulate(a: argparse.Namespace) -> Any:
     robot = _robot(a)
     q, head = _state(a, robot)
     px = _batch(a.input, a.pixels, 4, "xL, yL, xR, yR [px]", "pixels XL YL XR YR")
-    min_angle = math.radians(a.min_angle) if a.min_angle is not None else 1.0 / robot.camera.f
+    left, right = robot.cameras()
+    min_angle = math.radians(a.min_angle) if a.min_angle is not None else 1.0 / max(left.f, right.f)
     X = triangulate(
         px[:, :2],
         px[:, 2:],
         robot.placement("cam_left", q, head),
         robot.placement("cam_right", q, head),
         method=a.method,
-        camera=robot.camera,
+        camera=left,
+        camera_right=right,
         min_angle=min_angle,
     )
     if a.json:
@@ -367,6 +373,10 @@ def _cmd_urdf(a: argparse.Namespace) -> Any:
         raise CliError(
             "--head-config goes with one arm and its head, not --all/--head-only/--no-head"
         )
+    if hc:
+        from .description import head_config
+
+        head_config(hc)  # a missing or broken YAML is refused before anything is written
     if a.out == "-":
         if len(jobs) != 1:
             raise CliError("--all writes several files: give --out FOLDER")
@@ -388,14 +398,14 @@ def _cmd_urdf(a: argparse.Namespace) -> Any:
 
 
 def _cmd_view(a: argparse.Namespace) -> Any:
-    from .viz import Scene
+    from .viz import Viewer
 
     robot = _robot(a)
     q, head = _state(a, robot)
     fixation = np.array(_floats(a.point, 3, "--point")) if a.point else None
     if fixation is not None and not a.head:
         head = robot.aim(fixation, q)
-    scene = Scene(robot)
+    scene = Viewer(robot)
     try:
         scene.show(q, head, fixation=fixation)
         if a.html:
@@ -503,7 +513,7 @@ def _pairs(values: list[str]) -> list[tuple[str, float]]:
 def _cmd_mjcf(a: argparse.Namespace) -> Any:
     from . import sim
 
-    xml = sim.mjcf(a.arm)
+    xml = sim.mjcf(a.arm, head_config=a.head_config)
     if a.out == "-":
         sys.stdout.write(xml)
         return None
@@ -515,9 +525,8 @@ def _cmd_mjcf(a: argparse.Namespace) -> Any:
 
 def _cmd_render(a: argparse.Namespace) -> Any:
     from . import sim
-    from .model import Robot
 
-    robot = Robot(a.arm)
+    robot = _robot(a)
     q, _ = _state(a, robot)
     point = np.array(_floats(a.point, 3, "--point"))
     res = sim.fixate_and_locate(robot, q, point, radius_mm=a.radius)
@@ -542,10 +551,9 @@ def _cmd_render(a: argparse.Namespace) -> Any:
 
 def _cmd_workspace(a: argparse.Namespace) -> Any:
     from . import sim, workspace
-    from .model import Robot
     from .val import Loc
 
-    robot = Robot(a.arm)
+    robot = _robot(a)
     z = (
         a.z
         if a.z is not None
@@ -571,9 +579,9 @@ def _cmd_workspace(a: argparse.Namespace) -> Any:
     png = tmap.plot(out / "workspace.png")
     html = None
     if not a.no_html:
-        from .viz import Scene
+        from .viz import Viewer
 
-        scene = Scene(robot)
+        scene = Viewer(robot)
         try:
             q = view if view is not None else np.zeros(6)
             centre = ((x0 + x1) / 2, (y0 + y1) / 2, z)
@@ -694,15 +702,21 @@ def _parser() -> argparse.ArgumentParser:
             help="allow joint and head angles outside the limits (VAL would refuse them)",
         )
 
-    def head(sp: argparse.ArgumentParser) -> None:
+    def head(sp: argparse.ArgumentParser, angles: bool = True) -> None:
+        if angles:
+            sp.add_argument(
+                "--head",
+                nargs=3,
+                metavar=("ALT", "AZL", "AZR"),
+                help="head encoder readings: altitude and azimuths [deg] (default 0 0 0)",
+            )
         sp.add_argument(
-            "--head",
-            nargs=3,
-            metavar=("ALT", "AZL", "AZR"),
-            help="head altitude and azimuths [deg] (default 0 0 0)",
+            "--head-config",
+            metavar="YAML",
+            help="a calibrated head (puma-head calibrate --out): its geometry, cameras, zeros",
         )
 
-    sp = add("fk", "joints and head angles to the TOOL Loc and the frame table")
+    sp = add("fk", "joints and head readings to the TOOL Loc and the frame table")
     joints(sp)
     head(sp)
     sp.add_argument("--tool", nargs="+", metavar="V", help="TOOL transform X Y Z O A T")
@@ -718,8 +732,9 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--matrix", nargs=16, metavar="M", help="16 numbers, row by row")
     sp.add_argument("--input", help="CSV or JSON-lines file (or -): rows of 6 or 16 numbers")
 
-    sp = add("aim", "a LAB point to the head angles that centre it in both cameras")
+    sp = add("aim", "a LAB point to the head readings that centre it in both cameras")
     joints(sp)
+    head(sp, angles=False)
     sp.add_argument("point", nargs=3, help="X Y Z [mm] in LAB")
 
     sp = add("project", "LAB points to pixels in both cameras")
@@ -747,7 +762,7 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--all", action="store_true", help="every preset and the head alone")
     sp.add_argument("--head-only", action="store_true", help="the head alone, rooted at flange")
     sp.add_argument("--no-head", action="store_true", help="the bare arm, up to flange")
-    sp.add_argument("--head-config", help="a calibrated head YAML (puma-head calibrate --out)")
+    head(sp, angles=False)
 
     sp = add("view", "show the robot in a browser (meshcat), or write a static page")
     joints(sp, required=False)
@@ -782,6 +797,7 @@ def _parser() -> argparse.ArgumentParser:
         "mjcf", "write the MuJoCo model (MJCF): robot, cameras, actuators, floor, table", "puma761"
     )
     sp.add_argument("--out", default="-", help="a file, or - for stdout")
+    head(sp, angles=False)
 
     sp = add(
         "render", "aim at a red sphere, render both eyes in MuJoCo, detect, triangulate", "puma761"
@@ -790,6 +806,7 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--point", nargs=3, required=True, metavar="X", help="the sphere [mm] in LAB")
     sp.add_argument("--radius", type=float, default=8.0, help="its radius [mm] (default 8)")
     sp.add_argument("--out", default="out/stereo.png", help="the side-by-side PNG")
+    head(sp, angles=False)
 
     sp = add(
         "workspace",
@@ -835,6 +852,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     sp.add_argument("--out", default="out/workspace", help="folder for workspace.png/.html")
     sp.add_argument("--no-html", action="store_true", help="the PNG only (no meshcat)")
+    head(sp, angles=False)
 
     sp = add("demo", "the main job: Figure 1, aiming, projecting, triangulating", "puma761")
     sp.add_argument("--out", default="out", help="folder for scene.html and stereo_noise.png")

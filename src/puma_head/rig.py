@@ -17,8 +17,7 @@ from . import motion
 from ._checks import as_array, choice, invert
 from .camera import Camera
 from .exceptions import BadInput, ControllerOutOfSync, SelfCollision
-from .gaze import orbit as _orbit
-from .gaze import remote_tool
+from .head import EYES
 from .model import REPORT_FRAMES, Robot, frame_table
 from .stereo import triangulate
 from .val import NULLTOOL, JntAng, Loc
@@ -82,25 +81,51 @@ class Rig:
         arm: ``"puma560"`` or ``"puma761"`` (the Rochester arm).
         tool: the TOOL transform, a relative :class:`Loc` (mm, deg).
         controller: where moves go; default :class:`SimulatedController`.
+        head_config: a calibrated head YAML (path), as ``Robot(arm, head_config=...)`` takes.
+        robot: drive this :class:`Robot` (with the head) instead of making one; the rig then
+            owns its TOOL. Give ``arm`` and ``head_config`` only with a robot that has them.
 
     Each part carries a "time last modified" in :attr:`modified` (``time.time()`` seconds):
     ``"joints"``, ``"head"``, ``"tool"``, ``"camera"``.
 
     Attributes:
+        robot: the :class:`Robot` the rig computes with.
         nose: (3,) [mm] §15's ``Hd_Nose``, the end of the head's nose in FLANGE; zero by
             default (the report gives no value).
-        camera: the :class:`Camera`, with §15's ``Ca_Focus_Dist`` and ``Ca_Fstop``.
         modified: {part: [s] ``time.time()``} when each part last changed.
         history: every path the arm has followed (:class:`~puma_head.motion.Trajectory`),
             oldest first.
+
+    Raises:
+        BadInput: ``robot`` is not a Robot with the head, or disagrees with ``arm`` or
+            ``head_config``.
     """
 
     def __init__(
-        self, arm: str = "puma560", tool: Any = NULLTOOL, controller: Controller | None = None
+        self,
+        arm: str | None = None,
+        tool: Any = NULLTOOL,
+        controller: Controller | None = None,
+        *,
+        head_config: Any = None,
+        robot: Robot | None = None,
     ) -> None:
-        self.robot = Robot(arm, tool=tool)
+        if robot is None:
+            robot = Robot(arm or "puma560", tool=tool, head_config=head_config)
+        else:
+            if not isinstance(robot, Robot) or not robot.has_head:
+                raise BadInput(f"robot must be a Robot with the head, got {robot!r}")
+            if arm is not None and arm != robot.arm:
+                raise BadInput(f"arm={arm!r} but the robot given is a {robot.arm}")
+            if head_config is not None and str(head_config) != robot.head_config_path:
+                raise BadInput(
+                    f"head_config={str(head_config)!r} but the robot given has "
+                    f"{robot.head_config_path!r}: build the Robot with it"
+                )
+            if tuple(tool) != tuple(NULLTOOL):
+                robot.set_tool(tool)
+        self.robot = robot
         self.controller: Controller = controller or SimulatedController()
-        self.camera = Camera()
         self._q = np.zeros(6)
         self._head = np.zeros(3)
         now = time.time()
@@ -109,6 +134,18 @@ class Rig:
         self.nose = np.zeros(3)
         self._speed = 100.0
         self.history: list[motion.Trajectory] = []
+
+    @property
+    def camera(self) -> Camera:
+        """The left eye's :class:`Camera` (§15's Camera, with ``Ca_Focus_Dist``, ``Ca_Fstop``).
+
+        Both eyes share it unless the head is calibrated: :meth:`camera_for` gives each eye's.
+        """
+        return self.robot.camera_for("left")
+
+    def camera_for(self, eye: str) -> Camera:
+        """That eye's :class:`Camera`, the robot's own (:meth:`Kinematics.camera_for`)."""
+        return self.robot.camera_for(eye)
 
     @property
     def speed(self) -> float:
@@ -176,7 +213,7 @@ class Rig:
     def campos(self, eye: str) -> np.ndarray:
         """(4, 4) [mm] CamPos: the camera in FLANGE (Hd_CamL_Pos, Hd_CamR_Pos)."""
         P = self._placements()
-        return invert(P["flange"]) @ P["cam_" + choice(eye, "eye", ("left", "right"))]
+        return invert(P["flange"]) @ P["cam_" + choice(eye, "eye", EYES)]
 
     def campos_inv(self, eye: str) -> np.ndarray:
         """(4, 4) [mm] the inverse of CamPos (Hd_CamL_Inv, Hd_CamR_Inv)."""
@@ -184,7 +221,7 @@ class Rig:
 
     def camera_pose(self, eye: str) -> np.ndarray:
         """(4, 4) [mm] the camera in LAB: FLANGE . CamPos."""
-        return self.placement("cam_" + choice(eye, "eye", ("left", "right")))
+        return self.placement("cam_" + choice(eye, "eye", EYES))
 
     # ------------------------------------------------------------------ motion
     def _refuse_collision(self, q: np.ndarray, head: np.ndarray, where: str) -> None:
@@ -372,7 +409,9 @@ class Rig:
         return self.move_head(*h)
 
     def locate(self, px_left: Any, px_right: Any, *, method: str = "pinv") -> np.ndarray:
-        """Triangulate pixel pairs into LAB with the current camera poses.
+        """Triangulate pixel pairs into LAB with the current camera poses and each eye's camera.
+
+        Each eye's pixels go through its own intrinsics and lens (a calibrated head's).
 
         Args:
             px_left: (2,) or (N, 2) [px] in the left camera.
@@ -388,7 +427,8 @@ class Rig:
             self.camera_pose("left"),
             self.camera_pose("right"),
             method=method,
-            camera=self.camera,
+            camera=self.robot.camera_for("left"),
+            camera_right=self.robot.camera_for("right"),
         )
 
     def project(self, point: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -417,8 +457,8 @@ class Rig:
         Returns:
             The K TOOL locations and the joints (K, 6) [rad] visited.
         """
-        tool = remote_tool(self.robot, point, self._q)
-        locs, qs = _orbit(self.robot, self._q, tool, angles, axis)
+        tool = motion.remote_tool(self.robot, point, self._q)
+        locs, qs = motion.orbit(self.robot, self._q, tool, angles, axis)
         for k, qk in enumerate(qs):
             self._refuse_collision(qk, self._head, f"at step {k + 1} of {len(qs)} of the orbit")
         previous = self.robot.tool
@@ -441,14 +481,14 @@ class Rig:
         head = deg(self._head)
         g = self.robot.head_geometry
         lines = [
-            f"Rig: {self.arm}, controller {self.controller.mode!r}",
+            f"Rig: {self.arm}, controller {self.controller.mode!r}"
+            + (f", head {self.robot.head_config_path}" if self.robot.head_config_path else ""),
             f"  JntAng [deg]  {self.jntang}",
             f"  Loc           {self.loc}",
             f"  TOOL          {self.tool}",
             f"  Head [deg]    altitude {head[0]:.3f}, azimuth L {head[1]:.3f}, "
             f"azimuth R {head[2]:.3f}",
-            f"  Camera        f = {self.camera.f} px, s = {self.camera.s}, centre "
-            f"{self.camera.center}, {self.camera.size[0]}x{self.camera.size[1]}",
+            *self._camera_lines(),
             f"  Head consts   NECK {g.neck}, LEFT {g.left}, RIGHT {g.right}, ALT {g.alt}, "
             f"AZ {g.az} mm",
             "  Modified      "
@@ -460,6 +500,19 @@ class Rig:
             frame_table(P, REPORT_FRAMES),
         ]
         return "\n".join(lines)
+
+    def _camera_lines(self) -> list[str]:
+        left, right = self.robot.cameras()
+        out = []
+        for label, cam in (
+            (("Camera", left),) if left is right else (("Camera L", left), ("Camera R", right))
+        ):
+            lens = f", lens {cam.distortion}" if cam.has_distortion else ""
+            out.append(
+                f"  {label:<14}f = {cam.f} px, s = {cam.s}, centre {cam.center}, "
+                f"{cam.size[0]}x{cam.size[1]}{lens}"
+            )
+        return out
 
     def __repr__(self) -> str:
         return (

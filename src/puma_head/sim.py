@@ -27,16 +27,17 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from . import description
 from ._checks import as_array, check_rigid, choice
 from .exceptions import BadInput, PumaHeadError
-
-if TYPE_CHECKING:
-    from .model import Robot
+from .gaze import stabilise
+from .head import EYES
+from .model import Robot
+from .stereo import triangulate
 
 __all__ = [
     "EYES",
@@ -51,7 +52,6 @@ __all__ = [
     "stabilisation_seen",
 ]
 
-EYES = ("left", "right")
 #: The table: (size x, y, z) and centre [mm] in LAB, relative to the floor for z; see above.
 TABLE: dict[str, Any] = {
     "size_mm": (1200.0, 800.0, 30.0),
@@ -77,17 +77,23 @@ def _mujoco() -> Any:
     return mujoco
 
 
-def _spec(robot: Robot) -> Any:
-    """The MjSpec of a robot with cameras, actuators, floor, table and light (no objects)."""
+def _spec(robot: Robot, margin: int = 0) -> Any:
+    """The MjSpec of a robot with cameras, actuators, floor, table and light (no objects).
+
+    Each eye's camera is its own pinhole (f, s, centre); a lens is not MuJoCo's to draw
+    (:class:`Scene` adds it to the image). ``margin`` [px] widens both cameras' images on
+    every side, the principal point staying where it is in the image, for that warp.
+    """
     mj = _mujoco()
     spec = mj.MjSpec.from_string(robot.urdf)  # this robot's own head (a calibrated one too)
-    w, h = robot.camera.size
+    w0, h0 = robot.camera.size
+    w, h = w0 + 2 * margin, h0 + 2 * margin
     for eye in EYES:
         cam = robot.camera_for(eye)
-        if cam.has_distortion or cam.size != (w, h):
+        if cam.size != (w0, h0):
             raise BadInput(
-                f"MuJoCo renders a pinhole camera of one size: the {eye} eye's camera has "
-                "lens distortion or another image size (render with Camera.pinhole())"
+                f"MuJoCo renders both eyes at one size: the {eye} eye's camera is "
+                f"{cam.size[0]}x{cam.size[1]}, the other {w0}x{h0}"
             )
         c = spec.body(f"cam_{eye}").add_camera()
         c.name = f"cam_{eye}"
@@ -95,7 +101,7 @@ def _spec(robot: Robot) -> Any:
         c.resolution = [w, h]
         c.sensor_size = [w * _SENSOR_M, h * _SENSOR_M]
         c.focal_pixel = [cam.f, cam.fy]
-        cx, cy = cam.center
+        cx, cy = cam.center[0] + margin, cam.center[1] + margin
         c.principal_pixel = [w / 2 - 0.5 - cx, h / 2 - 0.5 - cy]
     # the motors: armature (joint side), and a position servo per joint
     for i, name in enumerate(robot.joint_names):
@@ -135,26 +141,56 @@ def _spec(robot: Robot) -> Any:
     return spec
 
 
-def model(arm: str = "puma761") -> Any:
+def model(arm: str = "puma761", *, head_config: Any = None) -> Any:
     """The ``mujoco.MjModel`` of an arm preset with the head, its cameras and the scene.
 
     SI, as MuJoCo is: world = LAB in metres, joints in radians.
+
+    Args:
+        arm: the arm preset.
+        head_config: a calibrated head YAML (path): its geometry and each eye's intrinsics.
     """
-    from .model import Robot
-
-    return _spec(Robot(choice(arm, "arm", description.ARMS))).compile()
+    return _spec(Robot(choice(arm, "arm", description.ARMS), head_config=head_config)).compile()
 
 
-def mjcf(arm: str = "puma761") -> str:
+def mjcf(arm: str = "puma761", *, head_config: Any = None) -> str:
     """The same model as MJCF text (``puma-head mjcf``), for MuJoCo users' own scenes.
 
     SI: metres and radians (``<compiler angle="radian">``).
-    """
-    from .model import Robot
 
-    spec = _spec(Robot(choice(arm, "arm", description.ARMS)))
+    Args:
+        arm: the arm preset.
+        head_config: a calibrated head YAML (path): its geometry and each eye's intrinsics.
+    """
+    spec = _spec(Robot(choice(arm, "arm", description.ARMS), head_config=head_config))
     spec.compile()
     return str(spec.to_xml())
+
+
+def _lens_maps(robot: Robot) -> tuple[int, dict[str, tuple[np.ndarray, np.ndarray]]]:
+    """The margin [px] the pinhole images need, and each lens's cv2.remap maps into them."""
+    w, h = robot.camera.size
+    u, v = np.meshgrid(np.arange(w, dtype=float), np.arange(h, dtype=float))
+    grid = np.stack([u.ravel(), v.ravel()], axis=1)
+    ideal = {
+        eye: robot.camera_for(eye).undistort(grid)
+        for eye in EYES
+        if robot.camera_for(eye).has_distortion
+    }
+    if not ideal:
+        return 0, {}
+    reach = max(
+        max(-p.min(), (p[:, 0] - (w - 1)).max(), (p[:, 1] - (h - 1)).max()) for p in ideal.values()
+    )
+    margin = int(np.ceil(max(reach, 0.0))) + 2
+    maps = {
+        eye: (
+            (p[:, 0] + margin).reshape(h, w).astype(np.float32),
+            (p[:, 1] + margin).reshape(h, w).astype(np.float32),
+        )
+        for eye, p in ideal.items()
+    }
+    return margin, maps
 
 
 @dataclass
@@ -180,12 +216,11 @@ class Scene:
     """
 
     def __init__(self, robot: Robot | None = None) -> None:
-        from .model import Robot
-
         self.robot = robot if robot is not None else Robot("puma761")
         if not self.robot.has_head:
             raise BadInput("a Scene renders the head's cameras: give a Robot with the head")
         self.objects: list[_Object] = []
+        self._margin, self._lens = _lens_maps(self.robot)
         self._q = np.zeros(6)
         self._head = np.zeros(3)
         self._model: Any = None
@@ -270,7 +305,7 @@ class Scene:
     # ---------------------------------------------------------------- rendering
     def _compile(self) -> None:
         mj = _mujoco()
-        spec = _spec(self.robot)
+        spec = _spec(self.robot, self._margin)
         world = spec.worldbody
         for ob in self.objects:
             mat = spec.add_material()
@@ -298,7 +333,7 @@ class Scene:
                 g.size = [v / 2000.0 for v in ob.size]
         self._model = spec.compile()
         self._data = mj.MjData(self._model)
-        w, h = self.robot.camera.size
+        w, h = (n + 2 * self._margin for n in self.robot.camera.size)
         try:
             if self._renderer is not None:
                 self._renderer.close()
@@ -329,6 +364,10 @@ class Scene:
     def render(self, eye: str, *, robot: bool = True, scenery: bool = True) -> np.ndarray:
         """(H, W, 3) uint8: what camera ``eye`` sees; row 0 is the image's top (y^ down).
 
+        An eye with a lens (a calibrated head's) is rendered as its pinhole on a wider image,
+        then warped through its distortion with OpenCV: pixel (u, v) takes the pinhole's
+        colour at ``camera.undistort((u, v))``, bilinearly.
+
         Args:
             eye: ``"left"`` or ``"right"``.
             robot: draw the robot (it can hide an object from an eye).
@@ -343,7 +382,13 @@ class Scene:
         opt.geomgroup[_ROBOT] = int(robot)
         opt.geomgroup[_SCENERY] = int(scenery)
         self._renderer.update_scene(d, camera=f"cam_{eye}", scene_option=opt)
-        return np.array(self._renderer.render())
+        image = np.array(self._renderer.render())
+        lens = self._lens.get(eye)
+        if lens is None:
+            return image
+        import cv2
+
+        return np.asarray(cv2.remap(image, *lens, cv2.INTER_LINEAR))
 
     def render_stereo(self, **kw: bool) -> tuple[np.ndarray, np.ndarray]:
         """Both eyes' images, left then right (``robot=``, ``scenery=`` as for render)."""
@@ -396,14 +441,14 @@ def detect_blobs(image: Any, rgb: Any, *, tolerance: float = 60.0, min_area: int
 
 
 def fixate_and_locate(
-    robot: Robot, q: Any, point_mm: Any, *, radius_mm: float = 8.0, method: str = "optimal"
+    robot: Robot, q: Any, point: Any, *, radius_mm: float = 8.0, method: str = "optimal"
 ) -> dict[str, Any]:
     """The end-to-end check: aim at a red sphere, render both eyes, detect, triangulate.
 
     Args:
         robot: the robot (with the head).
         q: (6,) [rad] the arm's joints.
-        point_mm: (3,) [mm] the sphere's centre in LAB.
+        point: (3,) [mm] the sphere's centre in LAB.
         radius_mm: the sphere's radius [mm].
         method: the triangulation method.
 
@@ -411,9 +456,7 @@ def fixate_and_locate(
         A mapping: ``head`` (3,) [rad]; ``images`` (left, right); ``predicted`` and
         ``detected`` (2, 2) [px], left then right; ``estimate`` (3,) [mm] in LAB; ``error_mm``.
     """
-    from .stereo import triangulate
-
-    p = as_array(point_mm, "point_mm", (3,))
+    p = as_array(point, "point", (3,))
     head = robot.aim(p, q)
     scene = Scene(robot)
     try:
@@ -467,7 +510,7 @@ def side_by_side(images: Any, marks: Any, path: str) -> str:
 
 def stabilisation_seen(
     robot: Robot,
-    point_mm: Any,
+    point: Any,
     qs: Any,
     qdots: Any,
     head0: Any,
@@ -488,16 +531,14 @@ def stabilisation_seen(
         (K, 2, 2) [px] (step, eye, x^ y^); ``frames``, the left eye's images; and
         ``stabilisation``, the model's run.
     """
-    from .gaze import stabilise
-
-    run = stabilise(robot, point_mm, qs, qdots, head0, dt, **stabilise_kw)
+    run = stabilise(robot, point, qs, qdots, head0, dt, **stabilise_kw)
     Q = np.asarray(qs, dtype=float)
     scene = Scene(robot)
     steps = list(range(0, len(Q), max(int(every), 1)))
     detected = np.full((len(steps), 2, 2), np.nan)
     frames = []
     try:
-        scene.add_sphere(point_mm, radius_mm, (1, 0, 0, 1))
+        scene.add_sphere(point, radius_mm, (1, 0, 0, 1))
         for i, k in enumerate(steps):
             scene.set_state(Q[k], run.head[k])
             for e, eye in enumerate(EYES):
