@@ -143,6 +143,25 @@ def main() -> None:
         "<= 10x its time",
         o / p <= 10,
     )
+    # what exact answers under threads cost one thread: each call finds its thread's Data
+    # (threading.local) where a robot without that guarantee would use one shared Data
+    import types
+
+    unsafe = ph.Robot("puma560")
+    unsafe._datas = types.SimpleNamespace(
+        si=unsafe.model.createData(), mm=unsafe.mm_model.createData()
+    )
+    o, p = interleaved(
+        lambda: robot.placement("flange", q), lambda: unsafe.placement("flange", q), 20000, 20000
+    )
+    row(
+        "Robot.placement: per-thread Data vs one shared (thread cost)",
+        fmt_t(o),
+        fmt_t(p),
+        f"{o / p:.2f}x its time",
+        "<= 1.1x its time",
+        o / p <= 1.1,
+    )
     o, p = interleaved(lambda: robot.placements(q), lambda: puma.fkine(q), 5000, 2000)
     row(
         "Robot.placements (all 22 frames) vs Puma560.fkine",
