@@ -239,7 +239,14 @@ def test_the_srdf_leaves_only_the_pairs_that_can_touch(bots) -> None:
 @pytest.mark.parametrize("file", sorted(description.URDF_FILES))
 def test_every_link_has_a_valid_inertial(file: str) -> None:
     root = ET.parse(REPO / "urdf" / file).getroot()
+    children = {j.find("child").get("link") for j in root.findall("joint")}
+    roots = [e for e in root.findall("link") if e.get("name") not in children]
+    assert [e.get("name") for e in roots] == ["flange" if file == "rochester_head.urdf" else "lab"]
+    # KDL (so robot_state_publisher) refuses an inertia on the root: it has none
+    assert roots[0].find("inertial") is None
     for link in root.findall("link"):
+        if link is roots[0]:
+            continue
         inertial = link.find("inertial")
         assert inertial is not None, link.get("name")
         mass = float(inertial.find("mass").get("value"))
@@ -305,10 +312,13 @@ def test_pybullet_loads_every_urdf_with_its_own_inertials(file: str) -> None:
         timeout=120,
     )
     assert res.returncode == 0, res.stderr
-    assert "No inertial data" not in res.stdout + res.stderr
+    # only the root, fixed to the world, has no inertial (PyBullet warns once, and a fixed base
+    # has mass 0 there anyway); every other link keeps its own
+    assert (res.stdout + res.stderr).count("No inertial data") == 1
     out = json.loads(res.stdout.split("RESULT", 1)[1])
     root = ET.parse(REPO / "urdf" / file).getroot()
-    total = sum(float(e.find("inertial/mass").get("value")) for e in root.findall("link"))
+    total = sum(float(e.find("inertial/mass").get("value")) for e in root.findall("link[inertial]"))
+    assert out["masses"][0] == 0.0
     assert sum(out["masses"]) == pytest.approx(total, abs=1e-9)
     model = pin.buildModelFromUrdf(str(REPO / "urdf" / file))
     data = model.createData()

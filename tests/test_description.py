@@ -188,3 +188,58 @@ def test_wheel_carries_the_description(tmp_path: Path) -> None:
     )
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "TRANS(650, 190.13, 975, 90, -90, 0)"
+
+
+# ------------------------------------------------------------------------ for ROS users
+@pytest.mark.parametrize("name", sorted(description.URDF_FILES))
+def test_the_urdf_survives_rosparam_set(name: str) -> None:
+    """``rosparam set /robot_description "$(cat X.urdf)"`` reads the text as YAML: a comment
+    holding ": " (or a colon at a line's end, or " #") broke it. The YAML string must be the
+    same XML."""
+    import xml.etree.ElementTree as ET
+
+    import yaml
+
+    text = (REPO / "urdf" / name).read_text(encoding="utf-8")
+    value = yaml.safe_load(text)
+    assert isinstance(value, str)
+
+    def canon(e: ET.Element) -> tuple:
+        return (e.tag, sorted(e.attrib.items()), (e.text or "").strip(), [canon(c) for c in e])
+
+    assert canon(ET.fromstring(value)) == canon(ET.fromstring(text))
+
+
+@pytest.mark.parametrize(
+    ("name", "robot"),
+    [
+        ("puma560.urdf", "puma560"),
+        ("puma761.urdf", "puma761"),
+        ("puma560_head.urdf", "puma560_head"),
+        ("puma761_head.urdf", "puma761_head"),
+        ("rochester_head.urdf", "rochester_head"),
+    ],
+)
+def test_each_urdf_and_srdf_names_its_own_robot(name: str, robot: str) -> None:
+    import xml.etree.ElementTree as ET
+
+    assert ET.parse(REPO / "urdf" / name).getroot().get("name") == robot
+    srdf = ET.parse(REPO / "urdf" / name.replace(".urdf", ".srdf")).getroot()
+    assert srdf.get("name") == robot  # MoveIt matches the SRDF to the URDF by this name
+
+
+@pytest.mark.parametrize("arm", ["puma560", "puma761"])
+def test_tool0_is_rep_199s_frame_on_the_flange_face(arm: str, rng: np.random.Generator) -> None:
+    """tool0: on the flange face, Z out of the flange along J6's axis (REP 199); ``flange`` is
+    TR 259's FLANGE, a different frame."""
+    robot = Robot(arm, head=False)
+    for q in random_q(robot, rng, 10):
+        T0 = robot.placement("tool0", q)
+        T5, T6 = robot.placement("link5", q), robot.placement("link6", q)
+        np.testing.assert_allclose(T0, robot.placement("t6", q), atol=1e-12)
+        # Z along J6's axis, pointing away from the wrist centre, at the flange face
+        z6 = T6[:3, 2] * robot.ik_params.sense[5]
+        np.testing.assert_allclose(abs(T0[:3, 2] @ z6), 1.0, atol=1e-12)
+        out = T0[:3, 3] - T5[:3, 3]
+        assert out @ T0[:3, 2] == pytest.approx(robot.geometry["flange"], abs=1e-9)
+        assert not np.allclose(T0[:3, :3], robot.placement("flange", q)[:3, :3])

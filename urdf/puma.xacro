@@ -4,7 +4,7 @@
      All link frames are parallel to LAB at JntAng = 0 (TR 259 §3.1, notes item 15). -->
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro">
 
-  <!-- A link's inertial from config/<arm>.yaml's dynamics.links: mass [kg], centre of mass
+  <!-- A link's inertial from config/<arm>.yaml's dynamics.links - mass [kg], centre of mass
        [mm] and the inertia about it [kg m^2] (ixx, iyy, izz, ixy, ixz, iyz), in the link frame. -->
   <xacro:macro name="puma_inertial" params="spec">
     <inertial>
@@ -17,14 +17,14 @@
     </inertial>
   </xacro:macro>
 
-  <!-- A joint's friction, joint side, from the motor's (dynamics.motors): viscous B G^2 and
+  <!-- A joint's friction, joint side, from the motor's (dynamics.motors) - viscous B G^2 and
        Coulomb |G| (|Tc+| + |Tc-|) / 2 (URDF has one Coulomb value; Robot.friction keeps both). -->
   <xacro:macro name="puma_joint_dynamics" params="motor">
     <dynamics damping="${motor['viscous_nms'] * motor['gear'] ** 2}"
               friction="${math.fabs(motor['gear']) * (math.fabs(motor['coulomb_pos_nm']) + math.fabs(motor['coulomb_neg_nm'])) / 2.0}"/>
   </xacro:macro>
 
-  <!-- A pure frame's inertial: explicitly none, so that no tool invents one (PyBullet gives a
+  <!-- A pure frame's inertial - explicitly none, so that no tool invents one (PyBullet gives a
        link without <inertial> 1 kg and a unit inertia). -->
   <xacro:macro name="zero_inertial">
     <inertial>
@@ -46,7 +46,7 @@
   </xacro:macro>
 
   <!-- The arm. `parent` is the link the base is bolted to (LAB); `config` the loaded YAML.
-       Links: base_link, link1 ... link6; link6's origin is the wrist centre. -->
+       Links - base_link, link1 ... link6; link6's origin is the wrist centre. -->
   <xacro:macro name="puma" params="parent config">
     <xacro:property name="k" value="${config['kinematics']}"/>
     <xacro:property name="jt" value="${config['joints']}"/>
@@ -64,13 +64,13 @@
     <xacro:property name="dyn" value="${config['dynamics']['links']}"/>
     <xacro:property name="mot" value="${config['dynamics']['motors']}"/>
 
-    <!-- VAL's BASE (TR 259 §3.1): identity here; puma_head.Robot(base=...) moves it. -->
+    <!-- VAL's BASE (TR 259 §3.1) - identity here; puma_head.Robot(base=...) moves it. -->
     <joint name="base" type="fixed">
       <parent link="${parent}"/>
       <child link="base_link"/>
       <origin xyz="0 0 0" rpy="0 0 0"/>
     </joint>
-    <!-- base_link: the Puma's own base frame; axes as LAB. Origin at J1 meets J2. -->
+    <!-- base_link - the Puma's own base frame; axes as LAB. Origin at J1 meets J2. -->
     <link name="base_link">
       <visual>
         <origin xyz="0 0 ${-hp / 2 - rc}" rpy="0 0 0"/>
@@ -92,7 +92,7 @@
       <xacro:puma_joint_limit spec="${jt['j1']}"/>
       <xacro:puma_joint_dynamics motor="${mot['j1']}"/>
     </joint>
-    <!-- link1: the trunk, turning about LAB Z. -->
+    <!-- link1 - the trunk, turning about LAB Z. -->
     <link name="link1">
       <visual>
         <origin xyz="0 0 ${-rc / 2 - rc / 4}" rpy="0 0 0"/>
@@ -123,7 +123,7 @@
       <xacro:puma_joint_limit spec="${jt['j2']}"/>
       <xacro:puma_joint_dynamics motor="${mot['j2']}"/>
     </joint>
-    <!-- link2: the upper arm, along +X at zero, offset d3 along the J2 axis (+Y). -->
+    <!-- link2 - the upper arm, along +X at zero, offset d3 along the J2 axis (+Y). -->
     <link name="link2">
       <visual>
         <origin xyz="0 ${d3 / 2} 0" rpy="${pi / 2} 0 0"/>
@@ -154,7 +154,7 @@
       <xacro:puma_joint_limit spec="${jt['j3']}"/>
       <xacro:puma_joint_dynamics motor="${mot['j3']}"/>
     </joint>
-    <!-- link3: the elbow. The forearm offset a3 points back toward the shoulder (-X at zero):
+    <!-- link3 - the elbow. The forearm offset a3 points back toward the shoulder (-X at zero) -
          a real Puma is chiral (notes item 15). -->
     <link name="link3">
       <visual>
@@ -186,8 +186,8 @@
       <xacro:puma_joint_limit spec="${jt['j4']}"/>
       <xacro:puma_joint_dynamics motor="${mot['j4']}"/>
     </joint>
-    <!-- link4: the outer forearm, turning about its own axis (+Z at zero). It stops 1.1 rw
-         short of the wrist centre, where link5's wrist housing begins: a forearm drawn to the
+    <!-- link4 - the outer forearm, turning about its own axis (+Z at zero). It stops 1.1 rw
+         short of the wrist centre, where link5's wrist housing begins - a forearm drawn to the
          wrist centre would strike the flange whenever J5 bent past ~60 deg, which a Puma's
          forked wrist does not. -->
     <link name="link4">
@@ -211,7 +211,7 @@
       <xacro:puma_joint_limit spec="${jt['j5']}"/>
       <xacro:puma_joint_dynamics motor="${mot['j5']}"/>
     </joint>
-    <!-- link5: the wrist, bending about +Y at zero; its origin is the wrist centre. -->
+    <!-- link5 - the wrist, bending about +Y at zero; its origin is the wrist centre. -->
     <link name="link5">
       <visual>
         <origin xyz="0 0 0" rpy="${pi / 2} 0 0"/>
@@ -233,14 +233,14 @@
       <xacro:puma_joint_limit spec="${jt['j6']}"/>
       <xacro:puma_joint_dynamics motor="${mot['j6']}"/>
     </joint>
-    <!-- link6: the flange plate, turning about the approach axis (+Z at zero). -->
+    <!-- link6 - the flange plate, turning about the approach axis (+Z at zero). -->
     <link name="link6">
       <visual>
         <origin xyz="0 0 ${k['flange_mm'] / 2000.0}" rpy="0 0 0"/>
         <geometry><cylinder radius="${0.6 * rw}" length="${k['flange_mm'] / 1000.0}"/></geometry>
         <material name="puma_grey"/>
       </visual>
-      <!-- collision: the plate beyond z = 0.8 rw. Nearer the wrist centre the plate is inside
+      <!-- collision - the plate beyond z = 0.8 rw. Nearer the wrist centre the plate is inside
            link5's wrist cylinder (x^2 + z^2 <= (0.6 rw)^2 + (0.8 rw)^2 = rw^2), which covers it;
            starting at 0 its end face would touch link4's, rigidly, in every configuration. -->
       <collision>

@@ -7,27 +7,22 @@
      xacro puma_head.urdf.xacro arm:=puma560   (or arm:=puma761, the Rochester lab's arm)
      xacro puma_head.urdf.xacro arm:=puma560 head:=false   (the bare arm, up to flange)
      SI units (m, rad), REP 103. Frames are named as in TR 259 §3 and §5. -->
-<robot name="puma_head">
-  <!-- MuJoCo's URDF import: keep every fixed link as a body, keep visuals (STYLE.md habit 6). -->
+<robot name="puma560">
+  <!-- MuJoCo's URDF import - keep every fixed link as a body, keep visuals (STYLE.md habit 6). -->
   <mujoco>
     <compiler discardvisual="false" fusestatic="false" strippath="true"/>
   </mujoco>
-  <!-- lab: TR 259 §3.1. Origin where J1 meets J2. Seen from the observation window, X points
-       right along the window, Y away toward the far wall, Z up. -->
-  <link name="lab">
-    <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0"/>
-      <mass value="0"/>
-      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
-    </inertial>
-  </link>
-  <!-- VAL's BASE (TR 259 §3.1): identity here; puma_head.Robot(base=...) moves it. -->
+  <!-- lab - TR 259 §3.1. Origin where J1 meets J2. Seen from the observation window, X points
+       right along the window, Y away toward the far wall, Z up. The root, so no inertial (KDL,
+       and so robot_state_publisher, refuses to give a root link an inertia). -->
+  <link name="lab"/>
+  <!-- VAL's BASE (TR 259 §3.1) - identity here; puma_head.Robot(base=...) moves it. -->
   <joint name="base" type="fixed">
     <parent link="lab"/>
     <child link="base_link"/>
     <origin rpy="0 0 0" xyz="0 0 0"/>
   </joint>
-  <!-- base_link: the Puma's own base frame; axes as LAB. Origin at J1 meets J2. -->
+  <!-- base_link - the Puma's own base frame; axes as LAB. Origin at J1 meets J2. -->
   <link name="base_link">
     <visual>
       <origin rpy="0 0 0" xyz="0 0 -0.405"/>
@@ -58,7 +53,7 @@
     <limit effort="97.6" lower="-2.792526803190927" upper="2.792526803190927" velocity="3.490658503988659"/>
     <dynamics damping="5.8018217679508" friction="25.983606500000004"/>
   </joint>
-  <!-- link1: the trunk, turning about LAB Z. -->
+  <!-- link1 - the trunk, turning about LAB Z. -->
   <link name="link1">
     <visual>
       <origin rpy="0 0 0" xyz="0 0 -0.06"/>
@@ -102,7 +97,7 @@
     <limit effort="186.4" lower="-3.9269908169872414" upper="0.7853981633974483" velocity="3.490658503988659"/>
     <dynamics damping="9.496868641825001" friction="10.6197775"/>
   </joint>
-  <!-- link2: the upper arm, along +X at zero, offset d3 along the J2 axis (+Y). -->
+  <!-- link2 - the upper arm, along +X at zero, offset d3 along the J2 axis (+Y). -->
   <link name="link2">
     <visual>
       <origin rpy="1.5707963267948966 0 0" xyz="0 0.074545 0"/>
@@ -144,7 +139,7 @@
     <limit effort="89.4" lower="-0.7853981633974483" upper="3.9269908169872414" velocity="3.490658503988659"/>
     <dynamics damping="3.9804259903721997" friction="6.36419655"/>
   </joint>
-  <!-- link3: the elbow. The forearm offset a3 points back toward the shoulder (-X at zero):
+  <!-- link3 - the elbow. The forearm offset a3 points back toward the shoulder (-X at zero) -
          a real Puma is chiral (notes item 15). -->
   <link name="link3">
     <visual>
@@ -187,8 +182,8 @@
     <limit effort="24.2" lower="-1.9198621771937625" upper="2.9670597283903604" velocity="5.235987755982989"/>
     <dynamics damping="0.41164522969715195" friction="1.06831142"/>
   </joint>
-  <!-- link4: the outer forearm, turning about its own axis (+Z at zero). It stops 1.1 rw
-         short of the wrist centre, where link5's wrist housing begins: a forearm drawn to the
+  <!-- link4 - the outer forearm, turning about its own axis (+Z at zero). It stops 1.1 rw
+         short of the wrist centre, where link5's wrist housing begins - a forearm drawn to the
          wrist centre would strike the flange whenever J5 bent past ~60 deg, which a Puma's
          forked wrist does not. -->
   <link name="link4">
@@ -219,7 +214,7 @@
     <limit effort="20.1" lower="-1.7453292519943295" upper="1.7453292519943295" velocity="5.235987755982989"/>
     <dynamics damping="0.42728302093540005" friction="0.85444524"/>
   </joint>
-  <!-- link5: the wrist, bending about +Y at zero; its origin is the wrist centre. -->
+  <!-- link5 - the wrist, bending about +Y at zero; its origin is the wrist centre. -->
   <link name="link5">
     <visual>
       <origin rpy="1.5707963267948966 0 0" xyz="0 0 0"/>
@@ -248,7 +243,7 @@
     <limit effort="21.3" lower="-4.642575810304916" upper="4.642575810304916" velocity="5.235987755982989"/>
     <dynamics damping="0.2158232532732" friction="0.55443978"/>
   </joint>
-  <!-- link6: the flange plate, turning about the approach axis (+Z at zero). -->
+  <!-- link6 - the flange plate, turning about the approach axis (+Z at zero). -->
   <link name="link6">
     <visual>
       <origin rpy="0 0 0" xyz="0 0 0.028125"/>
@@ -257,7 +252,7 @@
       </geometry>
       <material name="puma_grey"/>
     </visual>
-    <!-- collision: the plate beyond z = 0.8 rw. Nearer the wrist centre the plate is inside
+    <!-- collision - the plate beyond z = 0.8 rw. Nearer the wrist centre the plate is inside
            link5's wrist cylinder (x^2 + z^2 <= (0.6 rw)^2 + (0.8 rw)^2 = rw^2), which covers it;
            starting at 0 its end face would touch link4's, rigidly, in every configuration. -->
     <collision>
@@ -272,9 +267,9 @@
       <inertia ixx="0.00015" ixy="0.0" ixz="0.0" iyy="0.00015" iyz="0.0" izz="4e-05"/>
     </inertial>
   </link>
-  <!-- t6: TR 259 §3.2, the end of the last link. At JntAng = 0 its axes are LAB's: Z (the
+  <!-- t6 - TR 259 §3.2, the end of the last link. At JntAng = 0 its axes are LAB's - Z (the
        approach) up, the flange facing up. (The report's §3.2 sentence giving X down, Y along
-       LAB X and Z along LAB -Y describes VAL's O=A=T=0 orientation, not T6: an erratum.) -->
+       LAB X and Z along LAB -Y describes VAL's O=A=T=0 orientation, not T6 - an erratum.) -->
   <joint name="t6_joint" type="fixed">
     <parent link="link6"/>
     <child link="t6"/>
@@ -287,7 +282,22 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- nulltool: VAL's default TOOL, the relative Loc (0,0,0,90,-90,0), which is the identity.
+  <!-- tool0 - REP 199's tool frame, on the flange face with Z out of the flange along J6's
+       axis; here that is T6 itself. (Our `flange` is TR 259's FLANGE, T6 . Rot_x(-90), not
+       REP 199's flange frame, whose X points out of the flange.) -->
+  <joint name="tool0_joint" type="fixed">
+    <parent link="t6"/>
+    <child link="tool0"/>
+    <origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+  <link name="tool0">
+    <inertial>
+      <origin rpy="0 0 0" xyz="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
+  <!-- nulltool - VAL's default TOOL, the relative Loc (0,0,0,90,-90,0), which is the identity.
        At JntAng = 0 its axes are LAB's. -->
   <joint name="nulltool_joint" type="fixed">
     <parent link="t6"/>
@@ -301,7 +311,7 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- tool: TR 259 §3.2's TOOL, T6 . the TOOL transform. NULLTOOL here; puma_head.Robot(tool=...)
+  <!-- tool - TR 259 §3.2's TOOL, T6 . the TOOL transform. NULLTOOL here; puma_head.Robot(tool=...)
        and Robot.set_tool move it (VAL's TOOL command). -->
   <joint name="tool_joint" type="fixed">
     <parent link="t6"/>
@@ -315,8 +325,8 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- flange: TR 259 §3.3, T6 . Rot_x(-90) (the TOOL Loc (0,0,0,-180,0,-90), A8 of §5).
-       At JntAng = 0: X along LAB X (right), Y along LAB -Z (down), Z along LAB +Y (the head's
+  <!-- flange - TR 259 §3.3, T6 . Rot_x(-90) (the TOOL Loc (0,0,0,-180,0,-90), A8 of §5).
+       At JntAng = 0 - X along LAB X (right), Y along LAB -Z (down), Z along LAB +Y (the head's
        view, away from the window). -->
   <joint name="flange_joint" type="fixed">
     <parent link="t6"/>

@@ -4,19 +4,14 @@
 <!-- |    EDITING THIS FILE BY HAND IS NOT RECOMMENDED                                 | -->
 <!-- =================================================================================== -->
 <!-- The Rochester two-camera head alone, rooted at `flange`, for mounting on another arm.
-     flange: X right, Y down, Z along the head's view (TR 259 §3.3). SI units. -->
+     flange - X right, Y down, Z along the head's view (TR 259 §3.3). SI units. -->
 <robot name="rochester_head">
   <mujoco>
     <compiler discardvisual="false" fusestatic="false" strippath="true"/>
   </mujoco>
-  <link name="flange">
-    <inertial>
-      <origin rpy="0 0 0" xyz="0 0 0"/>
-      <mass value="0"/>
-      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
-    </inertial>
-  </link>
-  <!-- the mount: the head's FLANGE frame in `parent` -->
+  <!-- the root, so no inertial (KDL refuses to give a root link an inertia) -->
+  <link name="flange"/>
+  <!-- the mount - the head's FLANGE frame in `parent` -->
   <joint name="head_mount" type="fixed">
     <parent link="flange"/>
     <child link="head_base"/>
@@ -29,13 +24,13 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- A9: Tr(0,NECK_OFFSET,0). -->
+  <!-- A9 - Tr(0,NECK_OFFSET,0). -->
   <joint name="neck_joint" type="fixed">
     <parent link="head_base"/>
     <child link="neck"/>
     <origin rpy="0 0 0" xyz="0 -0.1492 0"/>
   </joint>
-  <!-- neck: on the pitch (altitude) axis, which is its X; axes as FLANGE. Its bar runs from
+  <!-- neck - on the pitch (altitude) axis, which is its X; axes as FLANGE. Its bar runs from
          the head base up to the pitch axis, behind the platform. -->
   <link name="neck">
     <visual>
@@ -59,7 +54,7 @@
       <inertia ixx="0.000619016" ixy="0" ixz="0" iyy="0.00012500000000000003" iyz="0" izz="0.000619016"/>
     </inertial>
   </link>
-  <!-- A10: Tr(LEFT_OFFSET,0,0) and Tr(RIGHT_OFFSET,0,0). CamAxis L and R: the last head
+  <!-- A10 - Tr(LEFT_OFFSET,0,0) and Tr(RIGHT_OFFSET,0,0). CamAxis L and R - the last head
          points rigid to FLANGE; axes as FLANGE. -->
   <joint name="cam_axis_left_joint" type="fixed">
     <parent link="neck"/>
@@ -85,7 +80,7 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- A11: Rot_x(phi), one altitude for both cameras. Positive altitude turns the optic axes
+  <!-- A11 - Rot_x(phi), one altitude for both cameras. Positive altitude turns the optic axes
          toward -Y (up). -->
   <joint name="altitude" type="revolute">
     <parent link="neck"/>
@@ -94,7 +89,7 @@
     <axis xyz="1 0 0"/>
     <limit effort="5.0" lower="-1.0471975511965976" upper="1.0471975511965976" velocity="5.235987755982989"/>
   </joint>
-  <!-- head_platform: the pitching platform, origin on the pitch axis; axes as FLANGE at
+  <!-- head_platform - the pitching platform, origin on the pitch axis; axes as FLANGE at
          altitude 0. -->
   <link name="head_platform">
     <visual>
@@ -146,7 +141,7 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- A13: Rot_y(theta). Positive azimuth turns the optic axis toward +X (right). -->
+  <!-- A13 - Rot_y(theta). Positive azimuth turns the optic axis toward +X (right). -->
   <joint name="azimuth_left" type="revolute">
     <parent link="yaw_axis_left"/>
     <child link="eye_left"/>
@@ -154,7 +149,7 @@
     <axis xyz="0 1 0"/>
     <limit effort="2.0" lower="-1.0471975511965976" upper="1.0471975511965976" velocity="6.981317007977318"/>
   </joint>
-  <!-- eye_<side>: the turning camera body, origin on the yaw axis. -->
+  <!-- eye_<side> - the turning camera body, origin on the yaw axis. -->
   <link name="eye_left">
     <visual>
       <origin rpy="0 0 0" xyz="0 0 -0.0401"/>
@@ -174,7 +169,7 @@
         <color rgba="0.15 0.35 0.75 1"/>
       </material>
     </visual>
-    <!-- collision: the body and the lens, as drawn -->
+    <!-- collision - the body and the lens, as drawn -->
     <collision>
       <origin rpy="0 0 0" xyz="0 0 -0.0401"/>
       <geometry>
@@ -193,7 +188,7 @@
       <inertia ixx="0.0003975" ixy="0" ixz="0" iyy="0.0003975" iyz="0" izz="0.00018750000000000006"/>
     </inertial>
   </link>
-  <!-- A14: Tr(0,0,AZ_OFFSET). -->
+  <!-- A14 - Tr(0,0,AZ_OFFSET). -->
   <joint name="nodal_left" type="fixed">
     <parent link="eye_left"/>
     <child link="cam_left"/>
@@ -206,7 +201,7 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- cam_<side>_optical_frame: the REP 103 name for the same pose (Z forward, X right,
+  <!-- cam_<side>_optical_frame - the REP 103 name for the same pose (Z forward, X right,
          Y down), for ROS camera drivers and image_geometry. -->
   <joint name="cam_left_optical_joint" type="fixed">
     <parent link="cam_left"/>
@@ -220,7 +215,7 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- cam_<side>_link: REP 103's body frame at the same point, X forward (the optic axis),
+  <!-- cam_<side>_link - REP 103's body frame at the same point, X forward (the optic axis),
          Y left, Z up. -->
   <joint name="cam_left_link_joint" type="fixed">
     <parent link="cam_left"/>
@@ -247,7 +242,7 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- A13: Rot_y(theta). Positive azimuth turns the optic axis toward +X (right). -->
+  <!-- A13 - Rot_y(theta). Positive azimuth turns the optic axis toward +X (right). -->
   <joint name="azimuth_right" type="revolute">
     <parent link="yaw_axis_right"/>
     <child link="eye_right"/>
@@ -255,7 +250,7 @@
     <axis xyz="0 1 0"/>
     <limit effort="2.0" lower="-1.0471975511965976" upper="1.0471975511965976" velocity="6.981317007977318"/>
   </joint>
-  <!-- eye_<side>: the turning camera body, origin on the yaw axis. -->
+  <!-- eye_<side> - the turning camera body, origin on the yaw axis. -->
   <link name="eye_right">
     <visual>
       <origin rpy="0 0 0" xyz="0 0 -0.0401"/>
@@ -275,7 +270,7 @@
         <color rgba="0.15 0.35 0.75 1"/>
       </material>
     </visual>
-    <!-- collision: the body and the lens, as drawn -->
+    <!-- collision - the body and the lens, as drawn -->
     <collision>
       <origin rpy="0 0 0" xyz="0 0 -0.0401"/>
       <geometry>
@@ -294,7 +289,7 @@
       <inertia ixx="0.0003975" ixy="0" ixz="0" iyy="0.0003975" iyz="0" izz="0.00018750000000000006"/>
     </inertial>
   </link>
-  <!-- A14: Tr(0,0,AZ_OFFSET). -->
+  <!-- A14 - Tr(0,0,AZ_OFFSET). -->
   <joint name="nodal_right" type="fixed">
     <parent link="eye_right"/>
     <child link="cam_right"/>
@@ -307,7 +302,7 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- cam_<side>_optical_frame: the REP 103 name for the same pose (Z forward, X right,
+  <!-- cam_<side>_optical_frame - the REP 103 name for the same pose (Z forward, X right,
          Y down), for ROS camera drivers and image_geometry. -->
   <joint name="cam_right_optical_joint" type="fixed">
     <parent link="cam_right"/>
@@ -321,7 +316,7 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
   </link>
-  <!-- cam_<side>_link: REP 103's body frame at the same point, X forward (the optic axis),
+  <!-- cam_<side>_link - REP 103's body frame at the same point, X forward (the optic axis),
          Y left, Z up. -->
   <joint name="cam_right_link_joint" type="fixed">
     <parent link="cam_right"/>

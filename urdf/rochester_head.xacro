@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The Rochester two-camera head (TR 259 §5, §6, §13), a macro anyone can mount:
+<!-- The Rochester two-camera head (TR 259 §5, §6, §13), a macro anyone can mount -
 
        <xacro:include filename="PATH/TO/rochester_head.xacro"/>
        <xacro:rochester_head parent="tool0" prefix="">
@@ -7,8 +7,8 @@
        </xacro:rochester_head>
 
      `parent` is any link; the `origin` places the head's FLANGE frame in it. The head expects
-     FLANGE's axes (TR 259 §3.3): X right, Y down, Z along the head's view. On a REP-style
-     `tool0` (T6-like: Z out of the flange, as the Puma's t6) that is rpy="-pi/2 0 0"; on a
+     FLANGE's axes (TR 259 §3.3) - X right, Y down, Z along the head's view. On a REP-style
+     `tool0` (T6-like - Z out of the flange, as the Puma's t6) that is rpy="-pi/2 0 0"; on a
      ROS-Industrial `flange` (X out of the flange, Z up) it is rpy="-pi/2 0 -pi/2" (so that
      the view, Z, is the flange's X). `prefix` goes in front of every link and joint name, so
      that two heads can share one robot. `config` defaults to this package's
@@ -24,7 +24,7 @@
      (notes item 7). CamAxis (A8..A10) is rigid to FLANGE, so cam_axis_* hang off the neck. -->
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro">
 
-  <!-- Evaluated once, when this file is included: xacro.load_yaml resolves a relative path
+  <!-- Evaluated once, when this file is included - xacro.load_yaml resolves a relative path
        against the file being processed, this one, wherever the including file is. -->
   <xacro:property name="rochester_head_default_config" lazy_eval="false"
                   value="${xacro.load_yaml('config/rochester_head.yaml')}"/>
@@ -39,7 +39,7 @@
     </inertial>
   </xacro:macro>
 
-  <!-- A pure frame: explicitly massless, so that no tool invents an inertia for it. -->
+  <!-- A pure frame - explicitly massless, so that no tool invents an inertia for it. -->
   <xacro:macro name="rochester_head_frame" params="name">
     <link name="${name}">
       <inertial>
@@ -55,7 +55,7 @@
            velocity="${radians(spec['velocity_deg_s'])}" effort="${spec['effort']}"/>
   </xacro:macro>
 
-  <!-- One eye: its yaw axis on the platform, the azimuth joint, CamPos and its ROS frames. -->
+  <!-- One eye - its yaw axis on the platform, the azimuth joint, CamPos and its ROS frames. -->
   <xacro:macro name="rochester_eye" params="side eye_x config prefix">
     <xacro:property name="h" value="${config['head']}"/>
     <xacro:property name="ph" value="${config['physical']}"/>
@@ -71,10 +71,10 @@
       <child link="${prefix}yaw_axis_${side}"/>
       <origin xyz="${eye_x / 1000.0} ${h['alt_offset_mm'] / 1000.0} 0" rpy="0 0 0"/>
     </joint>
-    <!-- yaw_axis_<side>: on the camera's yaw (azimuth) axis, which is its Y; axes as the
+    <!-- yaw_axis_<side> - on the camera's yaw (azimuth) axis, which is its Y; axes as the
          platform's. -->
     <xacro:rochester_head_frame name="${prefix}yaw_axis_${side}"/>
-    <!-- A13: Rot_y(theta). Positive azimuth turns the optic axis toward +X (right). -->
+    <!-- A13 - Rot_y(theta). Positive azimuth turns the optic axis toward +X (right). -->
     <joint name="${prefix}azimuth_${side}" type="revolute">
       <parent link="${prefix}yaw_axis_${side}"/>
       <child link="${prefix}eye_${side}"/>
@@ -82,7 +82,7 @@
       <axis xyz="0 1 0"/>
       <xacro:rochester_head_limit spec="${config['joints']['azimuth_' + side]}"/>
     </joint>
-    <!-- eye_<side>: the turning camera body, origin on the yaw axis. -->
+    <!-- eye_<side> - the turning camera body, origin on the yaw axis. -->
     <link name="${prefix}eye_${side}">
       <visual>
         <origin xyz="0 0 ${az - lens_l - body[2] / 2}" rpy="0 0 0"/>
@@ -94,7 +94,7 @@
         <geometry><cylinder radius="${lens_r}" length="${lens_l}"/></geometry>
         <material name="lens_blue"><color rgba="0.15 0.35 0.75 1"/></material>
       </visual>
-      <!-- collision: the body and the lens, as drawn -->
+      <!-- collision - the body and the lens, as drawn -->
       <collision>
         <origin xyz="0 0 ${az - lens_l - body[2] / 2}" rpy="0 0 0"/>
         <geometry><box size="${body[0]} ${body[1]} ${body[2]}"/></geometry>
@@ -105,16 +105,16 @@
       </collision>
       <xacro:rochester_head_inertial mass="${ph['camera_mass_kg']}" size="${body}"/>
     </link>
-    <!-- A14: Tr(0,0,AZ_OFFSET). -->
+    <!-- A14 - Tr(0,0,AZ_OFFSET). -->
     <joint name="${prefix}nodal_${side}" type="fixed">
       <parent link="${prefix}eye_${side}"/>
       <child link="${prefix}cam_${side}"/>
       <origin xyz="0 0 ${az}" rpy="0 0 0"/>
     </joint>
-    <!-- cam_<side>: CamPos. Origin at the lens's front principal point; Z along the optic
+    <!-- cam_<side> - CamPos. Origin at the lens's front principal point; Z along the optic
          axis, X right, Y down (TR 259 §4). The same axes as a ROS optical frame. -->
     <xacro:rochester_head_frame name="${prefix}cam_${side}"/>
-    <!-- cam_<side>_optical_frame: the REP 103 name for the same pose (Z forward, X right,
+    <!-- cam_<side>_optical_frame - the REP 103 name for the same pose (Z forward, X right,
          Y down), for ROS camera drivers and image_geometry. -->
     <joint name="${prefix}cam_${side}_optical_joint" type="fixed">
       <parent link="${prefix}cam_${side}"/>
@@ -122,7 +122,7 @@
       <origin xyz="0 0 0" rpy="0 0 0"/>
     </joint>
     <xacro:rochester_head_frame name="${prefix}cam_${side}_optical_frame"/>
-    <!-- cam_<side>_link: REP 103's body frame at the same point, X forward (the optic axis),
+    <!-- cam_<side>_link - REP 103's body frame at the same point, X forward (the optic axis),
          Y left, Z up. -->
     <joint name="${prefix}cam_${side}_link_joint" type="fixed">
       <parent link="${prefix}cam_${side}"/>
@@ -132,8 +132,8 @@
     <xacro:rochester_head_frame name="${prefix}cam_${side}_link"/>
   </xacro:macro>
 
-  <!-- The head. `parent`: any link; the origin block places FLANGE in it; `prefix`: in front of
-       every name; `config`: the loaded YAML (default the package's own). -->
+  <!-- The head. `parent` - any link; the origin block places FLANGE in it; `prefix` - in front of
+       every name; `config` - the loaded YAML (default the package's own). -->
   <xacro:macro name="rochester_head"
                params="parent *origin prefix:='' config:=${rochester_head_default_config}">
     <xacro:property name="h" value="${config['head']}"/>
@@ -142,21 +142,21 @@
     <xacro:property name="rx" value="${h['right_offset_mm'] / 1000.0}"/>
     <xacro:property name="ny" value="${h['neck_offset_mm'] / 1000.0}"/>
     <xacro:property name="ay" value="${h['alt_offset_mm'] / 1000.0}"/>
-    <!-- the mount: the head's FLANGE frame in `parent` -->
+    <!-- the mount - the head's FLANGE frame in `parent` -->
     <joint name="${prefix}head_mount" type="fixed">
       <parent link="${parent}"/>
       <child link="${prefix}head_base"/>
       <xacro:insert_block name="origin"/>
     </joint>
-    <!-- head_base: FLANGE's axes, where the head is bolted on. -->
+    <!-- head_base - FLANGE's axes, where the head is bolted on. -->
     <xacro:rochester_head_frame name="${prefix}head_base"/>
-    <!-- A9: Tr(0,NECK_OFFSET,0). -->
+    <!-- A9 - Tr(0,NECK_OFFSET,0). -->
     <joint name="${prefix}neck_joint" type="fixed">
       <parent link="${prefix}head_base"/>
       <child link="${prefix}neck"/>
       <origin xyz="0 ${ny} 0" rpy="0 0 0"/>
     </joint>
-    <!-- neck: on the pitch (altitude) axis, which is its X; axes as FLANGE. Its bar runs from
+    <!-- neck - on the pitch (altitude) axis, which is its X; axes as FLANGE. Its bar runs from
          the head base up to the pitch axis, behind the platform. -->
     <link name="${prefix}neck">
       <visual>
@@ -170,7 +170,7 @@
       </collision>
       <xacro:rochester_head_inertial mass="${ph['neck_mass_kg']}" size="${[0.05, -ny, 0.05]}"/>
     </link>
-    <!-- A10: Tr(LEFT_OFFSET,0,0) and Tr(RIGHT_OFFSET,0,0). CamAxis L and R: the last head
+    <!-- A10 - Tr(LEFT_OFFSET,0,0) and Tr(RIGHT_OFFSET,0,0). CamAxis L and R - the last head
          points rigid to FLANGE; axes as FLANGE. -->
     <joint name="${prefix}cam_axis_left_joint" type="fixed">
       <parent link="${prefix}neck"/>
@@ -184,7 +184,7 @@
       <origin xyz="${rx} 0 0" rpy="0 0 0"/>
     </joint>
     <xacro:rochester_head_frame name="${prefix}cam_axis_right"/>
-    <!-- A11: Rot_x(phi), one altitude for both cameras. Positive altitude turns the optic axes
+    <!-- A11 - Rot_x(phi), one altitude for both cameras. Positive altitude turns the optic axes
          toward -Y (up). -->
     <joint name="${prefix}altitude" type="revolute">
       <parent link="${prefix}neck"/>
@@ -193,7 +193,7 @@
       <axis xyz="1 0 0"/>
       <xacro:rochester_head_limit spec="${config['joints']['altitude']}"/>
     </joint>
-    <!-- head_platform: the pitching platform, origin on the pitch axis; axes as FLANGE at
+    <!-- head_platform - the pitching platform, origin on the pitch axis; axes as FLANGE at
          altitude 0. -->
     <link name="${prefix}head_platform">
       <visual>

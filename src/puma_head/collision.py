@@ -113,7 +113,7 @@ def srdf_string(
             reason[key] = "Never"
         elif hits[key] == samples:
             reason[key] = "Always"
-    name = "puma_head" if arm is not None else "rochester_head"
+    name = model_name(arm, head)
     lines = [
         '<?xml version="1.0" ?>',
         f"<!-- The SRDF of urdf/{model_name(arm, head)}.urdf, written by puma_head.collision."
