@@ -7,6 +7,8 @@ import os
 # MuJoCo picks its OpenGL backend when it is first imported: offscreen EGL (Mesa, no GPU)
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+import shutil
+
 import numpy as np
 import pytest
 from hypothesis import settings
@@ -14,6 +16,35 @@ from hypothesis import settings
 from puma_head import Robot
 
 ARMS = ("puma560", "puma761")
+
+
+def need(found: bool, what: str, install: str) -> None:
+    """A test that needs a tool: skip with the reason where it is missing, fail in CI (``CI``
+    set), whose .ci/run installs it."""
+    if found:
+        return
+    if os.environ.get("CI"):
+        pytest.fail(f"CI must have {what}: {install} (.ci/run installs it)")
+    pytest.skip(f"{what} is not installed ({install})")
+
+
+def chromium() -> str:
+    """The headless Chromium on PATH, or skip (fail in CI)."""
+    path = next(
+        (p for n in ("chromium", "chromium-browser", "google-chrome") if (p := shutil.which(n))),
+        None,
+    )
+    need(path is not None, "headless Chromium", "apt-get install chromium")
+    return str(path)
+
+
+#: Debian's ROS 1 runtime and ROS 2 build tools, as .ci/run installs them
+ROS_DEBS = (
+    "ros-core ros-robot-state-publisher python3-rospy python3-tf2-ros python3-pykdl colcon "
+    "ament-cmake ament-cmake-pytest python3-ament-index liburdfdom-tools"
+)
+#: Debian's own Python, which has rospy and PyKDL (the project's venv does not)
+SYSTEM_PYTHON = "/usr/bin/python3"
 
 
 @pytest.fixture(scope="session", params=ARMS)

@@ -21,6 +21,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from .conftest import chromium
+
 ROOT = Path(__file__).resolve().parents[1]
 QUICKSTARTS = sorted((ROOT / "docs" / "quickstart").glob("*.md"))
 BLOCK = re.compile(r"```(python|sh)\n(.*?)```", flags=re.S)
@@ -290,6 +292,7 @@ def test_the_gallery_shows_each_figure_with_its_command() -> None:
 @pytest.mark.browser
 def test_make_gallery_regenerates_every_figure(tmp_path: Path) -> None:
     """``make gallery`` (docs/gallery.py) writes every image the page shows, none blank."""
+    chromium()  # its screenshots need the browser: skip, or fail in CI, without one
     res = subprocess.run(
         [sys.executable, str(ROOT / "docs" / "gallery.py"), "--out", str(tmp_path)],
         cwd=ROOT,

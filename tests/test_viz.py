@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import shutil
 from pathlib import Path
 
@@ -11,17 +10,9 @@ import pytest
 
 from puma_head import Robot
 
+from .conftest import chromium
+
 pytest.importorskip("meshcat")
-
-
-def chromium() -> str:
-    for name in ("chromium", "chromium-browser", "google-chrome"):
-        path = shutil.which(name)
-        if path:
-            return path
-    if os.environ.get("CI"):
-        pytest.fail("CI must have headless Chromium (.ci/run installs Debian's chromium)")
-    pytest.skip("headless Chromium is not installed (apt-get install chromium)")
 
 
 def screenshot(html: Path, png: Path) -> np.ndarray:
