@@ -41,7 +41,7 @@ def chromium() -> str:
 #: Debian's ROS 1 runtime and ROS 2 build tools, as .ci/run installs them
 ROS_DEBS = (
     "ros-core ros-robot-state-publisher python3-rospy python3-tf2-ros python3-pykdl colcon "
-    "ament-cmake ament-cmake-pytest python3-ament-index liburdfdom-tools"
+    "ament-cmake ament-cmake-pytest python3-ament-index liburdfdom-tools python3-sensor-msgs"
 )
 #: Debian's own Python, which has rospy and PyKDL (the project's venv does not)
 SYSTEM_PYTHON = "/usr/bin/python3"

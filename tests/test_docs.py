@@ -33,8 +33,16 @@ UNITS = re.compile(
 )
 
 
+#: a block after this comment is one script, run whole by tests/test_ros.py
+WHOLE = "<!-- ros1: run whole by tests/test_ros.py, not line by line -->\n"
+
+
 def code_blocks(page: Path) -> list[tuple[str, str]]:
-    return BLOCK.findall(page.read_text(encoding="utf-8"))
+    text = page.read_text(encoding="utf-8")
+    if WHOLE in text:  # drop that block: it is not run line by line
+        head, tail = text.split(WHOLE, 1)
+        text = head + tail.split("```", 2)[2]
+    return BLOCK.findall(text)
 
 
 def run_python(code: str, namespace: dict, where: str) -> None:
@@ -68,7 +76,7 @@ def test_every_quick_start_runs_as_written(
     page: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     blocks = code_blocks(page)
-    assert blocks, f"{page.name} has no code"
+    assert blocks or WHOLE in page.read_text(encoding="utf-8"), f"{page.name} has no code"
     monkeypatch.chdir(tmp_path)
     namespace: dict = {"__name__": "__quickstart__"}
     for k, (lang, code) in enumerate(blocks):
@@ -84,6 +92,7 @@ def test_there_is_a_quick_start_for_each_user() -> None:
         "pinocchio",
         "mujoco",
         "pybullet",
+        "ros1",
         "ros2",
         "vision",
         "val",
