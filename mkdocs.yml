@@ -57,6 +57,7 @@ markdown_extensions:
 
 nav:
   - Home: index.md
+  - Install: install.md
   - Quick starts:
       - Pinocchio and pink: quickstart/pinocchio.md
       - MuJoCo: quickstart/mujoco.md

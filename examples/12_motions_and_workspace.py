@@ -59,10 +59,13 @@ def main() -> None:
         t0 += traj.duration
     axes[0].legend(loc="upper center", bbox_to_anchor=(0.5, 0.88), ncol=6, fontsize=8)
     axes[0].set_ylim(0, 1.15)
-    axes[0].set_ylabel("|qd| / velocity limit")
-    axes[1].set_ylabel("|qdd| / acceleration limit")
+    # the limits a path keeps at SPEED p: velocity x p, acceleration x p^2 (motion.limits)
+    axes[0].set_ylabel(f"|qd| / (limit x {rig.speed:g} %)")
+    axes[1].set_ylabel(f"|qdd| / (limit x {rig.speed / 100:g}²)")
     axes[1].set_xlabel("time [s]")
-    axes[0].set_title("APPRO, MOVES, DEPARTS, MOVE at SPEED 50: every joint, within its limits")
+    axes[0].set_title(
+        "APPRO, MOVES, DEPARTS, MOVE at SPEED 50: every joint within its limits, scaled by SPEED"
+    )
     for ax in axes:
         ax.axhline(1.0, color="k", lw=0.8, ls="--")
         ax.grid(alpha=0.3)

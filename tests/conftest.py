@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import os
+import signal
+from collections.abc import Iterator
+from pathlib import Path
 
 # MuJoCo picks its OpenGL backend when it is first imported: offscreen EGL (Mesa, no GPU)
 os.environ.setdefault("MUJOCO_GL", "egl")
@@ -120,3 +123,28 @@ settings.load_profile(PROFILE)
 def examples(n: int) -> int:
     """A property test's example count, scaled by the Hypothesis profile."""
     return n * _SCALE[PROFILE]
+
+
+def _meshcat_servers() -> set[int]:
+    """The pids of running meshcat servers (from /proc)."""
+    found = set()
+    for d in Path("/proc").glob("[0-9]*"):
+        try:
+            cmd = (d / "cmdline").read_bytes()
+            state = (d / "stat").read_text().split(")")[-1].split()[0]
+        except OSError:
+            continue
+        if b"meshcat.servers.zmqserver" in cmd and state != "Z":
+            found.add(int(d.name))
+    return found
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _leaves_no_meshcat_server() -> Iterator[None]:
+    """The suite leaves no meshcat server running (each viewer it starts, it stops)."""
+    before = _meshcat_servers()
+    yield
+    left = _meshcat_servers() - before
+    for pid in left:
+        os.kill(pid, signal.SIGKILL)
+    assert not left, f"the tests left {len(left)} meshcat server(s) running"

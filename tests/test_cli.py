@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import json
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -314,6 +316,43 @@ def test_view_writes_a_static_page(tmp_path: Path) -> None:
     assert "wrote" in out and page.stat().st_size > 100_000
 
 
+def children(pid: int) -> list[int]:
+    """The pids of a process's children (from /proc)."""
+    out = subprocess.run(["pgrep", "-P", str(pid)], capture_output=True, text=True).stdout
+    return [int(p) for p in out.split()]
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().split(")")[-1].split()[0]
+    except FileNotFoundError:
+        return False
+    return state != "Z"  # a zombie has ended
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
+def test_no_child_outlives_view(sig: signal.Signals) -> None:
+    """``puma-head view`` stops its meshcat server on SIGTERM and SIGHUP as on Ctrl-C."""
+    pytest.importorskip("meshcat")
+    proc = subprocess.Popen(
+        [*CMD, "view", "--seconds", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        assert proc.stdout is not None
+        assert "viewer at http" in proc.stdout.readline()
+        server = children(proc.pid)
+        assert server, "the viewer started no server"
+        proc.send_signal(sig)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + sig if sig != signal.SIGINT else proc.returncode == 130
+    assert "Traceback" not in proc.stderr.read()
+    time.sleep(0.2)
+    assert not [p for p in server if alive(p)], "the meshcat server outlived puma-head view"
+
+
 def test_view_serves_and_prints_its_url() -> None:
     pytest.importorskip("meshcat")
     res = run("view", "--seconds", "0.5")
@@ -568,12 +607,9 @@ def test_the_readme_lists_commands() -> None:
 def test_every_readme_command_runs_as_shown(command: str, tmp_path: Path) -> None:
     if " view " in command and "--html" not in command:
         pytest.importorskip("meshcat")
+        line = command.replace(".venv/bin/puma-head", f"exec {sys.executable} -m puma_head.cli")
         proc = subprocess.Popen(
-            [
-                "bash",
-                "-c",
-                command.replace(".venv/bin/puma-head", f"{sys.executable} -m puma_head.cli"),
-            ],
+            ["bash", "-c", line],
             cwd=tmp_path,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
@@ -582,9 +618,11 @@ def test_every_readme_command_runs_as_shown(command: str, tmp_path: Path) -> Non
         try:
             assert proc.stdout is not None
             assert "viewer at http" in proc.stdout.readline()  # it serves until Ctrl-C
+            server = children(proc.pid)
         finally:
-            proc.kill()
+            proc.send_signal(signal.SIGINT)  # Ctrl-C: the viewer stops its server
             proc.wait(timeout=30)
+        assert server and not [p for p in server if alive(p)]
         return
     res = shell(command, tmp_path)
     assert res.returncode == 0, (command, res.stderr)
@@ -628,3 +666,30 @@ def test_workspace_reports_the_map_python_makes(tmp_path: Path) -> None:
     np.testing.assert_allclose(out["view_deg"], np.degrees(view), atol=1e-9)
     assert Path(out["png"]).stat().st_size > 10_000
     assert Path(out["html"]).stat().st_size > 100_000  # the scene, embedded (msgpack)
+
+
+def test_urdf_out_takes_a_file_and_a_failed_run_writes_nothing(tmp_path: Path) -> None:
+    res = subprocess.run(
+        [*CMD, "urdf", "--arm", "puma761", "--out", "out/calibrated.urdf"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr
+    written = tmp_path / "out" / "calibrated.urdf"
+    assert written.is_file() and "<robot" in written.read_text()
+    for args, match in [
+        (["--head-config", "missing.yaml", "--out", "failed/x.urdf"], "missing.yaml"),
+        (["--head-config", "missing.yaml", "--out", "failed"], "missing.yaml"),
+        (["--all", "--out", "failed/all.urdf"], "--all writes several files"),
+    ]:
+        res = subprocess.run(
+            [*CMD, "urdf", "--arm", "puma761", *args],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert res.returncode == 2 and match in res.stderr, res.stderr
+        assert not (tmp_path / "failed").exists(), args

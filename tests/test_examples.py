@@ -131,7 +131,9 @@ def test_every_other_readme_python_block_prints_what_its_comments_say() -> None:
 
     text = (ROOT / "README.md").read_text(encoding="utf-8")
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)[1:]
-    runnable = [b for b in blocks if "import puma_head" in b]
-    assert runnable
-    for k, code in enumerate(runnable):
+    assert len(blocks) >= 2
+    for k, code in enumerate(blocks):  # every one, as written: no block is exempt
         run_python(code, {}, f"README.md python block {k + 2}")
+    for page in sorted((ROOT / "docs").glob("*.md")):  # the quick starts have their own test
+        for k, code in enumerate(re.findall(r"```python\n(.*?)```", page.read_text(), flags=re.S)):
+            run_python(code, {}, f"{page.name} python block {k + 1}")

@@ -8,6 +8,7 @@
      xacro puma_head.urdf.xacro arm:=puma560 head:=false   (the bare arm, up to flange)
      SI units (m, rad), REP 103. Frames are named as in TR 259 §3 and §5. -->
 <robot name="puma560_head">
+  <!-- the robot's name, once the arguments are known - puma560, puma761_head, ... -->
   <!-- MuJoCo's URDF import - keep every fixed link as a body, keep visuals (STYLE.md habit 6). -->
   <mujoco>
     <compiler discardvisual="false" fusestatic="false" strippath="true"/>

@@ -3,9 +3,11 @@
      xacro puma_head.urdf.xacro arm:=puma560   (or arm:=puma761, the Rochester lab's arm)
      xacro puma_head.urdf.xacro arm:=puma560 head:=false   (the bare arm, up to flange)
      SI units (m, rad), REP 103. Frames are named as in TR 259 §3 and §5. -->
-<robot name="$(arg arm)${'_head' if '$(arg head)'.lower() in ('true', '1') else ''}" xmlns:xacro="http://www.ros.org/wiki/xacro">
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro">
   <xacro:arg name="arm" default="puma560"/>
   <xacro:arg name="head" default="true"/>
+  <!-- the robot's name, once the arguments are known - puma560, puma761_head, ... -->
+  <xacro:attribute name="name" value="$(arg arm)${'_head' if '$(arg head)'.lower() in ('true', '1') else ''}"/>
   <!-- head_config - a head YAML (e.g. from puma_head.calibration); default the package's own -->
   <xacro:arg name="head_config" default=""/>
   <xacro:include filename="puma.xacro"/>

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from .exceptions import BadInput, NotRigid
+from .exceptions import BadInput, MissingExtra, NotRigid
 
 #: Tolerance on the orthonormality of a rotation, max |R^T R - I| and |det R - 1|.
 RIGID_TOL = 1e-6
@@ -121,3 +121,19 @@ def indices_text(mask: np.ndarray, limit: int = 10) -> str:
 def skew(p: np.ndarray) -> np.ndarray:
     """(3, 3) [p]x, the cross-product matrix of a 3-vector p: [p]x v = p x v."""
     return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
+
+
+def optional(module: str, extra: str, what: str) -> Any:
+    """Import an optional dependency, or raise :class:`MissingExtra` naming the extra.
+
+    Args:
+        module: e.g. ``"mujoco"`` or ``"scipy.optimize"``.
+        extra: the extra of pyproject.toml that installs it, e.g. ``"sim"``.
+        what: what needs it, for the message ("MuJoCo rendering").
+    """
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingExtra(what, module.split(".")[0], extra) from None

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ._checks import as_array, indices_text
+from ._checks import as_array, indices_text, optional
 from .description import head_config
 from .exceptions import BadInput, BehindCamera, PumaHeadError
 from .head import EYES, HEAD_JOINTS, read_head
@@ -493,7 +493,7 @@ def calibrate(
     Warns:
         CalibrationWarning: parameters the data cannot separate, named.
     """
-    from scipy.optimize import least_squares
+    least_squares = optional("scipy.optimize", "calib", "calibration").least_squares
 
     if not isinstance(obs, Observations):
         raise BadInput("obs must be an Observations")

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import re
+import signal
 import sys
 import time
 from pathlib import Path
@@ -377,23 +378,29 @@ def _cmd_urdf(a: argparse.Namespace) -> Any:
         from .description import head_config
 
         head_config(hc)  # a missing or broken YAML is refused before anything is written
-    if a.out == "-":
+    if a.out == "-" or a.out.endswith(".urdf"):
         if len(jobs) != 1:
             raise CliError("--all writes several files: give --out FOLDER")
+    if a.out == "-":
         sys.stdout.write(description.urdf_string(jobs[0][1], jobs[0][2], hc))
         return None
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, arm, head in jobs:
-        (out / name).write_text(description.urdf_string(arm, head, hc), encoding="utf-8")
-        written.append(str(out / name))
-        if a.all:  # the SRDF beside it: disabled pairs by sampling (collision.SRDF_SAMPLES)
-            from .collision import srdf_string
+    # every text first: a run that fails leaves nothing behind
+    texts: dict[Path, str] = {}
+    if a.out.endswith(".urdf"):  # one file, by the name given
+        texts[Path(a.out)] = description.urdf_string(jobs[0][1], jobs[0][2], hc)
+    else:
+        out = Path(a.out)
+        for name, arm, head in jobs:
+            texts[out / name] = description.urdf_string(arm, head, hc)
+            if a.all:  # the SRDF beside it: disabled pairs by sampling (collision.SRDF_SAMPLES)
+                from .collision import srdf_string
 
-            srdf = out / name.replace(".urdf", ".srdf")
-            srdf.write_text(srdf_string(arm, head), encoding="utf-8")
-            written.append(str(srdf))
+                texts[out / name.replace(".urdf", ".srdf")] = srdf_string(arm, head)
+    written = []
+    for path, text in texts.items():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, encoding="utf-8")
+        written.append(str(path))
     return {"written": written} if a.json else "wrote " + ", ".join(written)
 
 
@@ -406,6 +413,11 @@ def _cmd_view(a: argparse.Namespace) -> Any:
     if fixation is not None and not a.head:
         head = robot.aim(fixation, q)
     scene = Viewer(robot)
+
+    def stop(signum: int, _frame: Any) -> None:  # SIGTERM, SIGHUP: as Ctrl-C, server and all
+        raise SystemExit(128 + signum)
+
+    handlers = {s: signal.signal(s, stop) for s in (signal.SIGTERM, signal.SIGHUP)}
     try:
         scene.show(q, head, fixation=fixation)
         if a.html:
@@ -418,6 +430,8 @@ def _cmd_view(a: argparse.Namespace) -> Any:
         return None
     finally:
         scene.close()
+        for s, h in handlers.items():
+            signal.signal(s, h)
 
 
 def _cmd_dynamics(a: argparse.Namespace) -> Any:
@@ -758,7 +772,7 @@ def _parser() -> argparse.ArgumentParser:
     )
 
     sp = add("urdf", "write the generated URDF of an arm preset (or all, or the head alone)")
-    sp.add_argument("--out", default="-", help="a folder, or - for stdout")
+    sp.add_argument("--out", default="-", help="a folder, a .urdf file, or - for stdout")
     sp.add_argument("--all", action="store_true", help="every preset and the head alone")
     sp.add_argument("--head-only", action="store_true", help="the head alone, rooted at flange")
     sp.add_argument("--no-head", action="store_true", help="the bare arm, up to flange")

@@ -15,6 +15,7 @@ __all__ = [
     "CannotAim",
     "ControllerOutOfSync",
     "FrameNotFound",
+    "MissingExtra",
     "NotRigid",
     "OutsideLimits",
     "ParallelRays",
@@ -31,6 +32,22 @@ class PumaHeadError(Exception):
 
 class BadInput(PumaHeadError, ValueError):
     """An argument has the wrong shape, type or value (NaN, inf, out of range)."""
+
+
+class MissingExtra(PumaHeadError, ImportError):
+    """A capability needs an optional dependency that is not installed.
+
+    Attributes:
+        module: the module that could not be imported, e.g. ``"mujoco"``.
+        extra: the extra that installs it, e.g. ``"sim"``.
+    """
+
+    def __init__(self, what: str, module: str, extra: str) -> None:
+        self.module, self.extra = module, extra
+        super().__init__(
+            f"{what} needs {module}, in puma-head's [{extra}] extra: "
+            f"pip install 'puma-head[{extra}]' (from a checkout: pip install '.[{extra}]')"
+        )
 
 
 class NotRigid(BadInput):

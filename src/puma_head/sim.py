@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from . import description
-from ._checks import as_array, check_rigid, choice
+from ._checks import as_array, check_rigid, choice, optional
 from .exceptions import BadInput, PumaHeadError
 from .gaze import stabilise
 from .head import EYES
@@ -72,9 +72,11 @@ class RenderUnavailable(PumaHeadError):
 
 def _mujoco() -> Any:
     os.environ.setdefault("MUJOCO_GL", "egl")
-    import mujoco
+    return optional("mujoco", "sim", "the simulator")
 
-    return mujoco
+
+def _cv2() -> Any:
+    return optional("cv2", "sim", "image detection and writing")
 
 
 def _spec(robot: Robot, margin: int = 0) -> Any:
@@ -386,7 +388,7 @@ class Scene:
         lens = self._lens.get(eye)
         if lens is None:
             return image
-        import cv2
+        cv2 = _cv2()
 
         return np.asarray(cv2.remap(image, *lens, cv2.INTER_LINEAR))
 
@@ -420,7 +422,7 @@ def detect_blobs(image: Any, rgb: Any, *, tolerance: float = 60.0, min_area: int
         tolerance: how far (Euclidean, 0-255) a pixel's colour may be and still weigh.
         min_area: the smallest blob [px] kept.
     """
-    import cv2
+    cv2 = _cv2()
 
     img = np.asarray(image, dtype=np.float64)
     if img.ndim != 3 or img.shape[2] != 3:
@@ -494,7 +496,7 @@ def fixate_and_locate(
 
 def side_by_side(images: Any, marks: Any, path: str) -> str:
     """Write the two images side by side as PNG, a cross at each eye's detection [px]."""
-    import cv2
+    cv2 = _cv2()
 
     pair = []
     for img, (x, y) in zip(images, np.asarray(marks, dtype=float)):
@@ -508,6 +510,19 @@ def side_by_side(images: Any, marks: Any, path: str) -> str:
     return path
 
 
+def _facing(robot: Robot, q: Any, head: Any, point: Any, behind_mm: float) -> np.ndarray:
+    """(4, 4) [mm] a pose ``behind_mm`` beyond ``point`` from the left eye, Z toward the eye."""
+    eye = robot.placement("cam_left", q, head)
+    p = as_array(point, "point", (3,))
+    d = (p - eye[:3, 3]) / np.linalg.norm(p - eye[:3, 3])
+    x = np.cross(eye[:3, 1], d)  # the eye's image rows stay the plate's rows
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([x, np.cross(-d, x), -d])
+    T[:3, 3] = p + behind_mm * d
+    return T
+
+
 def stabilisation_seen(
     robot: Robot,
     point: Any,
@@ -518,13 +533,15 @@ def stabilisation_seen(
     *,
     every: int = 10,
     radius_mm: float = 8.0,
+    backdrop_mm: float | None = 400.0,
     **stabilise_kw: Any,
 ) -> dict[str, Any]:
     """Gaze stabilisation (:func:`puma_head.gaze.stabilise`) with the images themselves.
 
     The head follows the stabiliser's angles while the arm follows ``qs``; every ``every``-th
     step both eyes are rendered, with a red sphere at the fixated point, and the sphere is
-    found in each image.
+    found in each image. A dotted plate ``backdrop_mm`` [mm] behind the point, facing the
+    left eye at the start, shows the scene moving around the sphere (None: the sphere alone).
 
     Returns:
         A mapping: ``t`` (K,) [s] of the rendered steps; ``predicted`` and ``detected``
@@ -539,6 +556,10 @@ def stabilisation_seen(
     frames = []
     try:
         scene.add_sphere(point, radius_mm, (1, 0, 0, 1))
+        if backdrop_mm is not None:
+            scene.add_dot_grid(
+                _facing(robot, Q[0], run.head[0], point, backdrop_mm), 5, 7, 80.0, 12.0
+            )
         for i, k in enumerate(steps):
             scene.set_state(Q[k], run.head[k])
             for e, eye in enumerate(EYES):

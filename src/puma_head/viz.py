@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ._checks import optional
 from ._plots import pyplot
 from .exceptions import BadInput, PumaHeadError
 from .workspace import plot_table_map
@@ -141,14 +142,9 @@ class Viewer:
     """
 
     def __init__(self, robot: Any, *, zmq_url: str | None = None) -> None:
-        try:
-            import meshcat
-            from pinocchio.visualize import MeshcatVisualizer
-        except ImportError as exc:  # pragma: no cover - depends on the install
-            raise PumaHeadError(
-                "the viewer needs meshcat: pip install -e '.[viz]' in the puma-head checkout "
-                "(make demo does it)"
-            ) from exc
+        meshcat = optional("meshcat", "viz", "the viewer")
+        from pinocchio.visualize import MeshcatVisualizer
+
         self.robot = robot
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL; url() has it
             self.viewer = meshcat.Visualizer(zmq_url=zmq_url)

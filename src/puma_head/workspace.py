@@ -334,7 +334,10 @@ def plot_table_map(tmap: Any, path: str | Path) -> Path:
                 linestyles="-" if style[1:] == "-" else "--",
                 linewidths=1.5,
             )
-        ax1.plot([], [], style, label=f"{label} ({mask.mean():.0%})")
+        if mask.all():  # no edge to draw: say so, rather than promise a line on the border
+            ax1.plot([], [], " ", label=f"{label}: the whole grid (100%)")
+        else:
+            ax1.plot([], [], style, label=f"{label} ({mask.mean():.0%})")
 
     outline(tmap.both, "r-", "both: reachable and fixatable")
     if tmap.visible is not None:

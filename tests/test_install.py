@@ -1,0 +1,99 @@
+"""A plain install, as a new user makes one: the wheel without extras, in a fresh venv."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tarfile
+import venv
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from puma_head.cli import EXAMPLES
+
+REPO = Path(__file__).resolve().parents[1]
+#: what each subcommand needs beyond the core, by the extra that has it
+NEEDS = {"view": "viz", "demo": "viz", "workspace": "viz", "calibrate": "calib"}
+NEEDS |= {"mjcf": "sim", "render": "sim"}
+
+
+def build(kind: str, out: Path) -> Path:
+    pytest.importorskip("hatchling")
+    res = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q"]
+        + ["-w", str(out), str(REPO)]
+        if kind == "wheel"
+        else [
+            sys.executable,
+            "-c",
+            "import hatchling.build as b; print(b.build_sdist(%r))" % str(out),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+    )
+    assert res.returncode == 0, res.stderr
+    (path,) = out.glob("puma_head-*.whl" if kind == "wheel" else "puma_head-*.tar.gz")
+    return path
+
+
+def test_the_license_is_in_the_wheel_and_the_sdist(tmp_path: Path) -> None:
+    wheel = build("wheel", tmp_path)
+    names = zipfile.ZipFile(wheel).namelist()
+    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names), names[-10:]
+    sdist = build("sdist", tmp_path)
+    members = tarfile.open(sdist).getnames()
+    assert any(m.endswith("/LICENSE") for m in members)
+    assert "BSD 3-Clause" in (REPO / "LICENSE").read_text(encoding="utf-8")
+
+
+@pytest.fixture(scope="module")
+def plain_venv(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The wheel installed without extras in a fresh venv. This costs a minute (the core's
+    wheels come from pip's cache or PyPI), which no other test can stand in for: only a real
+    install shows a missing dependency."""
+    root = tmp_path_factory.mktemp("plain")
+    wheel = build("wheel", root)
+    env_dir = root / "venv"
+    venv.EnvBuilder(with_pip=True).create(env_dir)
+    py = env_dir / "bin" / "python"
+    res = subprocess.run(
+        [str(py), "-m", "pip", "install", "-q", str(wheel)], capture_output=True, text=True
+    )
+    assert res.returncode == 0, res.stderr[-3000:]
+    return env_dir
+
+
+def test_the_plain_install_has_no_extra(plain_venv: Path) -> None:
+    py = plain_venv / "bin" / "python"
+    for module in ("mujoco", "cv2", "scipy", "meshcat", "matplotlib"):
+        res = subprocess.run([str(py), "-c", f"import {module}"], capture_output=True)
+        assert res.returncode != 0, f"{module} came with the plain install"
+
+
+@pytest.mark.parametrize("cmd", sorted(EXAMPLES))
+def test_every_help_example_works_or_names_its_extra(
+    plain_venv: Path, cmd: str, tmp_path: Path
+) -> None:
+    """Each subcommand's --help example, from another folder: it works, or says in one line
+    which extra to install (exit 2); never an internal error (exit 70) or a traceback."""
+    env = {**os.environ, "PATH": f"{plain_venv / 'bin'}:{os.environ['PATH']}"}
+    env.pop("PYTHONPATH", None)
+    example = EXAMPLES[cmd].replace("puma-head ", str(plain_venv / "bin" / "puma-head") + " ", 1)
+    if cmd == "calibrate":  # its example reads a CSV that --simulate writes first
+        example = example.replace("out/obs.csv", str(tmp_path / "obs.csv"))
+    res = subprocess.run(
+        ["bash", "-c", example], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300
+    )
+    assert "Traceback" not in res.stderr and res.returncode != 70, res.stderr[-2000:]
+    if cmd in NEEDS:
+        extra = NEEDS[cmd]
+        assert res.returncode == 2, (res.returncode, res.stderr)
+        lines = res.stderr.strip().splitlines()
+        assert len(lines) == 1, lines
+        assert f"puma-head[{extra}]" in lines[0] and "pip install" in lines[0], lines[0]
+    else:
+        assert res.returncode == 0, res.stderr[-2000:]
