@@ -340,3 +340,36 @@ def test_mujoco_held_by_gravity_torques_does_not_drift(bare) -> None:
         mujoco.mj_step(m, free)
     np.testing.assert_allclose(d.qpos, x0, atol=1e-9)
     assert np.abs(free.qpos - x0).max() > 0.1  # unheld, it falls
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_the_fast_path_refuses_nan_and_inf_in_every_slot(bad: float) -> None:
+    """float64 arrays of the right length take the fast path (one test for all three); a NaN
+    or inf in any slot of any argument must still be refused, naming the argument."""
+    from puma_head.exceptions import BadInput
+
+    robot = Robot("puma560", head=False)
+    good = np.radians([10.0, -30.0, 50.0, 5.0, 20.0, 0.0])
+    calls = [(robot.inverse_dynamics, ("x", "v", "a")), (robot.forward_dynamics, ("x", "v", "tau"))]
+    for fn, names in calls:
+        for k, arg in enumerate(names):
+            for i in range(6):
+                args = [good.copy(), good.copy(), good.copy()]
+                args[k][i] = bad
+                assert all(type(a) is np.ndarray and a.dtype == np.float64 for a in args)
+                with pytest.raises(BadInput, match=rf"^{arg} must be finite"):
+                    fn(*args)
+    for fn, arg in ((robot.gravity, "x"), (robot.mass_matrix, "x"), (robot.friction, "v")):
+        for i in range(6):
+            x = good.copy()
+            x[i] = bad
+            with pytest.raises(BadInput, match=rf"^{arg} must be finite"):
+                fn(x)
+    # and the fast path gives the slow path's answer (a list takes the slow path)
+    x, v, a = good, good * 2, good * 3
+    np.testing.assert_array_equal(
+        robot.inverse_dynamics(x, v, a), robot.inverse_dynamics(list(x), list(v), list(a))
+    )
+    np.testing.assert_array_equal(
+        robot.forward_dynamics(x, v, a), robot.forward_dynamics(list(x), list(v), list(a))
+    )

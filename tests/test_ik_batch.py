@@ -176,10 +176,15 @@ def test_config_words() -> None:
 def test_a_non_rigid_matrix_in_a_batch_is_named_the_same_way(
     monkeypatch: pytest.MonkeyPatch, robot: Robot, compiled: bool, bad, match: str
 ) -> None:
-    """The compiled path measures rigidity itself: the verdict and text are check_rigid's."""
+    """The compiled path measures rigidity itself: the verdict and text are check_rigid's, and
+    numpy's check_rigid is not called at all there (it was, on every batch: the path that
+    defers to the kernel was never taken)."""
     if compiled:
         pytest.importorskip("numba")
     monkeypatch.setattr(_kernels, "enabled", lambda n: compiled)
+    calls = []
+    numpy_check = ik.check_rigid
+    monkeypatch.setattr(ik, "check_rigid", lambda *a, **k: calls.append(1) or numpy_check(*a, **k))
     T = np.tile(np.eye(4), (8, 1, 1))
     T[:, :3, 3] = (500.0, 150.0, 300.0)
     i, r, c, v = bad
@@ -188,3 +193,4 @@ def test_a_non_rigid_matrix_in_a_batch_is_named_the_same_way(
         robot.ik_batch(T)
     T[i, r, c] -= v
     robot.ik_batch(T)  # and the same batch, mended, is fine
+    assert (len(calls) == 0) if compiled else (len(calls) == 2)

@@ -51,6 +51,40 @@ def _vec(robot: Kinematics, x: Any, name: str) -> np.ndarray:
     return as_array(x, name, (n,))
 
 
+def _friction(robot: Kinematics, qd: np.ndarray, tau: Any = None) -> list[float]:
+    """The friction torques of checked rates, as floats (added to ``tau``'s, if given).
+
+    Scalar Python beats numpy's per-call cost on six or nine numbers: 1 us, against 4.6 us for
+    a where, a compare and two products.
+    """
+    visc, pos, neg = robot.motors.friction_terms
+    base = tau.tolist() if tau is not None else [0.0] * len(visc)
+    return [
+        t + b * w + (p if w > 0.0 else (c if w < 0.0 else 0.0))  # Tc+ forward, Tc- back, 0 at rest
+        for t, b, p, c, w in zip(base, visc, pos, neg, qd.tolist())
+    ]
+
+
+def _vecs(robot: Kinematics, x: Any, v: Any, a: Any, names: tuple[str, str, str]) -> Any:
+    """:func:`_vec` of three vectors, the common case in one test.
+
+    That case is float64 arrays of the right length, all finite; otherwise each is checked on
+    its own, for the message.
+    """
+    n = robot.model.nq
+    if (
+        type(x) is type(v) is type(a) is np.ndarray
+        and x.shape == v.shape == a.shape == (n,)
+        and x.dtype == v.dtype == a.dtype == _F64
+        and math.isfinite(sum(x.tolist()) + sum(v.tolist()) + sum(a.tolist()))
+    ):
+        return x, v, a
+    return _vec(robot, x, names[0]), _vec(robot, v, names[1]), _vec(robot, a, names[2])
+
+
+_F64 = np.dtype(np.float64)
+
+
 def friction(robot: Kinematics, v: Any) -> np.ndarray:
     """(nv,) [N m] the torque that friction takes at joint rates ``v`` (nv,) [rad/s].
 
@@ -58,10 +92,7 @@ def friction(robot: Kinematics, v: Any) -> np.ndarray:
     rest: the torque a motor must add to move at ``v``, as roboticstoolbox's ``friction``
     with its sign reversed.
     """
-    qd = _vec(robot, v, "v")
-    m = robot.motors.terms
-    # Coulomb: Tc+ where moving forward, Tc- backward, nothing at rest
-    return m["viscous"] * qd + np.where(qd > 0, m["coulomb_pos"], m["coulomb_neg"]) * (qd != 0)
+    return np.array(_friction(robot, _vec(robot, v, "v")))
 
 
 def gravity(robot: Kinematics, x: Any) -> np.ndarray:
@@ -82,18 +113,18 @@ def inverse_dynamics(
     robot: Kinematics, x: Any, v: Any, a: Any, *, friction_on: bool = True
 ) -> np.ndarray:
     """(nv,) [N m] the torques for accelerations ``a`` at ``x``, ``v`` (RNEA, armature included)."""
-    q, qd, qdd = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, a, "a")
-    tau = pin.rnea(robot.model, robot.data, q, qd, qdd).copy()
-    return tau + friction(robot, qd) if friction_on else tau
+    q, qd, qdd = _vecs(robot, x, v, a, ("x", "v", "a"))
+    tau = pin.rnea(robot.model, robot.data, q, qd, qdd)
+    return np.array(_friction(robot, qd, tau)) if friction_on else tau.copy()
 
 
 def forward_dynamics(
     robot: Kinematics, x: Any, v: Any, tau: Any, *, friction_on: bool = True
 ) -> np.ndarray:
     """(nv,) [rad/s^2] the accelerations that torques ``tau`` give at ``x``, ``v`` (ABA)."""
-    q, qd, t = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, tau, "tau")
+    q, qd, t = _vecs(robot, x, v, tau, ("x", "v", "tau"))
     if friction_on:
-        t = t - friction(robot, qd)
+        t = t - np.array(_friction(robot, qd))
     return pin.aba(robot.model, robot.data, q, qd, t).copy()
 
 

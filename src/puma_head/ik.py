@@ -413,6 +413,16 @@ def _describe(loc: Any) -> Any:
     return loc
 
 
+_NULLTOOL = tuple(NULLTOOL)
+
+
+def _is_nulltool(tool: Any) -> bool:
+    """True if ``tool`` is VAL's NULLTOOL, (0, 0, 0, 90, -90, 0), exactly: the identity."""
+    if isinstance(tool, tuple):
+        return tool == _NULLTOOL
+    return isinstance(tool, np.ndarray) and tool.shape == (6,) and tuple(tool.tolist()) == _NULLTOOL
+
+
 def _t6_target(kin: Kinematics, loc: Any, tool: Any) -> Any:
     """T6 in the Puma's base frame (rows of floats, mm) for a TOOL location and tool."""
     T_lab_tool: Any
@@ -434,8 +444,7 @@ def _t6_target(kin: Kinematics, loc: Any, tool: Any) -> Any:
             T_lab_tool = _loc_matrix(*as_array(a, "loc", (6,)).tolist())
         else:
             raise BadInput(f"loc must be a Loc (6,) or a matrix (4, 4), got shape {a.shape}")
-    tool_key = tuple(tool) if isinstance(tool, tuple) else None
-    if tool_key == tuple(NULLTOOL) and kin.base_is_identity:
+    if kin.base_is_identity and _is_nulltool(tool):
         return T_lab_tool
     T_t6_tool = matrix_from_loc(tool)
     if T_t6_tool.ndim != 2:
@@ -683,7 +692,9 @@ def _t6_targets(kin: Kinematics, locs: Any, tool: Any, defer: bool) -> tuple[np.
     T_t6_tool = matrix_from_loc(tool)
     if T_t6_tool.ndim != 2:
         raise BadInput(f"tool must be one Loc of shape (6,), got {np.shape(tool)}")
-    if kin.base_is_identity and np.array_equal(T_t6_tool, np.eye(4)):
+    # NULLTOOL itself, not its matrix: matrix_from_loc(NULLTOOL) has entries of 6e-17, so a
+    # test of the matrix against the identity never held, and this path was never taken
+    if kin.base_is_identity and _is_nulltool(tool):
         if matrices and not defer:
             check_rigid(T, "locs")
         return T, matrices and defer

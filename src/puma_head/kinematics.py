@@ -85,12 +85,19 @@ class Motors:
 
     Attributes:
         terms: (nv,) each of ``armature`` [kg m^2], ``viscous`` [N m s/rad],
-            ``coulomb_pos`` and ``coulomb_neg`` [N m].
+            ``coulomb_pos`` and ``coulomb_neg`` [N m]; read-only (``friction_terms`` holds
+            the last three as floats, made once).
         link6: link 6's inertia without a payload (kept by the first ``set_payload``).
     """
 
     terms: dict[str, np.ndarray]
     link6: Any = None
+
+    def __post_init__(self) -> None:
+        #: (viscous, coulomb_pos, coulomb_neg) as tuples of floats, for the per-call friction
+        self.friction_terms = tuple(
+            tuple(self.terms[k].tolist()) for k in ("viscous", "coulomb_pos", "coulomb_neg")
+        )
 
 
 def motor_parameters(config: dict[str, Any], nv: int) -> dict[str, np.ndarray]:
