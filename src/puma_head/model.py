@@ -76,6 +76,12 @@ class Robot(Kinematics):
         head_geometry: the head's Section 13.1 constants and limits.
 
     The rest of the core's members are in :class:`~puma_head.kinematics.Kinematics`.
+
+    Threads: one ``Robot`` shared by many threads gives, bit for bit, the answers of one thread,
+    for every query (placements, IK, aiming, projection, the Jacobians, dynamics, collisions):
+    each thread has its own ``pinocchio.Data`` and collision data, made on its first call.
+    Changing the robot (``set_tool``, ``set_base``, ``set_payload``, ``head_zeros``) while other
+    threads query it is not supported; make the changes first, then share it.
     """
 
     def __init__(
