@@ -149,7 +149,7 @@ def main() -> None:
 
     unsafe = ph.Robot("puma560")
     unsafe._datas = types.SimpleNamespace(
-        si=unsafe.model.createData(), mm=unsafe.mm_model.createData()
+        si=unsafe.model.createData(), mm=unsafe.mm_model.createData(), x=np.zeros(9)
     )
     o, p = interleaved(
         lambda: robot.placement("flange", q), lambda: unsafe.placement("flange", q), 20000, 20000

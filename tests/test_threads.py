@@ -106,7 +106,9 @@ def test_a_shared_robot_gives_the_one_thread_answers(robot: Robot) -> None:
 def test_the_harness_catches_a_robot_whose_threads_share_one_data() -> None:
     """The test above can fail: with every thread on one pinocchio.Data, answers go wrong."""
     shared = Robot("puma761")
-    one = types.SimpleNamespace(si=shared.model.createData(), mm=shared.mm_model.createData())
+    one = types.SimpleNamespace(
+        si=shared.model.createData(), mm=shared.mm_model.createData(), x=np.zeros(shared.model.nq)
+    )
     shared._datas = one  # what the robot was before: one Data for every thread
     fns = calls(shared, np.random.default_rng(259), 20)
     # a race needs a switch between two Pinocchio calls: 265 and 303 of 9000 calls went wrong

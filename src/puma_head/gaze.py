@@ -117,7 +117,8 @@ def aim(robot: Kinematics, point: Any, q: Any, *, return_mask: bool = False) -> 
         CannotAim: within |ALT_OFFSET| of the pitch axis, behind the head, closer than the
             lens, or outside the head's limits; the message says which.
     """
-    robot.need_head("Aiming")
+    if not robot.has_head:
+        robot.need_head("Aiming")
     zeros = robot.head_zeros if robot.zeros_set else None
     return aim_from_flange_pose(
         robot.placement("flange", q), point, robot.head_geometry, zeros, return_mask=return_mask

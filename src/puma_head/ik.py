@@ -281,15 +281,15 @@ class Solutions(list[Any]):
         detail: with no solution, what failed; else "".
     """
 
-    def __init__(
-        self, items: Any = (), loc: Any = None, reason: str = "", detail: str = ""
-    ) -> None:
-        super().__init__(items)
-        self.loc, self.reason, self.detail = loc, reason, detail
+    loc: Any = None
+    reason: str = ""
+    detail: str = ""
 
     def none_because(self, reason: str, detail: str) -> Solutions:
         """An empty :class:`Solutions` of the same location, for ``reason`` and ``detail``."""
-        return Solutions((), self.loc, reason, detail)
+        out = Solutions()
+        out.loc, out.reason, out.detail = self.loc, reason, detail
+        return out
 
     def error(self) -> Unreachable:
         """The :class:`Unreachable` that says why there is no solution (only when empty)."""
@@ -331,12 +331,11 @@ def robot_solutions(
             f"unknown VAL configuration word(s) {sorted(want - CONFIG_WORDS)}; use "
             "LEFTY/RIGHTY, ABOVE/BELOW, FLIP/NOFLIP"
         )
-    p = kin.ik_params
-    q4_ref = 0.0 if q_near is None else float(q_near[3]) * p.sense[3]
-    sols, reachable, why = solve(
-        T, p.a2, p.a3, p.d3, p.d4, p.flange, q4_ref, p.sense, p.lower, p.upper
-    )
-    out = Solutions((), loc)
+    a2, a3, d3, d4, flange, sense, lower, upper = kin.ik_params
+    q4_ref = 0.0 if q_near is None else float(q_near[3]) * sense[3]
+    sols, reachable, why = solve(T, a2, a3, d3, d4, flange, q4_ref, sense, lower, upper)
+    out = Solutions()
+    out.loc = loc
     if not reachable:
         return out.none_because("out of reach", why)
     if not sols:

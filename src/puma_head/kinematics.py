@@ -147,11 +147,15 @@ def _in_mm(M: pin.SE3) -> pin.SE3:
 
 
 class _Datas(threading.local):
-    """One thread's ``pinocchio.Data`` of the SI model and of the mm copy, made on first use."""
+    """One thread's own data, made on its first call.
+
+    The ``pinocchio.Data`` of the SI model and of the mm copy, and the configuration buffer.
+    """
 
     def __init__(self, model: pin.Model, mm_model: pin.Model) -> None:
         self.si = model.createData()
         self.mm = mm_model.createData()
+        self.x = np.zeros(model.nq)
 
 
 class Kinematics:
@@ -358,6 +362,10 @@ class Kinematics:
         Raises:
             BadInput: a wrong shape, not numbers, NaN or inf, or head angles on a bare arm.
         """
+        return self._config(q, head, self._datas).copy()
+
+    def _config(self, q: Any, head: Any, datas: _Datas) -> np.ndarray:
+        """:meth:`config_vector` in this thread's own buffer (no allocation on the FK path)."""
         qa = q if type(q) is np.ndarray else np.asarray(q, dtype=np.float64)
         ha = head if type(head) is np.ndarray else np.asarray(head, dtype=np.float64)
         if qa.shape != (6,):
@@ -366,16 +374,15 @@ class Kinematics:
             raise BadInput(
                 f"head must have shape (3,) [rad] (phi, theta_L, theta_R), got {ha.shape}"
             )
+        x = datas.x
         try:
+            x[:6] = qa
             if self.has_head:
-                x = np.empty(9)
-                x[:6] = qa
                 x[6:] = ha
                 if self.zeros_set:
                     x[6:] += self._head_zeros
                 total = sum(x.tolist())
             else:
-                x = qa.astype(np.float64)  # a copy
                 hf = _ZERO6[:3] if ha is HEAD_ZERO else ha.astype(np.float64)
                 total = sum(x.tolist()) + sum(hf.tolist())
         except (TypeError, ValueError):
@@ -442,8 +449,9 @@ class Kinematics:
             (4, 4) [mm] T_lab_frame.
         """
         fid = self.frame_id(frame)
-        x = self.config_vector(q, head)
-        data = self._datas.mm
+        d = self._datas
+        x = self._config(q, head, d)
+        data = d.mm
         pin.forwardKinematics(self.mm_model, data, x)
         return pin.updateFramePlacement(self.mm_model, data, fid).homogeneous
 
@@ -457,8 +465,9 @@ class Kinematics:
         Returns:
             ``{name: (4, 4) [mm]}`` for every name in :attr:`frames`.
         """
-        x = self.config_vector(q, head)
-        data = self._datas.mm
+        d = self._datas
+        x = self._config(q, head, d)
+        data = d.mm
         pin.framesForwardKinematics(self.mm_model, data, x)
         oMf = data.oMf
         return {n: oMf[i].homogeneous for n, i in self._fid.items()}
@@ -466,8 +475,9 @@ class Kinematics:
     def relative(self, frame: str, to: str, q: Any, head: Any = HEAD_ZERO) -> np.ndarray:
         """(4, 4) [mm] T_to_frame: ``frame``'s pose expressed in frame ``to``."""
         a, b = self.frame_id(frame), self.frame_id(to)
-        x = self.config_vector(q, head)
-        data = self._datas.mm
+        d = self._datas
+        x = self._config(q, head, d)
+        data = d.mm
         pin.forwardKinematics(self.mm_model, data, x)
         Ma = pin.updateFramePlacement(self.mm_model, data, a)
         Mb = pin.updateFramePlacement(self.mm_model, data, b)
