@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import csv
 import math
+import os
 import tempfile
 import time
 import warnings
@@ -428,13 +429,24 @@ class Calibration:
         return cfg
 
     def save(self, path: str | Path) -> Path:
-        """Write the head YAML; ``Robot(arm, head_config=path)`` loads it."""
+        """Write the head YAML; ``Robot(arm, head_config=path)`` loads it.
+
+        Atomic: the YAML goes to a temporary file beside ``path``, which then replaces it, so
+        a save that fails part-way leaves a good file that was there as it was.
+        """
         out = Path(path)
-        out.write_text(
-            "# A calibrated Rochester head (puma_head.calibration); mm, degrees, rad, px.\n"
-            + yaml.safe_dump(_plain(self.head_yaml()), sort_keys=False),
-            encoding="utf-8",
-        )
+        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                f.write("# A calibrated Rochester head (puma_head.calibration); mm, degrees, ")
+                f.write("rad, px.\n")
+                yaml.safe_dump(_plain(self.head_yaml()), f, sort_keys=False)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, out)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
         return out
 
     def robot(self, path: str | Path | None = None) -> Robot:

@@ -1,0 +1,194 @@
+"""Properties the newer modules must keep, each a plausible bug's test (issue 25's classes):
+a fast path equals its slow path, defaults are the documented ones, order is as documented, a
+state changes only once accepted, a formula is its definition."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from puma_head import Camera, JntAng, Loc, Rig, Robot, _kernels
+from puma_head.exceptions import BadInput, OutsideLimits
+from puma_head.frames import frame_table
+
+from .conftest import Rx, random_q
+
+
+# ----------------------------------------------------------------------- fast path = slow path
+def test_a_large_batch_through_a_lens_is_the_small_batch_path() -> None:
+    """Above the compiled kernel's threshold the pinhole kernel must not take a distorted
+    camera's points: the big batch equals the same points projected in small pieces."""
+    cam = Camera(990.0, 1.27, (249.0, 258.0), distortion=(-0.21, 0.08, 0.0011, -0.0007, 0.01))
+    rng = np.random.default_rng(4)
+    n = max(_kernels.MIN_BATCH, 20_000) + 17
+    pts = np.column_stack([rng.uniform(-400, 400, (n, 2)), rng.uniform(800, 2000, n)])
+    big = cam.project(pts)
+    small = np.vstack([cam.project(pts[i : i + 1000]) for i in range(0, n, 1000)])
+    np.testing.assert_array_equal(big, small)
+    assert np.abs(big - cam.pinhole().project(pts)).max() > 1.0  # the lens does move them
+    # the pinhole camera does take the kernel there, with the numpy path's answer
+    plain = Camera()
+    np.testing.assert_allclose(plain.project(pts), plain._project_numpy(pts)[0], atol=1e-9)
+
+
+# ----------------------------------------------------------------------- the lens's Jacobian
+@pytest.mark.parametrize(
+    "dist",
+    [(0.0, 0.3, 0.0, 0.0, 0.0), (0.0, 0.0, 0.004, 0.0, 0.0), (0.0, 0.0, 0.0, -0.003, 0.0),
+     (-0.2, 0.09, 0.002, -0.0015, 0.02)],
+)  # fmt: skip
+def test_the_lens_jacobian_is_its_finite_difference_where_each_term_is_live(dist) -> None:
+    """k2, p1 and p2 each alone (at the truth they are zero, so a wrong term passed there)."""
+    cam = Camera(distortion=dist)
+    rng = np.random.default_rng(9)
+    x, y = rng.uniform(-0.3, 0.3, 20), rng.uniform(-0.3, 0.3, 20)
+    J = cam.distortion_jacobian(x, y)
+    h = 1e-7
+    for k, (dx, dy) in enumerate(((h, 0.0), (0.0, h))):
+        plus, minus = cam._distort(x + dx, y + dy), cam._distort(x - dx, y - dy)
+        fd = np.stack([(plus[0] - minus[0]) / (2 * h), (plus[1] - minus[1]) / (2 * h)], -1)
+        np.testing.assert_allclose(J[..., :, k], fd, atol=1e-7)
+
+
+# ----------------------------------------------------------------------- order
+def test_detect_blobs_returns_the_largest_blob_first() -> None:
+    from puma_head import sim
+
+    img = np.zeros((60, 80, 3), dtype=np.uint8)
+    img[5:9, 5:9] = (255, 0, 0)  # a small blob, first in the image
+    img[30:50, 40:70] = (255, 0, 0)  # a large one
+    img[20:26, 10:16] = (255, 0, 0)  # a middle one
+    found = sim.detect_blobs(img, (255, 0, 0))
+    np.testing.assert_allclose(found, [[54.5, 39.5], [12.5, 22.5], [6.5, 6.5]], atol=1e-9)
+
+
+def test_frame_table_gives_each_axis_as_a_column() -> None:
+    """Columns are the frame's X, Y and Z axes in LAB (R's columns), not R's rows."""
+    T = np.eye(4) @ Rx(np.pi / 2)  # X stays +X, Y goes to +Z, Z goes to -Y
+    T[:3, 3] = (1.0, 2.0, 3.0)
+    line = frame_table({"f": T}).splitlines()[-1].split()
+    assert line == ["f", "1.00", "2.00", "3.00", "+X", "+Z", "-Y"]
+
+
+# ----------------------------------------------------------------------- defaults
+def test_a_table_map_takes_the_robots_tool_by_default() -> None:
+    from puma_head import workspace
+
+    robot = Robot("puma761", tool=Loc(0, 0, 400, 90, -90, 0))
+    xs, ys = np.array([0.0, 200.0]), np.array([1200.0])
+    default = workspace.table_map(robot, -150.0, (xs, ys))
+    assert tuple(default.tool) == tuple(robot.tool)
+    given = workspace.table_map(robot, -150.0, (xs, ys), robot.tool)
+    np.testing.assert_array_equal(default.reachable, given.reachable)
+    null = workspace.table_map(robot, -150.0, (xs, ys), Loc(0, 0, 0, 90, -90, 0))
+    assert not np.array_equal(default.manipulability, null.manipulability)
+
+
+def test_the_simulated_table_top_is_where_the_table_says() -> None:
+    """The box's top face, not its centre or half a thickness off, is top_above_floor_mm."""
+    from puma_head import sim
+
+    robot = Robot("puma761")
+    m = sim.model("puma761")
+    g = m.geom("table")
+    floor_z = -robot.config["physical"]["pedestal_height_mm"]
+    top_mm = (g.pos[2] + g.size[2]) * 1000.0
+    assert top_mm == pytest.approx(floor_z + sim.TABLE["top_above_floor_mm"], abs=1e-9)
+
+
+def test_an_object_added_after_a_render_is_in_the_next_render() -> None:
+    from puma_head import sim
+
+    robot = Robot("puma761")
+    q = np.radians([10, -35, 75, 0, 35, 0])
+    p = np.array([850.0, 1600.0, 250.0])
+    head = robot.aim(p, q)
+    s = sim.Scene(robot)
+    try:
+        s.set_state(q, head)
+        first = s.render("left")
+        s.add_sphere(p, 10.0, (0, 1, 0, 1))
+        second = s.render("left")
+    except sim.RenderUnavailable as exc:
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    finally:
+        s.close()
+    assert len(sim.detect_blobs(first, (0, 255, 0))) == 0
+    found = sim.detect_blobs(second, (0, 255, 0))
+    np.testing.assert_allclose(found[0], robot.project(p, q, head, "left"), atol=0.3)
+
+
+# ----------------------------------------------------------------------- state, once accepted
+class Refuses:
+    """A controller that refuses every path (and records nothing)."""
+
+    mode = "refusing"
+
+    def move_joints(self, q: np.ndarray) -> None:
+        raise RuntimeError("refused")
+
+    def move_head(self, head: np.ndarray) -> None:
+        raise RuntimeError("refused")
+
+    def move_path(self, qs: np.ndarray) -> None:
+        raise RuntimeError("refused")
+
+
+def test_the_rig_records_a_path_only_once_the_controller_takes_it() -> None:
+    rig = Rig("puma560", controller=Refuses())
+    before = (rig.q, rig.head, len(rig.history), dict(rig.modified))
+    with pytest.raises(RuntimeError, match="refused"):
+        rig.move(JntAng(10, -30, 40, 0, 20, 0))
+    after = (rig.q, rig.head, len(rig.history), dict(rig.modified))
+    np.testing.assert_array_equal(after[0], before[0])
+    assert after[2] == before[2] == 0 and after[3] == before[3]
+
+
+def test_follow_checks_the_limits_of_every_sample_on_a_float_array_path() -> None:
+    """The path arrays are float64, the fast case: a sample past a limit is still refused."""
+    from puma_head import motion
+
+    rig = Rig("puma560")
+    traj = motion.drive(rig.robot, rig.q, 2, -30.0)
+    q = traj.q.copy()
+    q[len(q) // 2, 1] = rig.robot.upper[1] + 1e-6  # one sample just past J2's limit
+    bad = motion.Trajectory(traj.t, q, traj.qd, traj.qdd, traj.kind, traj.knots, traj.speed,
+                            traj.config, traj.at)  # fmt: skip
+    with pytest.raises(OutsideLimits, match="j2="):
+        rig.follow(bad)
+    assert len(rig.history) == 0 and np.array_equal(rig.q, np.zeros(6))
+
+
+# ----------------------------------------------------------------------- config words, batched
+def test_config_of_refuses_what_is_not_joints(robot: Robot) -> None:
+    from puma_head import ik
+
+    with pytest.raises(BadInput, match="q"):
+        ik.config_of([0.0, np.nan, 0.0, 0.0, 0.0, 0.0], robot)
+    q = random_q(robot, np.random.default_rng(2), 3)
+    assert list(ik.config_of(q, robot)) == [ik.config_of(x, robot) for x in q]
+
+
+# ----------------------------------------------------------------------- an atomic save
+def test_a_save_that_fails_part_way_leaves_the_good_file(tmp_path, monkeypatch) -> None:
+    import yaml
+
+    from puma_head import calibration as cb
+
+    truth, grid = cb.example_lab()
+    obs = cb.simulate(truth, cb.plan("puma761", grid, 8, seed=3), grid, 0.3, arm="puma761")
+    cal = cb.calibrate(obs, arm="puma761")
+    path = tmp_path / "head.yaml"
+    cal.save(path)
+    good = path.read_text()
+    assert Robot("puma761", head_config=path).has_head
+
+    def broken(data, stream, **kw):  # writes half, then the disk is full
+        stream.write("head:\n  neck_offset_mm: ")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(yaml, "safe_dump", broken)
+    with pytest.raises(OSError, match="No space left"):
+        cal.save(path)
+    assert path.read_text() == good  # the good file is as it was
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["head.yaml"]  # no temporary left
