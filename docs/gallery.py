@@ -43,6 +43,7 @@ RUNS: list[tuple[str, list[str], dict[str, str]]] = [
             "program.html": "program.png",
         },
     ),
+    ("13_gaze_control.py", ["."], {"gaze_control.png": "gaze_control.png"}),
 ]
 
 

@@ -27,6 +27,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "10_render_detect_triangulate.py": [str(tmp_path)],
         "11_calibrate_head.py": [str(tmp_path)],
         "12_motions_and_workspace.py": [str(tmp_path)],
+        "13_gaze_control.py": [str(tmp_path)],
     }.get(script.name, [])
     res = subprocess.run(
         [sys.executable, str(script), *args],
@@ -55,6 +56,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
             "workspace.png",
             "workspace.html",
         ],
+        "13_gaze_control.py": ["gaze_control.png"],
     }.get(script.name, []):
         assert (tmp_path / name).stat().st_size > 1000
 

@@ -16,7 +16,7 @@ from puma_head.cli import EXAMPLES
 
 REPO = Path(__file__).resolve().parents[1]
 #: what each subcommand needs beyond the core, by the extra that has it
-NEEDS = {"view": "viz", "demo": "viz", "workspace": "viz", "calibrate": "calib"}
+NEEDS = {"view": "viz", "demo": "viz", "workspace": "viz", "track": "viz", "calibrate": "calib"}
 NEEDS |= {"mjcf": "sim", "render": "sim"}
 
 

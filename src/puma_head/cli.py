@@ -42,6 +42,7 @@ EXAMPLES = {
     "render": "puma-head render --arm puma761 --joints 10 -35 75 0 35 0 --point 850 1600 250 "
     "--out out/stereo.png",
     "workspace": "puma-head workspace --arm puma761 --step 20 --out out/workspace",
+    "track": "puma-head track --arm puma761 --target sine --seconds 6 --out out/track",
 }
 
 
@@ -630,6 +631,41 @@ def _cmd_workspace(a: argparse.Namespace) -> Any:
     return "\n".join(lines)
 
 
+def _cmd_track(a: argparse.Namespace) -> Any:
+    from . import control
+    from ._plots import pyplot
+
+    pyplot()  # the plot needs the [viz] extra: say so before the run, not after
+    robot = _robot(a)
+    q, _ = _state(a, robot)
+    c = control.GazeController(
+        robot, predict=not a.no_predict, vor=not a.no_vor, delay_frames=a.delay
+    )
+    rec = control.run(robot, c, control.target(robot, q, a.target), a.seconds, q=q,
+                      eyes=a.eyes, noise_px=a.noise, seed=a.seed)  # fmt: skip
+    out = Path(a.out)
+    npz = rec.save(out / "recording.npz")
+    png = rec.plot(out / "error.png", f"{a.target}: gaze control at 30 Hz, {a.delay}-frame delay")
+    after = min(1.5, a.seconds / 2)
+    sacc = rec.saccades()
+    if a.json:
+        return {
+            "rms_px": rec.rms_px(after),
+            "after_s": after,
+            "saccades": [[e.t, e.amplitude_deg] for e in sacc],
+            "events": [[e.t, e.kind, e.detail] for e in rec.events],
+            "written": [str(npz), str(png)],
+        }
+    return "\n".join(
+        [
+            f"{a.target}: RMS retinal error {rec.rms_px(after):.2f} px after {after:g} s, "
+            f"{len(sacc)} saccade(s), {len(rec.events)} event(s)",
+            *(f"  {e.t:7.3f} s  {e.kind}  {e.detail}" for e in rec.events[:10]),
+            f"wrote {npz} and {png}",
+        ]
+    )
+
+
 def _cmd_demo(a: argparse.Namespace) -> Any:
     from .demo import run
 
@@ -651,6 +687,7 @@ COMMANDS = {
     "calibrate": _cmd_calibrate,
     "render": _cmd_render,
     "workspace": _cmd_workspace,
+    "track": _cmd_track,
 }
 
 
@@ -867,6 +904,21 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", default="out/workspace", help="folder for workspace.png/.html")
     sp.add_argument("--no-html", action="store_true", help="the PNG only (no meshcat)")
     head(sp, angles=False)
+
+    sp = add(
+        "track", "the head holds a moving target in both eyes: closed-loop gaze control", "puma761"
+    )
+    joints(sp, required=False)
+    head(sp, angles=False)
+    sp.add_argument("--target", default="sine", choices=("sine", "jump", "approach"))
+    sp.add_argument("--seconds", type=float, default=6.0, help="how long [s] (default 6)")
+    sp.add_argument("--eyes", default="model", choices=("model",), help="the pixels' source")
+    sp.add_argument("--noise", type=float, default=0.3, help="pixel noise [px] (default 0.3)")
+    sp.add_argument("--seed", type=int, default=0, help="the noise's seed")
+    sp.add_argument("--delay", type=int, default=2, help="video delay [frames] (default 2)")
+    sp.add_argument("--no-predict", action="store_true", help="act on the delayed error alone")
+    sp.add_argument("--no-vor", action="store_true", help="no feedforward of the arm's rates")
+    sp.add_argument("--out", default="out/track", help="folder for recording.npz and error.png")
 
     sp = add("demo", "the main job: Figure 1, aiming, projecting, triangulating", "puma761")
     sp.add_argument("--out", default="out", help="folder for scene.html and stereo_noise.png")

@@ -1,0 +1,602 @@
+"""Gaze control, closed loop: the head holds a moving target in both eyes, with video's delay.
+
+TR 259 §1 names what the head Jacobians are for: "at what rate to move the cameras to
+compensate continuously for continuous head motion and vice-versa". :class:`GazeController`
+closes that loop the way the Rochester head did (Brown 1990; Coombs & Brown 1993):
+
+- **Vision at video rate, late.** Every tick (``rate_hz``) it is handed the target's pixels in
+  both eyes as they were ``delay_frames`` ticks ago. It triangulates them with the head and
+  arm as they were then (it keeps its own record of the state it commanded), or takes the one
+  eye's ray where the other has lost the target.
+- **Estimation.** A constant-acceleration Kalman filter on the target's LAB position, fed the
+  triangulated points with their covariance (depth is far less certain than bearing), predicts
+  across the delay. A constant-velocity model lags a target that turns (a ±250 mm sinusoid at
+  0.4 Hz accelerates at 1.6 m/s²: 8 mm of lag over the 0.1 s horizon, ~5 px); the
+  acceleration state removes that, and its noise is the filter's one tuning knob.
+- **Pursuit and vergence.** The head is steered at the aim (TR 259 §10) of the predicted
+  point, both azimuths at once, so vergence follows depth. With ``predict=False`` it steers at
+  the delayed measurement instead: the comparison.
+- **Saccades.** When the target is further than ``saccade_px`` from either eye's centre, the
+  head jumps at its velocity limits to where the target will be when the jump ends.
+- **VOR.** At the servo rate (``servo_hz``), the arm's joint rates are fed forward through
+  the head Jacobians (:func:`puma_head.gaze.gaze_rates`), so that a still target stays still
+  while the arm moves; ``vor=False`` leaves it to vision.
+
+The head obeys its joint and velocity limits from the description; a target the head cannot
+reach is an event in the recording (``"limit"``), never a silent clip.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ._checks import as_array, choice
+from ._plots import pyplot
+from .exceptions import BadInput, BehindCamera, CannotAim
+from .gaze import gaze_rates
+from .head import EYES
+from .model import Robot
+from .motion import Trajectory
+
+__all__ = ["TARGETS", "Event", "GazeController", "Recording", "run", "target"]
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something the controller did or met, at time ``t`` [s].
+
+    Attributes:
+        t: [s] when.
+        kind: ``"saccade"``, ``"lost"`` (no eye sees the target), ``"one eye"`` (one eye has
+            lost it), ``"limit"`` (the head cannot aim where it should) or ``"found"``.
+        amplitude_deg: for a saccade, the largest head joint change [deg]; else 0.
+        detail: what, in words.
+    """
+
+    t: float
+    kind: str
+    amplitude_deg: float = 0.0
+    detail: str = ""
+
+
+class _Model:
+    """One Kalman model of a 3-D point [mm]: state (p, v, a), 9 numbers."""
+
+    def __init__(self, accel: bool, noise: float) -> None:
+        self.accel, self.noise = accel, noise  # noise: [mm/s^3] (accel) or [mm/s^2] (not)
+        self.x = np.zeros(9)
+        self.P = np.zeros((9, 9))
+
+    def F(self, dt: float) -> np.ndarray:
+        F = np.eye(9)
+        F[:3, 3:6] = dt * np.eye(3)
+        if self.accel:
+            F[:3, 6:] = 0.5 * dt * dt * np.eye(3)
+            F[3:6, 6:] = dt * np.eye(3)
+        else:
+            F[6:, 6:] = 0.0  # constant velocity: no acceleration
+        return F
+
+    def Q(self, dt: float) -> np.ndarray:
+        q = self.noise**2
+        if self.accel:  # white jerk
+            b = [[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3, dt**2 / 2]]
+            b += [[dt**3 / 6, dt**2 / 2, dt]]
+        else:  # white acceleration
+            b = [[dt**3 / 3, dt**2 / 2, 0.0], [dt**2 / 2, dt, 0.0], [0.0, 0.0, 0.0]]
+        return np.kron(q * np.array(b), np.eye(3))
+
+
+class _Tracker:
+    """The target's LAB position [mm], by an interacting-multiple-model (IMM) Kalman filter.
+
+    Two models, mixed by how well each explains the measurements (Bar-Shalom's IMM): a nearly
+    constant velocity (a still or steadily moving target: its predictions across the delay are
+    quiet) and a constant acceleration with white jerk (a target that turns: no lag on a
+    sinusoid). One model alone must trade one for the other: a still target seen with 0.3 px
+    of noise came out 1.3 px off through the acceleration model's noisy predictions, against
+    0.25 px through the steady one, which lags a sinusoid by ~5 px instead.
+    """
+
+    #: the chance per tick of switching model (a Markov chain's off-diagonal)
+    SWITCH = 0.05
+
+    def __init__(self, jerk_mm_s3: float, accel_mm_s2: float = 30.0) -> None:
+        self.models = [_Model(False, accel_mm_s2), _Model(True, jerk_mm_s3)]
+        self.mu = np.array([0.5, 0.5])
+        self.t = 0.0
+        self.x: np.ndarray | None = None  # the mixed state (9,)
+        self.P = np.zeros((9, 9))
+
+    def update(self, t: float, z: np.ndarray, R: np.ndarray) -> None:
+        if self.x is None:
+            for m in self.models:
+                m.x = np.concatenate([z, np.zeros(6)])
+                m.P = np.zeros((9, 9))
+                m.P[:3, :3] = R
+                m.P[3:6, 3:6] = np.eye(3) * 1000.0**2  # [mm/s]^2: unknown
+                m.P[6:, 6:] = np.eye(3) * 3000.0**2 if m.accel else 0.0
+            self._mix_out(t)
+            return
+        dt = t - self.t
+        s = self.SWITCH
+        Pi = np.array([[1 - s, s], [s, 1 - s]])
+        c = Pi.T @ self.mu
+        w = Pi * self.mu[:, None] / c[None, :]  # w[i, j]: from model i into model j
+        xs = [m.x for m in self.models]
+        likelihood = np.empty(2)
+        mixed = []
+        for j in range(2):
+            x0 = sum(w[i, j] * xs[i] for i in range(2))
+            P0 = sum(
+                w[i, j] * (self.models[i].P + np.outer(xs[i] - x0, xs[i] - x0)) for i in range(2)
+            )
+            mixed.append((x0, P0))
+        for j, (m, (x0, P0)) in enumerate(zip(self.models, mixed)):
+            F = m.F(dt)
+            x = F @ x0
+            P = F @ P0 @ F.T + m.Q(dt)
+            S = P[:3, :3] + R
+            Si = np.linalg.inv(S)
+            nu = z - x[:3]
+            K = P[:, :3] @ Si
+            m.x = x + K @ nu
+            m.P = P - K @ P[:3, :]
+            likelihood[j] = math.exp(-0.5 * float(nu @ Si @ nu)) / math.sqrt(
+                max(np.linalg.det(2 * math.pi * S), 1e-300)
+            )
+        mu = likelihood * c
+        self.mu = mu / mu.sum() if mu.sum() > 0 else c
+        self._mix_out(t)
+
+    def _mix_out(self, t: float) -> None:
+        self.t = t
+        self.x = sum(mu * m.x for mu, m in zip(self.mu, self.models))
+        self.P = sum(
+            mu * (m.P + np.outer(m.x - self.x, m.x - self.x)) for mu, m in zip(self.mu, self.models)
+        )
+
+    def predict(self, t: float) -> np.ndarray:
+        """(3,) [mm] the point predicted at time ``t`` [s], each model's weighted."""
+        assert self.x is not None
+        dt = t - self.t
+        cv, ca = self.models
+        p_cv = cv.x[:3] + dt * cv.x[3:6]
+        p_ca = ca.x[:3] + dt * ca.x[3:6] + (0.5 * dt * dt) * ca.x[6:]
+        return self.mu[0] * p_cv + self.mu[1] * p_ca
+
+
+class GazeController:
+    """Saccades, pursuit with prediction, vergence and VOR for the head (module docstring).
+
+    Args:
+        robot: the :class:`Robot` with the head (a calibrated one too).
+        rate_hz: [Hz] the vision rate: one measurement a tick.
+        delay_frames: how many ticks old each measurement is when it arrives.
+        predict: estimate and predict the target (Kalman); False acts on the delayed
+            measurement alone.
+        vor: feed the arm's rates forward through the head Jacobians at the servo rate.
+        saccade_px: [px] an error beyond this in either eye starts a saccade.
+        pixel_sigma: [px] the pixel noise the filter assumes.
+        jerk_mm_s3: [mm/s^3] the filter's process noise (white jerk).
+        servo_hz: [Hz] the head servo's rate, at which the VOR runs.
+        gain: [1/s] how fast pursuit closes the gap to the aimed point.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        *,
+        rate_hz: float = 30.0,
+        delay_frames: int = 2,
+        predict: bool = True,
+        vor: bool = True,
+        saccade_px: float = 40.0,
+        pixel_sigma: float = 0.5,
+        jerk_mm_s3: float = 2_000.0,
+        servo_hz: float = 200.0,
+        gain: float = 30.0,
+    ) -> None:
+        if not isinstance(robot, Robot) or not robot.has_head:
+            raise BadInput(f"GazeController needs a Robot with the head, got {robot!r}")
+        nums = as_array(
+            [rate_hz, saccade_px, pixel_sigma, jerk_mm_s3, servo_hz, gain], "args", (6,)
+        )
+        if np.any(nums <= 0):
+            raise BadInput("rate_hz, saccade_px, pixel_sigma, jerk_mm_s3, servo_hz, gain > 0")
+        if not isinstance(delay_frames, int) or delay_frames < 0:
+            raise BadInput(f"delay_frames must be a whole number >= 0, got {delay_frames!r}")
+        self.robot = robot
+        self.rate_hz, self.delay_frames = float(rate_hz), delay_frames
+        self.predict, self.vor = bool(predict), bool(vor)
+        self.saccade_px, self.pixel_sigma = float(saccade_px), float(pixel_sigma)
+        self.servo_hz, self.gain = float(servo_hz), float(gain)
+        self._jerk = float(jerk_mm_s3)
+        lo, hi = robot.lower[6:] - robot.head_zeros, robot.upper[6:] - robot.head_zeros
+        self.lower, self.upper = lo, hi  # [rad] the head's limits, as readings
+        self.velocity = np.asarray(robot.model.velocityLimit[6:], dtype=float).copy()
+        self.reset()
+
+    def _aim(self, point: np.ndarray, q: np.ndarray) -> np.ndarray | None:
+        """Robot.aim's closed form for one point, or None where it cannot aim."""
+        try:
+            return np.asarray(self.robot.aim(point, q))
+        except CannotAim:
+            return None
+
+    def reset(self) -> None:
+        """Forget the target and the history (a new run)."""
+        self.filter = _Tracker(self._jerk)
+        self.goal: np.ndarray | None = None  # the head readings being steered at [rad]
+        self.saccade_to: np.ndarray | None = None
+        self.estimate: np.ndarray | None = None  # [mm] the target, believed, at the last tick
+        self.tracking = False
+        self._z = np.zeros(3)
+        self._q_tick = np.zeros(6)
+        self.states: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self.events: list[Event] = []
+        self._seen = "both"
+
+    # ----------------------------------------------------------------- vision, each tick
+    def _measure(self, k: int, pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The LAB point (3,) and its covariance (3, 3) from tick k's pixels (2, 2), or None."""
+        q, head = self.states[k]
+        seen = ~np.isnan(pixels).any(axis=1)
+        if seen.all():
+            # the midpoint of the two rays (TR 259 §12), and its covariance from the geometry:
+            # sigma [px] / f across each ray, and (range / baseline) times that along the view
+            (o_l, d_l), (o_r, d_r) = (
+                self.robot.rays(pixels[e], q, head, eye) for e, eye in enumerate(EYES)
+            )
+            d_l, d_r = d_l.reshape(3), d_r.reshape(3)
+            w = o_l - o_r
+            b, dd, ee = float(d_l @ d_r), float(d_l @ w), float(d_r @ w)
+            den = 1.0 - b * b
+            if den > 1e-12:
+                s_l, s_r = (b * ee - dd) / den, (ee - b * dd) / den
+                X = 0.5 * (o_l + s_l * d_l + o_r + s_r * d_r)
+                view = X - 0.5 * (o_l + o_r)
+                rng_mm = float(np.linalg.norm(view))
+                across = self.pixel_sigma / self.robot.camera_for("left").f * rng_mm
+                along = across * rng_mm / max(float(np.linalg.norm(o_l - o_r)), 1e-9)
+                u = view / rng_mm
+                R = across**2 * np.eye(3) + (along**2 - across**2) * np.outer(u, u)
+                return X, R
+        for e, eye in enumerate(EYES):  # one eye: the point on its ray nearest the estimate
+            if seen[e] and self.filter.x is not None:
+                o, d = self.robot.rays(pixels[e], q, head, eye)
+                d = d.reshape(3)
+                p = self.filter.predict(self.filter.t)
+                z = o + d * float((p - o) @ d)
+                depth_var = float(self.filter.P[:3, :3].trace())  # along the ray: the prior's
+                bearing = (
+                    self.pixel_sigma / self.robot.camera_for(eye).f * np.linalg.norm(z - o)
+                ) ** 2
+                R = bearing * np.eye(3) + (depth_var - bearing) * np.outer(d, d)
+                return z, R
+        return None
+
+    def step(
+        self, k: int, t: float, q: np.ndarray, qdot: np.ndarray, head: np.ndarray, seen: Any
+    ) -> None:
+        """One vision tick: record the state, take the measurement, choose the goal.
+
+        Args:
+            k: the tick's number; ``seen`` was taken at tick ``k - delay_frames``.
+            t: [s] now.
+            q: (6,) [rad] the arm's joints now.
+            qdot: (6,) [rad/s] their rates.
+            head: (3,) [rad] the head readings now.
+            seen: (2, 2) [px] the target's pixels (left, right) at tick k - delay, NaN rows
+                for an eye that does not see it; None before the first arrives.
+        """
+        self.states[k] = (np.array(q, dtype=float), np.array(head, dtype=float))
+        self.states.pop(k - self.delay_frames - 2, None)
+        k_seen, dt_tick = k - self.delay_frames, 1.0 / self.rate_hz
+        if seen is None or k_seen not in self.states:
+            return
+        px = np.asarray(seen, dtype=float).reshape(2, 2)
+        lost = np.isnan(px).any(axis=1)
+        kind = "lost" if lost.all() else ("one eye" if lost.any() else "both")
+        if kind != self._seen:
+            self.events.append(Event(t, kind if kind != "both" else "found"))
+            self._seen = kind
+        m = self._measure(k_seen, px)
+        if m is None:
+            return
+        z, R = m
+        t_seen = t - self.delay_frames * dt_tick
+        centre = np.array([self.robot.camera_for(e).center for e in EYES])
+        jumped = np.nanmax(np.linalg.norm(px - centre, axis=1)) > self.saccade_px
+        if jumped and self.filter.x is not None and self.saccade_to is None:
+            # far off in a frame taken while pursuing: a new target, not the old one
+            # accelerating (a constant-acceleration model would overshoot): start afresh
+            self.filter = _Tracker(self._jerk)
+        if self.predict:
+            self.filter.update(t_seen, z, R)
+            target_now = self.filter.predict(t)
+            target_next = self.filter.predict(t + dt_tick)
+        else:
+            target_now = target_next = z  # the delayed point, as it was seen
+        self._z, self._q_tick = z, np.array(q, dtype=float)
+        self.estimate = target_now
+        # the error now, as believed: the delayed frame's own error is stale after a jump
+        err = self._error_now(target_now, q, head, centre)
+        aim = self._aim(target_next, q)
+        if aim is None:
+            self.events.append(
+                Event(t, "limit", detail=f"cannot aim at {np.round(target_next, 1)}")
+            )
+            self.tracking = False
+            return
+        self.tracking = True
+        if err > self.saccade_px and self.saccade_to is None:
+            # jump to where the target will be when the jump ends (one refinement)
+            span = float(np.max(np.abs(aim - head) / self.velocity))
+            aim_end = self._aim(self.filter.predict(t + span) if self.predict else z, q)
+            self.saccade_to = aim if aim_end is None else aim_end
+            amp = math.degrees(float(np.max(np.abs(self.saccade_to - head))))
+            self.events.append(Event(t, "saccade", amp, f"{err:.0f} px off"))
+
+    def _error_now(
+        self, point: np.ndarray, q: np.ndarray, head: np.ndarray, centre: np.ndarray
+    ) -> float:
+        """[px] the larger eye's distance of ``point``'s pixel from its centre, at this state."""
+        try:
+            px = np.array([self.robot.project(point, q, head, e) for e in EYES])
+        except (BadInput, BehindCamera):  # behind a camera: as far off as can be
+            return math.inf
+        return float(np.max(np.linalg.norm(px - centre, axis=1)))
+
+    def _target(self, t: float) -> np.ndarray:
+        """(3,) [mm] where the controller believes the target is at time ``t`` [s]."""
+        return self.filter.predict(t) if self.predict else self._z
+
+    # ----------------------------------------------------------------- the servo, between ticks
+    def head_rates(self, t: float, q: np.ndarray, qdot: np.ndarray, head: np.ndarray) -> np.ndarray:
+        """(3,) [rad/s] the head's rates at a servo step: a saccade, or pursuit plus VOR.
+
+        Pursuit steers at the aim of the believed target now (with the arm as the encoders say,
+        or, without VOR, as it was at the last tick), the target's own motion fed forward from
+        the filter; the VOR adds :func:`~puma_head.gaze.gaze_rates` of the arm's rates.
+        """
+        if self.saccade_to is not None:
+            gap = self.saccade_to - head
+            if np.max(np.abs(gap)) < 1e-4:
+                self.saccade_to = None
+            else:
+                return gap * self.servo_hz  # the velocity limits make it a jump at full speed
+        if not self.tracking:
+            return np.zeros(3)
+        q_arm = q if self.vor else self._q_tick
+        p = self._target(t)
+        goal = self._aim(p, q_arm)
+        if goal is None:
+            return np.zeros(3)
+        rates = self.gain * (goal - head)
+        if self.predict:  # the target's motion, fed forward: d aim / dt at a still arm
+            h = 1.0 / self.servo_hz
+            ahead = self._aim(self._target(t + h), q_arm)
+            if ahead is not None:
+                rates = rates + (ahead - goal) / h
+        if self.vor and np.any(qdot != 0.0):
+            try:
+                rates = rates + gaze_rates(self.robot, p, q, head, qdot).rates
+            except (BadInput, BehindCamera):  # the point behind a camera: nothing to hold
+                pass
+        return rates
+
+
+@dataclass
+class Recording:
+    """A closed-loop run, tick by tick (``run``).
+
+    Attributes:
+        t: (T,) [s] the ticks.
+        q: (T, 6) [rad] the arm's joints.
+        head: (T, 3) [rad] the head's true angles (readings plus the encoder zeros).
+        target: (T, 3) [mm] the true target in LAB.
+        error_px: (T, 2, 2) [px] the true retinal error per eye (left, right) and axis (x, y):
+            the target's pixel minus the principal point, from the true state at that tick
+            (NaN where the target is behind a camera).
+        seen: (T, 2, 2) [px] what the controller was handed at each tick (delayed, noisy).
+        events: the controller's :class:`Event` list.
+        rate_hz: [Hz] the vision rate.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    head: np.ndarray
+    target: np.ndarray
+    error_px: np.ndarray
+    seen: np.ndarray
+    events: list[Event] = field(default_factory=list)
+    rate_hz: float = 30.0
+
+    def rms_px(self, after_s: float = 0.0) -> float:
+        """[px] sqrt(mean |error|^2) over both eyes and the ticks at or after ``after_s`` [s]."""
+        e = self.error_px[self.t >= after_s]
+        if e.size == 0:
+            raise BadInput(f"no tick at or after {after_s} s (the run ends at {self.t[-1]:.3f} s)")
+        return float(np.sqrt(np.nanmean(np.sum(e * e, axis=-1))))
+
+    def save(self, path: str | Path) -> Path:
+        """Write the recording as a NumPy ``.npz``.
+
+        The arrays as above; ``events`` as rows of (t [s], kind, amplitude [deg], detail) text.
+        """
+        out = Path(path)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        events = np.array(
+            [(f"{e.t:.6f}", e.kind, f"{e.amplitude_deg:.4f}", e.detail) for e in self.events],
+            dtype=str,
+        ).reshape(-1, 4)
+        np.savez(out, t=self.t, q=self.q, head=self.head, target=self.target,
+                 error_px=self.error_px, seen=self.seen, events=events,
+                 rate_hz=self.rate_hz)  # fmt: skip
+        return out
+
+    def saccades(self) -> list[Event]:
+        """The saccade events, in order."""
+        return [e for e in self.events if e.kind == "saccade"]
+
+    def plot(self, path: str | Path, title: str = "") -> Path:
+        """A PNG of each eye's error [px] over time [s], saccades marked."""
+        plt = pyplot()
+        fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
+        for e, (eye, colour) in enumerate(zip(EYES, ("tab:blue", "tab:red"))):
+            ax.plot(self.t, np.linalg.norm(self.error_px[:, e], axis=-1), color=colour, label=eye)
+        for ev in self.saccades():
+            ax.axvline(ev.t, color="k", ls=":", lw=1)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("retinal error |pixel - centre| [px]")
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.set_ylim(bottom=0.0)
+        ax.set_title(title or f"gaze control, {len(self.saccades())} saccade(s) (dotted)")
+        ax.legend()
+        ax.grid(alpha=0.3)
+        out = Path(path)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(out, dpi=110)
+        plt.close(fig)
+        return out
+
+
+#: The scenarios of ``puma-head track`` and the tests: see :func:`target`.
+TARGETS = ("sine", "jump", "approach")
+
+
+def target(robot: Robot, q: Any, kind: str) -> Callable[[float], np.ndarray]:
+    """A moving target (time [s] to a LAB point [mm]), placed in front of the head at ``q``.
+
+    Args:
+        robot: the robot.
+        q: (6,) [rad] the arm joints the scenario is laid out from.
+        kind: ``"sine"``: ±250 mm sideways at 0.4 Hz, 1.6 m away; ``"jump"``: still, then a
+            12 deg step sideways at 1 s; ``"approach"``: from 3 m to 0.9 m in 4 s.
+    """
+    kind = choice(kind, "kind", TARGETS)
+    T = robot.placement("flange", q)
+    x, y, z, o = T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3]
+    centre = o + z * 1600.0 + x * 40.0 - y * 120.0
+    if kind == "sine":
+        return lambda t: centre + x * 250.0 * math.sin(2 * math.pi * 0.4 * t)
+    if kind == "jump":
+        eye = robot.placement("cam_left", q, robot.aim(centre, q))[:3, 3]
+        step = x * math.tan(math.radians(12.0)) * float(np.linalg.norm(centre - eye))
+        return lambda t: centre if t < 1.0 else centre + step
+    start, end = o + z * 3000.0 - y * 120.0, o + z * 900.0 - y * 120.0
+    return lambda t: start + (end - start) * min(t / 4.0, 1.0)
+
+
+def run(
+    robot: Robot,
+    controller: GazeController,
+    target: Callable[[float], Any],
+    duration_s: float,
+    *,
+    q: Any = None,
+    arm: Trajectory | None = None,
+    eyes: str = "model",
+    noise_px: float = 0.0,
+    seed: int = 0,
+    head0: Any = None,
+) -> Recording:
+    """Run the loop: the arm moves (or holds), the target moves, the head follows.
+
+    Args:
+        robot: the robot (the controller's).
+        controller: a :class:`GazeController`; it is reset first.
+        target: a function from time [s] to the target's LAB point (3,) [mm].
+        duration_s: [s] how long.
+        q: (6,) [rad] the arm, held still (default zeros), unless ``arm`` is given.
+        arm: a :class:`~puma_head.motion.Trajectory` the arm follows (held at its end after).
+        eyes: ``"model"``: the pixels are ``Robot.project``'s plus seeded Gaussian noise
+            ``noise_px`` [px] (each axis). Rendering through the simulator is not yet here.
+        noise_px: [px] the pixel noise's standard deviation.
+        seed: the noise generator's seed.
+        head0: (3,) [rad] the head readings at the start; default aimed at the target at 0.
+
+    Returns:
+        The :class:`Recording`, one row a vision tick.
+    """
+    eyes = choice(eyes, "eyes", ("model",))
+    if controller.robot is not robot:
+        raise BadInput("the controller was made for another Robot")
+    if not duration_s > 0:
+        raise BadInput(f"duration_s must be positive [s], got {duration_s!r}")
+    if arm is not None and not isinstance(arm, Trajectory):
+        raise BadInput(f"arm must be a motion.Trajectory, got {type(arm).__name__}")
+    q_still = np.zeros(6) if q is None else as_array(q, "q", (6,))
+    rng = np.random.default_rng(seed)
+
+    def arm_at(t: float) -> tuple[np.ndarray, np.ndarray]:
+        if arm is None:
+            return q_still, np.zeros(6)
+        if t >= arm.duration:
+            return arm.q[-1], np.zeros(6)
+        qs, qds, _ = arm.at(np.array([t]))
+        return qs[0], qds[0]
+
+    p0 = as_array(target(0.0), "target(0)", (3,))
+    h = (
+        robot.aim(p0, arm_at(0.0)[0])
+        if head0 is None
+        else as_array(head0, "head0", (3,)).astype(float).copy()
+    )
+    controller.reset()
+    dt = 1.0 / controller.rate_hz
+    n = round(duration_s * controller.rate_hz) + 1
+    sub = max(1, round(controller.servo_hz / controller.rate_hz))
+    centre = np.array([robot.camera_for(e).center for e in EYES])
+    lo, hi, vmax = controller.lower, controller.upper, controller.velocity
+    rec: dict[str, list[Any]] = {k: [] for k in ("t", "q", "head", "target", "error", "seen")}
+    measured: dict[int, np.ndarray] = {}
+    limited = False
+    for k in range(n):
+        t = k * dt
+        qk, qdk = arm_at(t)
+        p = as_array(target(t), "target(t)", (3,))
+        px = np.full((2, 2), np.nan)
+        for e, eye in enumerate(EYES):
+            pix, ok = robot.project(p[None], qk, h, eye, return_mask=True)
+            if ok[0]:
+                px[e] = pix[0]
+        rec["t"].append(t)
+        rec["q"].append(qk)
+        rec["head"].append(h + robot.head_zeros)
+        rec["target"].append(p)
+        rec["error"].append(px - centre)
+        noisy = px + rng.normal(0.0, noise_px, (2, 2)) if noise_px > 0 else px.copy()
+        inside = np.array([robot.camera_for(e).in_image(noisy[i]) for i, e in enumerate(EYES)])
+        noisy[~inside] = np.nan  # off the image: not seen
+        measured[k] = noisy
+        seen = measured.pop(k - controller.delay_frames, None)
+        rec["seen"].append(np.full((2, 2), np.nan) if seen is None else seen)
+        controller.step(k, t, qk, qdk, h, seen)
+        for s in range(sub):  # the servo, until the next tick
+            ts = t + s * dt / sub
+            qs, qds = arm_at(ts) if s else (qk, qdk)
+            rates = np.clip(controller.head_rates(ts, qs, qds, h), -vmax, vmax)
+            h_new = h + rates * (dt / sub)
+            clipped = np.clip(h_new, lo, hi)
+            if np.any(clipped != h_new) and not limited:
+                controller.events.append(Event(ts, "limit", detail="at the head's joint limits"))
+            limited = bool(np.any(clipped != h_new))
+            h = clipped
+    return Recording(
+        np.array(rec["t"]),
+        np.array(rec["q"]),
+        np.array(rec["head"]),
+        np.array(rec["target"]),
+        np.array(rec["error"]),
+        np.array(rec["seen"]),
+        list(controller.events),
+        controller.rate_hz,
+    )

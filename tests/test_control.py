@@ -1,0 +1,153 @@
+"""Gaze control, closed loop (issue 24's scenarios), at 30 Hz with a 2-frame delay, puma761,
+and 0.3 px of seeded pixel noise."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from puma_head import Robot, control, motion
+from puma_head.exceptions import BadInput
+
+Q = np.radians([10.0, -35.0, 75.0, 0.0, 35.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def robot() -> Robot:
+    return Robot("puma761")
+
+
+def ahead(robot: Robot, q: np.ndarray, local: tuple[float, float, float]) -> np.ndarray:
+    """A LAB point given in FLANGE [mm] at joints q."""
+    T = robot.placement("flange", q)
+    return T[:3, :3] @ np.asarray(local) + T[:3, 3]
+
+
+def sinusoid(robot: Robot):
+    """±250 mm at 0.4 Hz, sideways, 1.6 m in front of the head."""
+    centre = ahead(robot, Q, (40.0, -120.0, 1600.0))
+    side = robot.placement("flange", Q)[:3, 0]
+    return lambda t: centre + side * 250.0 * np.sin(2 * np.pi * 0.4 * t)
+
+
+def test_the_recorded_error_is_the_true_retinal_error(robot: Robot) -> None:
+    """Recomputed from the recorded q, head and target with Robot.project, apart from the loop."""
+    rec = control.run(robot, control.GazeController(robot), sinusoid(robot), 2.0, q=Q,
+                      noise_px=0.3, seed=1)  # fmt: skip
+    assert rec.t.shape == (61,) and rec.error_px.shape == (61, 2, 2) and rec.head.shape == (61, 3)
+    for k in range(0, len(rec.t), 7):
+        readings = rec.head[k] - robot.head_zeros
+        for e, eye in enumerate(("left", "right")):
+            px = robot.project(rec.target[k], rec.q[k], readings, eye)
+            centre = np.array(robot.camera_for(eye).center)
+            np.testing.assert_allclose(rec.error_px[k, e], px - centre, atol=1e-9)
+    # what it saw is two ticks late, and noisy: not the truth of its own tick
+    seen = rec.seen[10:] - np.array([robot.camera_for(e).center for e in ("left", "right")])
+    assert np.abs(seen - rec.error_px[8:-2]).max() < 3.0  # the truth two ticks back, plus noise
+    assert np.abs(seen - rec.error_px[10:]).max() > 3.0
+
+
+def test_pursuit_with_prediction_holds_a_sinusoid(robot: Robot) -> None:
+    f = sinusoid(robot)
+    on = control.run(robot, control.GazeController(robot), f, 6.0, q=Q, noise_px=0.3, seed=1)
+    off = control.run(robot, control.GazeController(robot, predict=False), f, 6.0, q=Q,
+                      noise_px=0.3, seed=1)  # fmt: skip
+    assert on.rms_px(1.5) <= 3.0, on.rms_px(1.5)
+    assert off.rms_px(1.5) >= 3.0 * on.rms_px(1.5), (on.rms_px(1.5), off.rms_px(1.5))
+
+
+def test_the_delay_is_real(robot: Robot) -> None:
+    """Without prediction the head lags the target by the loop's delays: the servo's 1/gain,
+    half a tick of hold, and the frames of video delay. Taking the 2 frames away shortens
+    the lag from 1/30 + 1/60 + 2/30 = 0.117 s to 0.050 s, and the error by that factor, 2.33:
+    measured 2.3."""
+    f = sinusoid(robot)
+    c = control.GazeController(robot, predict=False)
+    late = control.run(robot, c, f, 6.0, q=Q, seed=1).rms_px(1.5)
+    c0 = control.GazeController(robot, predict=False, delay_frames=0)
+    now = control.run(robot, c0, f, 6.0, q=Q, seed=1).rms_px(1.5)
+    lag = lambda d: 1 / c.gain + 0.5 / c.rate_hz + d / c.rate_hz  # noqa: E731
+    assert late / now == pytest.approx(lag(2) / lag(0), rel=0.1), (late, now)
+
+
+def test_vor_holds_a_still_target_while_the_arm_moves(robot: Robot) -> None:
+    """A VAL MOVE at SPEED 50 that turns the head at up to ~130 deg/s."""
+    p = ahead(robot, Q, (40.0, -120.0, 1600.0))
+    traj = motion.move(robot, Q, Q + np.radians([20, 6, -10, 15, 10, 20]), speed=50)
+    kw = dict(arm=traj, noise_px=0.3, seed=2)
+    on = control.run(robot, control.GazeController(robot), lambda t: p, traj.duration + 0.5, **kw)
+    off = control.run(robot, control.GazeController(robot, vor=False), lambda t: p,
+                      traj.duration + 0.5, **kw)  # fmt: skip
+    rate = np.degrees(np.abs(np.diff(on.head, axis=0))).max() * 30
+    assert rate > 90.0  # the head really had to move
+    assert on.rms_px() <= 1.0, on.rms_px()
+    assert off.rms_px() >= 5.0 * on.rms_px(), (on.rms_px(), off.rms_px())
+    np.testing.assert_array_equal(on.q, off.q)  # the same arm path
+
+
+def test_a_jump_is_a_saccade_and_settles(robot: Robot) -> None:
+    p = ahead(robot, Q, (40.0, -120.0, 1600.0))
+    eye = robot.placement("cam_left", Q, robot.aim(p, Q))[:3, 3]
+    jump = robot.placement("flange", Q)[:3, 0] * np.tan(np.radians(12.0)) * np.linalg.norm(p - eye)
+    rec = control.run(robot, control.GazeController(robot), lambda t: p if t < 1.0 else p + jump,
+                      2.0, q=Q, noise_px=0.3, seed=3)  # fmt: skip
+    sacc = rec.saccades()
+    assert len(sacc) == 1 and 1.0 < sacc[0].t <= 1.0 + 3 / 30  # seen two frames late
+    assert 8.0 < sacc[0].amplitude_deg < 16.0
+    err = np.linalg.norm(rec.error_px, axis=-1).max(axis=1)
+    assert err[rec.t < 1.0].max() < 3.0 and err[np.searchsorted(rec.t, 1.0)] > 40.0
+    assert err[rec.t >= 1.25].max() <= 3.0, err[rec.t >= 1.25].max()
+
+
+def test_an_approach_keeps_both_eyes_on_it(robot: Robot) -> None:
+    """From 3 m to 0.9 m: vergence follows the depth."""
+    T = robot.placement("flange", Q)
+    start = T[:3, 3] + T[:3, 2] * 3000 - T[:3, 1] * 120
+    end = T[:3, 3] + T[:3, 2] * 900 - T[:3, 1] * 120
+    rec = control.run(robot, control.GazeController(robot),
+                      lambda t: start + (end - start) * min(t / 4.0, 1.0), 5.0, q=Q,
+                      noise_px=0.3, seed=4)  # fmt: skip
+    assert rec.rms_px(0.5) <= 3.0
+    for e in range(2):  # each eye, not only on average
+        assert np.sqrt(np.mean(np.sum(rec.error_px[rec.t >= 0.5, e] ** 2, -1))) <= 3.0
+    verge = rec.head[:, 1] - rec.head[:, 2]
+    assert abs(verge[-1]) > 3 * abs(verge[0])  # the eyes turned in as it came
+
+
+def test_a_target_beyond_the_head_is_an_event_not_a_silent_clip(robot: Robot) -> None:
+    p = ahead(robot, Q, (0.0, -120.0, 1600.0))
+    side = robot.placement("flange", Q)[:3, 0]
+    rec = control.run(robot, control.GazeController(robot),
+                      lambda t: p + side * 1500.0 * min(t, 1.0) * 2, 1.5, q=Q, seed=5)  # fmt: skip
+    kinds = {e.kind for e in rec.events}
+    assert "limit" in kinds, kinds
+    lo, hi = robot.lower[6:], robot.upper[6:]
+    assert np.all(rec.head >= lo - 1e-12) and np.all(rec.head <= hi + 1e-12)
+
+
+def test_rms_and_the_plot(robot: Robot, tmp_path) -> None:
+    rec = control.run(robot, control.GazeController(robot), sinusoid(robot), 1.0, q=Q, seed=1)
+    e = rec.error_px[rec.t >= 0.5]
+    assert rec.rms_px(0.5) == pytest.approx(np.sqrt(np.mean(np.sum(e * e, axis=-1))))
+    with pytest.raises(BadInput, match="no tick at or after 5.0 s"):
+        rec.rms_px(5.0)
+    png = rec.plot(tmp_path / "gaze.png")
+    assert png.stat().st_size > 10_000
+
+
+def test_bad_arguments_are_refused(robot: Robot) -> None:
+    c = control.GazeController(robot)
+    with pytest.raises(BadInput, match="needs a Robot with the head"):
+        control.GazeController(Robot("puma761", head=False))
+    with pytest.raises(BadInput, match="delay_frames must be a whole number"):
+        control.GazeController(robot, delay_frames=-1)
+    with pytest.raises(BadInput, match="rate_hz, saccade_px"):
+        control.GazeController(robot, rate_hz=0.0)
+    with pytest.raises(BadInput, match="eyes must be one of"):
+        control.run(robot, c, lambda t: np.zeros(3), 1.0, eyes="render?")
+    with pytest.raises(BadInput, match="another Robot"):
+        control.run(Robot("puma761"), c, lambda t: np.zeros(3), 1.0)
+    with pytest.raises(BadInput, match="duration_s must be positive"):
+        control.run(robot, c, lambda t: np.zeros(3), 0.0)
+    with pytest.raises(BadInput, match="arm must be a motion.Trajectory"):
+        control.run(robot, c, lambda t: np.zeros(3), 1.0, arm=np.zeros((5, 6)))
