@@ -482,6 +482,30 @@ def main() -> None:
             "(reported)", None)  # fmt: skip
     except Exception as exc:  # no offscreen OpenGL: say so in the table
         row("sim.Scene.render_stereo", f"not run: {type(exc).__name__}", "", "", "(reported)", None)
+    # closed-loop gaze control: the sinusoid pursuit of the tests, model eyes, then rendered
+    from puma_head import control
+
+    r761c = ph.Robot("puma761")
+    q_g = np.radians([10, -35, 75, 0, 35, 0])
+    sine = control.target(r761c, q_g, "sine")
+    gc = control.GazeController(r761c)
+    control.run(r761c, gc, sine, 1.0, q=q_g)  # warm up
+    best = max(
+        control.run(r761c, gc, sine, 6.0, q=q_g, noise_px=0.3, seed=1).realtime
+        for _ in range(3 if QUICK else 5)
+    )
+    rec_g = control.run(r761c, gc, sine, 6.0, q=q_g, noise_px=0.3, seed=1)
+    row(f"control.run, sinusoid pursuit, model eyes (RMS {rec_g.rms_px(1.5):.2f} px)",
+        f"{1 / best:.3f} s per s", "", f"{best:.0f}x real time", ">= 50x real time",
+        best >= 50)  # fmt: skip
+    try:
+        rec_r = control.run(r761c, gc, sine, 2.0, q=q_g, eyes="render")
+        row(f"control.run, the same, rendered eyes (RMS {rec_r.rms_px(1.0):.2f} px after 1 s)",
+            f"{1 / rec_r.realtime:.2f} s per s", "", f"{rec_r.realtime:.2f}x real time",
+            "(reported)", None)  # fmt: skip
+    except Exception as exc:  # no offscreen OpenGL: say so in the table
+        row("control.run, rendered eyes", f"not run: {type(exc).__name__}", "", "", "(reported)",
+            None)  # fmt: skip
     # calibration: 10 000 observations, both eyes, every parameter
     import warnings as _w
 

@@ -151,3 +151,25 @@ def test_bad_arguments_are_refused(robot: Robot) -> None:
         control.run(robot, c, lambda t: np.zeros(3), 0.0)
     with pytest.raises(BadInput, match="arm must be a motion.Trajectory"):
         control.run(robot, c, lambda t: np.zeros(3), 1.0, arm=np.zeros((5, 6)))
+
+
+def test_rendered_eyes_close_the_loop_as_the_model_does(robot: Robot) -> None:
+    """eyes="render": MuJoCo renders both eyes, OpenCV finds the sphere. What it finds is the
+    model's pixel to detection noise, and pursuit holds. (3 s: rendering runs at ~0.2x real
+    time on this CPU, so 90 frame pairs cost ~15 s; the model run is the long one above.)"""
+    from puma_head import sim
+
+    f = control.target(robot, Q, "sine")
+    try:
+        rec = control.run(robot, control.GazeController(robot), f, 3.0, q=Q, eyes="render")
+    except sim.RenderUnavailable as exc:
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    centre = np.array([robot.camera_for(e).center for e in ("left", "right")])
+    truth_then = rec.error_px[:-2] + centre  # what the eyes showed two ticks before
+    found = rec.seen[2:]
+    assert np.isfinite(found).all()
+    assert np.abs(found - truth_then).max() < 0.3  # detection noise: the sphere's centroid
+    assert rec.rms_px(1.5) <= 4.0, rec.rms_px(1.5)
+    assert 0 < rec.realtime < 50
+    model = control.run(robot, control.GazeController(robot), f, 3.0, q=Q)
+    np.testing.assert_allclose(rec.error_px, model.error_px, atol=1.0)  # the same run, to noise

@@ -29,6 +29,7 @@ reach is an event in the recording (``"limit"``), never a silent clip.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -72,6 +73,7 @@ class _Model:
         self.accel, self.noise = accel, noise  # noise: [mm/s^3] (accel) or [mm/s^2] (not)
         self.x = np.zeros(9)
         self.P = np.zeros((9, 9))
+        self._Q: dict[float, np.ndarray] = {}
 
     def F(self, dt: float) -> np.ndarray:
         F = np.eye(9)
@@ -84,6 +86,12 @@ class _Model:
         return F
 
     def Q(self, dt: float) -> np.ndarray:
+        key = round(dt, 12)  # the ticks are evenly spaced: one matrix serves them all
+        if key not in self._Q:
+            self._Q[key] = self._make_Q(dt)
+        return self._Q[key]
+
+    def _make_Q(self, dt: float) -> np.ndarray:
         q = self.noise**2
         if self.accel:  # white jerk
             b = [[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3, dt**2 / 2]]
@@ -237,6 +245,7 @@ class GazeController:
         self.saccade_to: np.ndarray | None = None
         self.estimate: np.ndarray | None = None  # [mm] the target, believed, at the last tick
         self.tracking = False
+        self._target_rates = np.zeros(3)
         self._z = np.zeros(3)
         self._q_tick = np.zeros(6)
         self.states: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -336,6 +345,12 @@ class GazeController:
             self.tracking = False
             return
         self.tracking = True
+        # the target's own motion, fed forward: d aim / dt at a still arm, over the next tick
+        self._target_rates = np.zeros(3)
+        if self.predict:
+            now_aim = self._aim(target_now, q)
+            if now_aim is not None:
+                self._target_rates = (aim - now_aim) * self.rate_hz
         if err > self.saccade_px and self.saccade_to is None:
             # jump to where the target will be when the jump ends (one refinement)
             span = float(np.max(np.abs(aim - head) / self.velocity))
@@ -379,12 +394,7 @@ class GazeController:
         goal = self._aim(p, q_arm)
         if goal is None:
             return np.zeros(3)
-        rates = self.gain * (goal - head)
-        if self.predict:  # the target's motion, fed forward: d aim / dt at a still arm
-            h = 1.0 / self.servo_hz
-            ahead = self._aim(self._target(t + h), q_arm)
-            if ahead is not None:
-                rates = rates + (ahead - goal) / h
+        rates = self.gain * (goal - head) + self._target_rates
         if self.vor and np.any(qdot != 0.0):
             try:
                 rates = rates + gaze_rates(self.robot, p, q, head, qdot).rates
@@ -408,6 +418,7 @@ class Recording:
         seen: (T, 2, 2) [px] what the controller was handed at each tick (delayed, noisy).
         events: the controller's :class:`Event` list.
         rate_hz: [Hz] the vision rate.
+        realtime: the run's real-time factor, simulated seconds per second of wall clock.
     """
 
     t: np.ndarray
@@ -418,6 +429,8 @@ class Recording:
     seen: np.ndarray
     events: list[Event] = field(default_factory=list)
     rate_hz: float = 30.0
+    #: simulated seconds per wall-clock second of the run
+    realtime: float = math.nan
 
     def rms_px(self, after_s: float = 0.0) -> float:
         """[px] sqrt(mean |error|^2) over both eyes and the ticks at or after ``after_s`` [s]."""
@@ -507,6 +520,7 @@ def run(
     noise_px: float = 0.0,
     seed: int = 0,
     head0: Any = None,
+    radius_mm: float = 10.0,
 ) -> Recording:
     """Run the loop: the arm moves (or holds), the target moves, the head follows.
 
@@ -518,15 +532,19 @@ def run(
         q: (6,) [rad] the arm, held still (default zeros), unless ``arm`` is given.
         arm: a :class:`~puma_head.motion.Trajectory` the arm follows (held at its end after).
         eyes: ``"model"``: the pixels are ``Robot.project``'s plus seeded Gaussian noise
-            ``noise_px`` [px] (each axis). Rendering through the simulator is not yet here.
+            ``noise_px`` [px] (each axis); ``"render"``: MuJoCo renders both eyes with the
+            target as a red sphere, and the pixels are the blob OpenCV finds in each image
+            (plus ``noise_px``). The arm and head move kinematically in both modes (not yet
+            through MuJoCo's position servos).
         noise_px: [px] the pixel noise's standard deviation.
         seed: the noise generator's seed.
         head0: (3,) [rad] the head readings at the start; default aimed at the target at 0.
+        radius_mm: [mm] the rendered target sphere's radius.
 
     Returns:
         The :class:`Recording`, one row a vision tick.
     """
-    eyes = choice(eyes, "eyes", ("model",))
+    eyes = choice(eyes, "eyes", ("model", "render"))
     if controller.robot is not robot:
         raise BadInput("the controller was made for another Robot")
     if not duration_s > 0:
@@ -557,6 +575,13 @@ def run(
     centre = np.array([robot.camera_for(e).center for e in EYES])
     lo, hi, vmax = controller.lower, controller.upper, controller.velocity
     rec: dict[str, list[Any]] = {k: [] for k in ("t", "q", "head", "target", "error", "seen")}
+    scene, sphere = None, ""
+    if eyes == "render":
+        from . import sim
+
+        scene = sim.Scene(robot)
+        sphere = scene.add_sphere(p0, radius_mm, (1.0, 0.0, 0.0, 1.0))
+    started = time.perf_counter()
     measured: dict[int, np.ndarray] = {}
     limited = False
     for k in range(n):
@@ -572,7 +597,13 @@ def run(
         rec["q"].append(qk)
         rec["head"].append(h + robot.head_zeros)
         rec["target"].append(p)
-        rec["error"].append(px - centre)
+        rec["error"].append(px - centre)  # the truth, from the true state
+        if scene is not None:  # what the rendered eyes show, as OpenCV finds it
+            scene.set_state(qk, h)
+            scene.move_object(sphere, p)
+            for e, img in enumerate(scene.render_stereo()):
+                blobs = sim.detect_blobs(img, (255, 0, 0))
+                px[e] = blobs[0] if len(blobs) else np.nan
         noisy = px + rng.normal(0.0, noise_px, (2, 2)) if noise_px > 0 else px.copy()
         inside = np.array([robot.camera_for(e).in_image(noisy[i]) for i, e in enumerate(EYES)])
         noisy[~inside] = np.nan  # off the image: not seen
@@ -590,6 +621,9 @@ def run(
                 controller.events.append(Event(ts, "limit", detail="at the head's joint limits"))
             limited = bool(np.any(clipped != h_new))
             h = clipped
+    if scene is not None:
+        scene.close()
+    wall = time.perf_counter() - started
     return Recording(
         np.array(rec["t"]),
         np.array(rec["q"]),
@@ -599,4 +633,5 @@ def run(
         np.array(rec["seen"]),
         list(controller.events),
         controller.rate_hz,
+        float(rec["t"][-1]) / wall if wall > 0 else math.inf,
     )

@@ -260,6 +260,26 @@ class Scene:
         pose[:3, 3] = c
         return self._add("sphere", pose, (float(radius_mm),), rgba)
 
+    def move_object(self, name: str, centre_mm: Any) -> None:
+        """Move an object's centre to a LAB point (3,) [mm], keeping its orientation.
+
+        The compiled model's geometry moves in place (no recompile), so a moving target costs
+        nothing per frame.
+
+        Raises:
+            BadInput: no object of that name, or not a (3,) point.
+        """
+        c = as_array(centre_mm, "centre_mm", (3,))
+        if c.ndim != 1:
+            raise BadInput(f"centre_mm must have shape (3,), got {c.shape}")
+        ob = next((o for o in self.objects if o.name == name), None)
+        if ob is None:
+            raise BadInput(f"no object {name!r}; this scene has {[o.name for o in self.objects]}")
+        ob.pose = ob.pose.copy()
+        ob.pose[:3, 3] = c
+        if self._model is not None:
+            self._model.geom_pos[self._model.geom(name).id] = c / 1000.0
+
     def add_box(self, pose_mm: Any, size_mm: Any, rgba: Any = (0.2, 0.6, 0.9, 1)) -> str:
         """A box at a LAB pose (4, 4) [mm], full size (3,) [mm]; returns its name."""
         T = as_array(pose_mm, "pose_mm", (4, 4))
