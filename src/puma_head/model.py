@@ -84,20 +84,11 @@ class Robot(Kinematics):
     threads query it is not supported; make the changes first, then share it.
     """
 
-    def __init__(
-        self,
-        arm: str = "puma560",
-        *,
-        head: bool = True,
-        tool: Any = NULLTOOL,
-        base: Any = None,
-        head_config: Any = None,
-    ) -> None:
-        super().__init__(arm, head=head, tool=tool, base=base, head_config=head_config)
-        self._visual_model: pin.GeometryModel | None = None
-        self._collision: collision.SelfCollisionChecker | None = None
-        self._wrapper: Any = None
-        self._lazy = threading.Lock()  # builds the collision checker once, whichever thread
+    # built on first use (collision geometry, RobotWrapper, visuals); one lock builds each once
+    _collision: collision.SelfCollisionChecker | None = None
+    _wrapper: Any = None
+    _visual_model: pin.GeometryModel | None = None
+    _lazy = threading.Lock()
 
     def __repr__(self) -> str:
         return (
