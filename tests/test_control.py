@@ -173,3 +173,31 @@ def test_rendered_eyes_close_the_loop_as_the_model_does(robot: Robot) -> None:
     assert 0 < rec.realtime < 50
     model = control.run(robot, control.GazeController(robot), f, 3.0, q=Q)
     np.testing.assert_allclose(rec.error_px, model.error_px, atol=1.0)  # the same run, to noise
+
+
+def test_track_renders_and_writes_a_gif(tmp_path) -> None:
+    """``puma-head track --eyes render``: the recording, the plot and a GIF of both eyes."""
+    import json
+    import subprocess
+    import sys
+
+    from puma_head import sim
+
+    try:
+        sim.Scene(Robot("puma761")).close()
+    except sim.RenderUnavailable as exc:  # pragma: no cover - depends on the machine
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    res = subprocess.run(
+        [sys.executable, "-m", "puma_head.cli", "track", "--arm", "puma761", "--target", "jump",
+         "--seconds", "1.5", "--eyes", "render", "--out", str(tmp_path), "--json"],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert len(out["saccades"]) == 1 and 0 < out["realtime"] < 50
+    from PIL import Image
+
+    gif = Image.open(tmp_path / "eyes.gif")
+    assert 30 < gif.n_frames <= 46 and gif.size == (512, 256)  # PIL merges repeated frames
+    data = np.load(tmp_path / "recording.npz")
+    assert data["error_px"].shape == (46, 2, 2) and data["events"][0][1] == "saccade"

@@ -641,11 +641,13 @@ def _cmd_track(a: argparse.Namespace) -> Any:
     c = control.GazeController(
         robot, predict=not a.no_predict, vor=not a.no_vor, delay_frames=a.delay
     )
+    render = a.eyes == "render"
     rec = control.run(robot, c, control.target(robot, q, a.target), a.seconds, q=q,
-                      eyes=a.eyes, noise_px=a.noise, seed=a.seed)  # fmt: skip
+                      eyes=a.eyes, noise_px=a.noise, seed=a.seed, keep_frames=render)  # fmt: skip
     out = Path(a.out)
     npz = rec.save(out / "recording.npz")
     png = rec.plot(out / "error.png", f"{a.target}: gaze control at 30 Hz, {a.delay}-frame delay")
+    written = [str(npz), str(png)] + ([str(rec.gif(out / "eyes.gif"))] if render else [])
     after = min(1.5, a.seconds / 2)
     sacc = rec.saccades()
     if a.json:
@@ -654,14 +656,16 @@ def _cmd_track(a: argparse.Namespace) -> Any:
             "after_s": after,
             "saccades": [[e.t, e.amplitude_deg] for e in sacc],
             "events": [[e.t, e.kind, e.detail] for e in rec.events],
-            "written": [str(npz), str(png)],
+            "realtime": rec.realtime,
+            "written": written,
         }
     return "\n".join(
         [
             f"{a.target}: RMS retinal error {rec.rms_px(after):.2f} px after {after:g} s, "
             f"{len(sacc)} saccade(s), {len(rec.events)} event(s)",
             *(f"  {e.t:7.3f} s  {e.kind}  {e.detail}" for e in rec.events[:10]),
-            f"wrote {npz} and {png}",
+            f"{rec.realtime:.2f}x real time",
+            "wrote " + ", ".join(written),
         ]
     )
 
@@ -912,7 +916,12 @@ def _parser() -> argparse.ArgumentParser:
     head(sp, angles=False)
     sp.add_argument("--target", default="sine", choices=("sine", "jump", "approach"))
     sp.add_argument("--seconds", type=float, default=6.0, help="how long [s] (default 6)")
-    sp.add_argument("--eyes", default="model", choices=("model",), help="the pixels' source")
+    sp.add_argument(
+        "--eyes",
+        default="model",
+        choices=("model", "render"),
+        help="the pixels: Robot.project's with noise, or OpenCV's in MuJoCo's images (+ a GIF)",
+    )
     sp.add_argument("--noise", type=float, default=0.3, help="pixel noise [px] (default 0.3)")
     sp.add_argument("--seed", type=int, default=0, help="the noise's seed")
     sp.add_argument("--delay", type=int, default=2, help="video delay [frames] (default 2)")

@@ -419,6 +419,8 @@ class Recording:
         events: the controller's :class:`Event` list.
         rate_hz: [Hz] the vision rate.
         realtime: the run's real-time factor, simulated seconds per second of wall clock.
+        frames: with rendered eyes and ``keep_frames``, each tick's two images side by side at
+            half size, (256, 512, 3) uint8 for the 512 x 512 eyes.
     """
 
     t: np.ndarray
@@ -429,8 +431,8 @@ class Recording:
     seen: np.ndarray
     events: list[Event] = field(default_factory=list)
     rate_hz: float = 30.0
-    #: simulated seconds per wall-clock second of the run
     realtime: float = math.nan
+    frames: list[np.ndarray] = field(default_factory=list)
 
     def rms_px(self, after_s: float = 0.0) -> float:
         """[px] sqrt(mean |error|^2) over both eyes and the ticks at or after ``after_s`` [s]."""
@@ -453,6 +455,23 @@ class Recording:
         np.savez(out, t=self.t, q=self.q, head=self.head, target=self.target,
                  error_px=self.error_px, seen=self.seen, events=events,
                  rate_hz=self.rate_hz)  # fmt: skip
+        return out
+
+    def gif(self, path: str | Path, fps: float | None = None) -> Path:
+        """Write :attr:`frames` (both eyes, side by side) as an animated GIF, one a tick.
+
+        Raises:
+            BadInput: no frames (run with ``eyes="render", keep_frames=True``).
+        """
+        if not self.frames:
+            raise BadInput('no frames: run with eyes="render" and keep_frames=True')
+        from PIL import Image
+
+        out = Path(path)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        images = [Image.fromarray(f) for f in self.frames]
+        ms = round(1000.0 / (fps or self.rate_hz))
+        images[0].save(out, save_all=True, append_images=images[1:], duration=ms, loop=0)
         return out
 
     def saccades(self) -> list[Event]:
@@ -521,6 +540,7 @@ def run(
     seed: int = 0,
     head0: Any = None,
     radius_mm: float = 10.0,
+    keep_frames: bool = False,
 ) -> Recording:
     """Run the loop: the arm moves (or holds), the target moves, the head follows.
 
@@ -540,6 +560,8 @@ def run(
         seed: the noise generator's seed.
         head0: (3,) [rad] the head readings at the start; default aimed at the target at 0.
         radius_mm: [mm] the rendered target sphere's radius.
+        keep_frames: with ``eyes="render"``, keep each tick's two images side by side, at half
+            size, in :attr:`Recording.frames` (for a GIF).
 
     Returns:
         The :class:`Recording`, one row a vision tick.
@@ -576,11 +598,15 @@ def run(
     lo, hi, vmax = controller.lower, controller.upper, controller.velocity
     rec: dict[str, list[Any]] = {k: [] for k in ("t", "q", "head", "target", "error", "seen")}
     scene, sphere = None, ""
+    frames: list[np.ndarray] = []
     if eyes == "render":
         from . import sim
 
         scene = sim.Scene(robot)
         sphere = scene.add_sphere(p0, radius_mm, (1.0, 0.0, 0.0, 1.0))
+        # a dotted plate 0.8 m behind the start, so that the images show the head's motion
+        plate = sim.facing_pose(robot, arm_at(0.0)[0], h, p0, 800.0)
+        scene.add_dot_grid(plate, 7, 9, 150.0, 20.0)
     started = time.perf_counter()
     measured: dict[int, np.ndarray] = {}
     limited = False
@@ -601,9 +627,12 @@ def run(
         if scene is not None:  # what the rendered eyes show, as OpenCV finds it
             scene.set_state(qk, h)
             scene.move_object(sphere, p)
-            for e, img in enumerate(scene.render_stereo()):
+            images = scene.render_stereo()
+            for e, img in enumerate(images):
                 blobs = sim.detect_blobs(img, (255, 0, 0))
                 px[e] = blobs[0] if len(blobs) else np.nan
+            if keep_frames:
+                frames.append(np.hstack(images)[::2, ::2].copy())
         noisy = px + rng.normal(0.0, noise_px, (2, 2)) if noise_px > 0 else px.copy()
         inside = np.array([robot.camera_for(e).in_image(noisy[i]) for i, e in enumerate(EYES)])
         noisy[~inside] = np.nan  # off the image: not seen
@@ -634,4 +663,5 @@ def run(
         list(controller.events),
         controller.rate_hz,
         float(rec["t"][-1]) / wall if wall > 0 else math.inf,
+        frames,
     )

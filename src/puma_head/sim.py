@@ -45,6 +45,7 @@ __all__ = [
     "RenderUnavailable",
     "Scene",
     "detect_blobs",
+    "facing_pose",
     "fixate_and_locate",
     "mjcf",
     "model",
@@ -530,8 +531,18 @@ def side_by_side(images: Any, marks: Any, path: str) -> str:
     return path
 
 
-def _facing(robot: Robot, q: Any, head: Any, point: Any, behind_mm: float) -> np.ndarray:
-    """(4, 4) [mm] a pose ``behind_mm`` beyond ``point`` from the left eye, Z toward the eye."""
+def facing_pose(robot: Robot, q: Any, head: Any, point: Any, behind_mm: float) -> np.ndarray:
+    """(4, 4) [mm] where a backdrop for a LAB point goes: beyond it from the left eye.
+
+    Its Z points toward the eye and its rows run along the image's.
+
+    Args:
+        robot: the robot; ``q`` (6,) and ``head`` (3,) [rad] its state.
+        q: (6,) [rad] arm joints.
+        head: (3,) [rad] head readings.
+        point: (3,) [mm] in LAB.
+        behind_mm: [mm] how far beyond the point, along the eye's line of sight.
+    """
     eye = robot.placement("cam_left", q, head)
     p = as_array(point, "point", (3,))
     d = (p - eye[:3, 3]) / np.linalg.norm(p - eye[:3, 3])
@@ -578,7 +589,7 @@ def stabilisation_seen(
         scene.add_sphere(point, radius_mm, (1, 0, 0, 1))
         if backdrop_mm is not None:
             scene.add_dot_grid(
-                _facing(robot, Q[0], run.head[0], point, backdrop_mm), 5, 7, 80.0, 12.0
+                facing_pose(robot, Q[0], run.head[0], point, backdrop_mm), 5, 7, 80.0, 12.0
             )
         for i, k in enumerate(steps):
             scene.set_state(Q[k], run.head[k])
