@@ -422,7 +422,11 @@ class _Branch:
         raw, exists, anyb = self._raw(self.s)
         err = np.where(exists[0], np.abs(_wrap(raw[0] - q0)).max(axis=1), np.inf)
         self.b = int(np.argmin(err))
-        if err[self.b] > 1e-6:  # pragma: no cover - q0's own pose, solved in closed form
+        # q0's own pose, solved in closed form: its branch is the nearest. Near the elbow's
+        # singularity the solver snaps rounding (ik.ELBOW_SNAP), and the branch it gives is
+        # ~1e-6 rad off q0 (1.34e-6 seen at J3 = 90 deg + 3e-7 rad); the branches there are
+        # one, so that is the branch. Far off, something else is wrong.
+        if err[self.b] > 1e-4:  # pragma: no cover - a pose no branch reaches
             raise BadInput(f"no IK branch reaches q_from's pose (nearest {err[self.b]:.3g} rad)")
         qb = raw[:, self.b]
         steps = _wrap(np.diff(qb, axis=0))
