@@ -177,15 +177,30 @@ def test_every_head_command_takes_head_config() -> None:
     assert "no-such.yaml" in res.stderr
 
 
-def test_the_workspace_and_the_viewer_use_each_eyes_camera(calibrated: Robot) -> None:
-    from puma_head import viz
+def test_the_viewer_draws_each_eyes_own_frustum(
+    calibrated: Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Viewer.show and Viewer.animate draw each eye's frustum with that eye's camera (they
+    used the shared one), and a frustum's far corners are that camera's corner rays."""
+    pytest.importorskip("meshcat")
+    from puma_head import motion, viz
 
+    drawn = []
+    frustum = viz._frustum_lines
+    monkeypatch.setattr(
+        viz, "_frustum_lines", lambda cam, T, d: drawn.append(cam) or frustum(cam, T, d)
+    )
     left, right = calibrated.cameras()
-    for eye, cam in (("left", left), ("right", right)):
-        lines = viz._frustum_lines(calibrated.camera_for(eye), np.eye(4), 1000.0)
-        corners = cam.rays(np.array([[0.0, 0.0], [512.0, 0.0], [512.0, 512.0], [0.0, 512.0]]))
-        far = corners * (1000.0 / corners[:, 2:]) / 1000.0
-        np.testing.assert_allclose(lines.T[1::4][:4], far, atol=1e-9)
+    scene = viz.Viewer(calibrated)
+    try:
+        scene.show(Q, calibrated.aim(POINT, Q))
+        scene.animate(motion.drive(calibrated, Q, 1, 5.0), fps=5, trace=False)
+    finally:
+        scene.close()
+    assert len(drawn) >= 4 and drawn == [left, right] * (len(drawn) // 2)  # show, then animate
+    lines = frustum(right, np.eye(4), 1000.0)
+    corners = right.rays(np.array([[0.0, 0.0], [512.0, 0.0], [512.0, 512.0], [0.0, 512.0]]))
+    np.testing.assert_allclose(lines.T[1::4][:4], corners * (1000.0 / corners[:, 2:]) / 1000.0)
 
 
 # ----------------------------------------------------------------------- one answer, computed once

@@ -230,38 +230,21 @@ def test_colcon_builds_and_tests_the_package(tmp_path: Path) -> None:
     env = {k: v for k, v in os.environ.items() if not k.startswith(("VIRTUAL_ENV", "PYTHON"))}
     # Debian's Python (it has ament_package) comes first; xacro is this venv's, from PyPI
     env["PATH"] = f"/usr/bin:{Path(sys.executable).parent}:" + env.get("PATH", "")
-    args = ["--cmake-args", f"-DPython3_EXECUTABLE={SYSTEM_PYTHON}"]
-    build = subprocess.run(
-        ["colcon", "build", "--event-handlers", "console_cohesion+", *args],
-        cwd=ws,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+
+    def colcon(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            ["colcon", *args], cwd=ws, env=env, capture_output=True, text=True, timeout=600
+        )
+
+    build = colcon("build", "--cmake-args", f"-DPython3_EXECUTABLE={SYSTEM_PYTHON}")
     assert build.returncode == 0, build.stdout[-3000:] + build.stderr[-3000:]
     share = ws / "install" / "puma_head" / "share" / "puma_head"
     for rel in ("urdf/puma_head.urdf.xacro", "launch/display.launch.py", "launch/display.launch"):
         assert (share / rel).is_file(), rel
     assert (share / "rviz" / "puma_head.rviz").is_file()
-    test = subprocess.run(
-        [
-            "colcon",
-            "test",
-            "--event-handlers",
-            "console_cohesion+",
-            "--return-code-on-test-failure",
-        ],
-        cwd=ws,
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    test = colcon("test", "--return-code-on-test-failure")
     assert test.returncode == 0, test.stdout[-4000:] + test.stderr[-2000:]
-    result = subprocess.run(
-        ["colcon", "test-result", "--verbose"], cwd=ws, env=env, capture_output=True, text=True
-    )
+    result = colcon("test-result", "--verbose")
     counts = re.search(r"(\d+) tests, (\d+) errors, (\d+) failures", result.stdout)
     assert counts, result.stdout
     tests, errors, failures = (int(g) for g in counts.groups())

@@ -14,6 +14,7 @@ and R6 = Rz(q1) Ry(q2 + q3) Rz(q4) Ry(q5) Rz(q6) (a ZYZ wrist).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import Any
@@ -392,14 +393,10 @@ def config_of(q: Any, robot: Kinematics | None = None) -> Any:
     return str(words) if a.ndim == 1 else words
 
 
+@functools.cache
 def _default_kinematics() -> Kinematics:
-    global _DEFAULT
-    if _DEFAULT is None:
-        _DEFAULT = Kinematics("puma560", head=False)
-    return _DEFAULT
-
-
-_DEFAULT: Kinematics | None = None
+    """The bare Puma 560, made once, for :func:`config_of` without a robot."""
+    return Kinematics("puma560", head=False)
 
 
 def _describe(loc: Any) -> Any:

@@ -301,10 +301,6 @@ class Kinematics:
         self._head_zeros.flags.writeable = False
         self.zeros_set = bool(np.any(z != 0.0))
 
-    def head_true(self, head: Any) -> np.ndarray:
-        """(3,) or (N, 3) [rad] the true head angles of readings: reading + :attr:`head_zeros`."""
-        return as_array(head, "head", (3,)) + self._head_zeros
-
     # ----------------------------------------------------------------- TOOL and BASE
     def set_tool(self, tool: Any) -> None:
         """Set the TOOL transform (relative to T6) that places the ``tool`` frame.

@@ -51,16 +51,10 @@ class IKSolution(NamedTuple):
 class Robot(Kinematics):
     """A Puma arm with the Rochester head, as a Pinocchio model.
 
-    Args:
-        arm: ``"puma560"`` (default) or ``"puma761"`` (the Rochester lab's arm).
-        head: False for the bare arm, up to ``flange`` (``urdf/<arm>.urdf``): its q has six
-            entries and the head's methods raise :class:`BadInput`.
-        tool: the TOOL transform relative to T6 (a :class:`Loc`, mm and deg); it places the
-            ``tool`` frame. VAL's default is NULLTOOL, the identity.
-        base: VAL's BASE as a (4, 4) [mm] transform, a translation and a rotation about Z
-            (see :func:`base_from_val`); LAB placements follow it. ``None`` is the identity.
-        head_config: a calibrated head YAML (its path): its constants, per-eye cameras and
-            encoder zeros replace the report's.
+    Its arguments are :class:`~puma_head.kinematics.Kinematics`'s: ``arm`` (``"puma560"``, the
+    default, or ``"puma761"``), and keyword-only ``head`` (False: the bare arm), ``tool`` (a
+    relative :class:`Loc` [mm, deg]), ``base`` ((4, 4) [mm], VAL's BASE) and ``head_config``
+    (a calibrated head YAML).
 
     Attributes:
         model: the ``pinocchio.Model`` (SI).
