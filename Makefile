@@ -53,7 +53,7 @@ bench: $(TEST_STAMP)
 mutate: $(TEST_STAMP)
 	$(BIN)/python -m pip install --quiet 'mutmut==3.8.1'
 	rm -rf mutants
-	PUMA_HEAD_NUMBA=0 CI=true $(BIN)/mutmut run --max-children 2 $(MUTANTS) || true
+	PUMA_HEAD_NUMBA=0 PUMA_HEAD_CLI_INPROCESS=1 CI=true $(BIN)/mutmut run --max-children 2 $(MUTANTS) || true
 	$(BIN)/mutmut results
 
 # the property tests' random search, 20 runs in a row, each with a fresh database and twenty

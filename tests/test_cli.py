@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import io
 import json
+import os
 import shutil
 import signal
 import subprocess
@@ -21,7 +23,36 @@ CMD = [sys.executable, "-m", "puma_head.cli"]
 REPO = Path(__file__).resolve().parents[1]
 
 
+# PUMA_HEAD_CLI_INPROCESS=1 (make mutate sets it) runs `run`'s commands through cli.main in this
+# process, so that mutation testing sees the mutants; otherwise each is a subprocess, as users
+# run it
+INPROCESS = os.environ.get("PUMA_HEAD_CLI_INPROCESS") == "1"
+
+
+def _in_process(args: tuple[str, ...], stdin: str | None) -> subprocess.CompletedProcess:
+    from puma_head.cli import main
+
+    def stream(data: bytes) -> io.TextIOWrapper:
+        return io.TextIOWrapper(io.BytesIO(data), encoding="utf-8", newline="")
+
+    out, err = stream(b""), io.StringIO()
+    saved = sys.stdin, sys.stdout, sys.stderr
+    sys.stdin, sys.stdout, sys.stderr = stream((stdin or "").encode("utf-8")), out, err
+    try:
+        try:
+            code = main(list(args))
+        except SystemExit as exc:  # argparse's --help and usage errors
+            code = int(exc.code or 0)
+    finally:
+        sys.stdin, sys.stdout, sys.stderr = saved
+    out.flush()
+    text = out.buffer.getvalue().decode("utf-8")  # type: ignore[attr-defined]
+    return subprocess.CompletedProcess([*CMD, *args], code, text, err.getvalue())
+
+
 def run(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess:
+    if INPROCESS:
+        return _in_process(args, stdin)
     return subprocess.run([*CMD, *args], capture_output=True, text=True, input=stdin, timeout=120)
 
 
