@@ -27,6 +27,8 @@ REPO = Path(__file__).resolve().parents[1]
 # process, so that mutation testing sees the mutants; otherwise each is a subprocess, as users
 # run it
 INPROCESS = os.environ.get("PUMA_HEAD_CLI_INPROCESS") == "1"
+#: the tests of a running server and its signals need the real process
+spawns = pytest.mark.skipif(INPROCESS, reason="runs `view` as a process; not under make mutate")
 
 
 def _in_process(args: tuple[str, ...], stdin: str | None) -> subprocess.CompletedProcess:
@@ -323,6 +325,7 @@ def test_help_shows_a_working_example(cmd: str, tmp_path: Path) -> None:
         assert "Traceback" not in res.stderr
 
 
+@spawns
 def test_view_writes_a_static_page(tmp_path: Path) -> None:
     pytest.importorskip("meshcat")
     page = tmp_path / "scene.html"
@@ -361,6 +364,7 @@ def alive(pid: int) -> bool:
     return state != "Z"  # a zombie has ended
 
 
+@spawns
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
 def test_no_child_outlives_view(sig: signal.Signals) -> None:
     """``puma-head view`` stops its meshcat server on SIGTERM and SIGHUP as on Ctrl-C."""
@@ -634,6 +638,7 @@ def test_the_readme_lists_commands() -> None:
     assert len(cmds) >= 12 and any(c.startswith("printf") for c in cmds)
 
 
+@spawns
 @pytest.mark.parametrize("command", _readme_commands())
 def test_every_readme_command_runs_as_shown(command: str, tmp_path: Path) -> None:
     if " view " in command and "--html" not in command:

@@ -154,9 +154,10 @@ def test_bad_arguments_are_refused(robot: Robot) -> None:
 
 
 def test_rendered_eyes_close_the_loop_as_the_model_does(robot: Robot) -> None:
-    """eyes="render": MuJoCo renders both eyes, OpenCV finds the sphere. What it finds is the
-    model's pixel to detection noise, and pursuit holds. (3 s: rendering runs at ~0.2x real
-    time on this CPU, so 90 frame pairs cost ~15 s; the model run is the long one above.)"""
+    """eyes="render": MuJoCo renders both eyes, OpenCV finds the sphere, the head moves through
+    MuJoCo's servos. What it finds is the model's pixel to detection noise, and pursuit holds.
+    (3 s: rendering runs at ~0.13x real time on this CPU, so 90 frame pairs cost ~25 s; the
+    model run is the long one above.)"""
     from puma_head import sim
 
     f = control.target(robot, Q, "sine")
@@ -171,7 +172,11 @@ def test_rendered_eyes_close_the_loop_as_the_model_does(robot: Robot) -> None:
     assert np.abs(found - truth_then).max() < 0.3  # detection noise: the sphere's centroid
     assert rec.rms_px(1.5) <= 4.0, rec.rms_px(1.5)
     assert 0 < rec.realtime < 50
+    # the head went through MuJoCo's servos: near its command, never exactly on it
+    servo = np.abs(rec.head - rec.commanded)
+    assert 0 < servo.max() < np.radians(0.1), np.degrees(servo.max(axis=0))
     model = control.run(robot, control.GazeController(robot), f, 3.0, q=Q)
+    np.testing.assert_array_equal(model.head, model.commanded)
     np.testing.assert_allclose(rec.error_px, model.error_px, atol=1.0)  # the same run, to noise
 
 

@@ -322,3 +322,69 @@ def test_a_lens_is_rendered_as_robot_project_predicts(tmp_path) -> None:
         lens, pinhole = cam.project(local), cam.pinhole().project(local)
         assert np.linalg.norm(pinhole - lens) > 2.5  # the lens moves it: 2.8 and 3.9 px here
         np.testing.assert_allclose(found, lens, atol=0.5)
+
+
+# ------------------------------------------------------------------ the head through its servos
+Q_SERVO = np.radians([20, -40, 150, 0, -30, 0])  # the forearm up: gravity loads the head's tilt
+
+
+def test_the_exported_servos_hold_under_mujocos_own_step() -> None:
+    """A user who steps ``sim.model()`` with MuJoCo's defaults (2 ms) gets servos that hold.
+
+    Under explicit Euler the head's servos diverge (kv dt / I = 10 for an azimuth): the old
+    model's azimuths swung to 0.6 rad at 5 rad/s, commanded to 0.2."""
+    m = sim.model("puma761")
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    d = mujoco.MjData(m)
+    d.ctrl[6:] = [0.1, 0.2, -0.2]
+    for _ in range(500):
+        mujoco.mj_step(m, d)
+    head = [m.joint(n).qposadr[0] for n in ("altitude", "azimuth_left", "azimuth_right")]
+    np.testing.assert_allclose(d.qpos[head][1:], [0.2, -0.2], atol=1e-3)
+    assert np.abs(d.qvel[6:]).max() < 1e-2
+
+
+def test_the_head_moves_through_its_servos(robot) -> None:
+    """``Scene.step``: a held head holds against gravity; a ramp is followed to 0.15 deg with
+    the rates fed forward, and lags by kv/kp x rate (0.1 s x rate) without them, as a
+    position servo does. A head that were put where it is told would not lag."""
+    s = sim.Scene(robot)
+    s.add_sphere([0, 1500, 300], 10)
+    h0 = np.radians([-10.0, 5.0, -5.0])
+    s.set_state(Q_SERVO, h0)
+    for _ in range(100):  # 0.5 s held
+        got = s.step(Q_SERVO, h0, 0.005)
+    np.testing.assert_allclose(got, h0, atol=1e-6)
+    rates = np.array([0.5, 1.0, -1.0])  # [rad/s]
+    for ff in (True, False):
+        s.set_state(Q_SERVO, h0)
+        h, lag = h0.copy(), []
+        for _ in range(60):  # 0.3 s of ramp, in 5 ms servo ticks
+            h = h + rates * 0.005
+            got = s.step(Q_SERVO, h, 0.005, head_rates=rates if ff else None)
+            lag.append(h - got)
+        lag = np.array(lag)
+        if ff:
+            assert np.abs(lag).max() < np.radians(0.15), np.degrees(np.abs(lag).max(0))
+        else:  # a first-order lag of kv/kp = 0.1 s: 1 - e^-3 of it after 0.3 s
+            expect = 0.1 * rates * (1 - np.exp(-3.0))
+            np.testing.assert_allclose(lag[-1], expect, rtol=0.05)
+    # the arm moves kinematically, to the command, and the render draws the state reached
+    q1 = Q_SERVO + np.radians([2, 0, 0, 0, 0, 0])
+    s.step(q1, h, 0.01)
+    mj = s.mj_data()
+    assert mj.qpos[s.mj_model.joint("j1").qposadr[0]] == pytest.approx(q1[0])
+
+
+def test_step_bad_input(robot) -> None:
+    from puma_head.exceptions import BadInput, OutsideLimits
+
+    s = sim.Scene(robot)
+    with pytest.raises(BadInput, match="duration_s must be positive"):
+        s.step(np.zeros(6), np.zeros(3), 0.0)
+    with pytest.raises(BadInput, match="head"):
+        s.step(np.zeros(6), [0.0, np.nan, 0.0], 0.01)
+    with pytest.raises(BadInput, match="head_rates"):
+        s.step(np.zeros(6), np.zeros(3), 0.01, head_rates=np.zeros(2))
+    with pytest.raises(OutsideLimits, match="j2"):
+        s.step(np.radians([0, 90, 0, 0, 0, 0]), np.zeros(3), 0.01)

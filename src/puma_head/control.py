@@ -421,6 +421,10 @@ class Recording:
         realtime: the run's real-time factor, simulated seconds per second of wall clock.
         frames: with rendered eyes and ``keep_frames``, each tick's two images side by side at
             half size, (256, 512, 3) uint8 for the 512 x 512 eyes.
+        commanded: (T, 3) [rad] the head's command at each tick, as true angles. With model
+            eyes it is ``head``; with rendered eyes the head follows it through MuJoCo's
+            servos (:meth:`puma_head.sim.Scene.step`), and ``head - commanded`` is their
+            tracking error.
     """
 
     t: np.ndarray
@@ -433,6 +437,7 @@ class Recording:
     rate_hz: float = 30.0
     realtime: float = math.nan
     frames: list[np.ndarray] = field(default_factory=list)
+    commanded: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
     def rms_px(self, after_s: float = 0.0) -> float:
         """[px] sqrt(mean |error|^2) over both eyes and the ticks at or after ``after_s`` [s]."""
@@ -554,8 +559,9 @@ def run(
         eyes: ``"model"``: the pixels are ``Robot.project``'s plus seeded Gaussian noise
             ``noise_px`` [px] (each axis); ``"render"``: MuJoCo renders both eyes with the
             target as a red sphere, and the pixels are the blob OpenCV finds in each image
-            (plus ``noise_px``). The arm and head move kinematically in both modes (not yet
-            through MuJoCo's position servos).
+            (plus ``noise_px``), and the head moves through MuJoCo's position servos
+            (:meth:`puma_head.sim.Scene.step`), the controller reading the angles they reach.
+            The arm moves kinematically in both (VAL's servos hold its path).
         noise_px: [px] the pixel noise's standard deviation.
         seed: the noise generator's seed.
         head0: (3,) [rad] the head readings at the start; default aimed at the target at 0.
@@ -596,7 +602,9 @@ def run(
     sub = max(1, round(controller.servo_hz / controller.rate_hz))
     centre = np.array([robot.camera_for(e).center for e in EYES])
     lo, hi, vmax = controller.lower, controller.upper, controller.velocity
-    rec: dict[str, list[Any]] = {k: [] for k in ("t", "q", "head", "target", "error", "seen")}
+    rec: dict[str, list[Any]] = {
+        k: [] for k in ("t", "q", "head", "target", "error", "seen", "commanded")
+    }
     scene, sphere = None, ""
     frames: list[np.ndarray] = []
     if eyes == "render":
@@ -607,6 +615,8 @@ def run(
         # a dotted plate 0.8 m behind the start, so that the images show the head's motion
         plate = sim.facing_pose(robot, arm_at(0.0)[0], h, p0, 800.0)
         scene.add_dot_grid(plate, 7, 9, 150.0, 20.0)
+        scene.set_state(arm_at(0.0)[0], h)  # at rest
+    h_cmd = h.copy()
     started = time.perf_counter()
     measured: dict[int, np.ndarray] = {}
     limited = False
@@ -624,8 +634,8 @@ def run(
         rec["head"].append(h + robot.head_zeros)
         rec["target"].append(p)
         rec["error"].append(px - centre)  # the truth, from the true state
+        rec["commanded"].append(h_cmd + robot.head_zeros)
         if scene is not None:  # what the rendered eyes show, as OpenCV finds it
-            scene.set_state(qk, h)
             scene.move_object(sphere, p)
             images = scene.render_stereo()
             for e, img in enumerate(images):
@@ -644,12 +654,17 @@ def run(
             ts = t + s * dt / sub
             qs, qds = arm_at(ts) if s else (qk, qdk)
             rates = np.clip(controller.head_rates(ts, qs, qds, h), -vmax, vmax)
-            h_new = h + rates * (dt / sub)
+            h_new = h_cmd + rates * (dt / sub)
             clipped = np.clip(h_new, lo, hi)
             if np.any(clipped != h_new) and not limited:
                 controller.events.append(Event(ts, "limit", detail="at the head's joint limits"))
             limited = bool(np.any(clipped != h_new))
-            h = clipped
+            rates = np.where(clipped != h_new, 0.0, rates)
+            h_cmd = clipped
+            if scene is None:  # the head is where it is told to be
+                h = h_cmd
+            else:  # the head moves through MuJoCo's servos, the encoders read where it went
+                h = scene.step(arm_at(ts + dt / sub)[0], h_cmd, dt / sub, head_rates=rates)
     if scene is not None:
         scene.close()
     wall = time.perf_counter() - started
@@ -664,4 +679,5 @@ def run(
         controller.rate_hz,
         float(rec["t"][-1]) / wall if wall > 0 else math.inf,
         frames,
+        np.array(rec["commanded"]),
     )

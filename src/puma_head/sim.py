@@ -65,6 +65,8 @@ _ROBOT, _SCENERY, _OBJECTS = 1, 2, 3
 #: MuJoCo's sensor size for the cameras [m]: any value works (it only sets the units that
 #: focalpixel and principalpixel are converted through); 10 um pixels.
 _SENSOR_M = 1e-5
+#: the longest physics step [s] that ``Scene.step`` takes (explicit Euler; see there)
+_SERVO_STEP_S = 0.0002
 
 
 class RenderUnavailable(PumaHeadError):
@@ -118,6 +120,9 @@ def _spec(robot: Robot, margin: int = 0) -> Any:
         a.set_to_position(kp=kp, kv=0.1 * kp)
         a.ctrlrange = [robot.lower[i], robot.upper[i]]
         a.ctrllimited = True
+    # the head's servos are stiff for its small inertia (kv dt / I = 10 for an azimuth at the
+    # 2 ms step): Euler's explicit damping diverges; implicitfast takes kv implicitly
+    spec.option.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST
     floor_z = -robot.config["physical"]["pedestal_height_mm"] / 1000.0
     world = spec.worldbody
     floor = world.add_geom()
@@ -240,6 +245,79 @@ class Scene:
         self.robot.check_limits(q, head)
         self._q = np.array(q, dtype=float)
         self._head = np.array(head, dtype=float)
+        if self._data is not None:
+            self._data.qvel[:] = 0.0  # put there, at rest
+
+    def step(self, q: Any, head: Any, duration_s: float, *, head_rates: Any = None) -> np.ndarray:
+        """Run MuJoCo's physics for ``duration_s`` [s]: the head moves through its servos.
+
+        The arm is moved kinematically (VAL's own servos hold it), from where it is to ``q``
+        (6,) [rad] at a constant rate over the interval. The head's three position servos
+        (the model's, kp = 20 N m/rad, kv = 2 N m s/rad) follow a ramp at ``head_rates``
+        (3,) [rad/s] (default zero) that ends at the readings ``head`` (3,) [rad], with the
+        rates and MuJoCo's bias forces (gravity, Coriolis and the arm's motion, less the
+        passive ones) fed forward: ``ctrl = ramp + (kv rate + bias) / kp``, so that each servo
+        acts as a PD loop with velocity and bias feed-forward. What the servo cannot follow
+        (the head's inertia, a command past a joint limit, a step) shows as a difference
+        between the command and the angles that come back.
+
+        Args:
+            q: (6,) [rad] the arm's joints at the end of the interval.
+            head: (3,) [rad] the head servos' command at the end (readings, as ``set_state``
+                takes).
+            duration_s: [s] the interval, in physics steps of at most 0.2 ms.
+            head_rates: (3,) [rad/s] the command's rates, fed forward.
+
+        Returns:
+            (3,) [rad] the head's readings at the end (true angles less ``head_zeros``);
+            :meth:`render` then draws this state.
+
+        Raises:
+            BadInput: a non-finite or wrongly shaped argument, a non-positive duration, or an
+                arm command outside the joint limits.
+        """
+        mj = _mujoco()
+        q1 = as_array(q, "q", (6,))
+        cmd = as_array(head, "head", (3,)) + self.robot.head_zeros
+        rates = np.zeros(3) if head_rates is None else as_array(head_rates, "head_rates", (3,))
+        if not (np.isfinite(duration_s) and duration_s > 0):
+            raise BadInput(f"duration_s must be positive [s], got {duration_s!r}")
+        self.robot.check_limits(q1)
+        m, d = self.mj_model, self.mj_data()
+        names = self.robot.joint_names
+        arm = np.array([m.joint(n).qposadr[0] for n in names[:6]])
+        hq = np.array([m.joint(n).qposadr[0] for n in names[6:]])
+        hv = np.array([m.joint(n).dofadr[0] for n in names[6:]])
+        av = np.array([m.joint(n).dofadr[0] for n in names[:6]])
+        act = np.array([m.actuator(f"{n}_servo").id for n in names])
+        kp, kv = m.actuator_gainprm[act, 0], -m.actuator_biasprm[act, 2]
+        dof = np.concatenate([av, hv])
+        n_steps = max(1, int(np.ceil(duration_s / _SERVO_STEP_S - 1e-9)))
+        h_step = duration_s / n_steps
+        q0 = self._q.copy()
+        arm_rate = (q1 - q0) / duration_s
+        saved = m.opt.timestep, m.opt.integrator
+        # explicit Euler at 0.2 ms: stable for the servos (kv h / I < 2), and exact where a
+        # servo is at its force limit, which the implicit integrators' kv derivative is not
+        m.opt.timestep, m.opt.integrator = h_step, mj.mjtIntegrator.mjINT_EULER
+        try:
+            for i in range(n_steps):
+                d.qpos[arm] = q0 + arm_rate * (i * h_step)
+                d.qvel[av] = arm_rate
+                mj.mj_step1(m, d)  # positions and velocities: the bias forces of this state
+                bias = d.qfrc_bias[dof] - d.qfrc_passive[dof]
+                ramp = cmd - rates * (duration_s - i * h_step)  # the command at the step's start
+                # the arm's servos hold it on its path too (its reaction moves the head)
+                now = np.concatenate([d.qpos[arm], ramp])
+                d.ctrl[act] = now + (kv * np.concatenate([arm_rate, rates]) + bias) / kp
+                mj.mj_step2(m, d)
+        finally:
+            m.opt.timestep, m.opt.integrator = saved
+        d.qpos[arm] = q1
+        d.qvel[av] = 0.0
+        self._q = q1.copy()
+        self._head = d.qpos[hq] - self.robot.head_zeros
+        return self._head.copy()
 
     def _add(self, kind: str, pose: np.ndarray, size: tuple[float, ...], rgba: Any) -> str:
         col = as_array(rgba, "rgba", (4,))
