@@ -3,6 +3,8 @@ MuJoCo and PyBullet, and physics' own checks."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -343,33 +345,86 @@ def test_mujoco_held_by_gravity_torques_does_not_drift(bare) -> None:
 
 
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
-def test_the_fast_path_refuses_nan_and_inf_in_every_slot(bad: float) -> None:
-    """float64 arrays of the right length take the fast path (one test for all three); a NaN
-    or inf in any slot of any argument must still be refused, naming the argument."""
+@pytest.mark.parametrize(("arm", "head"), [("puma560", False), ("puma761", True)])
+def test_the_fast_path_refuses_nan_and_inf_in_every_slot(bad: float, arm: str, head: bool) -> None:
+    """float64 arrays of the right length take the fast path, which checks them through the
+    result; a NaN or inf in any slot of any argument must still be refused, naming the
+    argument, with friction on and off, on the bare arm and with the head (whose joints have
+    no friction and little inertia)."""
     from puma_head.exceptions import BadInput
 
-    robot = Robot("puma560", head=False)
-    good = np.radians([10.0, -30.0, 50.0, 5.0, 20.0, 0.0])
-    calls = [(robot.inverse_dynamics, ("x", "v", "a")), (robot.forward_dynamics, ("x", "v", "tau"))]
+    robot = Robot(arm, head=head)
+    n = robot.model.nq
+    good = np.radians([10.0, -30.0, 50.0, 5.0, 20.0, 0.0, 4.0, -3.0, 3.0][:n])
+    calls = [
+        (robot.inverse_dynamics, ("x", "v", "a")),
+        (functools.partial(robot.inverse_dynamics, friction=False), ("x", "v", "a")),
+        (robot.forward_dynamics, ("x", "v", "tau")),
+        (functools.partial(robot.forward_dynamics, friction=False), ("x", "v", "tau")),
+    ]
     for fn, names in calls:
         for k, arg in enumerate(names):
-            for i in range(6):
+            for i in range(n):
                 args = [good.copy(), good.copy(), good.copy()]
                 args[k][i] = bad
                 assert all(type(a) is np.ndarray and a.dtype == np.float64 for a in args)
                 with pytest.raises(BadInput, match=rf"^{arg} must be finite"):
                     fn(*args)
     for fn, arg in ((robot.gravity, "x"), (robot.mass_matrix, "x"), (robot.friction, "v")):
-        for i in range(6):
+        for i in range(n):
             x = good.copy()
             x[i] = bad
             with pytest.raises(BadInput, match=rf"^{arg} must be finite"):
                 fn(x)
     # and the fast path gives the slow path's answer (a list takes the slow path)
     x, v, a = good, good * 2, good * 3
-    np.testing.assert_array_equal(
-        robot.inverse_dynamics(x, v, a), robot.inverse_dynamics(list(x), list(v), list(a))
-    )
-    np.testing.assert_array_equal(
-        robot.forward_dynamics(x, v, a), robot.forward_dynamics(list(x), list(v), list(a))
-    )
+    for fn in (robot.inverse_dynamics, robot.forward_dynamics):
+        np.testing.assert_array_equal(fn(x, v, a), fn(list(x), list(v), list(a)))
+    for fn in (robot.gravity, robot.mass_matrix):
+        np.testing.assert_array_equal(fn(x), fn(list(x)))
+
+
+def test_finite_arguments_whose_torques_overflow_are_refused() -> None:
+    """Rates of 1e200 rad/s are finite, their Coriolis torques are not: an error, not inf."""
+    from puma_head.exceptions import BadInput
+
+    robot = Robot("puma560", head=False)
+    x = np.radians([10.0, -30.0, 50.0, 5.0, 20.0, 0.0])
+    with pytest.raises(BadInput, match=r"^the result overflows \(not finite\) for finite x, v, a"):
+        robot.inverse_dynamics(x, np.full(6, 1e200), np.zeros(6))
+
+
+def test_a_result_is_not_overwritten_by_the_next_call() -> None:
+    """Each result is the caller's: a second call (another state) leaves the first alone,
+    whether Pinocchio returns new arrays or views of its Data."""
+    robot = Robot("puma761")
+    x1, x2 = np.full(9, 0.1), np.full(9, -0.4)
+    v = np.full(9, 0.3)
+    for fn, args1, args2 in (
+        (robot.gravity, (x1,), (x2,)),
+        (robot.mass_matrix, (x1,), (x2,)),
+        (robot.inverse_dynamics, (x1, v, v), (x2, -v, v)),
+        (robot.forward_dynamics, (x1, v, v), (x2, -v, v)),
+        (robot.friction, (v,), (-v,)),
+    ):
+        first = fn(*args1)
+        kept = first.copy()
+        fn(*args2)
+        np.testing.assert_array_equal(first, kept)
+
+
+def test_the_compiled_friction_is_the_python_loop_to_the_bit(monkeypatch) -> None:
+    """With numba the friction is one compiled loop; without, a Python loop: the same sums in
+    the same order, so the same torques to the last bit, at rest, forward and back."""
+    from puma_head import _kernels, dynamics
+
+    if _kernels.friction() is None:
+        pytest.skip("numba is not installed (the [fast] extra)")
+    robot = Robot("puma761")
+    rng = np.random.default_rng(5)
+    v = rng.normal(0, 1, (50, 9))
+    v[:, [0, 4, 7]] = 0.0  # joints at rest: no Coulomb term
+    compiled = [robot.inverse_dynamics(np.zeros(9), w, w) for w in v]
+    monkeypatch.setattr(dynamics._kernels, "friction", lambda: None)
+    loop = [robot.inverse_dynamics(np.zeros(9), w, w) for w in v]
+    np.testing.assert_array_equal(compiled, loop)

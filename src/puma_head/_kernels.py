@@ -34,6 +34,35 @@ def enabled(n: int) -> bool:
 
 
 @functools.cache
+def friction() -> Callable[..., float] | None:
+    """The compiled friction, or None without numba.
+
+    ``kernel(tau, qd, terms)`` adds ``viscous qd + Coulomb(sign qd)`` to ``tau`` in place,
+    ``terms`` (3, n), and returns the new torques' sum; dynamics' Python loop is its mirror.
+    Serial, three arguments: a call costs 0.3 us.
+    """
+    if not _have_numba():
+        return None
+    nb = _jit()
+
+    @nb.njit(cache=True, fastmath=False, nogil=True)
+    def kernel(tau: np.ndarray, qd: np.ndarray, terms: np.ndarray) -> float:  # pragma: no cover
+        total = 0.0
+        for i in range(tau.shape[0]):
+            w = qd[i]
+            t = tau[i] + terms[0, i] * w
+            if w > 0.0:
+                t += terms[1, i]
+            elif w < 0.0:
+                t += terms[2, i]
+            tau[i] = t
+            total += t
+        return total
+
+    return kernel  # type: ignore[no-any-return]
+
+
+@functools.cache
 def _jit() -> Any:
     import numba
 

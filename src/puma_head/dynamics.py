@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from . import _kernels
 from ._checks import as_array
 from .exceptions import BadInput
 from .kinematics import Kinematics, Motors, motor_parameters
@@ -39,10 +40,6 @@ __all__ = [
 
 def _vec(robot: Kinematics, x: Any, name: str) -> np.ndarray:
     n = robot.model.nq
-    # the fast path (a float64 array of the right length): one sum checks NaN and inf
-    if type(x) is np.ndarray and x.shape == (n,) and x.dtype == np.float64:
-        if math.isfinite(sum(x.tolist())):  # NaN or inf anywhere makes the sum so
-            return x
     if np.shape(x) != (n,):
         raise BadInput(
             f"{name} must have shape ({n},): the full generalised vector "
@@ -51,38 +48,78 @@ def _vec(robot: Kinematics, x: Any, name: str) -> np.ndarray:
     return as_array(x, name, (n,))
 
 
-def _friction(robot: Kinematics, qd: np.ndarray, tau: Any = None) -> list[float]:
-    """The friction torques of checked rates, as floats (added to ``tau``'s, if given).
-
-    Scalar Python beats numpy's per-call cost on six or nine numbers: 1 us, against 4.6 us for
-    a where, a compare and two products.
-    """
-    visc, pos, neg = robot.motors.friction_terms
-    base = tau.tolist() if tau is not None else [0.0] * len(visc)
-    return [
-        t + b * w + (p if w > 0.0 else (c if w < 0.0 else 0.0))  # Tc+ forward, Tc- back, 0 at rest
-        for t, b, p, c, w in zip(base, visc, pos, neg, qd.tolist())
-    ]
+_F64 = np.dtype(np.float64)
 
 
-def _vecs(robot: Kinematics, x: Any, v: Any, a: Any, names: tuple[str, str, str]) -> Any:
-    """:func:`_vec` of three vectors, the common case in one test.
+def _plain(n: int, x: Any) -> bool:
+    """True for a float64 array of shape (n,): a fast path, checked through its output."""
+    return type(x) is np.ndarray and x.shape == (n,) and x.dtype is _F64
 
-    That case is float64 arrays of the right length, all finite; otherwise each is checked on
-    its own, for the message.
-    """
-    n = robot.model.nq
-    if (
+
+def _plain3(n: int, x: Any, v: Any, a: Any) -> bool:
+    """:func:`_plain` of three, in one expression (a generator costs 0.5 us)."""
+    return (
         type(x) is type(v) is type(a) is np.ndarray
         and x.shape == v.shape == a.shape == (n,)
-        and x.dtype == v.dtype == a.dtype == _F64
-        and math.isfinite(sum(x.tolist()) + sum(v.tolist()) + sum(a.tolist()))
-    ):
-        return x, v, a
-    return _vec(robot, x, names[0]), _vec(robot, v, names[1]), _vec(robot, a, names[2])
+        and x.dtype is v.dtype is a.dtype is _F64
+    )
 
 
-_F64 = np.dtype(np.float64)
+def _checked(robot: Kinematics, out: np.ndarray, probe: float, args: Any) -> np.ndarray:
+    """``out`` if ``probe`` (one of its entries, or their sum) is finite; else say why not.
+
+    The fast paths check their inputs through the result: a NaN or inf in any slot of any
+    argument makes every term that depends on it NaN (``0 * inf`` is NaN too), and each
+    probe depends on every slot (tested slot by slot, for each preset and the head). Then the
+    slow check names the argument; finite arguments whose result overflows are refused too.
+    """
+    if math.isfinite(probe):
+        return out
+    for name, x in args:
+        _vec(robot, x, name)
+    raise BadInput(f"the result overflows (not finite) for finite {', '.join(n for n, _ in args)}")
+
+
+def _pin_copies() -> bool:
+    """Whether Pinocchio's Python ``rnea``, ``crba``, ... return new arrays (4.x does).
+
+    If a version returned a view of ``Data``, the next call would overwrite a result that a
+    caller kept; then every result is copied.
+    """
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "j")
+    data = model.createData()
+    first = pin.computeGeneralizedGravity(model, data, np.zeros(1))
+    return not np.shares_memory(first, pin.computeGeneralizedGravity(model, data, np.zeros(1)))
+
+
+_PIN_COPIES = _pin_copies()  # once, at import (20 us)
+
+
+def _own(x: np.ndarray) -> np.ndarray:
+    return x if _PIN_COPIES else x.copy()
+
+
+def _friction(robot: Kinematics, qd: np.ndarray, tau: Any = None) -> tuple[np.ndarray, float]:
+    """The friction torques (nv,) at checked rates ``qd`` (plus ``tau``), and their sum.
+
+    The torques are a new array; a NaN or inf anywhere makes the sum so (the fast paths'
+    check).
+
+    One compiled loop with the ``[fast]`` extra (0.3 us); else scalar Python, which beats
+    numpy's per-call cost on six or nine numbers (1 us, against 3.4 us for two wheres, a
+    compare and a product). Both add in the same order, so they agree to the bit.
+    """
+    out = np.zeros(len(qd)) if tau is None else _own(tau)
+    kernel = _kernels.friction()
+    if kernel is not None:
+        return out, kernel(out, qd, robot.motors.friction_array)
+    visc, pos, neg = robot.motors.friction_terms
+    rows = [
+        t + b * w + (p if w > 0.0 else (c if w < 0.0 else 0.0))  # Tc+ forward, Tc- back
+        for t, b, p, c, w in zip(out.tolist(), visc, pos, neg, qd.tolist())
+    ]
+    return np.array(rows), sum(rows)
 
 
 def friction(robot: Kinematics, v: Any) -> np.ndarray:
@@ -92,40 +129,56 @@ def friction(robot: Kinematics, v: Any) -> np.ndarray:
     rest: the torque a motor must add to move at ``v``, as roboticstoolbox's ``friction``
     with its sign reversed.
     """
-    return np.array(_friction(robot, _vec(robot, v, "v")))
+    return _friction(robot, _vec(robot, v, "v"))[0]
 
 
 def gravity(robot: Kinematics, x: Any) -> np.ndarray:
     """(nv,) [N m] the torques that hold ``x`` (nq,) [rad] against gravity."""
+    if _plain(robot.model.nq, x):
+        g = pin.computeGeneralizedGravity(robot.model, robot.data, x)
+        return _own(_checked(robot, g, sum(g.tolist()), (("x", x),)))
     q = _vec(robot, x, "x")
-    return pin.computeGeneralizedGravity(robot.model, robot.data, q).copy()
+    return _own(pin.computeGeneralizedGravity(robot.model, robot.data, q))
 
 
 def mass_matrix(robot: Kinematics, x: Any) -> np.ndarray:
     """(nv, nv) [kg m^2] the joint-space inertia at ``x``, armature included; symmetric."""
-    q = _vec(robot, x, "x")
     # C++ CRBA fills the upper triangle; Pinocchio's Python binding has always returned the
     # whole symmetric matrix (its crba_proxy makes it symmetric)
-    return np.asarray(pin.crba(robot.model, robot.data, q).copy())
+    if _plain(robot.model.nq, x) and math.isfinite(sum(x.tolist())):
+        q = x  # checked on the way in: M does not depend on J1, so its output cannot tell
+    else:
+        q = _vec(robot, x, "x")
+    return _own(pin.crba(robot.model, robot.data, q))
 
 
 def inverse_dynamics(
     robot: Kinematics, x: Any, v: Any, a: Any, *, friction_on: bool = True
 ) -> np.ndarray:
     """(nv,) [N m] the torques for accelerations ``a`` at ``x``, ``v`` (RNEA, armature included)."""
-    q, qd, qdd = _vecs(robot, x, v, a, ("x", "v", "a"))
-    tau = pin.rnea(robot.model, robot.data, q, qd, qdd)
-    return np.array(_friction(robot, qd, tau)) if friction_on else tau.copy()
+    model = robot.model
+    if not _plain3(model.nq, x, v, a):
+        x, v, a = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, a, "a")
+    tau = pin.rnea(model, robot.data, x, v, a)
+    if friction_on:
+        tau, total = _friction(robot, v, tau)
+    else:
+        tau, total = _own(tau), sum(tau.tolist())
+    if math.isfinite(total):
+        return tau
+    return _checked(robot, tau, total, (("x", x), ("v", v), ("a", a)))
 
 
 def forward_dynamics(
     robot: Kinematics, x: Any, v: Any, tau: Any, *, friction_on: bool = True
 ) -> np.ndarray:
     """(nv,) [rad/s^2] the accelerations that torques ``tau`` give at ``x``, ``v`` (ABA)."""
-    q, qd, t = _vecs(robot, x, v, tau, ("x", "v", "tau"))
-    if friction_on:
-        t = t - np.array(_friction(robot, qd))
-    return pin.aba(robot.model, robot.data, q, qd, t).copy()
+    model = robot.model
+    if not _plain3(model.nq, x, v, tau):
+        x, v, tau = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, tau, "tau")
+    t = tau - _friction(robot, v)[0] if friction_on else tau
+    acc = _own(pin.aba(model, robot.data, x, v, t))
+    return _checked(robot, acc, sum(acc.tolist()), (("x", x), ("v", v), ("tau", tau)))
 
 
 def set_payload(robot: Kinematics, mass_kg: float, com_mm: Any, inertia: Any = None) -> None:

@@ -98,6 +98,9 @@ class Motors:
         self.friction_terms = tuple(
             tuple(self.terms[k].tolist()) for k in ("viscous", "coulomb_pos", "coulomb_neg")
         )
+        #: the same (3, nv) as one float64 array, for the compiled friction
+        self.friction_array = np.array(self.friction_terms, dtype=float)
+        self.friction_array.flags.writeable = False
 
 
 def motor_parameters(config: dict[str, Any], nv: int) -> dict[str, np.ndarray]:
