@@ -14,6 +14,13 @@ from puma_head.stereo import triangulate
 pytest.importorskip("numba")
 
 
+@pytest.fixture(autouse=True, params=["serial", "parallel"])
+def twin(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Every test runs on each kernel's serial twin and on its parallel one."""
+    monkeypatch.setattr(_kernels, "PARALLEL_MIN", 10**12 if request.param == "serial" else 0)
+    return str(request.param)
+
+
 def both(monkeypatch: pytest.MonkeyPatch, fn):
     monkeypatch.setattr(_kernels, "enabled", lambda n: False)
     ref = fn()
@@ -94,3 +101,20 @@ def test_kernels_are_used_only_for_big_batches(monkeypatch: pytest.MonkeyPatch) 
     _kernels._have_numba.cache_clear()
     assert not _kernels.enabled(10**7)
     _kernels._have_numba.cache_clear()
+
+
+def test_the_twin_is_chosen_by_the_batch_and_gives_the_same_bits(
+    monkeypatch: pytest.MonkeyPatch, rng: np.random.Generator
+) -> None:
+    """Below PARALLEL_MIN the serial kernel runs, from it up the parallel one; both compute
+    each row with the same operations, so they agree to the bit."""
+    monkeypatch.setattr(_kernels, "PARALLEL_MIN", 500_000)
+    serial, parallel = _kernels._kernels()["matrix_from_loc"]
+    assert serial is not parallel
+    assert _kernels._compile("matrix_from_loc", 499_999) is serial
+    assert _kernels._compile("matrix_from_loc", 500_000) is parallel
+    locs = np.column_stack([rng.uniform(-2000, 2000, (5000, 3)), rng.uniform(-180, 180, (5000, 3))])
+    out_s, out_p = np.empty((5000, 4, 4)), np.empty((5000, 4, 4))
+    serial(locs, out_s)
+    parallel(locs, out_p)
+    np.testing.assert_array_equal(out_s, out_p)

@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import importlib.util
 import os
+import types
 from collections.abc import Callable
 from typing import Any
 
@@ -19,6 +20,14 @@ import numpy as np
 
 #: Batches smaller than this use numpy: compiled code would not pay for its call overhead.
 MIN_BATCH = 20_000
+#: Batches at least this big use the parallel kernels (numba's threads); smaller ones the
+#: serial twin. A parallel kernel waits for its slowest thread: with another process busy
+#: on one of this machine's two cores, a thread waits a scheduler slice (4-8 ms) for that
+#: core, and 20 000 triangulations went from 1.3 ms (serial) to a median of 6.2 ms. From
+#: 500 000 up the work is long enough that two threads win when the machine is quiet (2x)
+#: and lose little when it is not (1M pairs: 39 ms median, against 33 ms serial), in
+#: benchmarks/RESULTS.md's rows for a busy core.
+PARALLEL_MIN = 500_000
 
 
 @functools.cache
@@ -69,14 +78,35 @@ def _jit() -> Any:
     return numba
 
 
-def _compile(name: str) -> Callable[..., Any]:
-    return _kernels()[name]
+def _compile(name: str, n: int) -> Callable[..., Any]:
+    """Kernel ``name`` for a batch of ``n``: the parallel one from :data:`PARALLEL_MIN` up."""
+    serial, parallel = _kernels()[name]
+    return parallel if n >= PARALLEL_MIN else serial
+
+
+def _twins(nb: Any, fn: Callable[..., Any]) -> tuple[Callable[..., Any], Callable[..., Any]]:
+    """(serial, parallel) compilations of one kernel (``prange`` is ``range`` in the first).
+
+    The serial twin is a copy of the function under another name, so that numba's on-disk
+    cache, which is keyed by the function's name and not by ``parallel``, keeps both.
+    """
+    twin = types.FunctionType(
+        fn.__code__, fn.__globals__, f"{fn.__name__}_serial", fn.__defaults__, fn.__closure__
+    )
+    twin.__qualname__ = f"{fn.__qualname__}_serial"
+    opts = {"cache": True, "fastmath": False, "nogil": True}
+    return nb.njit(parallel=False, **opts)(twin), nb.njit(parallel=True, **opts)(fn)
 
 
 @functools.cache
-def _kernels() -> dict[str, Callable[..., Any]]:
+def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
     nb = _jit()
-    njit = functools.partial(nb.njit, cache=True, fastmath=False, parallel=True)
+    raw: dict[str, Callable[..., Any]] = {}
+
+    def njit(fn: Callable[..., Any]) -> Callable[..., Any]:  # compiled below, in two twins
+        raw[fn.__name__] = fn
+        return fn
+
     prange = nb.prange
 
     @njit
@@ -388,19 +418,13 @@ def _kernels() -> dict[str, Callable[..., Any]]:
                             valid[i, slot + 1] = True
                             config[i, slot + 1] = code
 
-    return {
-        "matrix_from_loc": matrix_from_loc,
-        "loc_from_matrix": loc_from_matrix,
-        "project": project,
-        "triangulate": triangulate,
-        "ik": ik,
-    }
+    return {name: _twins(nb, fn) for name, fn in raw.items()}
 
 
 def matrix_from_loc(v: np.ndarray) -> np.ndarray:
     """(N, 6) [mm, deg] -> (N, 4, 4): the compiled ``val.matrix_from_loc``."""
     out = np.empty((v.shape[0], 4, 4))
-    _compile("matrix_from_loc")(np.ascontiguousarray(v), out)
+    _compile("matrix_from_loc", v.shape[0])(np.ascontiguousarray(v), out)
     return out
 
 
@@ -408,7 +432,7 @@ def loc_from_matrix(D: np.ndarray, singular: float) -> tuple[np.ndarray, np.ndar
     """(N, 4, 4) -> ((N, 6), [orthonormality, det, bottom-row] errors): compiled."""
     out = np.empty((D.shape[0], 6))
     err = np.zeros(3)
-    _compile("loc_from_matrix")(np.ascontiguousarray(D), singular, out, err)
+    _compile("loc_from_matrix", D.shape[0])(np.ascontiguousarray(D), singular, out, err)
     return out, err
 
 
@@ -418,7 +442,7 @@ def project(
     """(N, 3) camera-frame points -> ((N, 2) pixels, (N,) valid, z > zmin): compiled."""
     out = np.empty((p.shape[0], 2))
     valid = np.empty(p.shape[0], dtype=np.bool_)
-    _compile("project")(np.ascontiguousarray(p), f, fy, cx, cy, zmin, out, valid)
+    _compile("project", p.shape[0])(np.ascontiguousarray(p), f, fy, cx, cy, zmin, out, valid)
     return out, valid
 
 
@@ -437,7 +461,7 @@ def triangulate(
     X = np.empty((n, 3))
     par = np.empty(n, dtype=np.bool_)
     beh = np.empty(n, dtype=np.bool_)
-    _compile("triangulate")(
+    _compile("triangulate", n)(
         np.ascontiguousarray(pl),
         np.ascontiguousarray(pr),
         cam.f,
@@ -476,7 +500,7 @@ def ik(
     valid = np.empty((n, k), dtype=np.bool_)
     config = np.empty((n, k), dtype=np.uint8)
     rigid = np.empty((n, 3))
-    _compile("ik")(
+    _compile("ik", n)(
         np.ascontiguousarray(T),
         np.asarray(geo, dtype=np.float64),
         np.asarray(snaps, dtype=np.float64),
