@@ -78,6 +78,11 @@ def _jit() -> Any:
     return numba
 
 
+def ik_one() -> Callable[..., Any] | None:
+    """The serial IK kernel, for one pose at a time (``Robot.ik``); None without numba."""
+    return _kernels()["ik"][0] if _have_numba() else None
+
+
 def _compile(name: str, n: int) -> Callable[..., Any]:
     """Kernel ``name`` for a batch of ``n``: the parallel one from :data:`PARALLEL_MIN` up."""
     serial, parallel = _kernels()[name]
