@@ -296,3 +296,81 @@ def test_the_cli_calibrates_and_the_urdf_takes_the_head(obs, tmp_path: Path) -> 
     np.testing.assert_allclose(
         M, robot.placement("cam_right", np.zeros(6), -robot.head_zeros), atol=1e-9
     )
+
+
+def _with_outliers(obs, rng: np.random.Generator, big: int, medium: int):
+    """A copy with ``big`` rows 40 px off and ``medium`` rows 3 px off on each axis."""
+    bad = obs.subset(np.arange(len(obs)))
+    rows = rng.choice(len(bad), big + medium, replace=False)
+    size = np.r_[np.full(big, 40.0), np.full(medium, 3.0)][:, None]
+    bad.pixel[rows] += rng.choice([-1, 1], (big + medium, 2)) * size
+    return bad, rows[:big], rows[big:]
+
+
+def test_the_covariance_and_outliers_are_their_textbook_definitions(obs) -> None:
+    """Outliers: |d pixel| > OUTLIER_FACTOR x the *median* |d pixel| (the 3 px rows are caught by
+    the median and would pass a mean: the test checks that it tells them apart). Covariance:
+    s^2 (J^T J)^-1 over the inliers only, s^2 = r.r / (2 n_inliers - parameters), worked out
+    here from the model's Jacobian at the solution, independently of calibrate's scaling."""
+    bad, big, medium = _with_outliers(obs, np.random.default_rng(7), 20, 10)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cb.CalibrationWarning)
+        c = cb.calibrate(bad)
+    robot = ph.Robot("puma761")
+    x = np.array([c.params[n] for n in cb.PARAMETERS])
+    px, J = cb._Model(bad, cb._flange_points(robot, bad)).pixels_and_jacobian(x, True, False)
+    r = px - bad.pixel
+    d = np.hypot(r[:, 0], r[:, 1])
+    by_median = np.flatnonzero(d > cb.OUTLIER_FACTOR * np.median(d))
+    by_mean = np.flatnonzero(d > cb.OUTLIER_FACTOR * np.mean(d))
+    assert set(by_median) != set(by_mean)  # the data tell the two rules apart
+    assert set(big) | set(medium) <= set(c.outliers.tolist())
+    np.testing.assert_array_equal(c.outliers, by_median)
+    np.testing.assert_allclose(c.residuals, -r, atol=1e-9)
+    inlier = np.repeat(d <= cb.OUTLIER_FACTOR * np.median(d), 2)
+    cols = [cb.PARAMETERS.index(n) for n in c.estimated]
+    Ji, ri = J[inlier][:, cols], r.ravel()[inlier]
+    s2 = ri @ ri / (len(ri) - len(cols))
+    cov = s2 * np.linalg.inv(Ji.T @ Ji)
+    np.testing.assert_allclose(c.cov, cov, rtol=1e-6, atol=0)
+    for i, n in enumerate(c.estimated):
+        assert c.std[n] == pytest.approx(np.sqrt(cov[i, i]), rel=1e-6)
+    assert c.rms_px == pytest.approx(
+        np.sqrt(np.mean(d[d <= cb.OUTLIER_FACTOR * np.median(d)] ** 2))
+    )
+
+
+@pytest.mark.parametrize("rho", [0.9995, -0.9995])
+def test_the_inseparable_warning_sees_correlations_of_either_sign(rho: float) -> None:
+    cov = np.array([[4.0, 2.0 * rho], [2.0 * rho, 1.0]])  # std 2 and 1, correlation rho
+    with pytest.warns(cb.CalibrationWarning, match=r"correlated above 0\.999: a ~ b"):
+        cb._warn_if_inseparable(("a", "b"), np.eye(2), cov)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", cb.CalibrationWarning)
+        cb._warn_if_inseparable(("a", "b"), np.eye(2), cov * [[1, 0.998], [0.998, 1]])
+
+
+def test_the_std_is_the_scatter_over_repeats_with_outliers_present(poses) -> None:
+    """A Monte Carlo of the whole fit, outliers present (5 % of rows 40 px off, 2 % 3 px
+    off, fresh each repeat): the reported std against the scatter of 40 fits of a small
+    problem (the rest held at the truth, the intrinsics and a zero estimated). The sample
+    std of 40 draws has a relative standard error of 11 %: the median ratio is held to
+    (0.75, 1.1), each one to 40 %. A robust fit that keeps its outliers (each still pulls it by
+    ~f_scale) scattered 1.24-1.57x its std here (median 1.34), and fails."""
+    few = poses[:10]
+    est = ["f_left", "f_right", "cx_left", "cy_left", "cx_right", "cy_right", "altitude_zero"]
+    held = {n: _truth(n) for n in cb.PARAMETERS if n not in est}  # the rest right, as known
+    estimates, stds = [], []
+    rng = np.random.default_rng(11)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", cb.CalibrationWarning)
+        for seed in range(40):
+            clean = cb.simulate(TRUTH, few, target(), SIGMA, seed=300 + seed)
+            n = len(clean)
+            bad, _, _ = _with_outliers(clean, rng, n // 20, n // 50)
+            c = cb.calibrate(bad, estimate=est, fixed=held)
+            estimates.append([c.params[k] for k in est])
+            stds.append([c.std[k] for k in est])
+    ratio = np.std(estimates, axis=0, ddof=1) / np.mean(stds, axis=0)
+    assert 0.75 < np.median(ratio) < 1.1, dict(zip(est, ratio.round(2)))
+    assert np.all(np.abs(ratio - 1.0) < 0.4), dict(zip(est, ratio.round(2)))

@@ -376,7 +376,8 @@ class Calibration:
         rms_before_px: the same with the starting (report's) values.
         residuals: (N, 2) [px] observed minus modelled pixel.
         outliers: indices of observations set aside after the robust fit: |d pixel| more than
-            :data:`OUTLIER_FACTOR` times the median |d pixel|.
+            :data:`OUTLIER_FACTOR` times the median |d pixel|. The parameters are then the
+            least-squares fit to the rest, whose covariance ``cov`` is.
         arm: the arm preset.
         iterations: the solver's function evaluations, and ``seconds`` its time.
     """
@@ -532,20 +533,39 @@ def calibrate(
         x[cols] = xe
         return x
 
+    use = np.ones(2 * len(obs), dtype=bool)  # the residual rows fitted
+
     def fun(xe: np.ndarray) -> np.ndarray:
-        return (model.pixels_and_jacobian(full(xe), False, False)[0] - obs.pixel).ravel()
+        r = model.pixels_and_jacobian(full(xe), False, False)[0] - obs.pixel
+        return r.ravel()[use]
 
     def jac(xe: np.ndarray) -> np.ndarray:
-        return model.pixels_and_jacobian(full(xe), True, False)[1][:, cols]
+        return model.pixels_and_jacobian(full(xe), True, False)[1][use][:, cols]
 
     before = model.pixels_and_jacobian(x0, jac=False)[0] - obs.pixel  # strict: behind a lens
     t0 = time.perf_counter()
     res = least_squares(fun, x0[cols], jac=jac, loss=loss, f_scale=f_scale, x_scale="jac")
+    nfev = int(res.nfev)
+    # the robust fit finds the outliers; least squares on the rest is the estimate, so that
+    # std and cov (its textbook covariance) hold: left in, each outlier still pulls the
+    # robust fit by ~f_scale, and 5 % of rows 40 px off made the scatter 1.3x the std
+    inlier = np.zeros(len(obs), dtype=bool)  # never the set: the median keeps half the rows
+    for _ in range(3):  # until the inliers hold (at the first refit, almost always)
+        use[:] = True
+        r = fun(res.x).reshape(-1, 2)
+        dist = np.hypot(r[:, 0], r[:, 1])
+        now = dist <= OUTLIER_FACTOR * float(np.median(dist))
+        if np.array_equal(now, inlier):
+            break
+        inlier = now
+        use[:] = np.repeat(inlier, 2)
+        res = least_squares(fun, res.x, jac=jac, loss="linear", x_scale="jac")
+        nfev += int(res.nfev)
     seconds = time.perf_counter() - t0
     x = full(res.x)
+    use[:] = True
     r = fun(res.x).reshape(-1, 2)
     dist = np.hypot(r[:, 0], r[:, 1])
-    inlier = dist <= OUTLIER_FACTOR * float(np.median(dist))
     J = jac(res.x)
     rows = np.repeat(inlier, 2)
     Ji, ri = J[rows], r.ravel()[rows]
@@ -568,7 +588,7 @@ def calibrate(
         residuals=-r,
         outliers=np.flatnonzero(~inlier),
         arm=arm,
-        iterations=int(res.nfev),
+        iterations=nfev,
         seconds=seconds,
     )
 
