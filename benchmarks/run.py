@@ -96,6 +96,64 @@ def version(mod: str) -> str:
         return "not installed"
 
 
+def best_over_states(
+    fn: Callable[[np.ndarray], object], states: np.ndarray, rounds: int = 5
+) -> float:
+    """Seconds per call: the best of ``rounds`` passes over every state (issue 23's method)."""
+    fn(states[0])
+    best = float("inf")
+    for _ in range(rounds):
+        t = time.perf_counter()
+        for s in states:
+            fn(s)
+        best = min(best, (time.perf_counter() - t) / len(states))
+    return best
+
+
+class _Quiet:
+    def __enter__(self) -> _Quiet:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        pass
+
+
+class Busy:
+    """Another process busy on one core (a simulator or a ROS stack beside us)."""
+
+    def __enter__(self) -> Busy:
+        self.proc = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+        time.sleep(0.3)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.proc.kill()
+        self.proc.wait()
+
+
+def median_time(fn: Callable[[], object], rounds: int) -> float:
+    """The median of ``rounds`` single calls [s]: a stall shows in it, where a best hides it."""
+    fn()
+    ts = []
+    for _ in range(rounds):
+        t = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t)
+    return float(np.median(ts))
+
+
+def numba_off(on: bool) -> None:
+    """Turn puma-head's compiled paths off (the core install) or back on, in this process."""
+    from puma_head import _kernels
+
+    if on:
+        os.environ.pop("PUMA_HEAD_NUMBA", None)
+    else:
+        os.environ["PUMA_HEAD_NUMBA"] = "0"
+    _kernels._have_numba.cache_clear()
+    _kernels.friction.cache_clear()
+
+
 def main() -> None:
     import cv2
     import pinocchio as pin
@@ -506,6 +564,100 @@ def main() -> None:
     except Exception as exc:  # no offscreen OpenGL: say so in the table
         row("control.run, rendered eyes", f"not run: {type(exc).__name__}", "", "", "(reported)",
             None)  # fmt: skip
+
+    # ------------------------------------------------------------- issue 23: the per-call table
+    # 2000 random states, the best of 5 passes: puma761 with the head for the kinematics, the
+    # bare 560 for the dynamics; each against the raw library call, on the [fast] install
+    # (numba) and on the core one (numba off)
+    k761 = ph.Robot("puma761")
+    d560 = ph.Robot("puma560", head=False)
+    rs = np.random.default_rng(23)
+    qs = rs.uniform(k761.lower[:6], k761.upper[:6], (2000, 6))
+    xs_d = rs.uniform(d560.lower, d560.upper, (2000, 6))
+    vs_d, as_d = rs.normal(0, 1, (2000, 6)), rs.normal(0, 3, (2000, 6))
+    xva = np.concatenate([xs_d, vs_d, as_d], axis=1)
+    locs_k = np.array([k761.loc(qk) for qk in qs])
+    Tf_k = [k761.placement("flange", qk) for qk in qs]
+    pts_k = np.array([T[:3, :3] @ [60.0, -120.0, 1500.0] + T[:3, 3] for T in Tf_k])
+    qp = np.concatenate([qs, pts_k], axis=1)
+    mm_model, fid = k761.mm_model, k761.frame_id("tool")
+    mm_data = mm_model.createData()
+    xfull = np.array([k761.config_vector(qk, np.zeros(3)) for qk in qs])
+    t_raw_place = best_over_states(
+        lambda x: (pin.forwardKinematics(mm_model, mm_data, x),
+                   pin.updateFramePlacement(mm_model, mm_data, fid)), xfull)  # fmt: skip
+    t_rnea = best_over_states(
+        lambda s: pin.rnea(d560.model, d560.data, s[:6], s[6:12], s[12:]), xva
+    )
+    t_crba = best_over_states(lambda s: pin.crba(d560.model, d560.data, s), xs_d)
+    t_grav = best_over_states(
+        lambda s: pin.computeGeneralizedGravity(d560.model, d560.data, s), xs_d
+    )
+    for install, on in (("[fast]", True), ("core", False)):
+        numba_off(on)
+        t_place = best_over_states(lambda qk: k761.placement("tool", qk), qs)
+        t_id = best_over_states(lambda s: d560.inverse_dynamics(s[:6], s[6:12], s[12:]), xva)
+        t_mm = best_over_states(d560.mass_matrix, xs_d)
+        t_g = best_over_states(d560.gravity, xs_d)
+        t_ik = best_over_states(k761.ik, locs_k)
+        t_aim = best_over_states(lambda s: k761.aim(s[6:], s[:6]), qp)
+        for what, o_, p_, peer, goal in (
+            ("inverse_dynamics(q, v, a), friction on", t_id, t_rnea, "pin.rnea", 2.0),
+            ("mass_matrix(q)", t_mm, t_crba, "pin.crba", 1.5),
+            ("gravity(q)", t_g, t_grav, "pin.computeGeneralizedGravity", 1.5),
+            ("ik(loc), every solution", t_ik, t_place, "one placement", 3.0),
+            ("aim(point, q)", t_aim, t_place, "one placement", 2.0),
+            ("placement(tool, q)", t_place, t_raw_place, "raw FK + one frame", 2.7),
+        ):
+            row(f"{install} {what} vs {peer}", fmt_t(o_), fmt_t(p_), f"{o_ / p_:.2f}x its time",
+                f"<= {goal}x its time", o_ / p_ <= goal)  # fmt: skip
+    numba_off(True)
+    # ------------------------------------------------- issue 23: batch kernels with a busy core
+    # the median of single calls (a stall shows in it), quiet and with another process busy on
+    # one of the cores; ratios against OpenCV measured the same way, at the same moment
+    cam_b = ph.Camera()
+    a_b = aim_in_flange([69.85, -149.2, 1500.0])
+    CLb = campos_from_angles(a_b[0], a_b[1], "left")
+    CRb = campos_from_angles(a_b[0], a_b[2], "right")
+    Kb = cam_b.K
+    for n_b in (20_000, 200_000, 1_000_000):
+        Pb = np.column_stack([rng.uniform(-300, 300, (n_b, 2)), rng.uniform(600, 4000, n_b)])
+        plb = cam_b.project((Pb - CLb[:3, 3]) @ CLb[:3, :3])
+        prb = cam_b.project((Pb - CRb[:3, 3]) @ CRb[:3, :3])
+        P1b, P2b = Kb @ np.linalg.inv(CLb)[:3], Kb @ np.linalg.inv(CRb)[:3]
+        plTb, prTb = np.ascontiguousarray(plb.T), np.ascontiguousarray(prb.T)
+        reps = 15 if n_b < 1_000_000 else 7
+        for load in ("quiet", "busy core"):
+            with Busy() if load == "busy core" else _Quiet():
+                o_ = median_time(
+                    lambda a=plb, b=prb: triangulate(a, b, CLb, CRb, method="pinv"), reps
+                )
+                p_ = median_time(
+                    lambda a=P1b, b=P2b, c=plTb, d=prTb: cv2.triangulatePoints(a, b, c, d), 5
+                )
+            row(f"triangulate pinv ({n_b:,}), {load}, median vs cv2.triangulatePoints",
+                fmt_t(o_), fmt_t(p_), f"{p_ / o_:.1f}x", ">= 40x faster",
+                p_ / o_ >= 40)  # fmt: skip
+    for n_b, goal in ((200_000, 2.5e6), (1_000_000, 1.5e6)):
+        Tb = T_many[:n_b]
+        n_b = len(Tb)  # --quick has 100 000
+        for load in ("quiet", "busy core"):
+            with Busy() if load == "busy core" else _Quiet():
+                o_ = median_time(lambda t=Tb: robot.ik_batch(t), 7)
+            row(f"Robot.ik_batch ({n_b:,} poses), {load}, median", fmt_t(o_), "",
+                f"{n_b / o_ / 1e6:.2f}M poses/s", f">= {goal / 1e6:g}M poses/s",
+                n_b / o_ >= goal)  # fmt: skip
+    locs_b = locs[:20_000]
+    pts_b = pts[:20_000]
+    for what, fn in (
+        ("matrix_from_loc (20,000)", lambda: ph.matrix_from_loc(locs_b)),
+        ("Camera.project (20,000)", lambda: cam.project(pts_b)),
+    ):
+        quiet = median_time(fn, 15)
+        with Busy():
+            busy = median_time(fn, 15)
+        row(f"{what}, busy core against quiet (median)", fmt_t(busy), fmt_t(quiet),
+            f"{busy / quiet:.2f}x its time", "<= 2x its time", busy / quiet <= 2)  # fmt: skip
     # calibration: 10 000 observations, both eyes, every parameter
     import warnings as _w
 
