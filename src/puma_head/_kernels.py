@@ -68,7 +68,7 @@ def friction() -> Callable[..., float] | None:
             total += t
         return total
 
-    return kernel  # type: ignore[no-any-return]
+    return kernel
 
 
 @functools.cache

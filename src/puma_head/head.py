@@ -311,10 +311,11 @@ def aim_one_in_flange(x: float, y: float, z: float, g: HeadGeometry) -> np.ndarr
     phi = math.atan2(-yr, z) + math.asin(g.alt / h)
     zr = z * math.cos(phi) - yr * math.sin(phi)
     xl, xr = x - g.left, x - g.right
+    az = g.az  # az_for, without its argument check (a call's third of this path)
     if (
         not zr > 0.0
-        or math.hypot(xl, zr) <= g.az_for("left")
-        or math.hypot(xr, zr) <= g.az_for("right")
+        or math.hypot(xl, zr) <= (az if g.az_left is None else g.az_left)
+        or math.hypot(xr, zr) <= (az if g.az_right is None else g.az_right)
     ):
         return None
     th_l, th_r = math.atan2(xl, zr), math.atan2(xr, zr)
