@@ -298,3 +298,43 @@ def test_viz_scene_is_a_deprecated_viewer(monkeypatch: pytest.MonkeyPatch) -> No
 def test_print_robot_says_what_it_is(calibrated: Robot, head_yaml: Path) -> None:
     assert str(Robot("puma560", head=False)).startswith("Robot: puma560 with no head; TOOL")
     assert str(head_yaml) in str(calibrated) and "puma761" in repr(calibrated)
+
+
+def test_print_robot_says_exactly_what_it_is(calibrated: Robot, head_yaml: Path) -> None:
+    """str(Robot): the arm, which head (calibrated, from where), the TOOL and a BASE."""
+    tool = "TOOL TRANS(0, 0, 0, 90, -90, 0)"
+    assert str(Robot("puma761")) == f"Robot: puma761 with the Rochester head; {tool}"
+    assert str(Robot("puma560", head=False)) == f"Robot: puma560 with no head; {tool}"
+    assert str(calibrated) == (
+        f"Robot: puma761 with the Rochester head, calibrated ({head_yaml}); {tool}"
+    )
+    r = Robot("puma761")
+    B = np.eye(4)
+    B[:3, 3] = [100.0, -50.0, 20.25]
+    B[:2, :2] = [[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]]
+    r.set_base(B)
+    assert (
+        str(r) == f"Robot: puma761 with the Rochester head; {tool}, BASE at [100.0, -50.0, 20.25]"
+    )
+    np.testing.assert_array_equal(r.base, B)
+
+
+def test_a_base_moves_the_si_model_as_it_moves_the_mm_one(rng: np.random.Generator) -> None:
+    """BASE is set on both models: the SI one (dynamics, Jacobians) places every frame where
+    the millimetre one does, /1000, and its Jacobians turn with the BASE."""
+    import pinocchio as pin
+
+    r = Robot("puma761")
+    B = np.eye(4)
+    B[:3, 3] = [300.0, -120.0, 40.0]
+    B[:2, :2] = [[np.cos(0.7), -np.sin(0.7)], [np.sin(0.7), np.cos(0.7)]]
+    r.set_base(B)
+    for _ in range(5):
+        q = rng.uniform(r.lower[:6], r.upper[:6])
+        x = r.config_vector(q)
+        pin.framesForwardKinematics(r.model, r.data, x)
+        for frame in ("flange", "tool", "cam_left", "cam_right", "link2"):
+            T_si = r.data.oMf[r.frame_id(frame)].homogeneous
+            T_mm = r.placement(frame, q)
+            np.testing.assert_allclose(T_si[:3, :3], T_mm[:3, :3], atol=1e-12)
+            np.testing.assert_allclose(T_si[:3, 3] * 1000.0, T_mm[:3, 3], atol=1e-9)

@@ -306,3 +306,71 @@ def test_section_15_fields(rig: Rig) -> None:
     with pytest.raises(BadInput, match="focus_distance and fstop must be positive"):
         Camera(focus_distance=-1.0)
     assert Camera(fstop=2.8).fstop == 2.8
+
+
+def test_set_tool_and_orbit_tell_the_controller_and_mark_the_time(rig: Rig) -> None:
+    """The controller hears every TOOL the rig takes (Rob_Set_Tool), in order, and only then
+    does the rig mark it modified."""
+    tool = Loc(0, 0, 120, 0, 0, 0)
+    t0 = dict(rig.modified)
+    rig.set_tool(tool)
+    assert rig.controller.log[-1] == ("tool", rig.tool) and rig.tool == tool
+    assert rig.modified["tool"] > t0["tool"] and rig.modified["joints"] == t0["joints"]
+    rig.set_tool(FLANGE_TOOL)
+    rig.move(JntAng(0, -40, 80, 0, 30, 0))
+    p = rig.flange[:3, :3] @ np.array([69.85, -200.0, 1200.0]) + rig.flange[:3, 3]
+    rig.look_at(p)
+    t1 = dict(rig.modified)
+    n = len(rig.controller.log)
+    _, qs = rig.orbit(p, np.radians([0.0, 5.0, 10.0]), axis=(1, 0, 0))
+    sent = rig.controller.log[n:]
+    assert sent[0] == ("tool", rig.tool)  # the remote TOOL first, then the path
+    np.testing.assert_allclose(rig.loc[:3], p, atol=1e-6)  # TOOL is the remote point
+    np.testing.assert_array_equal([q for kind, q in sent[1:]], qs)
+    assert rig.modified["tool"] > t1["tool"] and rig.modified["joints"] > t1["joints"]
+
+
+@pytest.mark.parametrize("path", ["joint", "straight"])
+def test_appro_and_depart_send_the_path_asked_for_at_the_rigs_speed(path: str) -> None:
+    """APPRO/APPROS and DEPART/DEPARTS: what the controller is sent is motion's path of that
+    kind at the rig's SPEED (a straight one keeps TOOL on the line, a joint one does not)."""
+    from puma_head import motion
+
+    rig = Rig("puma761")
+    rig.move(JntAng(0, -40, 80, 0, 30, 0))
+    rig.speed = 30
+    loc = Loc(*(np.asarray(rig.loc) + [0.0, 0.0, -60.0, 0, 0, 0]))
+    q0, n = rig.q, len(rig.controller.log)
+    rig.appro(loc, 50.0, path=path)
+    want = motion.appro(rig.robot, q0, loc, 50.0, straight=path == "straight", speed=30.0)
+    np.testing.assert_array_equal([q for _, q in rig.controller.log[n:]], want.q[1:])
+    q1, n = rig.q, len(rig.controller.log)
+    rig.depart(40.0, path=path)
+    want = motion.depart(rig.robot, q1, 40.0, straight=path == "straight", speed=30.0)
+    np.testing.assert_array_equal([q for _, q in rig.controller.log[n:]], want.q[1:])
+    other = motion.depart(rig.robot, q1, 40.0, straight=path != "straight", speed=30.0)
+    assert len(other.q) != len(want.q) or not np.allclose(other.q, want.q)
+
+
+def test_the_dump_shows_each_head_angle_and_each_eyes_camera(tmp_path) -> None:
+    """Section 15's printout: altitude, then each azimuth, in degrees, each its own; one
+    camera line for the report's head, one per eye (with its lens) for a calibrated one."""
+    rig = Rig("puma761")
+    rig.move_head(np.radians(5.0), np.radians(-7.0), np.radians(9.0))
+    text = str(rig)
+    assert "Head [deg]    altitude 5.000, azimuth L -7.000, azimuth R 9.000" in text
+    assert "  Camera        f = 980.5 px" in text and "lens" not in text
+    assert repr(rig) == (
+        "Rig(arm='puma761', q_deg=[0.0, 0.0, 0.0, 0.0, 0.0, 0.0], "
+        f"head_deg=[5.0, -7.0, 9.0], tool={rig.tool})"
+    )
+    from .test_one_robot import two_eyed_head
+
+    path = two_eyed_head(tmp_path)
+    cal = Rig("puma761", head_config=path)
+    lines = str(cal).splitlines()
+    assert lines[0].endswith(f", head {path}")
+    left = next(x for x in lines if x.startswith("  Camera L"))
+    right = next(x for x in lines if x.startswith("  Camera R"))
+    assert "f = 990.0 px" in left and "lens (-0.21, 0.08" in left
+    assert "f = 1012.0 px" in right and "lens (-0.16, 0.05" in right
