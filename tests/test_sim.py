@@ -388,3 +388,50 @@ def test_step_bad_input(robot) -> None:
         s.step(np.zeros(6), np.zeros(3), 0.01, head_rates=np.zeros(2))
     with pytest.raises(OutsideLimits, match="j2"):
         s.step(np.radians([0, 90, 0, 0, 0, 0]), np.zeros(3), 0.01)
+
+
+def test_side_by_side_marks_each_detection_in_its_own_image(tmp_path) -> None:
+    """The figure: left then right, RGB kept, a green cross and ring (radius 14 px) at each
+    eye's own mark, nothing green elsewhere."""
+    left = np.zeros((64, 80, 3), np.uint8)
+    right = np.zeros((64, 80, 3), np.uint8)
+    left[..., 0] = 200  # red: the colour order survives the BGR file
+    marks = [(20.0, 30.0), (50.4, 22.6)]
+    out = sim.side_by_side([left, right], marks, str(tmp_path / "pair.png"))
+    img = cv2.cvtColor(cv2.imread(out), cv2.COLOR_BGR2RGB)
+    assert img.shape == (64, 160, 3)
+    assert tuple(img[2, 2]) == (200, 0, 0) and tuple(img[2, 82]) == (0, 0, 0)
+    green = (img[..., 1] == 255) & (img[..., 0] < 255)
+    for (x, y), dx in zip(marks, (0, 80)):
+        cx, cy = round(x) + dx, round(y)
+        assert green[cy, cx] and green[cy, cx + 14] and green[cy - 14, cx] and green[cy, cx + 12]
+    ys, xs = np.nonzero(green)
+    assert set(np.where(xs < 80, 0, 1)) == {0, 1}
+    assert np.all(np.hypot(xs - np.where(xs < 80, 20, 130), ys - np.where(xs < 80, 30, 23)) <= 17)
+
+
+def test_sim_model_and_mjcf_take_the_calibrated_head(tmp_path) -> None:
+    """``sim.model(head_config=)`` and ``sim.mjcf(head_config=)`` are that head's MuJoCo model:
+    each camera where that Robot places it (the offsets differ from the report's)."""
+    from .test_one_robot import two_eyed_head
+
+    path = two_eyed_head(tmp_path)
+    robot = Robot("puma761", head_config=path)
+    f = tmp_path / "calibrated.xml"
+    f.write_text(sim.mjcf("puma761", head_config=path), encoding="utf-8")
+    for m in (sim.model("puma761", head_config=path), mujoco.MjModel.from_xml_path(str(f))):
+        d = mujoco.MjData(m)
+        adr = [m.joint(n).qposadr[0] for n in robot.joint_names]
+        d.qpos[adr] = robot.config_vector(np.zeros(6))
+        mujoco.mj_forward(m, d)
+        for eye in ("left", "right"):
+            T = robot.placement(f"cam_{eye}", np.zeros(6))
+            np.testing.assert_allclose(d.body(f"cam_{eye}").xpos * 1000.0, T[:3, 3], atol=1e-6)
+        np.testing.assert_allclose(m.cam_resolution, [[512, 512]] * 2)
+    plain = sim.model("puma761")
+    d = mujoco.MjData(plain)
+    mujoco.mj_forward(plain, d)
+    T = Robot("puma761").placement("cam_left", np.zeros(6))
+    np.testing.assert_allclose(d.body("cam_left").xpos * 1000.0, T[:3, 3], atol=1e-6)
+    assert np.abs(d.body("cam_left").xpos * 1000.0
+                  - robot.placement("cam_left", np.zeros(6))[:3, 3]).max() > 0.5  # fmt: skip
