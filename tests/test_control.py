@@ -206,3 +206,36 @@ def test_track_renders_and_writes_a_gif(tmp_path) -> None:
     assert 30 < gif.n_frames <= 46 and gif.size == (512, 256)  # PIL merges repeated frames
     data = np.load(tmp_path / "recording.npz")
     assert data["error_px"].shape == (46, 2, 2) and data["events"][0][1] == "saccade"
+
+
+def test_the_plot_draws_each_eyes_error_and_marks_each_saccade(
+    robot: Robot, tmp_path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """What the figure shows: |error| per eye against time, a dotted line at each saccade,
+    on a symlog axis from 0, titled with the count (the figure is read, not its file size)."""
+    import matplotlib.figure
+
+    p = ahead(robot, Q, (40.0, -120.0, 1600.0))
+    jump = robot.placement("flange", Q)[:3, 0] * 300.0
+    rec = control.run(robot, control.GazeController(robot), lambda t: p if t < 0.5 else p + jump,
+                      1.2, q=Q, seed=3)  # fmt: skip
+    figures = []
+    save = matplotlib.figure.Figure.savefig
+    monkeypatch.setattr(
+        matplotlib.figure.Figure,
+        "savefig",
+        lambda f, *a, **k: (figures.append(f), save(f, *a, **k)),
+    )
+    rec.plot(tmp_path / "gaze.png")
+    (ax,) = figures[0].axes
+    for e, eye in enumerate(("left", "right")):
+        (line,) = [x for x in ax.lines if x.get_label() == eye]
+        np.testing.assert_array_equal(line.get_xdata(), rec.t)
+        np.testing.assert_array_equal(line.get_ydata(), np.linalg.norm(rec.error_px[:, e], axis=-1))
+    marks = [x for x in ax.lines if x.get_linestyle() == ":"]
+    assert len(rec.saccades()) == 1
+    assert [m.get_xdata()[0] for m in marks] == [s.t for s in rec.saccades()]
+    assert ax.get_yscale() == "symlog" and ax.get_ylim()[0] == 0.0
+    assert ax.get_xlabel() == "time [s]" and "1 saccade(s)" in ax.get_title()
+    rec.plot(tmp_path / "named.png", title="mine")
+    assert figures[1].axes[0].get_title() == "mine"
