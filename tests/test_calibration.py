@@ -262,27 +262,15 @@ def test_observations_round_trip_through_csv(obs, tmp_path: Path) -> None:
 
 
 def test_the_cli_calibrates_and_the_urdf_takes_the_head(obs, tmp_path: Path) -> None:
-    import subprocess
-    import sys
+    from .test_cli import run  # a subprocess, or cli.main in process under make mutate
 
     csv_path = tmp_path / "obs.csv"
     obs.to_csv(csv_path)
     out = tmp_path / "head.yaml"
-    cmd = [sys.executable, "-m", "puma_head.cli"]
-    res = subprocess.run(
-        [*cmd, "calibrate", str(csv_path), "--arm", "puma761", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    res = run("calibrate", str(csv_path), "--arm", "puma761", "--out", str(out))
     assert res.returncode == 0, res.stderr
     assert "NECK_OFFSET" in res.stdout and "RMS" in res.stdout and out.is_file()
-    urdf = subprocess.run(
-        [*cmd, "urdf", "--arm", "puma761", "--head-config", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    urdf = run("urdf", "--arm", "puma761", "--head-config", str(out))
     assert urdf.returncode == 0, urdf.stderr
     import pinocchio as pin
 

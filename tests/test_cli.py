@@ -729,3 +729,49 @@ def test_urdf_out_takes_a_file_and_a_failed_run_writes_nothing(tmp_path: Path) -
         )
         assert res.returncode == 2 and match in res.stderr, res.stderr
         assert not (tmp_path / "failed").exists(), args
+
+
+# ------------------------------------------------------------------ what the text says
+def test_aim_prints_each_head_angle_in_its_place() -> None:
+    """altitude, then each azimuth: Robot.aim's own angles, in degrees."""
+    from puma_head import Robot
+
+    q = np.radians([10.0, -35.0, 75.0, 0.0, 35.0, 0.0])
+    want = np.degrees(Robot("puma761").aim(np.array([850.0, 1600.0, 250.0]), q))
+    out = ok("aim", "--arm", "puma761", "--joints", "10", "-35", "75", "0", "35", "0",
+             "850", "1600", "250")  # fmt: skip
+    assert out.strip() == (
+        f"altitude {want[0]:.4f}  azimuth_left {want[1]:.4f}  azimuth_right {want[2]:.4f}  [deg]"
+    )
+    assert len({f"{v:.4f}" for v in want}) == 3  # three different numbers, so order shows
+
+
+def test_project_says_when_a_pixel_is_outside_the_image() -> None:
+    args = ("project", "--arm", "puma761", "--joints", *["0"] * 6, "--head", "0", "0", "0")
+    inside = ok(*args, "0", "5000", "300")
+    assert "outside" not in inside
+    outside = ok(*args, "0", "5000", "3000")
+    assert outside.count("(outside the 512x512 image)") == 2
+
+
+def test_dynamics_prints_the_arm_asked_for_with_or_without_friction() -> None:
+    """Each row: gravity, friction and the total torque of that arm, as Robot computes them;
+    --no-friction zeroes the friction column and takes it out of the torque."""
+    from puma_head import Robot
+
+    robot = Robot("puma761", head=False)
+    x = np.radians([0.0, -45.0, 45.0, 0.0, 30.0, 0.0])
+    v, a = np.radians([10.0, 0, 0, 0, 0, 0]), np.radians([0.0, 20.0, 0, 0, 0, 0])
+    base = ("dynamics", "--arm", "puma761", "--no-head", "--joints", "0", "-45", "45", "0", "30",
+            "0", "--rates", "10", *["0"] * 5, "--acc", "0", "20", *["0"] * 4)  # fmt: skip
+    for extra, friction in (((), True), (("--no-friction",), False)):
+        rows = ok(*base, *extra).strip().splitlines()[1:]
+        assert [r.split()[0] for r in rows] == ["j1", "j2", "j3", "j4", "j5", "j6"]
+        got = np.array([[float(c) for c in r.split()[1:]] for r in rows])
+        np.testing.assert_allclose(got[:, 0], robot.gravity(x), atol=6e-5)
+        np.testing.assert_allclose(got[:, 1], robot.friction(v) if friction else 0.0, atol=6e-5)
+        tau = robot.inverse_dynamics(x, v, a, friction=friction)
+        np.testing.assert_allclose(got[:, 2], tau, atol=6e-5)
+    assert got[0, 1] == 0.0 and abs(robot.friction(v)[0]) > 1.0  # j1 turns: friction shows
+    other = ok(*[("puma560" if b == "puma761" else b) for b in base])
+    assert other != ok(*base)  # the 560's links are not the 761's

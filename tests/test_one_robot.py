@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 import warnings
 from pathlib import Path
@@ -120,9 +119,9 @@ def test_a_rig_refuses_a_robot_that_disagrees(calibrated: Robot, head_yaml: Path
 
 
 def cli(*args: str, stdin: str | None = None) -> dict:
-    res = subprocess.run(
-        [*CMD, *args, "--json"], capture_output=True, text=True, timeout=120, input=stdin
-    )
+    from .test_cli import run  # a subprocess, or cli.main in process under make mutate
+
+    res = run(*args, "--json", stdin=stdin)
     assert res.returncode == 0, res.stderr
     return json.loads(res.stdout)
 
@@ -164,15 +163,12 @@ def test_the_cli_reads_and_prints_readings_of_a_calibrated_head(
 
 
 def test_every_head_command_takes_head_config() -> None:
+    from .test_cli import run
+
     for cmd in ("fk", "project", "aim", "triangulate", "view", "render", "mjcf", "workspace"):
-        res = subprocess.run([*CMD, cmd, "--help"], capture_output=True, text=True, timeout=60)
+        res = run(cmd, "--help")
         assert "--head-config" in res.stdout, cmd
-    res = subprocess.run(
-        [*CMD, "aim", "--head-config", "no-such.yaml", "--joints", *["0"] * 6, "700", "1700", "0"],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    res = run("aim", "--head-config", "no-such.yaml", "--joints", *["0"] * 6, "700", "1700", "0")
     assert res.returncode != 0 and "Traceback" not in res.stderr
     assert "no-such.yaml" in res.stderr
 
