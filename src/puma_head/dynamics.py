@@ -134,22 +134,30 @@ def friction(robot: Kinematics, v: Any) -> np.ndarray:
 
 def gravity(robot: Kinematics, x: Any) -> np.ndarray:
     """(nv,) [N m] the torques that hold ``x`` (nq,) [rad] against gravity."""
-    if _plain(robot.model.nq, x):
-        g = pin.computeGeneralizedGravity(robot.model, robot.data, x)
-        return _own(_checked(robot, g, sum(g.tolist()), (("x", x),)))
+    model = robot.model
+    if type(x) is np.ndarray and x.shape == (model.nq,) and x.dtype is _F64:
+        g = pin.computeGeneralizedGravity(model, robot.data, x)
+        if math.isfinite(sum(g.tolist())):  # every slot of x reaches every torque's sum
+            return g if _PIN_COPIES else g.copy()
+        return _checked(robot, g, math.nan, (("x", x),))
     q = _vec(robot, x, "x")
-    return _own(pin.computeGeneralizedGravity(robot.model, robot.data, q))
+    return _own(pin.computeGeneralizedGravity(model, robot.data, q))
 
 
 def mass_matrix(robot: Kinematics, x: Any) -> np.ndarray:
     """(nv, nv) [kg m^2] the joint-space inertia at ``x``, armature included; symmetric."""
     # C++ CRBA fills the upper triangle; Pinocchio's Python binding has always returned the
     # whole symmetric matrix (its crba_proxy makes it symmetric)
-    if _plain(robot.model.nq, x) and math.isfinite(sum(x.tolist())):
-        q = x  # checked on the way in: M does not depend on J1, so its output cannot tell
-    else:
-        q = _vec(robot, x, "x")
-    return _own(pin.crba(robot.model, robot.data, q))
+    model = robot.model
+    if type(x) is np.ndarray and x.shape == (model.nq,) and x.dtype is _F64:
+        M = pin.crba(model, robot.data, x)
+        # M does not depend on J1, and M11 depends on every other joint: x[0] + M11 is
+        # finite only if all of x is (tested slot by slot)
+        if math.isfinite(x.item(0) + M.item(0, 0)):
+            return M if _PIN_COPIES else M.copy()
+        return _checked(robot, M, math.nan, (("x", x),))
+    q = _vec(robot, x, "x")
+    return _own(pin.crba(model, robot.data, q))
 
 
 def inverse_dynamics(
