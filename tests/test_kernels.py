@@ -17,7 +17,8 @@ pytest.importorskip("numba")
 @pytest.fixture(autouse=True, params=["serial", "parallel"])
 def twin(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
     """Every test runs on each kernel's serial twin and on its parallel one."""
-    monkeypatch.setattr(_kernels, "PARALLEL_MIN", 10**12 if request.param == "serial" else 0)
+    n = 10**12 if request.param == "serial" else 0
+    monkeypatch.setattr(_kernels, "PARALLEL_MIN", dict.fromkeys(_kernels.PARALLEL_MIN, n))
     return str(request.param)
 
 
@@ -106,13 +107,13 @@ def test_kernels_are_used_only_for_big_batches(monkeypatch: pytest.MonkeyPatch) 
 def test_the_twin_is_chosen_by_the_batch_and_gives_the_same_bits(
     monkeypatch: pytest.MonkeyPatch, rng: np.random.Generator
 ) -> None:
-    """Below PARALLEL_MIN the serial kernel runs, from it up the parallel one; both compute
+    """Below its PARALLEL_MIN a kernel's serial twin runs, from it up the parallel one; both compute
     each row with the same operations, so they agree to the bit."""
-    monkeypatch.setattr(_kernels, "PARALLEL_MIN", 500_000)
+    monkeypatch.setattr(_kernels, "PARALLEL_MIN", {"matrix_from_loc": 250_000})
     serial, parallel = _kernels._kernels()["matrix_from_loc"]
     assert serial is not parallel
-    assert _kernels._compile("matrix_from_loc", 499_999) is serial
-    assert _kernels._compile("matrix_from_loc", 500_000) is parallel
+    assert _kernels._compile("matrix_from_loc", 249_999) is serial
+    assert _kernels._compile("matrix_from_loc", 250_000) is parallel
     locs = np.column_stack([rng.uniform(-2000, 2000, (5000, 3)), rng.uniform(-180, 180, (5000, 3))])
     out_s, out_p = np.empty((5000, 4, 4)), np.empty((5000, 4, 4))
     serial(locs, out_s)

@@ -20,14 +20,20 @@ import numpy as np
 
 #: Batches smaller than this use numpy: compiled code would not pay for its call overhead.
 MIN_BATCH = 20_000
-#: Batches at least this big use the parallel kernels (numba's threads); smaller ones the
-#: serial twin. A parallel kernel waits for its slowest thread: with another process busy
-#: on one of this machine's two cores, a thread waits a scheduler slice (4-8 ms) for that
-#: core, and 20 000 triangulations went from 1.3 ms (serial) to a median of 6.2 ms. From
-#: 500 000 up the work is long enough that two threads win when the machine is quiet (2x)
-#: and lose little when it is not (1M pairs: 39 ms median, against 33 ms serial), in
-#: benchmarks/RESULTS.md's rows for a busy core.
-PARALLEL_MIN = 500_000
+#: Batches at least this big use each kernel's parallel twin (numba's threads); smaller ones
+#: its serial twin. A parallel kernel waits for its slowest thread: with another process
+#: busy on one of this machine's two cores, a thread waits a scheduler slice (4-8 ms) for that
+#: core, and 20 000 triangulations went from 1.3 ms (serial) to a median of 6.2 ms. Each
+#: threshold is about 15 ms of serial work (IK costs ~1 us a pose, a triangulation ~30 ns):
+#: above it two threads win when the machine is quiet (2x) and lose little when it is not.
+#: benchmarks/RESULTS.md has the rows, quiet and with a core busy.
+PARALLEL_MIN = {
+    "ik": 20_000,
+    "loc_from_matrix": 200_000,
+    "matrix_from_loc": 250_000,
+    "triangulate": 500_000,
+    "project": 2_000_000,
+}
 
 
 @functools.cache
@@ -84,9 +90,9 @@ def ik_one() -> Callable[..., Any] | None:
 
 
 def _compile(name: str, n: int) -> Callable[..., Any]:
-    """Kernel ``name`` for a batch of ``n``: the parallel one from :data:`PARALLEL_MIN` up."""
+    """Kernel ``name`` for a batch of ``n``: the parallel one from its :data:`PARALLEL_MIN` up."""
     serial, parallel = _kernels()[name]
-    return parallel if n >= PARALLEL_MIN else serial
+    return parallel if n >= PARALLEL_MIN[name] else serial
 
 
 def _twins(nb: Any, fn: Callable[..., Any]) -> tuple[Callable[..., Any], Callable[..., Any]]:
