@@ -192,3 +192,36 @@ def test_a_save_that_fails_part_way_leaves_the_good_file(tmp_path, monkeypatch) 
         cal.save(path)
     assert path.read_text() == good  # the good file is as it was
     assert sorted(p.name for p in tmp_path.iterdir()) == ["head.yaml"]  # no temporary left
+
+
+def test_frame_table_is_the_table_a_person_reads() -> None:
+    """The whole text, worked out by hand: names and axes left, numbers right, a rule under
+    the header, rows in the order asked; an axis within 1e-9 of a LAB axis is named (+X, -Y),
+    one a milliradian off is printed as its direction; default: every frame, in the dict's order."""
+    from puma_head.frames import frame_table
+
+    t6 = np.eye(4)
+    t6[:3, :3] = [[0, 0, 1], [0, -1, 0], [1, 0, 0]]
+    flange = np.eye(4)
+    flange[:3, 3] = [650.0, 190.13, 975.0]
+    c = np.cos(np.pi / 4)
+    cam = np.eye(4)
+    cam[:3, :3] = [[c, -c, 0], [c, c, 0], [0, 0, 1]]
+    cam[:3, 3] = [-1.5, 0.0, 12.25]
+    near = np.eye(4)
+    near[:3, 0] = [1.0 - 1e-12, 1e-12, 0.0]  # a hair off +X: named
+    near[:3, 1] = [np.sin(1e-3), np.cos(1e-3), 0.0]  # a milliradian off +Y: not named
+    frames = {"flange": flange, "cam_left": cam, "t6": t6, "near": near}
+    want = "\n".join(
+        [
+            "frame     x [mm]  y [mm]  z [mm]  X axis                    Y axis                    Z axis",  # noqa: E501
+            "-" * 92,
+            "t6          0.00    0.00    0.00  +Z                        -Y                        +X",  # noqa: E501
+            "flange    650.00  190.13  975.00  +X                        +Y                        +Z",  # noqa: E501
+            "cam_left   -1.50    0.00   12.25  (+0.707, +0.707, +0.000)  (-0.707, +0.707, +0.000)  +Z",  # noqa: E501
+            "near        0.00    0.00    0.00  +X                        (+0.001, +1.000, +0.000)  +Z",  # noqa: E501
+        ]
+    )
+    assert frame_table(frames, ["t6", "flange", "cam_left", "near"]) == want
+    default = frame_table(frames).splitlines()
+    assert [line.split()[0] for line in default[2:]] == list(frames)
