@@ -374,3 +374,36 @@ def test_the_dump_shows_each_head_angle_and_each_eyes_camera(tmp_path) -> None:
     right = next(x for x in lines if x.startswith("  Camera R"))
     assert "f = 990.0 px" in left and "lens (-0.21, 0.08" in left
     assert "f = 1012.0 px" in right and "lens (-0.16, 0.05" in right
+
+
+def test_a_rig_starts_with_the_tool_it_is_given() -> None:
+    tool = Loc(0, 0, 100, 0, 0, 0)
+    rig = Rig("puma761", tool=tool)
+    assert rig.tool == tool and rig.robot.tool == tool
+    plain = Rig("puma761")
+    np.testing.assert_allclose(rig.placement("tool")[:3, 3], plain.placement("tool")[:3, 3]
+                               + 100.0 * plain.placement("tool")[:3, 2], atol=1e-9)  # fmt: skip
+
+
+@pytest.mark.parametrize("target", [JntAng(10, -35, 70, 0, 30, 0), "loc"])
+def test_move_sends_the_path_at_the_rigs_speed(target) -> None:
+    """MOVE (a JntAng or a Loc) and MOVES: the path sent is motion's at the rig's SPEED."""
+    from puma_head import motion
+
+    rig = Rig("puma761")
+    rig.move(JntAng(0, -40, 80, 0, 30, 0))
+    rig.speed = 20
+    q0 = rig.q
+    if target == "loc":
+        target = Loc(*(np.asarray(rig.loc) + [-60.0, 0.0, -40.0, 0, 0, 0]))
+        n = len(rig.controller.log)
+        rig.move(target, path="straight")
+        want = motion.moves(rig.robot, q0, target, speed=20.0)
+        np.testing.assert_array_equal([q for _, q in rig.controller.log[n:]], want.q[1:])
+        rig.move(JntAng(0, -40, 80, 0, 30, 0))
+        q0 = rig.q
+    n = len(rig.controller.log)
+    rig.move(target)
+    want = motion.move(rig.robot, q0, target, speed=20.0)
+    np.testing.assert_array_equal([q for _, q in rig.controller.log[n:]], want.q[1:])
+    assert len(want.q) > len(motion.move(rig.robot, q0, target, speed=100.0).q)
