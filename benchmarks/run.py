@@ -151,7 +151,7 @@ def numba_off(on: bool) -> None:
     else:
         os.environ["PUMA_HEAD_NUMBA"] = "0"
     _kernels._have_numba.cache_clear()
-    _kernels.friction.cache_clear()
+    _kernels._FRICTION.clear()
 
 
 def main() -> None:
@@ -593,6 +593,8 @@ def main() -> None:
     t_grav = best_over_states(
         lambda s: pin.computeGeneralizedGravity(d560.model, d560.data, s), xs_d
     )
+    import numba  # noqa: F401  (the [fast] rows: numba loaded, as after any batch call)
+
     for install, on in (("[fast]", True), ("core", False)):
         numba_off(on)
         t_place = best_over_states(lambda qk: k761.placement("tool", qk), qs)

@@ -418,8 +418,9 @@ def test_the_compiled_friction_is_the_python_loop_to_the_bit(monkeypatch) -> Non
     the same order, so the same torques to the last bit, at rest, forward and back."""
     from puma_head import _kernels, dynamics
 
+    pytest.importorskip("numba")  # the compiled friction is used once numba is imported
     if _kernels.friction() is None:
-        pytest.skip("numba is not installed (the [fast] extra)")
+        pytest.skip("numba is turned off (PUMA_HEAD_NUMBA=0)")
     robot = Robot("puma761")
     rng = np.random.default_rng(5)
     v = rng.normal(0, 1, (50, 9))

@@ -539,38 +539,3 @@ def test_a_straight_wrist_is_noflip(robot: Robot) -> None:
     sols = robot.ik_solutions(robot.loc(q), near=q)
     straight = [s for s in sols if abs(s.q[4]) < 1e-12]
     assert straight and all(s.config.endswith("NOFLIP") for s in straight)
-
-
-def test_one_pose_through_the_compiled_solver_is_the_scalar_solvers_answer(
-    robot: Robot, rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    """With numba, ``Robot.ik`` of one pose (no ``near``) runs the compiled solver. Its
-    solutions are the scalar solver's: as many, in the same order, with the same words, to
-    1e-12 rad, on random poses and every edge family (limits, singular wrist, stretched
-    elbow, the shoulder circle). And it is what runs: with the scalar solver gone, a
-    reachable pose still solves."""
-    from puma_head import _kernels
-    from puma_head import ik as ik_module
-
-    if _kernels.ik_one() is None:
-        pytest.skip("numba is not installed (the [fast] extra)")
-    qs = np.concatenate(
-        [
-            random_q(robot, rng, 300),
-            _box_edges(robot)[::7],
-            _at_one_limit(robot, rng),
-            _wrist_straight(robot, rng, 60),
-            _elbow_stretched(robot, rng, 60),
-            _on_shoulder_circle(robot, rng, 60),
-        ]
-    )
-    locs = [robot.loc(q) for q in qs]
-    fast = [robot.ik_solutions(loc) for loc in locs]
-    with monkeypatch.context() as m:
-        m.setattr(_kernels, "ik_one", lambda: None)
-        slow = [robot.ik_solutions(loc) for loc in locs]
-    for q, f, s in zip(qs, fast, slow):
-        assert [x.config for x in f] == [x.config for x in s], q
-        np.testing.assert_allclose([x.q for x in f], [x.q for x in s], rtol=0, atol=1e-12)
-    monkeypatch.setattr(ik_module, "solve", None)  # calling it would fail
-    assert len(robot.ik(locs[0])) == len(slow[0])

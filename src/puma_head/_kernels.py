@@ -12,11 +12,14 @@ from __future__ import annotations
 import functools
 import importlib.util
 import os
+import sys
 import types
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+
+_FIT: Any = None  # ik's turn-fitting helper, compiled with the kernels (see _kernels)
 
 #: Batches smaller than this use numpy: compiled code would not pay for its call overhead.
 MIN_BATCH = 20_000
@@ -48,15 +51,21 @@ def enabled(n: int) -> bool:
     return n >= MIN_BATCH and _have_numba()
 
 
-@functools.cache
+_FRICTION: list[Callable[..., float]] = []  # the compiled friction, once made
+
+
 def friction() -> Callable[..., float] | None:
-    """The compiled friction, or None without numba.
+    """The compiled friction, once numba is imported in this process; else None.
 
     ``kernel(tau, qd, terms)`` adds ``viscous qd + Coulomb(sign qd)`` to ``tau`` in place,
-    ``terms`` (3, n), and returns the new torques' sum; dynamics' Python loop is its mirror.
-    Serial, three arguments: a call costs 0.3 us.
+    ``terms`` (3, n), and returns the new torques' sum; dynamics' Python loop is its mirror,
+    to the bit. Serial, three arguments: a call costs 0.3 us. It is not what imports numba:
+    that costs 1-2 s (``puma-head dynamics`` took 3.5 s instead of 1.2 s), far more than a
+    one-call user saves; a batch call or the user's own import brings numba in.
     """
-    if not _have_numba():
+    if _FRICTION:
+        return _FRICTION[0]
+    if not _have_numba() or "numba" not in sys.modules:
         return None
     nb = _jit()
 
@@ -74,6 +83,7 @@ def friction() -> Callable[..., float] | None:
             total += t
         return total
 
+    _FRICTION.append(kernel)
     return kernel
 
 
@@ -82,11 +92,6 @@ def _jit() -> Any:
     import numba
 
     return numba
-
-
-def ik_one() -> Callable[..., Any] | None:
-    """The serial IK kernel, for one pose at a time (``Robot.ik``); None without numba."""
-    return _kernels()["ik"][0] if _have_numba() else None
 
 
 def _compile(name: str, n: int) -> Callable[..., Any]:
@@ -289,7 +294,10 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
             for k in range(3):
                 X[i, k] = CL[k, 0] * x0 + CL[k, 1] * x1 + CL[k, 2] * x2 + CL[k, 3]
 
-    @nb.njit(inline="always")
+    global _FIT  # a global, not a closure cell: a cell holding a dispatcher (its uuid is
+    # new in every process) changed numba's cache key, so each process compiled ik again
+
+    @nb.njit(inline="always", cache=True)
     def _fit(v: float, low: float, high: float, eps: float, tau: float) -> tuple[float, bool]:
         # ik.solve's fit: the turn of v in [low - eps, low + 2 pi), clipped within eps
         v -= tau * np.floor((v - low + eps) * (1.0 / tau))
@@ -298,6 +306,8 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
         if v < low:
             return low, True
         return v, True
+
+    _FIT = _fit
 
     @njit
     def ik(
@@ -364,7 +374,7 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                 if rho < 1e-12 or abs(K) > rho + reach_tol:
                     continue
                 q1 = base - np.arctan2(d3, u)
-                j1, ok1 = _fit(q1 * sense[0], low[0], high[0], eps, tau)
+                j1, ok1 = _FIT(q1 * sense[0], low[0], high[0], eps, tau)
                 if not ok1:
                     continue
                 gamma = np.arctan2(pz, u)
@@ -385,8 +395,8 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                     c2, s2 = np.cos(q2), np.sin(q2)
                     du, dw = u - a2 * c2, pz + a2 * s2
                     beta = np.arctan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
-                    j2, ok2 = _fit(q2 * sense[1], low[1], high[1], eps, tau)
-                    j3, ok3 = _fit((beta - q2) * sense[2], low[2], high[2], eps, tau)
+                    j2, ok2 = _FIT(q2 * sense[1], low[1], high[1], eps, tau)
+                    j3, ok3 = _FIT((beta - q2) * sense[2], low[2], high[2], eps, tau)
                     if not (ok2 and ok3):
                         continue
                     below = not ((abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > tie)
@@ -411,9 +421,9 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                     for iw in range(n_wrists):
                         if iw == 1:  # the flipped wrist: (q4 + pi, -q5, q6 + pi)
                             q4, q5, q6 = q4 + np.pi, -q5, q6 + np.pi
-                        j5, ok5 = _fit(q5 * sense[4], low[4], high[4], eps, tau)
-                        j4, ok4 = _fit(q4 * sense[3], low[3], high[3], eps, tau)
-                        j6, ok6 = _fit(q6 * sense[5], low[5], high[5], eps, tau)
+                        j5, ok5 = _FIT(q5 * sense[4], low[4], high[4], eps, tau)
+                        j4, ok4 = _FIT(q4 * sense[3], low[3], high[3], eps, tau)
+                        j6, ok6 = _FIT(q6 * sense[5], low[5], high[5], eps, tau)
                         if not (ok4 and ok5 and ok6):
                             continue
                         slot = (4 * ia + 2 * ie + iw) * rep

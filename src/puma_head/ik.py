@@ -332,13 +332,9 @@ def robot_solutions(
             f"unknown VAL configuration word(s) {sorted(want - CONFIG_WORDS)}; use "
             "LEFTY/RIGHTY, ABOVE/BELOW, FLIP/NOFLIP"
         )
-    params = kin.ik_params
-    sols = _compiled_one(T, params) if q_near is None else None
-    reachable, why = True, ""
-    if not sols:  # the scalar solver: with near (J4 at the wrist singularity), or to say why
-        a2, a3, d3, d4, flange, sense, lower, upper = params
-        q4_ref = 0.0 if q_near is None else float(q_near[3]) * sense[3]
-        sols, reachable, why = solve(T, a2, a3, d3, d4, flange, q4_ref, sense, lower, upper)
+    a2, a3, d3, d4, flange, sense, lower, upper = kin.ik_params
+    q4_ref = 0.0 if q_near is None else float(q_near[3]) * sense[3]
+    sols, reachable, why = solve(T, a2, a3, d3, d4, flange, q4_ref, sense, lower, upper)
     out = Solutions()
     out.loc = loc
     if not reachable:
@@ -358,45 +354,6 @@ def robot_solutions(
         sols.sort(key=lambda s: sum((a - b) ** 2 for a, b in zip(s[0], qn)))
     out.extend(sols)
     return out
-
-
-@functools.lru_cache(maxsize=64)
-def _kernel_args(params: Any) -> tuple[tuple[np.ndarray, ...], bool, int]:
-    """The compiled solver's arrays for an arm's :class:`IKParams`, made once per arm."""
-    span6 = _span6(params.lower, params.upper)
-    arrays = tuple(
-        np.array(v, dtype=np.float64)
-        for v in (params.lengths, _SNAPS, params.sense, _lows(params.lower), params.upper)
-    )
-    return arrays, span6, 16 if span6 else 8
-
-
-def _compiled_one(T: Matrix, params: Any) -> list[tuple[tuple[float, ...], str]] | None:
-    """One pose's in-limit solutions by the compiled solver, as :func:`solve` orders them.
-
-    With numba (the ``[fast]`` extra) a pose costs ~1.5 us here against ~12 us in
-    :func:`solve`'s Python; the two agree to 1e-12 rad, slot by slot, with the same words
-    (``tests/test_ik_batch.py``). None without numba.
-
-    Args:
-        T: T6 in the arm's base frame [mm], rows of floats (3 or 4 of them), checked.
-        params: the arm's :class:`~puma_head.kinematics.IKParams`.
-    """
-    kernel = _kernels.ik_one()
-    if kernel is None:
-        return None
-    arrays, span6, k = _kernel_args(params)
-    M = np.empty((1, 4, 4))
-    M[0, :3] = T[:3]
-    M[0, 3] = (0.0, 0.0, 0.0, 1.0)
-    q = np.empty((1, k, 6))
-    valid = np.empty((1, k), dtype=np.bool_)
-    config = np.empty((1, k), dtype=np.uint8)
-    kernel(M, *arrays, span6, q, valid, config, np.empty((1, 3)))
-    ok = valid[0]
-    return [
-        (tuple(row), CONFIG_NAMES[c]) for row, c in zip(q[0][ok].tolist(), config[0][ok].tolist())
-    ]
 
 
 def config_of(q: Any, robot: Kinematics | None = None) -> Any:
