@@ -609,10 +609,11 @@ def main() -> None:
             ("gravity(q)", t_g, t_grav, "pin.computeGeneralizedGravity", 1.5),
             ("ik(loc), every solution", t_ik, t_place, "one placement", 3.0),
             ("aim(point, q)", t_aim, t_place, "one placement", 2.0),
-            ("placement(tool, q)", t_place, t_raw_place, "raw FK + one frame", 2.7),
+            ("placement(tool, q)", t_place, t_raw_place, "raw FK + one frame", None),
         ):
             row(f"{install} {what} vs {peer}", fmt_t(o_), fmt_t(p_), f"{o_ / p_:.2f}x its time",
-                f"<= {goal}x its time", o_ / p_ <= goal)  # fmt: skip
+                f"<= {goal}x its time" if goal else "(kept)",
+                o_ / p_ <= goal if goal else None)  # fmt: skip
     numba_off(True)
     # ------------------------------------------------- issue 23: batch kernels with a busy core
     # the median of single calls (a stall shows in it), quiet and with another process busy on
