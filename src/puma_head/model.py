@@ -253,13 +253,10 @@ class Robot(Kinematics):
         return gaze.singularity(self, q)
 
     # ----------------------------------------------------------------- dynamics
-    def gravity(self, x: Any) -> np.ndarray:
-        """(nv,) [N m] the torques that hold ``x`` (nq,) [rad] against gravity; see dynamics."""
-        return dynamics.gravity(self, x)
-
-    def mass_matrix(self, x: Any) -> np.ndarray:
-        """(nv, nv) [kg m^2] the joint-space inertia at ``x`` (nq,), armature included."""
-        return dynamics.mass_matrix(self, x)
+    # the dynamics' own functions, bound as methods: a delegating call costs 0.1 us, a tenth
+    # of a CRBA (benchmarks/RESULTS.md)
+    gravity = dynamics.gravity
+    mass_matrix = dynamics.mass_matrix
 
     def inverse_dynamics(self, x: Any, v: Any, a: Any, *, friction: bool = True) -> np.ndarray:
         """(nv,) [N m] the torques for ``a`` [rad/s^2] at ``x`` [rad], ``v`` [rad/s] (RNEA)."""
