@@ -104,3 +104,38 @@ def test_a_screenshot_chromium_did_not_write_is_an_error(tmp_path, monkeypatch) 
     monkeypatch.setattr(shutil, "which", lambda name: "/bin/true")  # runs, writes nothing
     with pytest.raises(PumaHeadError, match="Chromium wrote no picture of"):
         take(tmp_path / "page.html", tmp_path / "page.png")
+
+
+def test_the_stereo_noise_figure_plots_each_series_against_distance_in_metres(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """What the figure shows, read back from it: each of the study's series against distance
+    [m], the report's ~20 mm at 2 m marked on both panels, the axes labelled."""
+    pytest.importorskip("matplotlib")
+    import matplotlib.figure
+
+    from puma_head.stereo import noise_study
+    from puma_head.viz import plot_stereo_noise
+
+    study = noise_study(distances=(1000.0, 2000.0, 3000.0), samples=200)
+    figures = []
+    save = matplotlib.figure.Figure.savefig
+    monkeypatch.setattr(
+        matplotlib.figure.Figure,
+        "savefig",
+        lambda f, *a, **k: (figures.append(f), save(f, *a, **k)),
+    )
+    plot_stereo_noise(study, tmp_path / "noise.png")
+    ax1, ax2 = figures[0].axes
+    metres = np.asarray(study["distance"]) / 1000.0
+    for ax, keys in ((ax1, ("depth_std_mc", "depth_std_cov", "depth_per_px")),
+                     (ax2, ("x_err_1deg", "x_std_mc"))):  # fmt: skip
+        lines = ax.lines
+        for line, key in zip(lines, keys):
+            np.testing.assert_array_equal(line.get_xdata(), metres)
+            np.testing.assert_array_equal(line.get_ydata(), study[key])
+        report = lines[len(keys)]
+        assert list(report.get_xdata()) == [2.0] and list(report.get_ydata()) == [20.0]
+        assert ax.get_xlabel() == "distance [m]"
+    assert ax1.get_ylabel() == "depth error [mm]" and ax2.get_ylabel() == "lateral error [mm]"
+    assert f"baseline {study['baseline']:.1f} mm" in ax1.get_title()
