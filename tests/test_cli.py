@@ -775,3 +775,27 @@ def test_dynamics_prints_the_arm_asked_for_with_or_without_friction() -> None:
     assert got[0, 1] == 0.0 and abs(robot.friction(v)[0]) > 1.0  # j1 turns: friction shows
     other = ok(*[("puma560" if b == "puma761" else b) for b in base])
     assert other != ok(*base)  # the 560's links are not the 761's
+
+
+def test_loc_prints_matrices_and_locs_as_text() -> None:
+    """The text forms (the README's, without --json): a 4x4 with six decimals per Loc, blank
+    lines between the matrices of a batch, a Loc from 16 numbers, a row per matrix read."""
+    eye = [
+        "1.000000  0.000000  0.000000  {x}",
+        "0.000000  1.000000  0.000000  190.130000",
+        "0.000000  0.000000  1.000000  975.000000",
+        "0.000000  0.000000  0.000000  1.000000",
+    ]
+
+    def matrix(x: str) -> str:
+        return "\n".join(eye).format(x=x)
+
+    assert ok("loc", "650", "190.13", "975", "90", "-90", "0").strip() == matrix("650.000000")
+    rows = "650,190.13,975,90,-90,0\n600,190.13,975,90,-90,0\n"
+    assert ok("loc", "--input", "-", stdin=rows).strip() == (
+        matrix("650.000000") + "\n\n" + matrix("600.000000")
+    )
+    m = ["1", "0", "0", "650", "0", "1", "0", "190.13", "0", "0", "1", "975", "0", "0", "0", "1"]
+    assert ok("loc", "--matrix", *m).strip() == "TRANS(650, 190.13, 975, 90, -90, 0)"
+    got = ok("loc", "--input", "-", stdin=",".join(m) + "\n" + ",".join(m) + "\n").splitlines()
+    assert got == ["650.0000  190.1300  975.0000  90.0000  -90.0000  0.0000"] * 2
