@@ -137,7 +137,9 @@ def gravity(robot: Kinematics, x: Any) -> np.ndarray:
     model = robot.model
     if type(x) is np.ndarray and x.shape == (model.nq,) and x.dtype is _F64:
         g = pin.computeGeneralizedGravity(model, robot.data, x)
-        if math.isfinite(sum(g.tolist())):  # every slot of x reaches every torque's sum
+        # J2's torque holds every link beyond it, each placed through J1 too: a NaN or inf
+        # in any slot of x reaches it (tested slot by slot)
+        if math.isfinite(g.item(1)):
             return g if _PIN_COPIES else g.copy()
         return _checked(robot, g, math.nan, (("x", x),))
     q = _vec(robot, x, "x")
