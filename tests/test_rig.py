@@ -407,3 +407,25 @@ def test_move_sends_the_path_at_the_rigs_speed(target) -> None:
     want = motion.move(rig.robot, q0, target, speed=20.0)
     np.testing.assert_array_equal([q for _, q in rig.controller.log[n:]], want.q[1:])
     assert len(want.q) > len(motion.move(rig.robot, q0, target, speed=100.0).q)
+
+
+def test_a_path_is_checked_for_collisions_with_the_head_as_it_is() -> None:
+    """A pose where only the turned head strikes the arm (at the head's zero it is clear):
+    the rig refuses a path that ends there, naming the sample, and changes nothing."""
+    from puma_head import motion
+    from puma_head.exceptions import SelfCollision
+
+    rig = Rig("puma761")
+    q1 = np.radians([88.0, -176.5, -2.6, 40.9, -63.0, 161.6])
+    head = np.radians([4.4, -23.8, -43.2])
+    assert rig.robot.in_collision(q1, head)  # the turned head strikes the arm here,
+    assert not rig.robot.in_collision(q1, np.zeros(3))  # not at its zero,
+    assert not rig.robot.in_collision(np.zeros(6), head)  # nor by itself
+    rig.move_head(*head)
+    target = JntAng(*np.degrees(q1))
+    path = motion.move(rig.robot, rig.q, target)
+    assert not any(rig.robot.in_collision(qk, np.zeros(3)) for qk in path.q)  # only the head
+    before = snapshot(rig)
+    with pytest.raises(SelfCollision, match=r"at sample \d+ of \d+ \(.* s\) of the path"):
+        rig.move(target)
+    assert_same(before, snapshot(rig))
