@@ -148,3 +148,18 @@ def _leaves_no_meshcat_server() -> Iterator[None]:
     for pid in left:
         os.kill(pid, signal.SIGKILL)
     assert not left, f"the tests left {len(left)} meshcat server(s) running"
+
+
+@pytest.fixture
+def saved_figures(monkeypatch: pytest.MonkeyPatch) -> list:
+    """Every matplotlib figure saved during the test, in order: a figure read back, not its PNG."""
+    figure = pytest.importorskip("matplotlib.figure")
+    figures: list = []
+    save = figure.Figure.savefig
+
+    def keep(fig, *args, **kwargs):
+        figures.append(fig)
+        return save(fig, *args, **kwargs)
+
+    monkeypatch.setattr(figure.Figure, "savefig", keep)
+    return figures

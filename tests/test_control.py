@@ -209,23 +209,15 @@ def test_track_renders_and_writes_a_gif(tmp_path) -> None:
 
 
 def test_the_plot_draws_each_eyes_error_and_marks_each_saccade(
-    robot: Robot, tmp_path, monkeypatch: pytest.MonkeyPatch
+    robot: Robot, tmp_path, saved_figures: list
 ) -> None:
     """What the figure shows: |error| per eye against time, a dotted line at each saccade,
     on a symlog axis from 0, titled with the count (the figure is read, not its file size)."""
-    import matplotlib.figure
-
     p = ahead(robot, Q, (40.0, -120.0, 1600.0))
     jump = robot.placement("flange", Q)[:3, 0] * 300.0
     rec = control.run(robot, control.GazeController(robot), lambda t: p if t < 0.5 else p + jump,
                       1.2, q=Q, seed=3)  # fmt: skip
-    figures = []
-    save = matplotlib.figure.Figure.savefig
-    monkeypatch.setattr(
-        matplotlib.figure.Figure,
-        "savefig",
-        lambda f, *a, **k: (figures.append(f), save(f, *a, **k)),
-    )
+    figures = saved_figures
     rec.plot(tmp_path / "gaze.png")
     (ax,) = figures[0].axes
     for e, eye in enumerate(("left", "right")):

@@ -107,24 +107,15 @@ def test_a_screenshot_chromium_did_not_write_is_an_error(tmp_path, monkeypatch) 
 
 
 def test_the_stereo_noise_figure_plots_each_series_against_distance_in_metres(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    tmp_path: Path, saved_figures: list
 ) -> None:
     """What the figure shows, read back from it: each of the study's series against distance
     [m], the report's ~20 mm at 2 m marked on both panels, the axes labelled."""
-    pytest.importorskip("matplotlib")
-    import matplotlib.figure
-
     from puma_head.stereo import noise_study
     from puma_head.viz import plot_stereo_noise
 
     study = noise_study(distances=(1000.0, 2000.0, 3000.0), samples=200)
-    figures = []
-    save = matplotlib.figure.Figure.savefig
-    monkeypatch.setattr(
-        matplotlib.figure.Figure,
-        "savefig",
-        lambda f, *a, **k: (figures.append(f), save(f, *a, **k)),
-    )
+    figures = saved_figures
     plot_stereo_noise(study, tmp_path / "noise.png")
     ax1, ax2 = figures[0].axes
     metres = np.asarray(study["distance"]) / 1000.0

@@ -51,13 +51,11 @@ def _vec(robot: Kinematics, x: Any, name: str) -> np.ndarray:
 _F64 = np.dtype(np.float64)
 
 
-def _plain(n: int, x: Any) -> bool:
-    """True for a float64 array of shape (n,): a fast path, checked through its output."""
-    return type(x) is np.ndarray and x.shape == (n,) and x.dtype is _F64
-
-
 def _plain3(n: int, x: Any, v: Any, a: Any) -> bool:
-    """:func:`_plain` of three, in one expression (a generator costs 0.5 us)."""
+    """True for three float64 arrays of shape (n,): a fast path, checked through its output.
+
+    One expression: a generator over the three costs 0.5 us.
+    """
     return (
         type(x) is type(v) is type(a) is np.ndarray
         and x.shape == v.shape == a.shape == (n,)
