@@ -210,6 +210,22 @@ class _Object:
     rgba: tuple[float, ...]
 
 
+class _Index:
+    """Where a compiled scene keeps the robot's joints: made once per compile, not per step.
+
+    ``qpos`` and ``dof`` (9,): the joints' addresses, in the robot's joint order; ``act``
+    (9,): their servos' actuator ids; ``kp`` [N m/rad] and ``kv`` [N m s/rad]: the servos'
+    gains.
+    """
+
+    def __init__(self, m: Any, names: tuple[str, ...]) -> None:
+        self.qpos = np.array([m.joint(n).qposadr[0] for n in names])
+        self.dof = np.array([m.joint(n).dofadr[0] for n in names])
+        self.act = np.array([m.actuator(f"{n}_servo").id for n in names])
+        self.kp = m.actuator_gainprm[self.act, 0].copy()
+        self.kv = -m.actuator_biasprm[self.act, 2]
+
+
 class Scene:
     """A MuJoCo scene with the robot: set its state, add objects, render the eyes.
 
@@ -233,6 +249,7 @@ class Scene:
         self._head = np.zeros(3)
         self._model: Any = None
         self._data: Any = None
+        self._index: _Index | None = None
         self._renderer: Any = None
 
     # ---------------------------------------------------------------- state and objects
@@ -283,15 +300,16 @@ class Scene:
         if not (np.isfinite(duration_s) and duration_s > 0):
             raise BadInput(f"duration_s must be positive [s], got {duration_s!r}")
         self.robot.check_limits(q1)
-        m, d = self.mj_model, self.mj_data()
-        names = self.robot.joint_names
-        arm = np.array([m.joint(n).qposadr[0] for n in names[:6]])
-        hq = np.array([m.joint(n).qposadr[0] for n in names[6:]])
-        hv = np.array([m.joint(n).dofadr[0] for n in names[6:]])
-        av = np.array([m.joint(n).dofadr[0] for n in names[:6]])
-        act = np.array([m.actuator(f"{n}_servo").id for n in names])
-        kp, kv = m.actuator_gainprm[act, 0], -m.actuator_biasprm[act, 2]
-        dof = np.concatenate([av, hv])
+        m, d, ix = self._load_state()  # mj_step1 does the forward kinematics
+        arm, hq, av, dof, act, kp, kv = (
+            ix.qpos[:6],
+            ix.qpos[6:],
+            ix.dof[:6],
+            ix.dof,
+            ix.act,
+            ix.kp,
+            ix.kv,
+        )
         n_steps = max(1, int(np.ceil(duration_s / _SERVO_STEP_S - 1e-9)))
         h_step = duration_s / n_steps
         q0 = self._q.copy()
@@ -301,15 +319,17 @@ class Scene:
         # servo is at its force limit, which the implicit integrators' kv derivative is not
         m.opt.timestep, m.opt.integrator = h_step, mj.mjtIntegrator.mjINT_EULER
         try:
+            # each step's command: the arm on its path (its servos hold it there, and its
+            # reaction moves the head) and the head's ramp, both from where they start
+            start = np.concatenate([q0, cmd - rates * duration_s])
+            rate = np.concatenate([arm_rate, rates])
+            lead = kv * rate / kp  # the rates, fed forward
             for i in range(n_steps):
-                d.qpos[arm] = q0 + arm_rate * (i * h_step)
+                now = start + rate * (i * h_step)  # the command at the step's start
+                d.qpos[arm] = now[:6]
                 d.qvel[av] = arm_rate
                 mj.mj_step1(m, d)  # positions and velocities: the bias forces of this state
-                bias = d.qfrc_bias[dof] - d.qfrc_passive[dof]
-                ramp = cmd - rates * (duration_s - i * h_step)  # the command at the step's start
-                # the arm's servos hold it on its path too (its reaction moves the head)
-                now = np.concatenate([d.qpos[arm], ramp])
-                d.ctrl[act] = now + (kv * np.concatenate([arm_rate, rates]) + bias) / kp
+                d.ctrl[act] = now + lead + (d.qfrc_bias[dof] - d.qfrc_passive[dof]) / kp
                 mj.mj_step2(m, d)
         finally:
             m.opt.timestep, m.opt.integrator = saved
@@ -434,6 +454,7 @@ class Scene:
                 g.size = [v / 2000.0 for v in ob.size]
         self._model = spec.compile()
         self._data = mj.MjData(self._model)
+        self._index = _Index(self._model, self.robot.joint_names)
         w, h = (n + 2 * self._margin for n in self.robot.camera.size)
         try:
             if self._renderer is not None:
@@ -453,14 +474,20 @@ class Scene:
             self._compile()
         return self._model
 
+    def _load_state(self) -> tuple[Any, Any, _Index]:
+        """The compiled model, its data with this scene's joints in ``qpos``, and its indices."""
+        m = self.mj_model
+        assert self._index is not None  # made with the model
+        self._data.qpos[self._index.qpos] = np.concatenate(
+            [self._q, self._head + self.robot.head_zeros]
+        )
+        return m, self._data, self._index
+
     def mj_data(self) -> Any:
         """The ``mujoco.MjData`` at the current state (forward kinematics done)."""
-        mj = _mujoco()
-        m = self.mj_model
-        adr = [m.joint(n).qposadr[0] for n in self.robot.joint_names]
-        self._data.qpos[adr] = np.concatenate([self._q, self._head + self.robot.head_zeros])
-        mj.mj_forward(m, self._data)
-        return self._data
+        m, d, _ = self._load_state()
+        _mujoco().mj_forward(m, d)
+        return d
 
     def render(self, eye: str, *, robot: bool = True, scenery: bool = True) -> np.ndarray:
         """(H, W, 3) uint8: what camera ``eye`` sees; row 0 is the image's top (y^ down).
