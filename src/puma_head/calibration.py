@@ -550,12 +550,12 @@ def calibrate(
     # std and cov (its textbook covariance) hold: left in, each outlier still pulls the
     # robust fit by ~f_scale, and 5 % of rows 40 px off made the scatter 1.3x the std
     inlier = np.zeros(len(obs), dtype=bool)  # never the set: the median keeps half the rows
-    for _ in range(3):  # until the inliers hold (at the first refit, almost always)
-        use[:] = True
+    for refits in range(4):  # until the inliers hold (at the first refit, almost always)
+        use[:] = True  # every row's residual at this solution
         r = fun(res.x).reshape(-1, 2)
         dist = np.hypot(r[:, 0], r[:, 1])
         now = dist <= OUTLIER_FACTOR * float(np.median(dist))
-        if np.array_equal(now, inlier):
+        if np.array_equal(now, inlier) or refits == 3:  # held, or three refits were enough
             break
         inlier = now
         use[:] = np.repeat(inlier, 2)
@@ -563,10 +563,7 @@ def calibrate(
         nfev += int(res.nfev)
     seconds = time.perf_counter() - t0
     x = full(res.x)
-    use[:] = True
-    r = fun(res.x).reshape(-1, 2)
-    dist = np.hypot(r[:, 0], r[:, 1])
-    J = jac(res.x)
+    J = jac(res.x)  # with every row (use is all True here): the inliers are taken below
     rows = np.repeat(inlier, 2)
     Ji, ri = J[rows], r.ravel()[rows]
     dof = max(len(ri) - len(est), 1)
