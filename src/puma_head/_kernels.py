@@ -1,10 +1,12 @@
 """Optional compiled kernels (numba) for the big batches; numpy stays the reference.
 
-Each public batch function here mirrors a numpy path in ``val``, ``camera`` or ``stereo`` and
-must agree with it to rounding (tests/test_kernels.py). They are used only for batches of at
-least :data:`MIN_BATCH` when numba is installed (``pip install -e '.[fast]'`` in a checkout)
-and ``PUMA_HEAD_NUMBA`` is not ``0``. numba is imported, and each kernel compiled, on first use:
-``import puma_head`` never pays for it.
+Each public batch function here mirrors a numpy path in ``val``, ``camera``, ``stereo`` or
+``ik`` and must agree with it to rounding (tests/test_kernels.py). They are used only for
+batches of at least :data:`MIN_BATCH` when numba is installed (``pip install -e '.[fast]'`` in
+a checkout) and ``PUMA_HEAD_NUMBA`` is not ``0``; each has a serial and a parallel twin
+(:data:`PARALLEL_MIN`). numba is imported, and each kernel compiled, on first use: ``import
+puma_head`` never pays for it. The one per-call helper, :func:`friction`, never imports numba
+itself: it is used once something else has.
 """
 
 from __future__ import annotations

@@ -104,9 +104,10 @@ def _friction(robot: Kinematics, qd: np.ndarray, tau: Any = None) -> tuple[np.nd
     The torques are a new array; a NaN or inf anywhere makes the sum so (the fast paths'
     check).
 
-    One compiled loop with the ``[fast]`` extra (0.3 us); else scalar Python, which beats
-    numpy's per-call cost on six or nine numbers (1 us, against 3.4 us for two wheres, a
-    compare and a product). Both add in the same order, so they agree to the bit.
+    One compiled loop (0.3 us) once numba is loaded in the process (:func:`_kernels.friction`);
+    else scalar Python, which beats numpy's per-call cost on six or nine numbers (1 us, against
+    3.4 us for two wheres, a compare and a product). Both add in the same order, so they agree
+    to the bit.
     """
     out = np.zeros(len(qd)) if tau is None else _own(tau)
     kernel = _kernels.friction()
