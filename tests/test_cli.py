@@ -799,3 +799,21 @@ def test_loc_prints_matrices_and_locs_as_text() -> None:
     assert ok("loc", "--matrix", *m).strip() == "TRANS(650, 190.13, 975, 90, -90, 0)"
     got = ok("loc", "--input", "-", stdin=",".join(m) + "\n" + ",".join(m) + "\n").splitlines()
     assert got == ["650.0000  190.1300  975.0000  90.0000  -90.0000  0.0000"] * 2
+
+
+def test_the_in_process_runner_gives_what_the_process_gives() -> None:
+    """make mutate's runner (cli.main in this process) prints, exits and errs as a process
+    does: stdout, the code and the one-line error, for a good and a bad command."""
+    for args, stdin in (
+        (("loc", "650", "190.13", "975", "90", "-90", "0"), None),
+        (("loc", "--input", "-"), "650,190.13,975,90,-90,0\n"),
+        (("ik", "--arm", "puma761", "5000", "0", "0", "0", "0", "0"), None),
+    ):
+        proc = subprocess.run([*CMD, *args], capture_output=True, text=True, input=stdin)
+        inside = _in_process(args, stdin)
+        assert (inside.returncode, inside.stdout, inside.stderr) == (
+            proc.returncode,
+            proc.stdout,
+            proc.stderr,
+        ), args
+    assert proc.returncode == 2 and "out of reach" in proc.stderr
