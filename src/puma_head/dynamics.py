@@ -49,16 +49,21 @@ def _vec(robot: Kinematics, x: Any, name: str) -> np.ndarray:
 
 
 _F64 = np.dtype(np.float64)
+_ND = np.ndarray
+# Pinocchio's calls and math.isfinite as module globals: the fast paths' lookups are one
+# dictionary probe each, not an attribute of a module as well
+_GRAVITY, _CRBA, _RNEA = pin.computeGeneralizedGravity, pin.crba, pin.rnea
+_isfinite = math.isfinite
 
 
-def _plain3(n: int, x: Any, v: Any, a: Any) -> bool:
-    """True for three float64 arrays of shape (n,): a fast path, checked through its output.
+def _plain3(shape: tuple[int], x: Any, v: Any, a: Any) -> bool:
+    """True for three float64 arrays of ``shape``: a fast path, checked through its output.
 
     One expression: a generator over the three costs 0.5 us.
     """
     return (
-        type(x) is type(v) is type(a) is np.ndarray
-        and x.shape == v.shape == a.shape == (n,)
+        type(x) is type(v) is type(a) is _ND
+        and x.shape == v.shape == a.shape == shape
         and x.dtype is v.dtype is a.dtype is _F64
     )
 
@@ -133,47 +138,46 @@ def friction(robot: Kinematics, v: Any) -> np.ndarray:
 
 def gravity(robot: Kinematics, x: Any) -> np.ndarray:
     """(nv,) [N m] the torques that hold ``x`` (nq,) [rad] against gravity."""
-    model = robot.model
-    if type(x) is np.ndarray and x.shape == (model.nq,) and x.dtype is _F64:
-        g = pin.computeGeneralizedGravity(model, robot.data, x)
+    # the fast path reads the thread's Data past its property, and the shape from a cached
+    # tuple: 0.2 us of a 1.2 us call
+    if type(x) is _ND and x.shape == robot._q_shape and x.dtype is _F64:
+        g = _GRAVITY(robot.model, robot._datas.si, x)
         # J2's torque holds every link beyond it, each placed through J1 too: a NaN or inf
         # in any slot of x reaches it (tested slot by slot)
-        if math.isfinite(g.item(1)):
+        if _isfinite(g.item(1)):
             return g if _PIN_COPIES else g.copy()
         return _checked(robot, g, math.nan, (("x", x),))
     q = _vec(robot, x, "x")
-    return _own(pin.computeGeneralizedGravity(model, robot.data, q))
+    return _own(_GRAVITY(robot.model, robot._datas.si, q))
 
 
 def mass_matrix(robot: Kinematics, x: Any) -> np.ndarray:
     """(nv, nv) [kg m^2] the joint-space inertia at ``x``, armature included; symmetric."""
     # C++ CRBA fills the upper triangle; Pinocchio's Python binding has always returned the
     # whole symmetric matrix (its crba_proxy makes it symmetric)
-    model = robot.model
-    if type(x) is np.ndarray and x.shape == (model.nq,) and x.dtype is _F64:
-        M = pin.crba(model, robot.data, x)
+    if type(x) is _ND and x.shape == robot._q_shape and x.dtype is _F64:
+        M = _CRBA(robot.model, robot._datas.si, x)
         # M does not depend on J1, and M11 depends on every other joint: x[0] + M11 is
         # finite only if all of x is (tested slot by slot)
-        if math.isfinite(x.item(0) + M.item(0, 0)):
+        if _isfinite(x.item(0) + M.item(0, 0)):
             return M if _PIN_COPIES else M.copy()
         return _checked(robot, M, math.nan, (("x", x),))
     q = _vec(robot, x, "x")
-    return _own(pin.crba(model, robot.data, q))
+    return _own(_CRBA(robot.model, robot._datas.si, q))
 
 
 def inverse_dynamics(
     robot: Kinematics, x: Any, v: Any, a: Any, *, friction_on: bool = True
 ) -> np.ndarray:
     """(nv,) [N m] the torques for accelerations ``a`` at ``x``, ``v`` (RNEA, armature included)."""
-    model = robot.model
-    if not _plain3(model.nq, x, v, a):
+    if not _plain3(robot._q_shape, x, v, a):
         x, v, a = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, a, "a")
-    tau = pin.rnea(model, robot.data, x, v, a)
+    tau = _RNEA(robot.model, robot._datas.si, x, v, a)
     if friction_on:
         tau, total = _friction(robot, v, tau)
     else:
         tau, total = _own(tau), sum(tau.tolist())
-    if math.isfinite(total):
+    if _isfinite(total):
         return tau
     return _checked(robot, tau, total, (("x", x), ("v", v), ("a", a)))
 
@@ -183,7 +187,7 @@ def forward_dynamics(
 ) -> np.ndarray:
     """(nv,) [rad/s^2] the accelerations that torques ``tau`` give at ``x``, ``v`` (ABA)."""
     model = robot.model
-    if not _plain3(model.nq, x, v, tau):
+    if not _plain3(robot._q_shape, x, v, tau):
         x, v, tau = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, tau, "tau")
     t = tau - _friction(robot, v)[0] if friction_on else tau
     acc = _own(pin.aba(model, robot.data, x, v, t))

@@ -262,6 +262,8 @@ class Kinematics:
         for f in self.mm_model.frames:
             f.placement = _in_mm(f.placement)
         self._datas = _Datas(self.model, self.mm_model)
+        #: (nq,): a fast path compares shapes with it (a cached tuple, not one built per call)
+        self._q_shape = (self.model.nq,)
         self.base = np.eye(4)
         self.base_inv = np.eye(4)
         self.base_is_identity = True
