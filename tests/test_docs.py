@@ -129,7 +129,7 @@ def test_a_top_level_name_no_module_exports_stops_the_build() -> None:
 #: is called by the module that owns the concept (Robot, the rig), which is what users call.
 INTERNAL = {
     "puma_head.collision.pairs_text",  # SelfCollision's message
-    "puma_head.head.aim_one_in_flange",  # aim's scalar fast path
+    "puma_head.ik.compiled_q",  # Robot.ik's compiled path
     "puma_head.ik.robot_solutions",  # Robot.ik_solutions' work
     "puma_head.ik.robot_batch",  # Robot.ik_batch's work
 }

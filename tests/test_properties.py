@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from puma_head import Camera, JntAng, Loc, Rig, Robot, _kernels
-from puma_head.exceptions import BadInput, OutsideLimits
+from puma_head.exceptions import BadInput, CannotAim, OutsideLimits
 from puma_head.frames import frame_table
 
 from .conftest import Rx, random_q
@@ -29,6 +29,61 @@ def test_a_large_batch_through_a_lens_is_the_small_batch_path() -> None:
     # the pinhole camera does take the kernel there, with the numpy path's answer
     plain = Camera()
     np.testing.assert_allclose(plain.project(pts), plain._project_numpy(pts)[0], atol=1e-9)
+
+
+def test_aim_of_one_point_is_the_batch_path_and_reaches_its_fast_path(monkeypatch) -> None:
+    """One float64 point aims through Pinocchio's actInv and scalar floats; the batch goes
+    through numpy. They agree on seeded arms and points, with encoder zeros set, and the one
+    point never touches the general path, which a broken fast path would hide behind."""
+    from puma_head import gaze
+
+    robot = Robot("puma761")
+    robot.head_zeros = (0.01, -0.02, 0.015)
+    rng = np.random.default_rng(25)
+    qs = random_q(robot, rng, 40)
+    local = np.column_stack([rng.uniform(-400, 400, (40, 2)), rng.uniform(300, 3000, 40)])
+    expected, pts = [], []
+    for q, p_f in zip(qs, local):
+        T = robot.placement("flange", q)
+        p = T[:3, :3] @ p_f + T[:3, 3]
+        pts.append(p)
+        expected.append(robot.aim(p[None], q, return_mask=True))
+    calls = []
+    real = gaze.aim_from_flange_pose
+    monkeypatch.setattr(
+        gaze, "aim_from_flange_pose", lambda *a, **k: calls.append(1) or real(*a, **k)
+    )
+    aimed = 0
+    for q, p, (want, ok) in zip(qs, pts, expected):
+        if ok[0]:
+            np.testing.assert_allclose(robot.aim(p, q), want[0], rtol=0, atol=1e-12)
+            aimed += 1
+    assert aimed == 40 and not calls  # the fast path alone answered
+    # what cannot aim takes the general path, for its reason
+    T = robot.placement("flange", qs[0])
+    behind = T[:3, :3] @ np.array([0.0, 0.0, -500.0]) + T[:3, 3]
+    with pytest.raises(CannotAim, match="behind the head"):
+        robot.aim(behind, qs[0])
+    with pytest.raises(BadInput, match="point must be finite"):
+        robot.aim(np.array([np.nan, 0.0, 900.0]), qs[0])
+    assert len(calls) == 2
+
+
+def test_aim_one_is_aim_in_flange_with_per_eye_lens_offsets() -> None:
+    """The scalar path's constants (per-eye AZ, widened limits) are the batch path's: the
+    two accept the same points, near the lenses and the limits too, and give the same angles."""
+    from dataclasses import replace
+
+    from puma_head.head import HeadGeometry, aim_in_flange
+
+    g = replace(HeadGeometry.default(), az_left=95.0, az_right=40.0)
+    rng = np.random.default_rng(26)
+    pts = np.column_stack([rng.uniform(-250, 250, (4000, 2)), rng.uniform(-20, 300, 4000)])
+    want, ok = aim_in_flange(pts, g, return_mask=True)
+    got = [g.aim_one(*p) for p in pts.tolist()]
+    assert [o is not None for o in got] == ok.tolist()
+    assert 0.2 < ok.mean() < 0.9  # both sides of the checks are reached
+    np.testing.assert_allclose(np.array([o for o in got if o is not None]), want[ok], atol=1e-12)
 
 
 # ----------------------------------------------------------------------- the lens's Jacobian

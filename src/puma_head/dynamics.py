@@ -138,41 +138,41 @@ def friction(robot: Kinematics, v: Any) -> np.ndarray:
 
 def gravity(robot: Kinematics, x: Any) -> np.ndarray:
     """(nv,) [N m] the torques that hold ``x`` (nq,) [rad] against gravity."""
-    # the fast path reads the thread's Data past its property, and the shape from a cached
-    # tuple: 0.2 us of a 1.2 us call
-    if type(x) is _ND and x.shape == robot._q_shape and x.dtype is _F64:
-        g = _GRAVITY(robot.model, robot._datas.si, x)
+    # the fast path compares the shape with a cached tuple, and calls Pinocchio through a
+    # module global: 0.3 us of a 1.3 us call
+    if type(x) is _ND and x.shape == robot.x_shape and x.dtype is _F64:
+        g = _GRAVITY(robot.model, robot.data, x)
         # J2's torque holds every link beyond it, each placed through J1 too: a NaN or inf
         # in any slot of x reaches it (tested slot by slot)
         if _isfinite(g.item(1)):
             return g if _PIN_COPIES else g.copy()
         return _checked(robot, g, math.nan, (("x", x),))
     q = _vec(robot, x, "x")
-    return _own(_GRAVITY(robot.model, robot._datas.si, q))
+    return _own(_GRAVITY(robot.model, robot.data, q))
 
 
 def mass_matrix(robot: Kinematics, x: Any) -> np.ndarray:
     """(nv, nv) [kg m^2] the joint-space inertia at ``x``, armature included; symmetric."""
     # C++ CRBA fills the upper triangle; Pinocchio's Python binding has always returned the
     # whole symmetric matrix (its crba_proxy makes it symmetric)
-    if type(x) is _ND and x.shape == robot._q_shape and x.dtype is _F64:
-        M = _CRBA(robot.model, robot._datas.si, x)
+    if type(x) is _ND and x.shape == robot.x_shape and x.dtype is _F64:
+        M = _CRBA(robot.model, robot.data, x)
         # M does not depend on J1, and M11 depends on every other joint: x[0] + M11 is
         # finite only if all of x is (tested slot by slot)
         if _isfinite(x.item(0) + M.item(0, 0)):
             return M if _PIN_COPIES else M.copy()
         return _checked(robot, M, math.nan, (("x", x),))
     q = _vec(robot, x, "x")
-    return _own(_CRBA(robot.model, robot._datas.si, q))
+    return _own(_CRBA(robot.model, robot.data, q))
 
 
 def inverse_dynamics(
     robot: Kinematics, x: Any, v: Any, a: Any, *, friction_on: bool = True
 ) -> np.ndarray:
     """(nv,) [N m] the torques for accelerations ``a`` at ``x``, ``v`` (RNEA, armature included)."""
-    if not _plain3(robot._q_shape, x, v, a):
+    if not _plain3(robot.x_shape, x, v, a):
         x, v, a = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, a, "a")
-    tau = _RNEA(robot.model, robot._datas.si, x, v, a)
+    tau = _RNEA(robot.model, robot.data, x, v, a)
     if friction_on:
         tau, total = _friction(robot, v, tau)
     else:
@@ -187,7 +187,7 @@ def forward_dynamics(
 ) -> np.ndarray:
     """(nv,) [rad/s^2] the accelerations that torques ``tau`` give at ``x``, ``v`` (ABA)."""
     model = robot.model
-    if not _plain3(robot._q_shape, x, v, tau):
+    if not _plain3(robot.x_shape, x, v, tau):
         x, v, tau = _vec(robot, x, "x"), _vec(robot, v, "v"), _vec(robot, tau, "tau")
     t = tau - _friction(robot, v)[0] if friction_on else tau
     acc = _own(pin.aba(model, robot.data, x, v, t))

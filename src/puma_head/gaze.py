@@ -25,6 +25,8 @@ from .exceptions import BadInput, SingularityWarning
 from .head import EYES, aim_from_flange_pose
 from .kinematics import HEAD_ZERO, Kinematics
 
+_F64 = np.dtype(np.float64)
+
 __all__ = [
     "GazeRates",
     "Singularity",
@@ -120,8 +122,21 @@ def aim(robot: Kinematics, point: Any, q: Any, *, return_mask: bool = False) -> 
     if not robot.has_head:
         robot.need_head("Aiming")
     zeros = robot.head_zeros if robot.zeros_set else None
+    M = robot.placement_se3("flange", q)
+    if (
+        not return_mask
+        and type(point) is np.ndarray
+        and point.shape == (3,)
+        and point.dtype is _F64
+    ):
+        # one float64 point: Pinocchio takes it into FLANGE, then scalar floats. Anything
+        # that cannot aim (NaN, behind the head, ...) takes the full path for its reason.
+        x, y, z = M.actInv(point).tolist()
+        out = robot.head_geometry.aim_one(x, y, z)
+        if out is not None:
+            return out if zeros is None else out - zeros
     return aim_from_flange_pose(
-        robot.placement("flange", q), point, robot.head_geometry, zeros, return_mask=return_mask
+        M.homogeneous, point, robot.head_geometry, zeros, return_mask=return_mask
     )
 
 

@@ -29,6 +29,8 @@ from .camera import Camera
 from .description import head_config
 from .exceptions import BadInput, CannotAim
 
+_F64 = np.dtype(np.float64)
+
 __all__ = [
     "EYES",
     "HEAD_JOINTS",
@@ -92,6 +94,52 @@ class HeadGeometry:
     def eye_x(self, eye: str) -> float:
         """EYE_X [mm]: LEFT_OFFSET or RIGHT_OFFSET."""
         return self.left if choice(eye, "eye", EYES) == "left" else self.right
+
+    def aim_one(self, x: float, y: float, z: float) -> np.ndarray | None:
+        """The scalar fast path of :func:`aim_in_flange` for one FLANGE point [mm].
+
+        Returns (3,) [rad], or None when the point cannot be aimed at (the caller then asks
+        :func:`aim_in_flange` for the reason).
+        """
+        neck, alt, d, left, right, az_l, az_r, lo0, hi0, lo1, hi1, lo2, hi2 = self._aim_constants
+        yr = y - neck
+        h = math.hypot(yr, z)
+        if not h > d or not z > 0.0:
+            return None
+        phi = math.atan2(-yr, z) + math.asin(alt / h)
+        zr = z * math.cos(phi) - yr * math.sin(phi)
+        xl, xr = x - left, x - right
+        if not zr > 0.0 or math.hypot(xl, zr) <= az_l or math.hypot(xr, zr) <= az_r:
+            return None
+        th_l, th_r = math.atan2(xl, zr), math.atan2(xr, zr)
+        if not (lo0 <= phi <= hi0 and lo1 <= th_l <= hi1 and lo2 <= th_r <= hi2):
+            return None
+        return np.array((phi, th_l, th_r))
+
+    @functools.cached_property
+    def _aim_constants(self) -> tuple[float, ...]:
+        """:meth:`aim_one`'s constants in one tuple: one lookup, not thirteen.
+
+        (neck, alt, |alt|, left, right, AZ left, AZ right, then each head joint's limits
+        widened by 1e-12 rad, as :func:`aim_in_flange` takes them).
+        """
+        eps = 1e-12
+        lo, hi = self.lower, self.upper
+        return (
+            self.neck,
+            self.alt,
+            abs(self.alt),
+            self.left,
+            self.right,
+            self.az_for("left"),
+            self.az_for("right"),
+            lo[0] - eps,
+            hi[0] + eps,
+            lo[1] - eps,
+            hi[1] + eps,
+            lo[2] - eps,
+            hi[2] + eps,
+        )
 
     def az_for(self, eye: str) -> float:
         """AZ_OFFSET [mm] of an eye (a calibrated head may have two)."""
@@ -204,15 +252,24 @@ def aim_from_flange_pose(
         CannotAim: as :func:`aim_in_flange`.
     """
     T = T_lab_flange
-    if T.ndim == 2 and not return_mask and np.ndim(point) == 1 and len(point) == 3:
-        # one point: scalar floats, no numpy temporaries
+    one = False
+    if T.ndim == 2 and not return_mask:
+        # one point: scalar floats, no numpy temporaries. A float64 (3,) is read in one
+        # tolist (0.1 us); anything else of length 3 float by float (0.5 us)
+        if type(point) is np.ndarray and point.shape == (3,) and point.dtype is _F64:
+            px, py, pz = point.tolist()
+            one = True
+        elif np.ndim(point) == 1 and len(point) == 3:
+            try:
+                px, py, pz = float(point[0]), float(point[1]), float(point[2])
+            except (TypeError, ValueError):
+                px = py = pz = math.nan
+            one = True
+    if one:
         (a, b, c, tx), (d, e, f, ty), (g, h, i, tz), _ = T.tolist()
-        try:
-            px, py, pz = float(point[0]) - tx, float(point[1]) - ty, float(point[2]) - tz
-        except (TypeError, ValueError):
-            px = py = pz = math.nan
-        out = aim_one_in_flange(
-            px * a + py * d + pz * g, px * b + py * e + pz * h, px * c + py * f + pz * i, geometry
+        px, py, pz = px - tx, py - ty, pz - tz
+        out = geometry.aim_one(
+            px * a + py * d + pz * g, px * b + py * e + pz * h, px * c + py * f + pz * i
         )
         if out is not None:
             return out if zeros is None else out - zeros
@@ -296,38 +353,6 @@ def aim_in_flange(
             )
         raise CannotAim(where, reason)
     return out
-
-
-def aim_one_in_flange(x: float, y: float, z: float, g: HeadGeometry) -> np.ndarray | None:
-    """The scalar fast path of :func:`aim_in_flange` for one FLANGE point [mm].
-
-    Returns (3,) [rad], or None when the point cannot be aimed at (the caller then asks
-    :func:`aim_in_flange` for the reason).
-    """
-    yr = y - g.neck
-    h = math.hypot(yr, z)
-    if not h > abs(g.alt) or not z > 0.0:
-        return None
-    phi = math.atan2(-yr, z) + math.asin(g.alt / h)
-    zr = z * math.cos(phi) - yr * math.sin(phi)
-    xl, xr = x - g.left, x - g.right
-    az = g.az  # az_for, without its argument check (a call's third of this path)
-    if (
-        not zr > 0.0
-        or math.hypot(xl, zr) <= (az if g.az_left is None else g.az_left)
-        or math.hypot(xr, zr) <= (az if g.az_right is None else g.az_right)
-    ):
-        return None
-    th_l, th_r = math.atan2(xl, zr), math.atan2(xr, zr)
-    lo, hi = g.lower, g.upper
-    eps = 1e-12
-    if not (
-        lo[0] - eps <= phi <= hi[0] + eps
-        and lo[1] - eps <= th_l <= hi[1] + eps
-        and lo[2] - eps <= th_r <= hi[2] + eps
-    ):
-        return None
-    return np.array((phi, th_l, th_r))
 
 
 def read_head(config: dict[str, Any]) -> tuple[dict[str, Camera], np.ndarray]:

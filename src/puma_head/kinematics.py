@@ -183,6 +183,7 @@ class Kinematics:
         frames: every frame name (links, and ``tool``).
         joint_names: j1..j6, then (with the head) altitude, azimuth_left, azimuth_right.
         lower, upper: (nq,) [rad] the joint limits, in ``joint_names``' order.
+        x_shape: ``(nq,)``, the shape of a generalised vector (as ``dynamics`` takes one).
         geometry: the arm's lengths a2, a3, d3, d4, flange [mm], from the preset's YAML.
         sense: (6,) each arm joint's sign.
         ik_params: the :class:`IKParams` the closed-form IK takes.
@@ -262,8 +263,9 @@ class Kinematics:
         for f in self.mm_model.frames:
             f.placement = _in_mm(f.placement)
         self._datas = _Datas(self.model, self.mm_model)
-        #: (nq,): a fast path compares shapes with it (a cached tuple, not one built per call)
-        self._q_shape = (self.model.nq,)
+        #: (nq,), the shape of a generalised vector: fast paths compare with this tuple
+        #: rather than build one per call
+        self.x_shape: tuple[int] = (self.model.nq,)
         self.base = np.eye(4)
         self.base_inv = np.eye(4)
         self.base_is_identity = True
@@ -455,6 +457,30 @@ class Kinematics:
         data = d.mm
         pin.forwardKinematics(self.mm_model, data, x)
         return pin.updateFramePlacement(self.mm_model, data, fid).homogeneous
+
+    def placement_se3(self, frame: str, q: Any, head: Any = HEAD_ZERO) -> pin.SE3:
+        """:meth:`placement` as Pinocchio's ``SE3`` [mm]: the caller's own copy.
+
+        For code that acts with the pose (``SE3.actInv`` takes a LAB point into the frame in
+        0.4 us), where reading a (4, 4) back into floats costs 0.6 us.
+
+        Args:
+            frame: a name from :attr:`frames`.
+            q: (6,) [rad] arm joints j1..j6.
+            head: (3,) [rad] (phi, theta_L, theta_R).
+
+        Returns:
+            T_lab_frame, rotation and translation [mm].
+        """
+        try:
+            fid = self._fid[frame]
+        except (KeyError, TypeError):
+            raise FrameNotFound(str(frame), self.frames) from None
+        d = self._datas
+        x = self._config(q, head, d)
+        data = d.mm
+        pin.forwardKinematics(self.mm_model, data, x)
+        return pin.updateFramePlacement(self.mm_model, data, fid)
 
     def placements(self, q: Any, head: Any = HEAD_ZERO) -> dict[str, np.ndarray]:
         """Every frame's pose in LAB, from one forward-kinematics call.
