@@ -539,3 +539,88 @@ def test_a_straight_wrist_is_noflip(robot: Robot) -> None:
     sols = robot.ik_solutions(robot.loc(q), near=q)
     straight = [s for s in sols if abs(s.q[4]) < 1e-12]
     assert straight and all(s.config.endswith("NOFLIP") for s in straight)
+
+
+# ------------------------------------------------------------- the compiled one-pose solver
+def _families(robot: Robot, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    return {
+        "random": random_q(robot, rng, 300),
+        "box_edges": _box_edges(robot),
+        "at_one_limit": _at_one_limit(robot, rng),
+        "wrist_straight": _wrist_straight(robot, rng),
+        "elbow_stretched": _elbow_stretched(robot, rng),
+        "on_shoulder_circle": _on_shoulder_circle(robot, rng),
+        "t6_on_the_j1_axis": _t6_on_the_j1_axis(robot, rng),
+    }
+
+
+def _same_but_for_ties(got, want, near: np.ndarray) -> None:
+    """The same solutions and words, both sorted by distance from ``near``: where two are as
+    near (J6 a half turn away either way), rounding decides their order in each."""
+    assert len(got) == len(want)
+    rest = list(want)
+    for q, words in got:
+        match = [
+            k
+            for k, (w, ww) in enumerate(rest)
+            if ww == words and np.abs(np.subtract(q, w)).max() < 1e-12
+        ]
+        assert match, (q, words)
+        rest.pop(match[0])
+    d = [float(np.sum((np.array(q) - near) ** 2)) for q, _ in got]
+    assert all(b >= a - 1e-9 for a, b in zip(d, d[1:]))
+
+
+def test_the_compiled_one_pose_solver_is_solve_on_every_edge_family(
+    robot: Robot, rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With numba loaded, Robot.ik and ik_solutions take the compiled kernel: the same
+    solutions (to 1e-12 rad), the same VAL words, in the same order, as the Python solve,
+    with ``near`` choosing J4 at the wrist singularity in both."""
+    pytest.importorskip("numba")
+    from puma_head import _kernels, ik
+
+    assert _kernels.ik_one() is not None
+    checked = 0
+    for family, qs in _families(robot, rng).items():
+        for q in qs:
+            loc = robot.loc(q)
+            got = ik.compiled_q(robot, np.array(loc), NULLTOOL)
+            assert got is not None, (family, q)  # the kernel answered: in-limit q solves
+            got_s = robot.ik_solutions(loc, near=q)
+            with monkeypatch.context() as m:
+                m.setattr(_kernels, "ik_one", lambda: None)
+                want = robot.ik(np.array(loc))
+                want_s = robot.ik_solutions(loc, near=q)
+            assert got.shape == want.shape, family
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-12, err_msg=family)
+            _same_but_for_ties(got_s, want_s, q)
+            checked += 1
+    assert checked > 1000
+
+
+def test_the_compiled_path_refuses_and_explains_as_the_python_path(robot: Robot) -> None:
+    """Its checks are the Python path's: NaN or inf, out of reach, outside the limits."""
+    pytest.importorskip("numba")
+    from puma_head import _kernels, ik
+
+    kernel = _kernels.ik_one()
+    q, codes, params = np.empty((16, 6)), np.empty(16, dtype=np.uint8), ik._packed(robot.ik_params)
+    far = np.array([5000.0, 0.0, 0.0, 90.0, -90.0, 0.0])
+    assert kernel(np.array([np.nan, 0.0, 0.0, 0.0, 0.0, 0.0]), params, 0.0, q, codes) == -2
+    assert kernel(np.array([0.0, 0.0, 0.0, 0.0, np.inf, 0.0]), params, 0.0, q, codes) == -2
+    assert kernel(far, params, 0.0, q, codes) == -1
+    for bad in ([np.nan, 0.0, 0.0, 0.0, 0.0, 0.0], (0.0, 0.0, 0.0, 0.0, 0.0, np.inf)):
+        with pytest.raises(BadInput, match="loc must be finite"):
+            robot.ik(np.array(bad) if isinstance(bad, list) else bad)
+    with pytest.raises(BadInput, match="loc must be six numbers"):
+        robot.ik((0.0, 0.0, "x", 0.0, 0.0, 0.0))
+    assert robot.ik(far).shape == (0, 6)
+    with pytest.raises(Unreachable, match="out of reach"):
+        robot.ik_or_raise(far)
+    # a pose past J2's limit: reachable, none in the limits
+    q_out = np.array([0.0, robot.upper[1] + 0.3, 0.5, 0.0, 0.4, 0.0])
+    T6 = np.array(robot.loc(q_out)) if robot.upper[1] + 0.3 < np.pi else None
+    if T6 is not None and not len(robot.ik(T6)):
+        with pytest.raises(Unreachable, match="outside joint limits|configuration"):
+            robot.ik_or_raise(T6)

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 _FIT: Any = None  # ik's turn-fitting helper, compiled with the kernels (see _kernels)
+_POSE: Any = None  # ik's one-pose solver, inlined in the batch and the one-pose kernels
 
 #: Batches smaller than this use numpy: compiled code would not pay for its call overhead.
 MIN_BATCH = 20_000
@@ -311,6 +312,134 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
 
     _FIT = _fit
 
+    global _POSE  # a global too, for the same reason
+
+    @nb.njit(inline="always", cache=True)
+    def _pose(
+        r00: float,
+        r01: float,
+        r02: float,
+        tx: float,
+        r10: float,
+        r11: float,
+        r12: float,
+        ty: float,
+        r20: float,
+        r21: float,
+        r22: float,
+        tz: float,
+        geo: np.ndarray,
+        snaps: np.ndarray,
+        sense: np.ndarray,
+        low: np.ndarray,
+        high: np.ndarray,
+        span6: bool,
+        q4_ref: float,
+        q: np.ndarray,
+        valid: np.ndarray,
+        config: np.ndarray,
+    ) -> bool:  # pragma: no cover - jit
+        # ik.solve for one T6 pose [R | p], into fixed slots q (K, 6), valid (K,), config (K,)
+        # that the caller has cleared (ik.solve_batch's layout); True if some branch is within
+        # reach (ik.solve's ``reachable``)
+        a2, a3, d3, d4, fl = geo[0], geo[1], geo[2], geo[3], geo[4]
+        # SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, LIMIT_TOL, ABOVE_TIE
+        shoulder_snap, reach_tol, elbow_snap, wrist_sin, eps, tie = (
+            snaps[0],
+            snaps[1],
+            snaps[2],
+            snaps[3],
+            snaps[4],
+            snaps[5],
+        )
+        tau = 2.0 * np.pi
+        rep = 2 if span6 else 1
+        L2 = a3 * a3 + d4 * d4
+        px, py, pz = tx - fl * r02, ty - fl * r12, tz - fl * r22
+        r2 = px * px + py * py
+        delta, snap = r2 - d3 * d3, 2.0 * abs(d3) * shoulder_snap
+        if delta < -snap:
+            return False
+        X = np.sqrt(delta) if delta > snap else 0.0
+        base = np.arctan2(py, px)
+        reachable = False
+        for ia in range(2):
+            arm = 1.0 if ia == 0 else -1.0
+            u = arm * X
+            rho = np.hypot(u, pz)
+            K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
+            if rho < 1e-12 or abs(K) > rho + reach_tol:
+                continue
+            reachable = True
+            q1 = base - np.arctan2(d3, u)
+            j1, ok1 = _FIT(q1 * sense[0], low[0], high[0], eps, tau)
+            if not ok1:
+                continue
+            gamma = np.arctan2(pz, u)
+            c = max(-1.0, min(1.0, K / rho))
+            n_elbows = 2
+            if c >= 1.0 - elbow_snap:
+                acos_k, n_elbows = 0.0, 1
+            elif c <= elbow_snap - 1.0:
+                acos_k, n_elbows = np.pi, 1
+            else:
+                acos_k = np.arccos(c)
+            c1, s1 = np.cos(q1), np.sin(q1)
+            m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
+            m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
+            for ie in range(n_elbows):
+                elbow = 1.0 if ie == 0 else -1.0
+                q2 = -gamma + elbow * acos_k
+                c2, s2 = np.cos(q2), np.sin(q2)
+                du, dw = u - a2 * c2, pz + a2 * s2
+                beta = np.arctan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
+                j2, ok2 = _FIT(q2 * sense[1], low[1], high[1], eps, tau)
+                j3, ok3 = _FIT((beta - q2) * sense[2], low[2], high[2], eps, tau)
+                if not (ok2 and ok3):
+                    continue
+                below = not ((abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > tie)
+                cb, sb = np.cos(beta), np.sin(beta)
+                w02 = cb * m02 - sb * r22
+                w12 = m12
+                w22 = sb * m02 + cb * r22
+                s5 = np.hypot(w02, w12)
+                n_wrists = 2
+                if s5 < wrist_sin:
+                    n_wrists = 1
+                    w00, w10 = cb * m00 - sb * r20, m10
+                    if w22 > 0:
+                        q4, q5, q6 = q4_ref, 0.0, np.arctan2(w10, w00) - q4_ref
+                    else:
+                        q4, q5, q6 = q4_ref, np.pi, q4_ref - np.arctan2(-w10, -w00)
+                else:
+                    w20, w21 = sb * m00 + cb * r20, sb * m01 + cb * r21
+                    q4 = np.arctan2(w12, w02)
+                    q5 = np.arctan2(s5, w22)
+                    q6 = np.arctan2(w21, -w20)
+                for iw in range(n_wrists):
+                    if iw == 1:  # the flipped wrist: (q4 + pi, -q5, q6 + pi)
+                        q4, q5, q6 = q4 + np.pi, -q5, q6 + np.pi
+                    j5, ok5 = _FIT(q5 * sense[4], low[4], high[4], eps, tau)
+                    j4, ok4 = _FIT(q4 * sense[3], low[3], high[3], eps, tau)
+                    j6, ok6 = _FIT(q6 * sense[5], low[5], high[5], eps, tau)
+                    if not (ok4 and ok5 and ok6):
+                        continue
+                    slot = (4 * ia + 2 * ie + iw) * rep
+                    code = (1 if ia == 1 else 0) + (2 if below else 0) + (4 if j5 < 0 else 0)
+                    q[slot, 0], q[slot, 1], q[slot, 2] = j1, j2, j3
+                    q[slot, 3], q[slot, 4], q[slot, 5] = j4, j5, j6
+                    valid[slot] = True
+                    config[slot] = code
+                    if span6 and j6 + tau <= high[5] + eps:
+                        q[slot + 1, 0], q[slot + 1, 1], q[slot + 1, 2] = j1, j2, j3
+                        q[slot + 1, 3], q[slot + 1, 4] = j4, j5
+                        q[slot + 1, 5] = min(j6 + tau, high[5])
+                        valid[slot + 1] = True
+                        config[slot + 1] = code
+        return reachable
+
+    _POSE = _pose
+
     @njit
     def ik(
         T: np.ndarray,
@@ -327,19 +456,6 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
     ) -> None:  # pragma: no cover - jit
         # ik.solve pose by pose, into fixed slots (ik.solve_batch's layout); and each pose's
         # rigidity errors (bottom row, max |R^T R - I|, |det R - 1|) for the caller to check
-        a2, a3, d3, d4, fl = geo[0], geo[1], geo[2], geo[3], geo[4]
-        # SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, LIMIT_TOL, ABOVE_TIE
-        shoulder_snap, reach_tol, elbow_snap, wrist_sin, eps, tie = (
-            snaps[0],
-            snaps[1],
-            snaps[2],
-            snaps[3],
-            snaps[4],
-            snaps[5],
-        )
-        tau = 2.0 * np.pi
-        rep = 2 if span6 else 1
-        L2 = a3 * a3 + d4 * d4
         for i in prange(T.shape[0]):
             for k in range(q.shape[1]):
                 valid[i, k] = False
@@ -361,87 +477,79 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                 + r02 * (r10 * r21 - r11 * r20)
             )
             rigid[i, 0], rigid[i, 1], rigid[i, 2] = row, orth, abs(det - 1.0)
-            px, py, pz = tx - fl * r02, ty - fl * r12, tz - fl * r22
-            r2 = px * px + py * py
-            delta, snap = r2 - d3 * d3, 2.0 * abs(d3) * shoulder_snap
-            if delta < -snap:
-                continue
-            X = np.sqrt(delta) if delta > snap else 0.0
-            base = np.arctan2(py, px)
-            for ia in range(2):
-                arm = 1.0 if ia == 0 else -1.0
-                u = arm * X
-                rho = np.hypot(u, pz)
-                K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
-                if rho < 1e-12 or abs(K) > rho + reach_tol:
-                    continue
-                q1 = base - np.arctan2(d3, u)
-                j1, ok1 = _FIT(q1 * sense[0], low[0], high[0], eps, tau)
-                if not ok1:
-                    continue
-                gamma = np.arctan2(pz, u)
-                c = max(-1.0, min(1.0, K / rho))
-                n_elbows = 2
-                if c >= 1.0 - elbow_snap:
-                    acos_k, n_elbows = 0.0, 1
-                elif c <= elbow_snap - 1.0:
-                    acos_k, n_elbows = np.pi, 1
-                else:
-                    acos_k = np.arccos(c)
-                c1, s1 = np.cos(q1), np.sin(q1)
-                m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
-                m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
-                for ie in range(n_elbows):
-                    elbow = 1.0 if ie == 0 else -1.0
-                    q2 = -gamma + elbow * acos_k
-                    c2, s2 = np.cos(q2), np.sin(q2)
-                    du, dw = u - a2 * c2, pz + a2 * s2
-                    beta = np.arctan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
-                    j2, ok2 = _FIT(q2 * sense[1], low[1], high[1], eps, tau)
-                    j3, ok3 = _FIT((beta - q2) * sense[2], low[2], high[2], eps, tau)
-                    if not (ok2 and ok3):
-                        continue
-                    below = not ((abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > tie)
-                    cb, sb = np.cos(beta), np.sin(beta)
-                    w02 = cb * m02 - sb * r22
-                    w12 = m12
-                    w22 = sb * m02 + cb * r22
-                    s5 = np.hypot(w02, w12)
-                    n_wrists = 2
-                    if s5 < wrist_sin:
-                        n_wrists = 1
-                        w00, w10 = cb * m00 - sb * r20, m10
-                        if w22 > 0:
-                            q4, q5, q6 = 0.0, 0.0, np.arctan2(w10, w00)
-                        else:
-                            q4, q5, q6 = 0.0, np.pi, -np.arctan2(-w10, -w00)
-                    else:
-                        w20, w21 = sb * m00 + cb * r20, sb * m01 + cb * r21
-                        q4 = np.arctan2(w12, w02)
-                        q5 = np.arctan2(s5, w22)
-                        q6 = np.arctan2(w21, -w20)
-                    for iw in range(n_wrists):
-                        if iw == 1:  # the flipped wrist: (q4 + pi, -q5, q6 + pi)
-                            q4, q5, q6 = q4 + np.pi, -q5, q6 + np.pi
-                        j5, ok5 = _FIT(q5 * sense[4], low[4], high[4], eps, tau)
-                        j4, ok4 = _FIT(q4 * sense[3], low[3], high[3], eps, tau)
-                        j6, ok6 = _FIT(q6 * sense[5], low[5], high[5], eps, tau)
-                        if not (ok4 and ok5 and ok6):
-                            continue
-                        slot = (4 * ia + 2 * ie + iw) * rep
-                        code = (1 if ia == 1 else 0) + (2 if below else 0) + (4 if j5 < 0 else 0)
-                        q[i, slot, 0], q[i, slot, 1], q[i, slot, 2] = j1, j2, j3
-                        q[i, slot, 3], q[i, slot, 4], q[i, slot, 5] = j4, j5, j6
-                        valid[i, slot] = True
-                        config[i, slot] = code
-                        if span6 and j6 + tau <= high[5] + eps:
-                            q[i, slot + 1, 0], q[i, slot + 1, 1], q[i, slot + 1, 2] = j1, j2, j3
-                            q[i, slot + 1, 3], q[i, slot + 1, 4] = j4, j5
-                            q[i, slot + 1, 5] = min(j6 + tau, high[5])
-                            valid[i, slot + 1] = True
-                            config[i, slot + 1] = code
+            _POSE(
+                r00, r01, r02, tx, r10, r11, r12, ty, r20, r21, r22, tz,
+                geo, snaps, sense, low, high, span6, 0.0, q[i], valid[i], config[i],
+            )  # fmt: skip
 
     return {name: _twins(nb, fn) for name, fn in raw.items()}
+
+
+_IK_ONE: list[Callable[..., int]] = []  # the compiled one-pose IK, once made
+
+
+def ik_one() -> Callable[..., int] | None:
+    """The compiled one-pose IK, once numba is imported in this process; else None.
+
+    ``kernel(pose, params, q4_ref, q, config) -> n``: ``pose`` is a (6,) Loc [mm, deg] or
+    the (12,) rows of T6's [R | p] [mm]; ``params`` (30,) are the geometry (5), ``ik``'s
+    tolerances (6), the senses, lower and upper limits (6 each) and whether J6 spans a turn;
+    ``q4_ref`` [rad] is J4 at the wrist singularity. The ``n`` in-limit solutions go to the
+    first rows of ``q`` (16, 6) [rad] and ``config`` (16,) uint8, in ``ik.solve``'s order.
+    ``n`` is -1 if no branch is within reach and -2 if ``pose`` is not finite: then the
+    caller's Python path says why.
+
+    As :func:`friction`, it never imports numba itself (1-2 s, for a saving of 15 us a call).
+    """
+    if _IK_ONE:
+        return _IK_ONE[0]
+    if not _have_numba() or "numba" not in sys.modules:
+        return None
+    nb = _jit()
+    _kernels()  # makes _FIT and _POSE, which the kernel inlines
+
+    @nb.njit(cache=True, fastmath=False, nogil=True)
+    def ik_one_kernel(
+        pose: np.ndarray, params: np.ndarray, q4_ref: float, q: np.ndarray, config: np.ndarray
+    ) -> int:  # pragma: no cover - jit
+        for v in pose:
+            if not np.isfinite(v):
+                return -2
+        if pose.shape[0] == 6:  # val.matrix_from_loc's formulas, as ik._loc_matrix's
+            d2r = np.pi / 180.0
+            so, co = np.sin(pose[3] * d2r), np.cos(pose[3] * d2r)
+            sa, ca = np.sin(pose[4] * d2r), np.cos(pose[4] * d2r)
+            st, ct = np.sin(pose[5] * d2r), np.cos(pose[5] * d2r)
+            r00, r01, r02 = co * st - so * sa * ct, co * ct + so * sa * st, so * ca
+            r10, r11, r12 = so * st + co * sa * ct, so * ct - co * sa * st, -co * ca
+            r20, r21, r22 = -ca * ct, ca * st, -sa
+            tx, ty, tz = pose[0], pose[1], pose[2]
+        else:
+            r00, r01, r02, tx = pose[0], pose[1], pose[2], pose[3]
+            r10, r11, r12, ty = pose[4], pose[5], pose[6], pose[7]
+            r20, r21, r22, tz = pose[8], pose[9], pose[10], pose[11]
+        k = q.shape[0]
+        qs = np.empty((k, 6))
+        valid = np.zeros(k, dtype=np.bool_)
+        codes = np.zeros(k, dtype=np.uint8)
+        reach = _POSE(
+            r00, r01, r02, tx, r10, r11, r12, ty, r20, r21, r22, tz,
+            params[0:5], params[5:11], params[11:17], params[17:23], params[23:29],
+            params[29] != 0.0, q4_ref, qs, valid, codes,
+        )  # fmt: skip
+        if not reach:
+            return -1
+        n = 0
+        for s in range(k):
+            if valid[s]:
+                for j in range(6):
+                    q[n, j] = qs[s, j]
+                config[n] = codes[s]
+                n += 1
+        return n
+
+    _IK_ONE.append(ik_one_kernel)
+    return ik_one_kernel
 
 
 def matrix_from_loc(v: np.ndarray) -> np.ndarray:

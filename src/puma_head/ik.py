@@ -318,7 +318,7 @@ def robot_solutions(
     Returns:
         The solutions; when empty, their ``reason`` and ``detail`` say why.
     """
-    T = _t6_target(kin, loc, tool)
+    one = _one_pose(kin, loc, tool)
     q_near = None
     if near is not None:
         q_near = as_array(near, "near", (6,))
@@ -334,7 +334,13 @@ def robot_solutions(
         )
     a2, a3, d3, d4, flange, sense, lower, upper = kin.ik_params
     q4_ref = 0.0 if q_near is None else float(q_near[3]) * sense[3]
-    sols, reachable, why = solve(T, a2, a3, d3, d4, flange, q4_ref, sense, lower, upper)
+    found = None if one is None else _compiled_one(one[0], one[1], kin.ik_params, q4_ref)
+    if found is not None:  # the compiled solver's, as solve's (its reasons are solve's)
+        sols = [(tuple(q), CONFIG_NAMES[c]) for q, c in zip(*(a.tolist() for a in found))]
+        reachable = True
+    else:
+        T = _t6_target(kin, loc, tool)
+        sols, reachable, why = solve(T, a2, a3, d3, d4, flange, q4_ref, sense, lower, upper)
     out = Solutions()
     out.loc = loc
     if not reachable:
@@ -448,6 +454,68 @@ def _t6_target(kin: Kinematics, loc: Any, tool: Any) -> Any:
     M = np.eye(4)
     M[:3] = np.asarray(T_lab_tool)[:3]
     return _to_t6(kin, M, T_t6_tool).tolist()
+
+
+_F64 = np.dtype(np.float64)
+#: Each IKParams' (30,) packing for the compiled one-pose kernel, by id (the entry holds the
+#: IKParams, so the id stays its own)
+_PACKED: dict[int, tuple[Any, np.ndarray]] = {}
+
+
+def _packed(p: Any) -> np.ndarray:
+    """:func:`_kernels.ik_one`'s ``params`` of an :class:`IKParams`, made once."""
+    hit = _PACKED.get(id(p))
+    if hit is not None and hit[0] is p:
+        return hit[1]
+    lo, hi = p.lower, p.upper
+    packed = np.array([*p.lengths, *_SNAPS, *p.sense, *_lows(lo), *hi, float(_span6(lo, hi))])
+    _PACKED[id(p)] = (p, packed)
+    return packed
+
+
+def _one_pose(kin: Kinematics, loc: Any, tool: Any) -> tuple[Any, np.ndarray] | None:
+    """(the compiled one-pose kernel, the Loc as a float64 (6,)), or None.
+
+    The kernel answers a (6,) Loc (an array or a tuple) with NULLTOOL and no BASE, once
+    numba is loaded.
+    """
+    kernel = _kernels.ik_one()
+    if kernel is None or not (kin.base_is_identity and _is_nulltool(tool)):
+        return None
+    if type(loc) is np.ndarray and loc.shape == (6,) and loc.dtype is _F64:
+        return kernel, loc
+    if isinstance(loc, tuple) and len(loc) == 6:
+        try:
+            return kernel, np.array(loc, dtype=np.float64)
+        except (TypeError, ValueError):
+            return None
+    return None
+
+
+def _compiled_one(
+    kernel: Any, pose: np.ndarray, p: Any, q4_ref: float
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The kernel's in-limit solutions (k, 6) [rad] and codes (k,), or None for none."""
+    q = np.empty((16, 6))
+    codes = np.empty(16, dtype=np.uint8)
+    n = kernel(pose, _packed(p), q4_ref, q, codes)
+    return (q[:n], codes[:n]) if n > 0 else None
+
+
+def compiled_q(kin: Kinematics, loc: Any, tool: Any) -> np.ndarray | None:
+    """``Robot.ik``'s compiled path: (k, 6) [rad], or None where the Python path answers.
+
+    Taken for a (6,) Loc (a float64 array or a tuple) with NULLTOOL and no BASE, once numba
+    is loaded in the process (:func:`_kernels.ik_one`): 2.6 us against 21 us. Everything
+    else (a matrix, a TOOL or BASE, no solution, NaN or inf) returns None, and the caller's
+    :func:`robot_solutions` answers, with its checks and reasons. The solutions are
+    :func:`solve`'s, in its order (tested to 1e-12 rad on every edge family).
+    """
+    one = _one_pose(kin, loc, tool)
+    if one is None:
+        return None
+    found = _compiled_one(one[0], one[1], kin.ik_params, 0.0)
+    return None if found is None else found[0]
 
 
 # ---------------------------------------------------------------------------- many poses
