@@ -66,6 +66,7 @@ ELBOW_SNAP = 1e-14
 #: bit) name the same solution differently.
 ABOVE_TIE_MM2 = 1e-6
 _TWO_PI = 2.0 * math.pi
+_F64 = np.dtype(np.float64)
 _PI = math.pi
 #: The tolerances above, in the order the compiled solver takes them.
 _SNAPS = (SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, LIMIT_TOL, ABOVE_TIE_MM2)
@@ -428,9 +429,10 @@ def _is_nulltool(tool: Any) -> bool:
 def _t6_target(kin: Kinematics, loc: Any, tool: Any) -> Any:
     """T6 in the Puma's base frame (rows of floats, mm) for a TOOL location and tool."""
     T_lab_tool: Any
-    if isinstance(loc, tuple) and len(loc) == 6:  # a Loc: the scalar fast path
+    plain = type(loc) is np.ndarray and loc.shape == (6,) and loc.dtype is _F64
+    if plain or (isinstance(loc, tuple) and len(loc) == 6):  # a Loc: the scalar fast path
         try:
-            x, y, z, o, a_, t = (float(v) for v in loc)
+            x, y, z, o, a_, t = loc.tolist() if plain else (float(v) for v in loc)
         except (TypeError, ValueError):
             raise BadInput(f"loc must be six numbers, got {loc!r}") from None
         if not math.isfinite(x + y + z + o + a_ + t):
@@ -456,7 +458,6 @@ def _t6_target(kin: Kinematics, loc: Any, tool: Any) -> Any:
     return _to_t6(kin, M, T_t6_tool).tolist()
 
 
-_F64 = np.dtype(np.float64)
 #: Each IKParams' (30,) packing for the compiled one-pose kernel, by id (the entry holds the
 #: IKParams, so the id stays its own)
 _PACKED: dict[int, tuple[Any, np.ndarray]] = {}
