@@ -580,6 +580,8 @@ def test_the_compiled_one_pose_solver_is_solve_on_every_edge_family(
     pytest.importorskip("numba")
     from puma_head import _kernels, ik
 
+    if not _kernels._have_numba():
+        pytest.skip("PUMA_HEAD_NUMBA=0 turns the compiled kernels off")
     assert _kernels.ik_one() is not None
     checked = 0
     for family, qs in _families(robot, rng).items():
@@ -604,6 +606,8 @@ def test_the_compiled_path_refuses_and_explains_as_the_python_path(robot: Robot)
     pytest.importorskip("numba")
     from puma_head import _kernels, ik
 
+    if not _kernels._have_numba():
+        pytest.skip("PUMA_HEAD_NUMBA=0 turns the compiled kernels off")
     kernel = _kernels.ik_one()
     q, codes, params = np.empty((16, 6)), np.empty(16, dtype=np.uint8), ik._packed(robot.ik_params)
     far = np.array([5000.0, 0.0, 0.0, 90.0, -90.0, 0.0])
