@@ -338,10 +338,11 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
         q: np.ndarray,
         valid: np.ndarray,
         config: np.ndarray,
+        i: int,
     ) -> bool:  # pragma: no cover - jit
-        # ik.solve for one T6 pose [R | p], into fixed slots q (K, 6), valid (K,), config (K,)
-        # that the caller has cleared (ik.solve_batch's layout); True if some branch is within
-        # reach (ik.solve's ``reachable``)
+        # ik.solve for one T6 pose [R | p], into row i's fixed slots of q (N, K, 6), valid
+        # (N, K) and config (N, K), which the caller has cleared (ik.solve_batch's layout);
+        # True if some branch is within reach (ik.solve's ``reachable``)
         a2, a3, d3, d4, fl = geo[0], geo[1], geo[2], geo[3], geo[4]
         # SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, LIMIT_TOL, ABOVE_TIE
         shoulder_snap, reach_tol, elbow_snap, wrist_sin, eps, tie = (
@@ -361,17 +362,27 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
         if delta < -snap:
             return False
         X = np.sqrt(delta) if delta > snap else 0.0
-        base = np.arctan2(py, px)
+        r = np.sqrt(r2)
         reachable = False
         for ia in range(2):
             arm = 1.0 if ia == 0 else -1.0
             u = arm * X
-            rho = np.hypot(u, pz)
+            rho = np.sqrt(u * u + pz * pz)
             K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
             if rho < 1e-12 or abs(K) > rho + reach_tol:
                 continue
             reachable = True
-            q1 = base - np.arctan2(d3, u)
+            # cos and sin of q1 = atan2(py, px) - atan2(d3, u), of q2 = -gamma +- acos_k and
+            # of beta by the angle-sum identities, from the sides they are angles of: 21
+            # fewer transcendental calls a pose, where the time goes (ik.solve takes the
+            # functions; the two agree to rounding, tested)
+            hyp = r * np.sqrt(d3 * d3 + u * u)
+            if hyp > 0.0:
+                c1, s1 = (px * u + py * d3) / hyp, (py * u - px * d3) / hyp
+                q1 = np.arctan2(s1, c1)
+            else:
+                q1 = np.arctan2(py, px) - np.arctan2(d3, u)
+                c1, s1 = np.cos(q1), np.sin(q1)
             j1, ok1 = _FIT(q1 * sense[0], low[0], high[0], eps, tau)
             if not ok1:
                 continue
@@ -379,30 +390,32 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
             c = max(-1.0, min(1.0, K / rho))
             n_elbows = 2
             if c >= 1.0 - elbow_snap:
-                acos_k, n_elbows = 0.0, 1
+                acos_k, n_elbows, cos_k, sin_k = 0.0, 1, 1.0, 0.0
             elif c <= elbow_snap - 1.0:
-                acos_k, n_elbows = np.pi, 1
+                acos_k, n_elbows, cos_k, sin_k = np.pi, 1, -1.0, 0.0
             else:
-                acos_k = np.arccos(c)
-            c1, s1 = np.cos(q1), np.sin(q1)
+                acos_k, cos_k, sin_k = np.arccos(c), c, np.sqrt((1.0 - c) * (1.0 + c))
+            cg, sg = u / rho, pz / rho
             m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
             m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
             for ie in range(n_elbows):
                 elbow = 1.0 if ie == 0 else -1.0
                 q2 = -gamma + elbow * acos_k
-                c2, s2 = np.cos(q2), np.sin(q2)
+                c2, s2 = cg * cos_k + elbow * sg * sin_k, elbow * cg * sin_k - sg * cos_k
                 du, dw = u - a2 * c2, pz + a2 * s2
-                beta = np.arctan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
+                by, bx = d4 * du + a3 * dw, d4 * dw - a3 * du
+                beta = np.arctan2(by, bx)
                 j2, ok2 = _FIT(q2 * sense[1], low[1], high[1], eps, tau)
                 j3, ok3 = _FIT((beta - q2) * sense[2], low[2], high[2], eps, tau)
                 if not (ok2 and ok3):
                     continue
                 below = not ((abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > tie)
-                cb, sb = np.cos(beta), np.sin(beta)
+                hb = np.sqrt(bx * bx + by * by)
+                cb, sb = (bx / hb, by / hb) if hb > 0.0 else (1.0, 0.0)
                 w02 = cb * m02 - sb * r22
                 w12 = m12
                 w22 = sb * m02 + cb * r22
-                s5 = np.hypot(w02, w12)
+                s5 = np.sqrt(w02 * w02 + w12 * w12)
                 n_wrists = 2
                 if s5 < wrist_sin:
                     n_wrists = 1
@@ -426,16 +439,16 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                         continue
                     slot = (4 * ia + 2 * ie + iw) * rep
                     code = (1 if ia == 1 else 0) + (2 if below else 0) + (4 if j5 < 0 else 0)
-                    q[slot, 0], q[slot, 1], q[slot, 2] = j1, j2, j3
-                    q[slot, 3], q[slot, 4], q[slot, 5] = j4, j5, j6
-                    valid[slot] = True
-                    config[slot] = code
+                    q[i, slot, 0], q[i, slot, 1], q[i, slot, 2] = j1, j2, j3
+                    q[i, slot, 3], q[i, slot, 4], q[i, slot, 5] = j4, j5, j6
+                    valid[i, slot] = True
+                    config[i, slot] = code
                     if span6 and j6 + tau <= high[5] + eps:
-                        q[slot + 1, 0], q[slot + 1, 1], q[slot + 1, 2] = j1, j2, j3
-                        q[slot + 1, 3], q[slot + 1, 4] = j4, j5
-                        q[slot + 1, 5] = min(j6 + tau, high[5])
-                        valid[slot + 1] = True
-                        config[slot + 1] = code
+                        q[i, slot + 1, 0], q[i, slot + 1, 1], q[i, slot + 1, 2] = j1, j2, j3
+                        q[i, slot + 1, 3], q[i, slot + 1, 4] = j4, j5
+                        q[i, slot + 1, 5] = min(j6 + tau, high[5])
+                        valid[i, slot + 1] = True
+                        config[i, slot + 1] = code
         return reachable
 
     _POSE = _pose
@@ -460,8 +473,6 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
             for k in range(q.shape[1]):
                 valid[i, k] = False
                 config[i, k] = 0
-                for j in range(6):
-                    q[i, k, j] = np.nan
             r00, r01, r02, tx = T[i, 0, 0], T[i, 0, 1], T[i, 0, 2], T[i, 0, 3]
             r10, r11, r12, ty = T[i, 1, 0], T[i, 1, 1], T[i, 1, 2], T[i, 1, 3]
             r20, r21, r22, tz = T[i, 2, 0], T[i, 2, 1], T[i, 2, 2], T[i, 2, 3]
@@ -479,8 +490,12 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
             rigid[i, 0], rigid[i, 1], rigid[i, 2] = row, orth, abs(det - 1.0)
             _POSE(
                 r00, r01, r02, tx, r10, r11, r12, ty, r20, r21, r22, tz,
-                geo, snaps, sense, low, high, span6, 0.0, q[i], valid[i], config[i],
+                geo, snaps, sense, low, high, span6, 0.0, q, valid, config, i,
             )  # fmt: skip
+            for k in range(q.shape[1]):  # NaN where no solution: each slot written once
+                if not valid[i, k]:
+                    for j in range(6):
+                        q[i, k, j] = np.nan
 
     return {name: _twins(nb, fn) for name, fn in raw.items()}
 
@@ -529,22 +544,22 @@ def ik_one() -> Callable[..., int] | None:
             r10, r11, r12, ty = pose[4], pose[5], pose[6], pose[7]
             r20, r21, r22, tz = pose[8], pose[9], pose[10], pose[11]
         k = q.shape[0]
-        qs = np.empty((k, 6))
-        valid = np.zeros(k, dtype=np.bool_)
-        codes = np.zeros(k, dtype=np.uint8)
+        qs = np.empty((1, k, 6))
+        valid = np.zeros((1, k), dtype=np.bool_)
+        codes = np.zeros((1, k), dtype=np.uint8)
         reach = _POSE(
             r00, r01, r02, tx, r10, r11, r12, ty, r20, r21, r22, tz,
             params[0:5], params[5:11], params[11:17], params[17:23], params[23:29],
-            params[29] != 0.0, q4_ref, qs, valid, codes,
+            params[29] != 0.0, q4_ref, qs, valid, codes, 0,
         )  # fmt: skip
         if not reach:
             return -1
         n = 0
         for s in range(k):
-            if valid[s]:
+            if valid[0, s]:
                 for j in range(6):
-                    q[n, j] = qs[s, j]
-                config[n] = codes[s]
+                    q[n, j] = qs[0, s, j]
+                config[n] = codes[0, s]
                 n += 1
         return n
 
