@@ -568,7 +568,7 @@ def _same_but_for_ties(got, want, near: np.ndarray) -> None:
         assert match, (q, words)
         rest.pop(match[0])
     d = [float(np.sum((np.array(q) - near) ** 2)) for q, _ in got]
-    assert all(b >= a - 1e-9 for a, b in zip(d, d[1:]))
+    assert all(b >= a - 1e-9 for a, b in itertools.pairwise(d))
 
 
 def test_the_compiled_one_pose_solver_is_solve_on_every_edge_family(

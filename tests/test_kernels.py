@@ -7,7 +7,7 @@ import pytest
 
 from puma_head import _kernels, loc_from_matrix, matrix_from_loc
 from puma_head.camera import Camera
-from puma_head.exceptions import BehindCamera, NotRigid, ParallelRays
+from puma_head.exceptions import BadInput, BehindCamera, NotRigid, ParallelRays
 from puma_head.head import aim_in_flange, campos_from_angles
 from puma_head.stereo import triangulate
 
@@ -91,6 +91,38 @@ def test_triangulate_kernel(
     monkeypatch.setattr(_kernels, "enabled", lambda n: True)
     with pytest.raises(ParallelRays, match="pair index 5"):
         triangulate(pl2, pr2, C0, C1, method=method)
+
+
+@pytest.mark.parametrize("method", ["pinv", "midpoint"])
+def test_the_triangulate_kernel_finds_nan_and_inf_itself(
+    method: str, monkeypatch: pytest.MonkeyPatch, rng: np.random.Generator
+) -> None:
+    """The compiled path leaves numpy's finite check to the kernel's own count: a NaN or inf
+    anywhere is still refused, naming the array and the first bad entry."""
+    from puma_head import stereo
+
+    cam = Camera()
+    a = aim_in_flange([69.85, -149.2, 1500.0])
+    CL, CR = campos_from_angles(a[0], a[1], "left"), campos_from_angles(a[0], a[2], "right")
+    P = np.column_stack([rng.uniform(-300, 300, (3000, 2)), rng.uniform(500, 4000, 3000)])
+    pl = cam.project((P - CL[:3, 3]) @ CL[:3, :3])
+    pr = cam.project((P - CR[:3, 3]) @ CR[:3, :3])
+    monkeypatch.setattr(_kernels, "enabled", lambda n: True)
+    seen = []
+    real = stereo.check_finite
+    monkeypatch.setattr(stereo, "check_finite", lambda x, name: seen.append(name) or real(x, name))
+    triangulate(pl, pr, CL, CR, method=method)
+    assert seen == []  # clean pairs: the kernel's count alone
+    bad_l, bad_r = pl.copy(), pr.copy()
+    bad_l[2700, 1] = np.nan
+    with pytest.raises(BadInput, match=r"px_left must be finite, got nan at index \(2700, 1\)"):
+        triangulate(bad_l, pr, CL, CR, method=method)
+    bad_r[4, 0] = -np.inf
+    with pytest.raises(BadInput, match=r"px_right must be finite, got -inf at index \(4, 0\)"):
+        triangulate(pl, bad_r, CL, CR, method=method, on_degenerate="nan")
+    T_lr = np.linalg.inv(CL) @ CR
+    counted = _kernels.triangulate(bad_l, bad_r, cam, CL, T_lr, np.linalg.inv(T_lr), 0.0, True)
+    assert counted[3] == 2
 
 
 def test_kernels_are_used_only_for_big_batches(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -26,7 +26,9 @@ def _first_bad(a: np.ndarray) -> str:
     return f"{a[tuple(idx)]} at index {tuple(int(i) for i in idx)}"
 
 
-def as_array(x: Any, name: str, tail: tuple[int, ...], *, min_batch_dims: int = 0) -> np.ndarray:
+def as_array(
+    x: Any, name: str, tail: tuple[int, ...], *, min_batch_dims: int = 0, finite: bool = True
+) -> np.ndarray:
     """Return ``x`` as a finite float64 array whose trailing shape is ``tail``.
 
     Args:
@@ -34,6 +36,8 @@ def as_array(x: Any, name: str, tail: tuple[int, ...], *, min_batch_dims: int = 
         name: The argument's name, for messages.
         tail: The required trailing shape, e.g. ``(4, 4)``.
         min_batch_dims: How many leading (batch) dimensions are required.
+        finite: False leaves NaN and inf for the caller to find (a compiled kernel that
+            counts them in its own pass, then calls :func:`check_finite`).
 
     Raises:
         BadInput: wrong shape, not numeric, or NaN/inf.
@@ -49,9 +53,15 @@ def as_array(x: Any, name: str, tail: tuple[int, ...], *, min_batch_dims: int = 
         if min_batch_dims:
             want = f"(N, {dims})"
         raise BadInput(f"{name} must have shape {want}, got {a.shape}")
+    if finite:
+        check_finite(a, name)
+    return a
+
+
+def check_finite(a: np.ndarray, name: str) -> None:
+    """Raise :class:`BadInput` naming the first NaN or inf in ``a``, if there is one."""
     if not np.all(np.isfinite(a)):
         raise BadInput(f"{name} must be finite, got {_first_bad(a)}")
-    return a
 
 
 def rigid_errors(T: np.ndarray) -> tuple[float, float, float]:

@@ -30,14 +30,16 @@ MIN_BATCH = 20_000
 #: its serial twin. A parallel kernel waits for its slowest thread: with another process
 #: busy on one of this machine's two cores, a thread waits a scheduler slice (4-8 ms) for that
 #: core, and 20 000 triangulations went from 1.3 ms (serial) to a median of 6.2 ms. Each
-#: threshold is about 15 ms of serial work (IK costs ~1 us a pose, a triangulation ~30 ns):
-#: above it two threads win when the machine is quiet (2x) and lose little when it is not.
+#: threshold is about 15 ms of serial work (IK costs ~0.7 us a pose): above it two threads
+#: win when the machine is quiet (2x) and lose little when it is not.
 #: benchmarks/RESULTS.md has the rows, quiet and with a core busy.
 PARALLEL_MIN = {
     "ik": 20_000,
     "loc_from_matrix": 200_000,
     "matrix_from_loc": 250_000,
-    "triangulate": 500_000,
+    # vectorised (AVX2) and bound by memory: a second thread lost at every size measured,
+    # 200 000 to 4M pairs (11.8 ms serial against 14.9 ms at 1M)
+    "triangulate": 10_000_000,
     "project": 2_000_000,
 }
 
@@ -237,16 +239,34 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
         X: np.ndarray,
         parallel: np.ndarray,
         behind: np.ndarray,
-    ) -> None:  # pragma: no cover - jit
+    ) -> int:  # pragma: no cover - jit
+        # returns how many pairs hold a NaN or inf (the caller's check_finite then names one)
         f2, fy2 = f * f, fy * fy
-        for i in prange(pl.shape[0]):
-            xl = (pl[i, 0] - cx) / f
-            yl = (pl[i, 1] - cy) / fy
-            xr0 = (pr[i, 0] - cx) / f
-            yr0 = (pr[i, 1] - cy) / fy
-            xr = R[0, 0] * xr0 + R[0, 1] * yr0 + R[0, 2]
-            yr = R[1, 0] * xr0 + R[1, 1] * yr0 + R[1, 2]
-            zr = R[2, 0] * xr0 + R[2, 1] * yr0 + R[2, 2]
+        # pl, pr (2N,) and X (3N,) are the (N, 2) and (N, 3) arrays flattened: indexed so,
+        # LLVM vectorises the loop (AVX2, the pairs' x and y interleaved), 10 ns a pair
+        # against 22 ns indexed [i, k]; the constants are locals, the branches selects
+        R00, R01, R02 = R[0, 0], R[0, 1], R[0, 2]
+        R10, R11, R12 = R[1, 0], R[1, 1], R[1, 2]
+        R20, R21, R22 = R[2, 0], R[2, 1], R[2, 2]
+        t0, t1, t2 = t[0], t[1], t[2]
+        T00, T01, T02, T03 = Tr[0, 0], Tr[0, 1], Tr[0, 2], Tr[0, 3]
+        T10, T11, T12, T13 = Tr[1, 0], Tr[1, 1], Tr[1, 2], Tr[1, 3]
+        T20, T21, T22, T23 = Tr[2, 0], Tr[2, 1], Tr[2, 2], Tr[2, 3]
+        C00, C01, C02, C03 = CL[0, 0], CL[0, 1], CL[0, 2], CL[0, 3]
+        C10, C11, C12, C13 = CL[1, 0], CL[1, 1], CL[1, 2], CL[1, 3]
+        C20, C21, C22, C23 = CL[2, 0], CL[2, 1], CL[2, 2], CL[2, 3]
+        nonfinite = 0
+        for i in prange(pl.shape[0] // 2):
+            nonfinite += (
+                0 if np.isfinite(pl[2 * i] + pl[2 * i + 1] + pr[2 * i] + pr[2 * i + 1]) else 1
+            )
+            xl = (pl[2 * i] - cx) / f
+            yl = (pl[2 * i + 1] - cy) / fy
+            xr0 = (pr[2 * i] - cx) / f
+            yr0 = (pr[2 * i + 1] - cy) / fy
+            xr = R00 * xr0 + R01 * yr0 + R02
+            yr = R10 * xr0 + R11 * yr0 + R12
+            zr = R20 * xr0 + R21 * yr0 + R22
             dll = xl * xl + yl * yl + 1.0
             drr = xr * xr + yr * yr + zr * zr
             dlr = xl * xr + yl * yr + zr
@@ -254,14 +274,14 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
             par = not (det > min_sin2 * dll * drr)
             parallel[i] = par
             if pinv:
-                u0 = f * (xr0 * Tr[2, 0] - Tr[0, 0])
-                u1 = f * (xr0 * Tr[2, 1] - Tr[0, 1])
-                u2 = f * (xr0 * Tr[2, 2] - Tr[0, 2])
-                w0 = fy * (yr0 * Tr[2, 0] - Tr[1, 0])
-                w1 = fy * (yr0 * Tr[2, 1] - Tr[1, 1])
-                w2 = fy * (yr0 * Tr[2, 2] - Tr[1, 2])
-                bu = f * (Tr[0, 3] - xr0 * Tr[2, 3])
-                bw = fy * (Tr[1, 3] - yr0 * Tr[2, 3])
+                u0 = f * (xr0 * T20 - T00)
+                u1 = f * (xr0 * T21 - T01)
+                u2 = f * (xr0 * T22 - T02)
+                w0 = fy * (yr0 * T20 - T10)
+                w1 = fy * (yr0 * T21 - T11)
+                w2 = fy * (yr0 * T22 - T12)
+                bu = f * (T03 - xr0 * T23)
+                bw = fy * (T13 - yr0 * T23)
                 a = f2 + u0 * u0 + w0 * w0
                 b = u0 * u1 + w0 * w1
                 c = -f2 * xl + u0 * u2 + w0 * w2
@@ -283,19 +303,21 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                 x1 = (A01 * r0 + A11 * r1 + A12 * r2) * inv
                 x2 = (A02 * r0 + A12 * r1 + A22 * r2) * inv
             else:
-                bl = xl * t[0] + yl * t[1] + t[2]
-                br = xr * t[0] + yr * t[1] + zr * t[2]
+                bl = xl * t0 + yl * t1 + t2
+                br = xr * t0 + yr * t1 + zr * t2
                 inv = 1.0 / det if det != 0.0 else np.nan
                 a_l = (drr * bl - dlr * br) * inv
                 a_r = (dlr * bl - dll * br) * inv
-                x0 = 0.5 * (a_l * xl + t[0] + a_r * xr)
-                x1 = 0.5 * (a_l * yl + t[1] + a_r * yr)
-                x2 = 0.5 * (a_l + t[2] + a_r * zr)
-            z_r = (x0 - t[0]) * R[0, 2] + (x1 - t[1]) * R[1, 2] + (x2 - t[2]) * R[2, 2]
+                x0 = 0.5 * (a_l * xl + t0 + a_r * xr)
+                x1 = 0.5 * (a_l * yl + t1 + a_r * yr)
+                x2 = 0.5 * (a_l + t2 + a_r * zr)
+            z_r = (x0 - t0) * R02 + (x1 - t1) * R12 + (x2 - t2) * R22
             behind[i] = (not par) and not (x2 > 0.0 and z_r > 0.0)
             # to the frame the CamPos are in: CL (x0, x1, x2, 1)
-            for k in range(3):
-                X[i, k] = CL[k, 0] * x0 + CL[k, 1] * x1 + CL[k, 2] * x2 + CL[k, 3]
+            X[3 * i] = C00 * x0 + C01 * x1 + C02 * x2 + C03
+            X[3 * i + 1] = C10 * x0 + C11 * x1 + C12 * x2 + C13
+            X[3 * i + 2] = C20 * x0 + C21 * x1 + C22 * x2 + C23
+        return nonfinite
 
     global _FIT  # a global, not a closure cell: a cell holding a dispatcher (its uuid is
     # new in every process) changed numba's cache key, so each process compiled ik again
@@ -601,15 +623,19 @@ def triangulate(
     T_rl: np.ndarray,
     min_sin2: float,
     pinv: bool,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pinv or midpoint: (X in the frame of the CamPos, parallel, behind), compiled."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Pinv or midpoint, compiled: (X in the frame of the CamPos, parallel, behind, nonfinite).
+
+    ``nonfinite`` counts the pairs that hold a NaN or inf: they are not refused here, and
+    the caller must check them.
+    """
     n = pl.shape[0]
     X = np.empty((n, 3))
     par = np.empty(n, dtype=np.bool_)
     beh = np.empty(n, dtype=np.bool_)
-    _compile("triangulate", n)(
-        np.ascontiguousarray(pl),
-        np.ascontiguousarray(pr),
+    nonfinite = _compile("triangulate", n)(
+        np.ascontiguousarray(pl).reshape(-1),
+        np.ascontiguousarray(pr).reshape(-1),
         cam.f,
         cam.fy,
         cam.center[0],
@@ -620,11 +646,11 @@ def triangulate(
         min_sin2,
         pinv,
         np.ascontiguousarray(CL),
-        X,
+        X.reshape(-1),
         par,
         beh,
     )
-    return X, par, beh
+    return X, par, beh, nonfinite
 
 
 def ik(

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import _kernels
-from ._checks import as_array, blocks, check_rigid, choice, indices_text, invert, skew
+from ._checks import as_array, blocks, check_finite, check_rigid, choice, indices_text, invert, skew
 from .camera import Camera
 from .exceptions import BadInput, BehindCamera, ParallelRays
 
@@ -34,8 +34,8 @@ def _pose(T: Any, name: str) -> np.ndarray:
     return M
 
 
-def _pixels(px: Any, name: str) -> np.ndarray:
-    a = as_array(px, name, (2,))
+def _pixels(px: Any, name: str, finite: bool = True) -> np.ndarray:
+    a = as_array(px, name, (2,), finite=finite)
     if a.ndim > 2:
         raise BadInput(f"{name} must have shape (2,) or (N, 2), got {a.shape}")
     return a.reshape(-1, 2)
@@ -116,7 +116,11 @@ def triangulate(
     if not (isinstance(sigma, int | float) and math.isfinite(sigma) and sigma >= 0.0):
         raise BadInput(f"sigma must be a finite, non-negative number [px], got {sigma!r}")
     single = np.ndim(px_left) == 1 and np.ndim(px_right) == 1
-    pl, pr = _pixels(px_left, "px_left"), _pixels(px_right, "px_right")
+    # NaN and inf are found by the compiled kernel in its own pass, where it is taken (a
+    # numpy check of both arrays costs 2.7 ms of a million pairs' 19 ms); else here
+    pl = _pixels(px_left, "px_left", finite=False)
+    pr = _pixels(px_right, "px_right", finite=False)
+    compiled = method != "optimal" and _kernels.enabled(len(pl))
     if pl.shape != pr.shape:
         raise BadInput(
             f"px_left and px_right must have the same length, got {len(pl)} and {len(pr)}"
@@ -129,6 +133,9 @@ def triangulate(
     # a lens with distortion, or two eyes: undistort each eye by its own lens, carry the right
     # eye's pixels onto the left's pinhole, then the pinhole equations of §11 and §12
     undistorted = cam_l.has_distortion or cam_r.has_distortion or two
+    if undistorted or not compiled:
+        check_finite(pl, "px_left")
+        check_finite(pr, "px_right")
     cam = cam_l
     if undistorted:
         pl_seen, pr_seen = pl, pr
@@ -142,10 +149,13 @@ def triangulate(
     CL, CR = _pose(campos_left, "campos_left"), _pose(campos_right, "campos_right")
     T_lr = invert(CL) @ CR  # the right camera in the left camera's frame
     sin2 = np.sin(min_angle) ** 2
-    if method != "optimal" and _kernels.enabled(len(pl)):
-        X_out, parallel, behind = _kernels.triangulate(
+    if compiled:
+        X_out, parallel, behind, nonfinite = _kernels.triangulate(
             pl, pr, cam, CL, T_lr, invert(T_lr), sin2, method == "pinv"
         )
+        if nonfinite:
+            check_finite(pl, "px_left")
+            check_finite(pr, "px_right")
         X = None  # in the left camera's frame: only the covariance needs it
     else:
         n = len(pl)
