@@ -152,6 +152,7 @@ def numba_off(on: bool) -> None:
         os.environ["PUMA_HEAD_NUMBA"] = "0"
     _kernels._have_numba.cache_clear()
     _kernels._FRICTION.clear()
+    _kernels._IK_ONE.clear()
 
 
 def main() -> None:

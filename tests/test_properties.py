@@ -86,6 +86,24 @@ def test_aim_one_is_aim_in_flange_with_per_eye_lens_offsets() -> None:
     np.testing.assert_allclose(np.array([o for o in got if o is not None]), want[ok], atol=1e-12)
 
 
+def test_one_poses_rigidity_errors_are_the_batch_paths() -> None:
+    """rigid_errors of one (4, 4) takes scalar floats; a stack of one takes numpy. They agree
+    on rigid, skewed, reflected and scaled matrices, and a NaN is never dropped by max()."""
+    from puma_head._checks import rigid_errors
+
+    rng = np.random.default_rng(27)
+    for k in range(200):
+        T = np.eye(4)
+        T[:3, :3] = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        T[:3, 3] = rng.uniform(-500, 500, 3)
+        T[:3, :3] += [0.0, 1e-9, 1e-3, 0.05][k % 4] * rng.normal(size=(3, 3))
+        T[3] += [0.0, 1e-7][k % 2] * rng.normal(size=4)
+        np.testing.assert_allclose(rigid_errors(T), rigid_errors(T[None]), rtol=1e-9, atol=1e-15)
+    T[1, 2] = np.nan
+    with np.errstate(invalid="ignore"):
+        assert all(np.isnan(rigid_errors(T)[1:]))
+
+
 # ----------------------------------------------------------------------- the lens's Jacobian
 @pytest.mark.parametrize(
     "dist",

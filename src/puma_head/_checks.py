@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -66,6 +67,20 @@ def check_finite(a: np.ndarray, name: str) -> None:
 
 def rigid_errors(T: np.ndarray) -> tuple[float, float, float]:
     """(bottom row, max |R^T R - I|, max |det R - 1|) over every (4, 4) in ``T``."""
+    if T.shape == (4, 4):  # one pose: scalar floats, 2 us against numpy's 11 us
+        (a, b, c, _), (d, e, f, _), (g, h, i, _), (r0, r1, r2, r3) = T.tolist()
+        orth = max(
+            abs(a * a + d * d + g * g - 1.0),
+            abs(b * b + e * e + h * h - 1.0),
+            abs(c * c + f * f + i * i - 1.0),
+            abs(a * b + d * e + g * h),
+            abs(a * c + d * f + g * i),
+            abs(b * c + e * f + h * i),
+        )
+        det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+        row = max(abs(r0), abs(r1), abs(r2), abs(r3 - 1.0))
+        if math.isfinite(orth + det + row):  # max() would drop a NaN: numpy's path keeps it
+            return row, orth, abs(det - 1.0)
     R = T[..., :3, :3]
     err_orth = float(np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(initial=0.0))
     det = np.linalg.det(R) if R.size else np.ones(0)

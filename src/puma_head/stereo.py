@@ -9,6 +9,7 @@ the numbers small and the normal equations well scaled.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -24,6 +25,12 @@ __all__ = ["METHODS", "fundamental_matrix", "noise_study", "triangulate", "trian
 METHODS = ("pinv", "midpoint", "optimal")
 #: Default smallest angle between two rays [rad] that still gives a depth (about 0.2").
 MIN_RAY_ANGLE = 1e-6
+
+
+@functools.cache
+def _default_camera() -> Camera:
+    """The Section 4 camera, made once (35 us a call): read here, never changed."""
+    return Camera()
 
 
 def _pose(T: Any, name: str) -> np.ndarray:
@@ -45,7 +52,7 @@ def fundamental_matrix(
     campos_left: Any, campos_right: Any, camera: Camera | None = None
 ) -> np.ndarray:
     """F (3, 3) with x_R^T F x_L = 0 for homogeneous pixels (x^, y^, 1) of one scene point."""
-    cam = camera or Camera()
+    cam = camera or _default_camera()
     T_lr = invert(_pose(campos_left, "campos_left")) @ _pose(campos_right, "campos_right")
     R_rl = T_lr[:3, :3].T  # left-camera coordinates to right-camera coordinates
     t_rl = -R_rl @ T_lr[:3, 3]
@@ -125,7 +132,7 @@ def triangulate(
         raise BadInput(
             f"px_left and px_right must have the same length, got {len(pl)} and {len(pr)}"
         )
-    cam_l = camera or Camera()
+    cam_l = camera or _default_camera()
     cam_r = cam_l if camera_right is None else camera_right
     if not isinstance(cam_l, Camera) or not isinstance(cam_r, Camera):
         raise BadInput("camera and camera_right must be Camera objects")
@@ -485,7 +492,7 @@ def triangulate_views(pixels: Any, campos: Any, *, camera: Camera | None = None)
     if px.shape[0] < 2:
         raise BadInput(f"need at least two views, got {px.shape[0]}")
     check_rigid(C, "campos")
-    cam = camera or Camera()
+    cam = camera or _default_camera()
     V, N = px.shape[:2]
     base = C[0]
     A = np.empty((N, 2 * V, 3))
