@@ -300,7 +300,12 @@ def test_the_gallery_shows_each_figure_with_its_command() -> None:
 
 @pytest.mark.browser
 def test_make_gallery_regenerates_every_figure(tmp_path: Path) -> None:
-    """``make gallery`` (docs/gallery.py) writes every image the page shows, none blank."""
+    """``make gallery`` (docs/gallery.py) writes every image the page shows, none blank.
+
+    The suite's longest test (about 60 s): it runs the script as ``make gallery`` does,
+    rendering every figure and screenshotting each meshcat page in Chromium. A figure that the
+    page shows and the script no longer makes is what it catches, and only the whole run can.
+    """
     chromium()  # its screenshots need the browser: skip, or fail in CI, without one
     res = subprocess.run(
         [sys.executable, str(ROOT / "docs" / "gallery.py"), "--out", str(tmp_path)],

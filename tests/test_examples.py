@@ -19,6 +19,8 @@ def test_every_example_is_listed() -> None:
 
 @pytest.mark.parametrize("script", EXAMPLES, ids=[e.name for e in EXAMPLES])
 def test_example_runs(script: Path, tmp_path: Path) -> None:
+    """Each example runs as a user runs it, in its own process. The render example takes
+    about 23 s: it renders 100 frame pairs on the CPU (MuJoCo at ~6 pairs/s) for its figure."""
     args = {
         "05_stereo_noise.py": [str(tmp_path / "noise.png")],
         "06_gaze_stabilisation.py": [str(tmp_path)],

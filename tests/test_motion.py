@@ -462,7 +462,12 @@ def test_property_a_joint_move_is_within_its_limits(arm: str, fractions, speed: 
 @example("puma761", [0.0, 0.0, 1.192092896e-07, 0.0, 0.03125, 0.0], [0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
 def test_property_moves_stays_on_its_line_or_refuses(arm: str, frac, step) -> None:
     """Any MOVES either keeps every limit and ends on its target, or says truly where it
-    fails."""
+    fails.
+
+    About 30 s: each of the 17 cases plans a whole MOVES (IK at every millisecond of the path,
+    and three times more for its derivatives), and a refusal plans two more. Fewer cases would
+    not have found the two bugs in the ``@example`` lines above, which the search found.
+    """
     robot = _ROBOTS[arm]
     q0 = 0.5 * (robot.lower[:6] + robot.upper[:6]) + np.asarray(frac) * 0.5 * (
         robot.upper[:6] - robot.lower[:6]
