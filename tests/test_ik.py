@@ -628,3 +628,26 @@ def test_the_compiled_path_refuses_and_explains_as_the_python_path(robot: Robot)
     if T6 is not None and not len(robot.ik(T6)):
         with pytest.raises(Unreachable, match="outside joint limits|configuration"):
             robot.ik_or_raise(T6)
+
+
+def test_with_a_tool_or_a_base_the_compiled_path_stands_aside(
+    robot: Robot, rng: np.random.Generator
+) -> None:
+    """The one-pose kernel solves T6 for NULLTOOL and no BASE only: with numba loaded, a TOOL
+    or a BASE still reaches its pose (a kernel taken there would solve the wrong pose)."""
+    pytest.importorskip("numba")
+    from puma_head import _kernels, ik
+
+    if not _kernels._have_numba():
+        pytest.skip("PUMA_HEAD_NUMBA=0 turns the compiled kernels off")
+    assert _kernels.ik_one() is not None
+    tool = Loc(0, -200, 800, 90, -90, 0)
+    moved = Robot(robot.arm, base=base_from_val(100.0, -50.0, 20.0, 30.0))
+    for q in random_q(robot, rng, 50):
+        loc = np.array(robot.loc(q, tool=tool))
+        assert ik.compiled_q(robot, loc, tool) is None
+        assert np.min(np.abs(robot.ik(loc, tool=tool) - q).max(axis=1)) < 1e-6
+        loc_b = np.array(moved.loc(q))
+        assert ik.compiled_q(moved, loc_b, NULLTOOL) is None
+        assert np.min(np.abs(moved.ik(loc_b) - q).max(axis=1)) < 1e-6
+        assert ik.compiled_q(robot, np.array(robot.loc(q)), NULLTOOL) is not None
