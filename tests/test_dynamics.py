@@ -384,6 +384,36 @@ def test_the_fast_path_refuses_nan_and_inf_in_every_slot(bad: float, arm: str, h
         np.testing.assert_array_equal(fn(x), fn(list(x)))
 
 
+def test_float64_arrays_take_the_fast_path_and_others_the_checked_one(monkeypatch) -> None:
+    """The fast path is taken, not merely correct: with float64 arrays of the right length no
+    argument goes through ``_vec``'s checks (a test of NaN alone passes if the fast path is
+    never taken); a list, float32, the wrong length or a mix does."""
+    from puma_head import dynamics
+
+    robot = Robot("puma761")
+    x = np.radians([10.0, -30.0, 50.0, 5.0, 20.0, 0.0, 4.0, -3.0, 3.0])
+    seen: list[str] = []
+    real = dynamics._vec
+    monkeypatch.setattr(dynamics, "_vec", lambda r, a, name: seen.append(name) or real(r, a, name))
+    robot.gravity(x), robot.mass_matrix(x), robot.inverse_dynamics(x, x, x)
+    robot.forward_dynamics(x, x, x)
+    robot.inverse_dynamics(x, x, x, friction=False)
+    assert seen == []
+    slow = [
+        (robot.gravity, (list(x),)),
+        (robot.mass_matrix, (x.astype(np.float32),)),
+        (robot.inverse_dynamics, (x, list(x), x)),
+        (robot.inverse_dynamics, (x, x, x.astype(np.float32))),
+        (robot.forward_dynamics, (list(x), x, x)),
+    ]
+    for fn, args in slow:
+        seen.clear()
+        fn(*args)
+        assert seen, fn
+    with pytest.raises(BadInput, match=r"^x must have shape \(9,\)"):
+        robot.gravity(x[:6])
+
+
 def test_finite_arguments_whose_torques_overflow_are_refused() -> None:
     """Rates of 1e200 rad/s are finite, their Coriolis torques are not: an error, not inf."""
     from puma_head.exceptions import BadInput
