@@ -651,6 +651,13 @@ def main() -> None:
             row(f"Robot.ik_batch ({n_b:,} poses), {load}, median", fmt_t(o_), "",
                 f"{n_b / o_ / 1e6:.2f}M poses/s", f">= {goal / 1e6:g}M poses/s",
                 n_b / o_ >= goal)  # fmt: skip
+    # the floor that ik_batch's output sets: 200 000 poses out of reach solve nothing, and
+    # still write (N, 16, 6) NaN and the flags (160 MB, on fresh pages)
+    far = np.tile(np.eye(4), (200_000, 1, 1))
+    far[:, 0, 3] = 5000.0
+    o_far = median_time(lambda: robot.ik_batch(far), 7)
+    row("  Robot.ik_batch (200,000 poses out of reach: the output alone), median", fmt_t(o_far),
+        "", f"{len(far) / o_far / 1e6:.2f}M poses/s", "(reported)", None)  # fmt: skip
     locs_b = locs[:20_000]
     pts_b = pts[:20_000]
     for what, fn in (

@@ -5,8 +5,9 @@ Each public batch function here mirrors a numpy path in ``val``, ``camera``, ``s
 batches of at least :data:`MIN_BATCH` when numba is installed (``pip install -e '.[fast]'`` in
 a checkout) and ``PUMA_HEAD_NUMBA`` is not ``0``; each has a serial and a parallel twin
 (:data:`PARALLEL_MIN`). numba is imported, and each kernel compiled, on first use: ``import
-puma_head`` never pays for it. The one per-call helper, :func:`friction`, never imports numba
-itself: it is used once something else has.
+puma_head`` never pays for it. The two per-call kernels, :func:`friction` and :func:`ik_one`
+(one Loc's IK, sharing the batch solver's per-pose body), never import numba themselves: they
+are used once something else has.
 """
 
 from __future__ import annotations

@@ -507,7 +507,7 @@ def compiled_q(kin: Kinematics, loc: Any, tool: Any) -> np.ndarray | None:
     """``Robot.ik``'s compiled path: (k, 6) [rad], or None where the Python path answers.
 
     Taken for a (6,) Loc (a float64 array or a tuple) with NULLTOOL and no BASE, once numba
-    is loaded in the process (:func:`_kernels.ik_one`): 2.6 us against 21 us. Everything
+    is loaded in the process (:func:`_kernels.ik_one`): 2.5 us against 18 us. Everything
     else (a matrix, a TOOL or BASE, no solution, NaN or inf) returns None, and the caller's
     :func:`robot_solutions` answers, with its checks and reasons. The solutions are
     :func:`solve`'s, in its order (tested to 1e-12 rad on every edge family).

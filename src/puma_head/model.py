@@ -158,7 +158,7 @@ class Robot(Kinematics):
         See :meth:`ik_solutions` for the arguments and the wrist-singularity choice.
         """
         if config is None and near is None and not collision_free:
-            q = ik.compiled_q(self, loc, tool)  # once numba is loaded: 2 us, not 15
+            q = ik.compiled_q(self, loc, tool)  # once numba is loaded: 2.5 us, not 18
             if q is not None:
                 return q
         sols = self._solutions(loc, tool, config, near, collision_free)
