@@ -451,12 +451,7 @@ class Kinematics:
         Returns:
             (4, 4) [mm] T_lab_frame.
         """
-        fid = self.frame_id(frame)
-        d = self._datas
-        x = self._config(q, head, d)
-        data = d.mm
-        pin.forwardKinematics(self.mm_model, data, x)
-        return pin.updateFramePlacement(self.mm_model, data, fid).homogeneous
+        return self.placement_se3(frame, q, head).homogeneous
 
     def placement_se3(self, frame: str, q: Any, head: Any = HEAD_ZERO) -> pin.SE3:
         """:meth:`placement` as Pinocchio's ``SE3`` [mm]: the caller's own copy.
