@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import itertools
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -622,12 +624,20 @@ def test_the_compiled_path_refuses_and_explains_as_the_python_path(robot: Robot)
     assert robot.ik(far).shape == (0, 6)
     with pytest.raises(Unreachable, match="out of reach"):
         robot.ik_or_raise(far)
-    # a pose past J2's limit: reachable, none in the limits
-    q_out = np.array([0.0, robot.upper[1] + 0.3, 0.5, 0.0, 0.4, 0.0])
-    T6 = np.array(robot.loc(q_out)) if robot.upper[1] + 0.3 < np.pi else None
-    if T6 is not None and not len(robot.ik(T6)):
-        with pytest.raises(Unreachable, match="outside joint limits|configuration"):
-            robot.ik_or_raise(T6)
+    # poses the geometry reaches and the limits forbid (J2 far past its upper limit): the
+    # kernel finds none (0, not -1), and the Python path says why
+    rng = np.random.default_rng(23)
+    found = 0
+    for _ in range(300):
+        q_far = rng.uniform(-np.pi, np.pi, 6)
+        q_far[1] = rng.uniform(np.radians(60), np.radians(120))
+        loc = np.array(robot.loc(q_far))
+        if kernel(loc, params, 0.0, q, codes) == 0:
+            assert robot.ik(loc).shape == (0, 6)
+            with pytest.raises(Unreachable, match="outside joint limits .a solution exists"):
+                robot.ik_or_raise(loc)
+            found += 1
+    assert found > 10
 
 
 def test_with_a_tool_or_a_base_the_compiled_path_stands_aside(
@@ -651,3 +661,20 @@ def test_with_a_tool_or_a_base_the_compiled_path_stands_aside(
         assert ik.compiled_q(moved, loc_b, NULLTOOL) is None
         assert np.min(np.abs(moved.ik(loc_b) - q).max(axis=1)) < 1e-6
         assert ik.compiled_q(robot, np.array(robot.loc(q)), NULLTOOL) is not None
+
+
+def test_a_single_call_never_imports_numba() -> None:
+    """numba's import costs 1-2 s, more than a one-call user saves: ik, ik_solutions and
+    inverse_dynamics stay in Python until something else has imported it (README, Speed)."""
+    pytest.importorskip("numba")
+    code = (
+        "import sys, numpy as np, puma_head as ph\n"
+        "r = ph.Robot('puma560', head=False)\n"
+        "loc = np.array(r.loc(np.full(6, 0.3)))\n"
+        "assert len(r.ik(loc)) and len(r.ik_solutions(tuple(loc)))\n"
+        "r.inverse_dynamics(np.zeros(6), np.ones(6), np.zeros(6))\n"
+        "print('numba' in sys.modules)\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert res.stdout.split() == ["False"]
