@@ -165,10 +165,13 @@ class _Tracker:
 
     def _mix_out(self, t: float) -> None:
         self.t = t
-        self.x = sum(mu * m.x for mu, m in zip(self.mu, self.models))
-        self.P = sum(
-            mu * (m.P + np.outer(m.x - self.x, m.x - self.x)) for mu, m in zip(self.mu, self.models)
-        )
+        x = np.zeros_like(self.models[0].x)
+        for mu, m in zip(self.mu, self.models):
+            x = x + mu * m.x
+        P = np.zeros_like(self.models[0].P)
+        for mu, m in zip(self.mu, self.models):
+            P = P + mu * (m.P + np.outer(m.x - x, m.x - x))
+        self.x, self.P = x, P
 
     def predict(self, t: float) -> np.ndarray:
         """(3,) [mm] the point predicted at time ``t`` [s], each model's weighted."""
