@@ -183,20 +183,17 @@ def test_rendered_eyes_close_the_loop_as_the_model_does(robot: Robot) -> None:
 def test_track_renders_and_writes_a_gif(tmp_path) -> None:
     """``puma-head track --eyes render``: the recording, the plot and a GIF of both eyes."""
     import json
-    import subprocess
-    import sys
 
     from puma_head import sim
+
+    from .test_cli import run  # a subprocess, or cli.main in process under make mutate
 
     try:
         sim.Scene(Robot("puma761")).close()
     except sim.RenderUnavailable as exc:  # pragma: no cover - depends on the machine
         pytest.skip(f"no offscreen OpenGL here: {exc}")
-    res = subprocess.run(
-        [sys.executable, "-m", "puma_head.cli", "track", "--arm", "puma761", "--target", "jump",
-         "--seconds", "1.5", "--eyes", "render", "--out", str(tmp_path), "--json"],
-        capture_output=True, text=True, timeout=300,
-    )  # fmt: skip
+    res = run("track", "--arm", "puma761", "--target", "jump", "--seconds", "1.5",
+              "--eyes", "render", "--out", str(tmp_path), "--json")  # fmt: skip
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout)
     assert len(out["saccades"]) == 1 and 0 < out["realtime"] < 50
@@ -204,6 +201,11 @@ def test_track_renders_and_writes_a_gif(tmp_path) -> None:
 
     gif = Image.open(tmp_path / "eyes.gif")
     assert 30 < gif.n_frames <= 46 and gif.size == (512, 256)  # PIL merges repeated frames
+    total = 0
+    for k in range(gif.n_frames):  # merged frames add their ticks' 33 ms, kept in 10 ms units
+        gif.seek(k)
+        total += gif.info["duration"]
+    assert total == 46 * 30
     data = np.load(tmp_path / "recording.npz")
     assert data["error_px"].shape == (46, 2, 2) and data["events"][0][1] == "saccade"
 
@@ -231,3 +233,49 @@ def test_the_plot_draws_each_eyes_error_and_marks_each_saccade(
     assert ax.get_xlabel() == "time [s]" and "1 saccade(s)" in ax.get_title()
     rec.plot(tmp_path / "named.png", title="mine")
     assert figures[1].axes[0].get_title() == "mine"
+
+
+def test_a_recording_saves_every_array_and_each_event_as_a_text_row(robot: Robot, tmp_path) -> None:
+    """``Recording.save``: the ``.npz`` holds each array as recorded (NaN where it was), and
+    each event as (t [s], kind, amplitude [deg], detail) text, in order."""
+    rec = control.run(robot, control.GazeController(robot), control.target(robot, Q, "jump"),
+                      1.5, q=Q, noise_px=0.3, seed=2)  # fmt: skip
+    assert rec.saccades()
+    path = rec.save(tmp_path / "new" / "rec.npz")  # its folder is made
+    assert path == tmp_path / "new" / "rec.npz"
+    data = np.load(path)
+    for name in ("t", "q", "head", "target", "error_px", "seen"):
+        np.testing.assert_array_equal(data[name], getattr(rec, name), err_msg=name)
+    assert float(data["rate_hz"]) == rec.rate_hz == 30.0
+    rows = data["events"]
+    assert rows.shape == (len(rec.events), 4)
+    for row, ev in zip(rows, rec.events):
+        assert float(row[0]) == pytest.approx(ev.t, abs=1e-6)
+        assert (row[1], row[3]) == (ev.kind, ev.detail)
+        assert float(row[2]) == pytest.approx(ev.amplitude_deg, abs=1e-4)
+    quiet = control.Recording(rec.t[:2], rec.q[:2], rec.head[:2], rec.target[:2],
+                              rec.error_px[:2], rec.seen[:2])  # fmt: skip
+    assert np.load(quiet.save(tmp_path / "quiet.npz"))["events"].shape == (0, 4)
+
+
+def test_a_gif_has_a_frame_a_tick_at_the_vision_rate_or_the_fps_asked(
+    robot: Robot, tmp_path
+) -> None:
+    """``Recording.gif``: each kept frame in order, one tick long (or ``1000 / fps`` ms)."""
+    from PIL import Image
+
+    colours = [(200, 30, 30), (30, 200, 30), (30, 30, 200)]
+    frames = [np.full((256, 512, 3), c, dtype=np.uint8) for c in colours]
+    z = np.zeros((3, 2, 2))
+    rec = control.Recording(np.arange(3) / 25.0, np.zeros((3, 6)), np.zeros((3, 3)),
+                            np.zeros((3, 3)), z, z, rate_hz=25.0, frames=frames)  # fmt: skip
+    for fps, ms in ((None, 40), (10.0, 100)):
+        gif = Image.open(rec.gif(tmp_path / "sub" / f"eyes_{fps}.gif", fps=fps))
+        assert gif.n_frames == 3 and gif.size == (512, 256)
+        for k, c in enumerate(colours):
+            gif.seek(k)
+            assert gif.info["duration"] == ms
+            np.testing.assert_allclose(np.asarray(gif.convert("RGB"))[128, 256], c, atol=8)
+    empty = control.Recording(rec.t, rec.q, rec.head, rec.target, z, z)
+    with pytest.raises(BadInput, match='no frames: run with eyes="render" and keep_frames=True'):
+        empty.gif(tmp_path / "none.gif")

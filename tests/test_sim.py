@@ -256,6 +256,75 @@ def test_stabilisation_seen_in_the_images(robot) -> None:
     np.testing.assert_array_equal(seen, inside)
     assert (~seen).any() and np.abs(off["detected"][seen] - 255.0).max() > 10.0
     assert len(on["frames"]) == len(on["t"]) == 10
+    # the rendered steps are the run's every 20th, from its first
+    run = on["stabilisation"]
+    np.testing.assert_array_equal(on["t"], run.t[::20])
+    np.testing.assert_array_equal(on["predicted"], run.pixels[::20])
+    # the frames are the left eye's: the sphere found in each is the left eye's detection,
+    # which drifts apart from the right eye's without compensation
+    for frame, det in zip(off["frames"], off["detected"][:, 0]):
+        blobs = sim.detect_blobs(frame, (255, 0, 0))
+        if np.isfinite(det).all():
+            np.testing.assert_array_equal(blobs[0], det)
+        else:
+            assert len(blobs) == 0
+    assert np.nanmax(np.abs(off["detected"][:, 0] - off["detected"][:, 1])) > 5.0
+    # the default backdrop: a white plate behind the point, in view around it in every frame
+    assert min(float((f.min(axis=-1) > 200).mean()) for f in on["frames"]) > 0.05
+
+
+def test_stabilisation_seen_renders_each_step_asked_through_the_robots_own_head(tmp_path) -> None:
+    """``every=1`` renders every step; the head rendered is the robot's calibrated one (its
+    pixels are the stabiliser's, lens included); ``backdrop_mm=None`` is the sphere alone."""
+    from .test_one_robot import two_eyed_head
+
+    robot = Robot("puma761", head_config=two_eyed_head(tmp_path))
+    t = np.arange(4) * 2e-3
+    q0 = np.radians([0, -35, 70, 0, 30, 0])
+    qdots = np.tile(np.radians([20.0, 0, 0, 15.0, 0, 0]), (4, 1))
+    qs = q0 + t[:, None] * qdots
+    T = robot.placement("flange", q0)
+    p = T[:3, :3] @ np.array([69.85, -150.0, 1200.0]) + T[:3, 3]
+    try:
+        res = sim.stabilisation_seen(
+            robot, p, qs, qdots, robot.aim(p, q0), 2e-3, every=1, backdrop_mm=None
+        )
+    except sim.RenderUnavailable as exc:
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    assert len(res["frames"]) == 4
+    np.testing.assert_array_equal(res["t"], res["stabilisation"].t)
+    np.testing.assert_allclose(res["detected"], res["predicted"], atol=0.3)
+    assert all(not (f.min(axis=-1) > 200).any() for f in res["frames"])  # no plate
+
+
+def test_fixate_and_locate_triangulates_by_the_method_asked_and_returns_its_images(robot) -> None:
+    """The estimate is ``method``'s triangulation of the detections in the returned images."""
+    try:
+        res = sim.fixate_and_locate(robot, Q_AIM, P_AIM, radius_mm=RADIUS, method="midpoint")
+    except sim.RenderUnavailable as exc:
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    left, right = res["images"]
+    assert left.shape == right.shape == (512, 512, 3)
+    for img, det in zip(res["images"], res["detected"]):
+        np.testing.assert_array_equal(sim.detect_blobs(img, (255, 0, 0))[0], det)
+    Tl = robot.placement("cam_left", Q_AIM, res["head"])
+    Tr = robot.placement("cam_right", Q_AIM, res["head"])
+    mid, opt = (triangulate(*res["detected"], Tl, Tr, method=m) for m in ("midpoint", "optimal"))
+    np.testing.assert_allclose(res["estimate"], mid, rtol=0, atol=1e-9)
+    assert np.linalg.norm(mid - opt) > 1e-6  # so the two methods are told apart here
+    assert res["error_mm"] == pytest.approx(float(np.linalg.norm(mid - P_AIM)), abs=1e-9)
+
+
+def test_fixate_and_locate_says_which_eye_missed_the_sphere(robot) -> None:
+    """A sphere too small to cover a pixel is in neither image: refused, naming the eye."""
+    from puma_head.exceptions import PumaHeadError
+
+    try:
+        sim.Scene(robot).close()
+    except sim.RenderUnavailable as exc:  # pragma: no cover - depends on the machine
+        pytest.skip(f"no offscreen OpenGL here: {exc}")
+    with pytest.raises(PumaHeadError, match="the sphere is not in the left camera's image"):
+        sim.fixate_and_locate(robot, Q_AIM, P_AIM, radius_mm=0.01)
 
 
 def test_eyes_mujoco_cannot_render_are_refused_not_rendered_wrong() -> None:
