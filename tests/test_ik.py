@@ -220,6 +220,17 @@ def test_check_limits(robot: Robot) -> None:
         robot.check_limits(np.zeros(6), (2.0, 0, 0))
 
 
+@pytest.mark.parametrize("slot", [0, 1, 2])
+def test_the_bare_arm_refuses_any_head_angle_in_its_limits_check(slot: int) -> None:
+    """A bare arm has no head: a non-zero reading in any of the three slots is refused."""
+    bare = Robot("puma761", head=False)
+    bare.check_limits(np.zeros(6), np.zeros(3))  # zeros are no head angles at all
+    head = np.zeros(3)
+    head[slot] = 0.1
+    with pytest.raises(BadInput, match="head angles need the head, and this is the bare puma761"):
+        bare.check_limits(np.zeros(6), head)
+
+
 # -------------------------------------------------------------- against roboticstoolbox-python
 # The fixed map between roboticstoolbox's Puma560 (standard DH, Corke) and VAL's convention here,
 # found by exhaustive search over joint signs, quarter-turn offsets and base/tool rotations:

@@ -298,3 +298,35 @@ def test_frame_table_is_the_table_a_person_reads() -> None:
     assert frame_table(frames, ["t6", "flange", "cam_left", "near"]) == want
     default = frame_table(frames).splitlines()
     assert [line.split()[0] for line in default[2:]] == list(frames)
+
+
+@pytest.mark.parametrize(
+    ("blocked", "call", "what", "module", "extra"),
+    [
+        ("mujoco", lambda: __import__("puma_head.sim").sim.model(), "the simulator", "mujoco",
+         "sim"),
+        ("scipy.optimize", lambda: __import__("puma_head").calibrate(None), "calibration", "scipy",
+         "calib"),
+        ("meshcat", lambda: __import__("puma_head.viz").viz.Viewer(Robot("puma761")), "the viewer",
+         "meshcat", "viz"),
+    ],
+)  # fmt: skip
+def test_a_missing_extra_names_the_package_and_the_extra_that_installs_it(
+    monkeypatch: pytest.MonkeyPatch, blocked, call, what, module, extra
+) -> None:
+    """Without an optional package the call says what needs it and the pip line that installs
+    it (the top-level package, not the submodule imported), as an ImportError too."""
+    import re
+    import sys
+
+    from puma_head.exceptions import MissingExtra
+
+    monkeypatch.setitem(sys.modules, blocked, None)  # import raises ImportError
+    text = (
+        f"{what} needs {module}, in puma-head's [{extra}] extra: pip install 'puma-head[{extra}]' "
+        f"(from a checkout: pip install '.[{extra}]')"
+    )
+    with pytest.raises(MissingExtra, match=re.escape(text)) as info:
+        call()
+    assert isinstance(info.value, ImportError)
+    assert (info.value.module, info.value.extra) == (module, extra)
