@@ -131,7 +131,7 @@ def test_rms_and_the_plot(robot: Robot, tmp_path) -> None:
     assert rec.rms_px(0.5) == pytest.approx(np.sqrt(np.mean(np.sum(e * e, axis=-1))))
     with pytest.raises(BadInput, match="no tick at or after 5.0 s"):
         rec.rms_px(5.0)
-    png = rec.plot(tmp_path / "gaze.png")
+    png = rec.plot(tmp_path / "new" / "folder" / "gaze.png")  # its folders are made
     assert png.stat().st_size > 10_000
 
 
@@ -279,3 +279,29 @@ def test_a_gif_has_a_frame_a_tick_at_the_vision_rate_or_the_fps_asked(
     empty = control.Recording(rec.t, rec.q, rec.head, rec.target, z, z)
     with pytest.raises(BadInput, match='no frames: run with eyes="render" and keep_frames=True'):
         empty.gif(tmp_path / "none.gif")
+
+
+def test_the_scenarios_are_the_documented_motions_in_front_of_the_head(robot: Robot) -> None:
+    """``target``: a sine of ±250 mm sideways at 0.4 Hz 1.6 m away; a 12 deg jump at 1 s; an
+    approach from 3 m to 0.9 m in 4 s; each ahead of the head (aimed, it turns < 5 deg)."""
+    T = robot.placement("flange", Q)
+    side, ahead_z, o = T[:3, 0], T[:3, 2], T[:3, 3]
+    sine, jump, approach = (control.target(robot, Q, k) for k in control.TARGETS)
+    c = sine(0.0)
+    assert (c - o) @ ahead_z == pytest.approx(1600.0)
+    np.testing.assert_allclose(sine(0.625) - c, 250.0 * side, atol=1e-9)  # a quarter period
+    np.testing.assert_allclose(sine(2.5), c, atol=1e-9)
+    np.testing.assert_array_equal(jump(0.999), c)
+    eye = robot.placement("cam_left", Q, robot.aim(c, Q))[:3, 3]
+    a, b = c - eye, jump(1.0) - eye
+    assert np.degrees(np.arccos(a @ b / np.linalg.norm(a) / np.linalg.norm(b))) == pytest.approx(
+        12.0, abs=0.2
+    )
+    assert (approach(0.0) - o) @ ahead_z == pytest.approx(3000.0)
+    assert (approach(2.0) - o) @ ahead_z == pytest.approx(1950.0)
+    np.testing.assert_array_equal(approach(4.0), approach(9.0))
+    assert (approach(4.0) - o) @ ahead_z == pytest.approx(900.0)
+    for p in (c, approach(0.0)):  # (0.9 m away the eyes converge by 10 deg)
+        assert np.degrees(np.abs(robot.aim(p, Q))).max() < 5.0
+    with pytest.raises(BadInput, match="kind must be one of"):
+        control.target(robot, Q, "circle")
