@@ -192,9 +192,19 @@ def test_scene_bad_input(robot) -> None:
         s.add_dot_grid(np.eye(4), rows=0)
     with pytest.raises(BadInput, match=r"image must be \(H, W, 3\), got \(4, 4\)"):
         sim.detect_blobs(np.zeros((4, 4)), (255, 0, 0))
+    name = s.add_sphere([0, 0, 1000], 5)
+    with pytest.raises(BadInput, match=rf"no object 'ball'; this scene has \['{name}'\]"):
+        s.move_object("ball", [0, 0, 900])
+    with pytest.raises(BadInput, match=r"centre_mm must have shape \(3,\), got \(2, 3\)"):
+        s.move_object(name, np.zeros((2, 3)))
     img = np.zeros((8, 8, 3), np.uint8)
     with pytest.raises(BadInput, match="cannot write /no-such-folder/pair.png"):
         sim.side_by_side([img, img], [(4, 4), (4, 4)], "/no-such-folder/pair.png")
+
+
+def test_the_default_arm_is_puma761() -> None:
+    assert sim.mjcf() == sim.mjcf("puma761")
+    assert sim.model().nq == sim.model("puma761").nq == 9
 
 
 def test_the_mjcf_loads_as_the_same_model(tmp_path) -> None:
