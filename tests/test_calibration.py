@@ -362,3 +362,21 @@ def test_the_std_is_the_scatter_over_repeats_with_outliers_present(poses) -> Non
     ratio = np.std(estimates, axis=0, ddof=1) / np.mean(stds, axis=0)
     assert 0.75 < np.median(ratio) < 1.1, dict(zip(est, ratio.round(2)))
     assert np.all(np.abs(ratio - 1.0) < 0.4), dict(zip(est, ratio.round(2)))
+
+
+def test_every_planned_pose_is_what_plan_promises() -> None:
+    """``plan``'s poses, 200 of them: in limits (head included, as true angles), free of
+    self-collision, the target's centre 0.6-3 m from FLANGE, and each head reading within
+    8 deg of fixating it; the same seed gives the same poses."""
+    robot = ph.Robot("puma761")
+    centre = target().mean(axis=0)
+    out = cb.plan("puma761", target(), 200, seed=3)
+    assert len(out) == 200
+    for q, h in out:
+        robot.check_limits(q, h)
+        assert not robot.in_collision(q, h)
+        assert 600.0 < np.linalg.norm(centre - robot.placement("flange", q)[:3, 3]) < 3000.0
+        assert np.abs(h - robot.aim(centre, q)).max() <= np.radians(8.0) + 1e-12
+    again = cb.plan("puma761", target(), 200, seed=3)
+    np.testing.assert_array_equal(np.array([np.r_[q, h] for q, h in again]),
+                                  np.array([np.r_[q, h] for q, h in out]))  # fmt: skip

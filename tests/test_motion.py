@@ -388,7 +388,7 @@ def test_rig_motion_bad_input() -> None:
 
 
 # ------------------------------------------------------------------------ meshcat
-def test_animate_moves_the_flange_along_the_path(tmp_path) -> None:
+def test_animate_moves_the_flange_along_the_path(tmp_path, monkeypatch) -> None:
     pytest.importorskip("meshcat")
     from puma_head.viz import Viewer
 
@@ -425,6 +425,17 @@ def test_animate_moves_the_flange_along_the_path(tmp_path) -> None:
         np.testing.assert_allclose(keys.values[-1], robot.placement("flange", q0)[:3, 3] / 1e3)
         with pytest.raises(BadInput, match=r"fps must be in \(0, 240\]"):
             scene.animate(traj, fps=0)
+        # it plays, once, as soon as it is sent; a path that stands still is one frame
+        sent = []
+        real = type(scene.viewer).set_animation
+        monkeypatch.setattr(
+            type(scene.viewer),
+            "set_animation",
+            lambda self, anim, **kw: (sent.append(kw), real(self, anim, **kw))[1],
+        )
+        still = motion.move(robot, q0, q0)
+        assert still.duration == 0.0 and scene.animate(still) == 1
+        assert sent == [{"play": True, "repetitions": 1}]
     finally:
         scene.close()
 

@@ -256,14 +256,19 @@ def test_a_save_that_fails_part_way_leaves_the_good_file(tmp_path, monkeypatch) 
     good = path.read_text()
     assert Robot("puma761", head_config=path).has_head
 
+    beside = []
+
     def broken(data, stream, **kw):  # writes half, then the disk is full
         stream.write("head:\n  neck_offset_mm: ")
+        beside.extend(p.name for p in tmp_path.iterdir())
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(yaml, "safe_dump", broken)
     with pytest.raises(OSError, match="No space left"):
         cal.save(path)
     assert path.read_text() == good  # the good file is as it was
+    # the half-written YAML was a temporary file beside it (one rename away, on one disk)
+    assert next(n for n in beside if n != "head.yaml").startswith(".head.yaml.")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["head.yaml"]  # no temporary left
 
 
