@@ -78,6 +78,10 @@ def test_fk_json_has_loc() -> None:
     )
     assert out["loc"] == [650.0, 190.13, 975.0, 90.0, -90.0, 0.0]
     assert np.array(out["frames"]["flange"]).shape == (4, 4)
+    from puma_head import NULLTOOL
+
+    assert out["arm"] == "puma761" and out["tool"] == list(NULLTOOL)
+    assert out["joints_deg"] == [0.0] * 6 and out["head_deg"] == [0.0] * 3
     text = ok("fk", "--arm", "puma761", "--joints", "0", "0", "0", "0", "0", "0")
     assert "Loc = TRANS(650, 190.13, 975, 90, -90, 0)" in text and "cam_left" in text
 
@@ -120,6 +124,14 @@ def test_ik_lists_solutions_with_configurations() -> None:
     assert any(np.allclose(s["joints_deg"], 0, atol=1e-9) for s in out["solutions"])
     text = ok("ik", "--arm", "puma761", "TRANS(650, 190.13, 975, 90, -90, 0)")
     assert "solution(s) for TRANS(650, 190.13, 975, 90, -90, 0)" in text
+    lines = text.splitlines()  # a count, a header, then one row per solution, as in the JSON
+    assert lines[1].split() == ["j1", "j2", "j3", "j4", "j5", "j6", "configuration"]
+    assert len(lines) - 2 == len(out["solutions"]) == int(lines[0].split()[0])
+    for row, sol in zip(lines[2:], out["solutions"]):
+        np.testing.assert_allclose(
+            [float(v) for v in row.split()[:6]], sol["joints_deg"], atol=0.01
+        )
+        assert sol["config"] in row
 
 
 def test_loc_both_ways_and_batches() -> None:
@@ -184,8 +196,9 @@ def test_aim_project_triangulate_round_trip(tmp_path: Path) -> None:
 
 def test_urdf_to_stdout_and_folder(tmp_path: Path) -> None:
     assert ok("urdf", "--arm", "puma761").startswith("<?xml")
-    ok("urdf", "--all", "--out", str(tmp_path))
+    said = ok("urdf", "--all", "--out", str(tmp_path))
     stems = ["puma560", "puma560_head", "puma761", "puma761_head", "rochester_head"]
+    assert said.startswith("wrote ") and said.count(str(tmp_path)) == 10
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         f"{s}.{ext}" for s in stems for ext in ("srdf", "urdf")
     )
@@ -193,6 +206,9 @@ def test_urdf_to_stdout_and_folder(tmp_path: Path) -> None:
         assert f.read_text(encoding="utf-8") == (REPO / "urdf" / f.name).read_text(encoding="utf-8")
     bare = ok("urdf", "--arm", "puma560", "--no-head")
     assert '<link name="flange">' in bare and "cam_left" not in bare
+    written = json.loads(ok("urdf", "--arm", "puma761", "--out", str(tmp_path / "one"), "--json"))
+    assert [Path(p).name for p in written["written"]] == ["puma761_head.urdf"]
+    assert all(Path(p).is_file() for p in written["written"])
 
 
 @pytest.mark.parametrize(
@@ -817,3 +833,21 @@ def test_the_in_process_runner_gives_what_the_process_gives() -> None:
             proc.stderr,
         ), args
     assert proc.returncode == 2 and "out of reach" in proc.stderr
+
+
+def test_triangulate_refuses_rays_closer_than_min_angle() -> None:
+    """A point 20 m ahead: its rays meet at ~0.45 deg, above the default 1 px (~0.06 deg), so
+    it triangulates; ``--min-angle 1`` [deg] calls the same rays parallel."""
+    from puma_head import Robot
+
+    robot = Robot("puma761")
+    T = robot.placement("flange", np.zeros(6))
+    p = T[:3, :3] @ np.array([70.0, -120.0, 20000.0]) + T[:3, 3]
+    px = [
+        f"{v:.6f}" for e in ("left", "right") for v in robot.project(p, np.zeros(6), np.zeros(3), e)
+    ]
+    args = ["triangulate", "--arm", "puma761", "--joints", *["0"] * 6, *px]
+    got = [float(v) for v in ok(*args).split()]
+    np.testing.assert_allclose(got, p, rtol=1e-4)
+    res = run(*args, "--min-angle", "1")
+    assert res.returncode == 2 and "rays (nearly) parallel" in res.stderr

@@ -480,7 +480,7 @@ def _cmd_calibrate(a: argparse.Namespace) -> Any:
     if a.simulate:  # calibration.example_lab: a head off the report by mm, 0.5 deg, ~1 %
         truth, grid = cb.example_lab()
         Path(a.observations).parent.mkdir(parents=True, exist_ok=True)
-        cb.simulate(truth, cb.plan(a.arm, grid, 30, seed=1), grid, 0.3, arm=a.arm).to_csv(
+        cb.simulate(truth, cb.plan(a.arm, grid, 30, seed=None), grid, 0.3, arm=a.arm).to_csv(
             a.observations
         )
     obs = cb.Observations.from_csv(a.observations)
