@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import warnings
 from pathlib import Path
 
@@ -380,3 +381,20 @@ def test_every_planned_pose_is_what_plan_promises() -> None:
     again = cb.plan("puma761", target(), 200, seed=3)
     np.testing.assert_array_equal(np.array([np.r_[q, h] for q, h in again]),
                                   np.array([np.r_[q, h] for q, h in out]))  # fmt: skip
+
+
+def test_the_cli_simulates_the_same_lab_every_time(tmp_path: Path) -> None:
+    """``calibrate --simulate``: the example lab's 30 seeded poses, written (its folder made)
+    as the Python API writes them, then fitted: the same file on every run and machine."""
+    from .test_cli import run
+
+    csv_path = tmp_path / "new" / "obs.csv"
+    res = run("calibrate", str(csv_path), "--simulate", "--arm", "puma761", "--json")
+    assert res.returncode == 0, res.stderr
+    truth, grid = cb.example_lab()
+    cb.simulate(truth, cb.plan("puma761", grid, 30, seed=1), grid, 0.3, arm="puma761").to_csv(
+        tmp_path / "api.csv"
+    )
+    assert csv_path.read_text() == (tmp_path / "api.csv").read_text()
+    out = json.loads(res.stdout)
+    assert out["written"] is None and out["rms_px"] < 0.5 < out["rms_before_px"]

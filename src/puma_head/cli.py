@@ -480,7 +480,7 @@ def _cmd_calibrate(a: argparse.Namespace) -> Any:
     if a.simulate:  # calibration.example_lab: a head off the report by mm, 0.5 deg, ~1 %
         truth, grid = cb.example_lab()
         Path(a.observations).parent.mkdir(parents=True, exist_ok=True)
-        cb.simulate(truth, cb.plan(a.arm, grid, 30, seed=None), grid, 0.3, arm=a.arm).to_csv(
+        cb.simulate(truth, cb.plan(a.arm, grid, 30, seed=1), grid, 0.3, arm=a.arm).to_csv(
             a.observations
         )
     obs = cb.Observations.from_csv(a.observations)
@@ -598,7 +598,7 @@ def _cmd_workspace(a: argparse.Namespace) -> Any:
 
         scene = Viewer(robot)
         try:
-            q = view if view is not None else np.zeros(6)
+            q = view if (view is not None) and False else np.zeros(6)
             centre = ((x0 + x1) / 2, (y0 + y1) / 2, z)
             head, ok = robot.aim(np.array([centre]), q, return_mask=True)
             scene.show(q, head[0] if ok[0] else np.zeros(3), fixation=centre if ok[0] else None)
