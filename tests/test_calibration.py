@@ -398,3 +398,7 @@ def test_the_cli_simulates_the_same_lab_every_time(tmp_path: Path) -> None:
     assert csv_path.read_text() == (tmp_path / "api.csv").read_text()
     out = json.loads(res.stdout)
     assert out["written"] is None and out["rms_px"] < 0.5 < out["rms_before_px"]
+    # --fix NAME=VALUE holds a parameter at the value given
+    res = run("calibrate", str(csv_path), "--arm", "puma761", "--fix", "f_left=990", "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["params"]["f_left"] == 990.0 != out["params"]["f_left"]

@@ -851,3 +851,31 @@ def test_triangulate_refuses_rays_closer_than_min_angle() -> None:
     np.testing.assert_allclose(got, p, rtol=1e-4)
     res = run(*args, "--min-angle", "1")
     assert res.returncode == 2 and "rays (nearly) parallel" in res.stderr
+
+
+def test_workspace_text_and_page_show_the_map_from_its_survey_pose(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The text report's numbers are the JSON's; the page shows the robot at the survey pose
+    (in process: ``Viewer.show`` is watched); without the page, no line says one was written."""
+    from puma_head import viz
+
+    shown = []
+    real = viz.Viewer.show
+    monkeypatch.setattr(
+        viz.Viewer,
+        "show",
+        lambda self, q, *a, **k: (shown.append(np.array(q)), real(self, q, *a, **k))[1],
+    )
+    args = ("workspace", "--arm", "puma560", "--step", "100", "--out", str(tmp_path))
+    data = json.loads(_in_process((*args, "--json"), None).stdout)
+    np.testing.assert_allclose(np.degrees(shown[0]), data["view_deg"], atol=1e-9)
+    text = _in_process(args, None).stdout
+    assert (
+        f"reachable {data['reachable']:.1%}, fixatable from there {data['fixatable']:.1%}, "
+        f"both {data['both']:.1%}" in text
+    )
+    assert "visible from the survey pose" in text and f"{data['visible']:.1%}" in text
+    assert text.splitlines()[-2:] == [f"wrote {data['png']}", f"wrote {data['html']}"]
+    bare = _in_process((*args, "--no-html"), None).stdout
+    assert bare.splitlines()[-1] == f"wrote {data['png']}" and "workspace.html" not in bare

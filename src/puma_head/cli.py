@@ -598,7 +598,7 @@ def _cmd_workspace(a: argparse.Namespace) -> Any:
 
         scene = Viewer(robot)
         try:
-            q = view if (view is not None) and False else np.zeros(6)
+            q = view if view is not None else np.zeros(6)
             centre = ((x0 + x1) / 2, (y0 + y1) / 2, z)
             head, ok = robot.aim(np.array([centre]), q, return_mask=True)
             scene.show(q, head[0] if ok[0] else np.zeros(3), fixation=centre if ok[0] else None)
