@@ -206,6 +206,7 @@ def test_tool_frame_follows_set_tool(robot: Robot, rng: np.random.Generator) -> 
         r.placement("tool", q), r.placement("t6", q) @ matrix_from_loc(tool), atol=1e-9
     )
     assert r.tool == tool
+    np.testing.assert_array_equal(r.tool_matrix, matrix_from_loc(tool))  # T_t6_tool, in mm
     np.testing.assert_allclose(r.placement("tool", q), matrix_from_loc(r.loc(q, tool)), atol=1e-9)
     r.set_tool(NULLTOOL)
     np.testing.assert_allclose(r.placement("tool", q), r.placement("t6", q), atol=1e-12)

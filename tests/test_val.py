@@ -270,12 +270,14 @@ def test_loc_from_matrix_rejects_non_rigid() -> None:
     with pytest.raises(NotRigid, match="not orthonormal") as info:
         loc_from_matrix(sheared)
     assert info.value.error == pytest.approx(0.3)
-    with pytest.raises(NotRigid, match=r"reflection or scaled, \|det R - 1\| = 2"):
+    with pytest.raises(NotRigid, match=r"reflection or scaled, \|det R - 1\| = 2") as info:
         loc_from_matrix(np.diag([1.0, 1.0, -1.0, 1.0]))  # reflected
+    assert info.value.error == pytest.approx(2.0)
     bottom = T.copy()
-    bottom[3, 0] = 1.0
-    with pytest.raises(NotRigid, match="bottom row"):
+    bottom[3, 0] = 0.25
+    with pytest.raises(NotRigid, match="bottom row off by 0.25") as info:
         loc_from_matrix(bottom)
+    assert info.value.error == pytest.approx(0.25)  # each check carries its own measure
     with pytest.raises(BadInput, match=r"T must have shape"):
         loc_from_matrix(np.eye(3))
     with pytest.raises(BadInput, match="T must be finite"):

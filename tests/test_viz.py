@@ -130,3 +130,36 @@ def test_the_stereo_noise_figure_plots_each_series_against_distance_in_metres(
         assert ax.get_xlabel() == "distance [m]"
     assert ax1.get_ylabel() == "depth error [mm]" and ax2.get_ylabel() == "lateral error [mm]"
     assert f"baseline {study['baseline']:.1f} mm" in ax1.get_title()
+
+
+def test_show_places_each_frame_and_the_fixation_in_metres(monkeypatch) -> None:
+    """meshcat's world is LAB in metres: the frames LAB, FLANGE and both cameras and the
+    fixation point are sent as the placements in mm / 1000 (``set_transform`` is watched)."""
+    import meshcat
+
+    from puma_head.viz import Viewer
+
+    sent = {}
+    real = meshcat.Visualizer.set_transform
+
+    def watch(self, matrix=None):
+        sent[self.path.lower()] = np.array(matrix, dtype=float)
+        return real(self, matrix) if matrix is not None else real(self)
+
+    monkeypatch.setattr(meshcat.Visualizer, "set_transform", watch)
+    robot = Robot("puma761")
+    q = np.radians([10, -35, 75, 0, 35, 0])
+    point = np.array([850.0, 1600.0, 250.0])
+    head = robot.aim(point, q)
+    scene = Viewer(robot)
+    try:
+        scene.show(q, head, fixation=point)
+    finally:
+        scene.close()
+    for name in ("lab", "flange", "cam_left", "cam_right"):
+        want = robot.placement(name, q, head)
+        want[:3, 3] /= 1000.0
+        got = next(v for k, v in sent.items() if k.endswith(f"frames/{name}"))
+        np.testing.assert_allclose(got, want, atol=1e-12, err_msg=name)
+    fix = next(v for k, v in sent.items() if k.endswith("/fixation"))
+    np.testing.assert_allclose(fix[:3, 3], point / 1000.0, atol=1e-12)
