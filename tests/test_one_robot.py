@@ -334,3 +334,26 @@ def test_a_base_moves_the_si_model_as_it_moves_the_mm_one(rng: np.random.Generat
             T_mm = r.placement(frame, q)
             np.testing.assert_allclose(T_si[:3, :3], T_mm[:3, :3], atol=1e-12)
             np.testing.assert_allclose(T_si[:3, 3] * 1000.0, T_mm[:3, 3], atol=1e-9)
+
+
+def test_a_base_carries_every_frame_but_lab_with_it(rng: np.random.Generator) -> None:
+    """VAL's BASE moves the whole arm in LAB: every frame, the base's own fixed frames and the
+    links' alike, is BASE times where it was; LAB stays put."""
+    plain, based = Robot("puma761"), Robot("puma761")
+    B = np.eye(4)
+    B[:3, 3] = [300.0, -120.0, 40.0]
+    B[:2, :2] = [[np.cos(0.7), -np.sin(0.7)], [np.sin(0.7), np.cos(0.7)]]
+    based.set_base(B)
+    names = [n for n in plain.frames if n != "lab"]
+    fixed = {f.name for f in plain.mm_model.frames if f.parentJoint == 0} & set(names)
+    assert fixed  # the base's own fixed frames are among them (base_link)
+    for _ in range(3):
+        q, head = rng.uniform(plain.lower[:6], plain.upper[:6]), rng.uniform(-0.3, 0.3, 3)
+        for name in names:
+            np.testing.assert_allclose(
+                based.placement(name, q, head),
+                B @ plain.placement(name, q, head),
+                atol=1e-9,
+                err_msg=name,
+            )
+        np.testing.assert_array_equal(based.placement("lab", q, head), np.eye(4))
