@@ -459,3 +459,13 @@ def test_the_compiled_friction_is_the_python_loop_to_the_bit(monkeypatch) -> Non
     monkeypatch.setattr(dynamics._kernels, "friction", lambda: None)
     loop = [robot.inverse_dynamics(np.zeros(9), w, w) for w in v]
     np.testing.assert_array_equal(compiled, loop)
+
+
+def test_the_motor_terms_are_read_only_as_documented() -> None:
+    """``Motors.terms`` and the friction made from them once cannot be changed in place (a
+    write would not reach the friction a shared Robot computes)."""
+    r = Robot("puma560")
+    for arr in [*r.motors.terms.values(), r.motors.friction_array]:
+        with pytest.raises(ValueError, match="read-only"):
+            arr[0] = 1.0
+    assert r.friction(np.ones(r.x_shape)).shape == r.x_shape

@@ -94,6 +94,8 @@ class Motors:
     link6: Any = None
 
     def __post_init__(self) -> None:
+        for v in self.terms.values():  # read-only: the friction below is made from them once
+            v.flags.writeable = False
         #: (viscous, coulomb_pos, coulomb_neg) as tuples of floats, for the per-call friction
         self.friction_terms = tuple(
             tuple(self.terms[k].tolist()) for k in ("viscous", "coulomb_pos", "coulomb_neg")
