@@ -29,7 +29,7 @@ lint: $(TEST_STAMP)
 	$(BIN)/mypy
 
 test: lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q --durations=10
 
 # the documentation site, offline, into out/site (warnings are errors, as in CI's test)
 docs: $(TEST_STAMP)
