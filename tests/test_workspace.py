@@ -299,7 +299,9 @@ def test_the_scene_colours_each_point_by_what_it_allows(setup, rng) -> None:
     np.testing.assert_array_equal(green, reach & fix)
     np.testing.assert_array_equal(blue, reach & ~fix)
     np.testing.assert_array_equal(amber, ~reach & fix)
-    assert green.any() and blue.any() and amber.any() and not (green | blue | amber).all()
+    grey = np.all(colors == [0.6, 0.6, 0.6], axis=1)
+    np.testing.assert_array_equal(grey, ~reach & ~fix)
+    assert green.any() and blue.any() and amber.any() and grey.any()
 
 
 def test_the_map_is_the_same_in_chunks(setup, monkeypatch: pytest.MonkeyPatch) -> None:
