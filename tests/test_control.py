@@ -305,3 +305,48 @@ def test_the_scenarios_are_the_documented_motions_in_front_of_the_head(robot: Ro
         assert np.degrees(np.abs(robot.aim(p, Q))).max() < 5.0
     with pytest.raises(BadInput, match="kind must be one of"):
         control.target(robot, Q, "circle")
+
+
+@pytest.mark.parametrize("accel", [False, True])
+def test_the_process_noise_is_the_continuous_white_noise_integral(accel: bool) -> None:
+    """Each model's Q is the integral of e^(As) B q B^T e^(A^T s) over a tick (Van Loan's
+    matrix exponential, an independent computation): white acceleration into a constant
+    velocity, or white jerk into a constant acceleration; and F is e^(A dt) where it moves."""
+    from scipy.linalg import expm
+
+    E3, Z = np.eye(3), np.zeros((3, 3))
+    if accel:
+        A, B = np.block([[Z, E3, Z], [Z, Z, E3], [Z, Z, Z]]), np.vstack([Z, Z, E3])
+    else:
+        A, B = np.block([[Z, E3, Z], [Z, Z, Z], [Z, Z, Z]]), np.vstack([Z, E3, Z])
+    noise, dt = 7.0, 1.0 / 30.0
+    M = np.zeros((18, 18))
+    M[:9, :9], M[:9, 9:], M[9:, 9:] = -A, B @ B.T * noise**2, A.T
+    E = expm(M * dt)
+    model = control._Model(accel, noise)
+    np.testing.assert_allclose(model.Q(dt), E[9:, 9:].T @ E[:9, 9:], rtol=1e-9, atol=1e-15)
+    if accel:  # (the constant-velocity model also zeroes the acceleration it does not model)
+        np.testing.assert_allclose(model.F(dt), expm(A * dt), atol=1e-15)
+
+
+def test_the_mixed_estimate_is_the_mixtures_mean_and_covariance() -> None:
+    """The IMM's output (Bar-Shalom): the mean and covariance of the two models' Gaussians
+    mixed by their weights, against 400 000 samples of that mixture."""
+    rng = np.random.default_rng(3)
+    tracker = control._Tracker(50.0)
+    for m in tracker.models:
+        m.x = rng.normal(0.0, 3.0, 9)
+        L = rng.normal(size=(9, 9))
+        m.P = L @ L.T / 9.0
+    tracker.mu = np.array([0.3, 0.7])
+    tracker._mix_out(1.5)
+    n = 400_000
+    pick = rng.random(n) < 0.3
+    samples = np.where(
+        pick[:, None],
+        rng.multivariate_normal(tracker.models[0].x, tracker.models[0].P, n),
+        rng.multivariate_normal(tracker.models[1].x, tracker.models[1].P, n),
+    )
+    assert tracker.t == 1.5
+    np.testing.assert_allclose(tracker.x, samples.mean(axis=0), atol=0.03)
+    np.testing.assert_allclose(tracker.P, np.cov(samples.T), atol=0.1)

@@ -514,3 +514,27 @@ def test_sim_model_and_mjcf_take_the_calibrated_head(tmp_path) -> None:
     np.testing.assert_allclose(d.body("cam_left").xpos * 1000.0, T[:3, 3], atol=1e-6)
     assert np.abs(d.body("cam_left").xpos * 1000.0
                   - robot.placement("cam_left", np.zeros(6))[:3, 3]).max() > 0.5  # fmt: skip
+
+
+def test_a_facing_pose_faces_the_left_eye_of_the_head_as_turned(robot) -> None:
+    """Beyond the point by ``behind_mm`` along the left eye's line of sight, from the eye as
+    the given head angles place it, its Z toward that eye; rigid."""
+    head = np.radians([5.0, -8.0, 6.0])
+    T = sim.facing_pose(robot, Q_AIM, head, P_AIM, 400.0)
+    eye = robot.placement("cam_left", Q_AIM, head)[:3, 3]
+    d = (P_AIM - eye) / np.linalg.norm(P_AIM - eye)
+    np.testing.assert_allclose(T[:3, 3], P_AIM + 400.0 * d, atol=1e-9)
+    np.testing.assert_allclose(T[:3, 2], -d, atol=1e-12)
+    np.testing.assert_allclose(T[:3, :3].T @ T[:3, :3], np.eye(3), atol=1e-12)
+    assert np.linalg.det(T[:3, :3]) == pytest.approx(1.0)
+
+
+def test_a_dot_grid_returns_its_dots_row_by_row_about_its_pose(robot) -> None:
+    """``add_dot_grid``'s return: each dot's centre in LAB [mm], rows of ``cols`` dots,
+    ``pitch_mm`` apart, centred on the pose in its XY plane."""
+    T = sim.facing_pose(robot, Q_AIM, robot.aim(P_AIM, Q_AIM), P_AIM, 300.0)
+    s = sim.Scene(robot)
+    centres = s.add_dot_grid(T, rows=3, cols=4, pitch_mm=50.0)
+    local = (centres - T[:3, 3]) @ T[:3, :3]
+    want = [[(j - 1.5) * 50.0, (i - 1.0) * 50.0, 0.0] for i in range(3) for j in range(4)]
+    np.testing.assert_allclose(local, want, atol=1e-9)
