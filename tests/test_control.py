@@ -350,3 +350,31 @@ def test_the_mixed_estimate_is_the_mixtures_mean_and_covariance() -> None:
     assert tracker.t == 1.5
     np.testing.assert_allclose(tracker.x, samples.mean(axis=0), atol=0.03)
     np.testing.assert_allclose(tracker.P, np.cov(samples.T), atol=0.1)
+
+
+def test_one_eye_keeps_the_point_on_its_ray_and_says_so(robot: Robot) -> None:
+    """When one eye loses the target the other's ray still measures it: the point on that ray
+    nearest the prediction, known to sigma / f across the ray and to the prior along it; the
+    estimate stays on the target, and a "one eye" event says so."""
+    c = control.GazeController(robot)
+    c.reset()
+    p = ahead(robot, Q, (40.0, -120.0, 1600.0))
+    h = robot.aim(p, Q)
+    both = np.array([robot.project(p, Q, h, e) for e in ("left", "right")])
+    left_only = np.vstack([both[0], [np.nan, np.nan]])
+    n = 60
+    for k in range(n):  # 2 s at 30 Hz, a still target; the right eye loses it after 1 s
+        seen = None if k < c.delay_frames else (both if k < 30 else left_only)
+        c.step(k, k / c.rate_hz, Q, np.zeros(6), h, seen)
+    kinds = [e.kind for e in c.events]
+    assert "one eye" in kinds and "lost" not in kinds, kinds
+    assert np.linalg.norm(c.estimate - p) < 1.0  # [mm]
+    z, R = c._measure(n - 1 - c.delay_frames, left_only)
+    o, d = robot.rays(both[0], Q, h, "left")
+    o, d = o.reshape(3), d.reshape(3)
+    np.testing.assert_allclose(np.cross(z - o, d), 0.0, atol=1e-9)  # on the left ray
+    across = np.cross(d, [0.0, 0.0, 1.0])
+    across /= np.linalg.norm(across)
+    sigma = c.pixel_sigma / robot.camera_for("left").f * np.linalg.norm(z - o)
+    assert across @ R @ across == pytest.approx(sigma**2, rel=1e-9)
+    assert d @ R @ d == pytest.approx(np.trace(c.filter.P[:3, :3]), rel=1e-9)
