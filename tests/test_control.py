@@ -378,3 +378,15 @@ def test_one_eye_keeps_the_point_on_its_ray_and_says_so(robot: Robot) -> None:
     sigma = c.pixel_sigma / robot.camera_for("left").f * np.linalg.norm(z - o)
     assert across @ R @ across == pytest.approx(sigma**2, rel=1e-9)
     assert d @ R @ d == pytest.approx(np.trace(c.filter.P[:3, :3]), rel=1e-9)
+
+
+def test_a_calibrated_heads_limits_are_on_its_readings(tmp_path) -> None:
+    """The controller commands readings: its limits are the true limits less the encoder
+    zeros, at each end (a calibrated head's zeros are not 0)."""
+    from .test_one_robot import two_eyed_head
+
+    robot = Robot("puma761", head_config=two_eyed_head(tmp_path))
+    assert np.abs(robot.head_zeros).min() > 0
+    c = control.GazeController(robot)
+    np.testing.assert_array_equal(c.lower, robot.lower[6:] - robot.head_zeros)
+    np.testing.assert_array_equal(c.upper, robot.upper[6:] - robot.head_zeros)
