@@ -538,3 +538,18 @@ def test_a_dot_grid_returns_its_dots_row_by_row_about_its_pose(robot) -> None:
     local = (centres - T[:3, 3]) @ T[:3, :3]
     want = [[(j - 1.5) * 50.0, (i - 1.0) * 50.0, 0.0] for i in range(3) for j in range(4)]
     np.testing.assert_allclose(local, want, atol=1e-9)
+
+
+def test_an_objects_pose_is_its_pose_in_mujoco(robot) -> None:
+    """A box turned about all three axes sits in MuJoCo's world (LAB in metres) at its pose:
+    MuJoCo's geom frame is the pose, rotation and position (the quaternion's order, w x y z)."""
+    import pinocchio as pin
+
+    T = np.eye(4)
+    T[:3, :3] = pin.rpy.rpyToMatrix(0.3, -0.5, 1.1)
+    T[:3, 3] = [500.0, 800.0, 300.0]
+    s = sim.Scene(robot)
+    name = s.add_box(T, (40.0, 20.0, 10.0))
+    geom = s.mj_data().geom(name)
+    np.testing.assert_allclose(geom.xmat.reshape(3, 3), T[:3, :3], atol=1e-9)
+    np.testing.assert_allclose(geom.xpos * 1000.0, T[:3, 3], atol=1e-9)
