@@ -23,7 +23,31 @@ from typing import Any
 import numpy as np
 
 _FIT: Any = None  # ik's turn-fitting helper, compiled with the kernels (see _kernels)
-_POSE: Any = None  # ik's one-pose solver, inlined in the batch and the one-pose kernels
+# ik's one-pose solver in its three steps, inlined in the batch and the one-pose kernels
+_ATAN2: Any = None
+_ARGS: Any = None
+_ANGLES: Any = None
+#: Poses per block of the batch IK: their 20 x 256 atan2 arguments and angles (120 kB) stay
+#: in the core's L2 cache between the three steps.
+_IK_BLOCK = 256
+# Cephes' atan (S. L. Moshier, atan.c): P and Q (leading 1) of z = t^2 for |t| <= 0.66, and
+# the low bits of pi / 2 that double precision drops
+_AT_P = (
+    -8.750608600031904122785e-1,
+    -1.615753718733365076637e1,
+    -7.500855792314704667340e1,
+    -1.228866684490136173410e2,
+    -6.485021904942025371773e1,
+)
+_AT_Q = (
+    2.485846490142306297962e1,
+    1.650270098316988542046e2,
+    4.328810604912902668951e2,
+    4.853903996359136964868e2,
+    1.945506571482613964425e2,
+)
+_MOREBITS = 6.123233995736765886130e-17
+_PI2, _PI4 = np.pi / 2.0, np.pi / 4.0
 
 #: Batches smaller than this use numpy: compiled code would not pay for its call overhead.
 MIN_BATCH = 20_000
@@ -31,8 +55,10 @@ MIN_BATCH = 20_000
 #: its serial twin. A parallel kernel waits for its slowest thread: with another process
 #: busy on one of this machine's two cores, a thread waits a scheduler slice (4-8 ms) for that
 #: core, and 20 000 triangulations went from 1.3 ms (serial) to a median of 6.2 ms. Each
-#: threshold is about 15 ms of serial work (IK costs ~0.7 us a pose): above it two threads
-#: win when the machine is quiet (2x) and lose little when it is not.
+#: threshold is about 15 ms of serial work: above it two threads win when the machine is
+#: quiet (2x) and lose little when it is not. IK (0.4 us a pose) wins from 20 000 poses
+#: either way: 5.7 against 8.3 ms quiet, 8.0 against 10.2 ms with a core busy; at 200 000,
+#: 53 against 94 ms quiet and 102 against 93 ms busy.
 #: benchmarks/RESULTS.md has the rows, quiet and with a core busy.
 PARALLEL_MIN = {
     "ik": 20_000,
@@ -106,17 +132,21 @@ def _compile(name: str, n: int) -> Callable[..., Any]:
     return parallel if n >= PARALLEL_MIN[name] else serial
 
 
-def _twins(nb: Any, fn: Callable[..., Any]) -> tuple[Callable[..., Any], Callable[..., Any]]:
+def _twins(
+    nb: Any, fn: Callable[..., Any], error_model: str = "python"
+) -> tuple[Callable[..., Any], Callable[..., Any]]:
     """(serial, parallel) compilations of one kernel (``prange`` is ``range`` in the first).
 
     The serial twin is a copy of the function under another name, so that numba's on-disk
     cache, which is keyed by the function's name and not by ``parallel``, keeps both.
+    ``error_model="numpy"`` drops the zero test before each division (a division by zero
+    is inf or NaN, as in numpy), which lets a loop of them run 4 wide.
     """
     twin = types.FunctionType(
         fn.__code__, fn.__globals__, f"{fn.__name__}_serial", fn.__defaults__, fn.__closure__
     )
     twin.__qualname__ = f"{fn.__qualname__}_serial"
-    opts = {"cache": True, "fastmath": False, "nogil": True}
+    opts = {"cache": True, "fastmath": False, "nogil": True, "error_model": error_model}
     return nb.njit(parallel=False, **opts)(twin), nb.njit(parallel=True, **opts)(fn)
 
 
@@ -335,10 +365,48 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
 
     _FIT = _fit
 
-    global _POSE  # a global too, for the same reason
+    global _ATAN2, _ARGS, _ANGLES  # globals too, for the same reason
 
-    @nb.njit(inline="always", cache=True)
-    def _pose(
+    @nb.njit(inline="always", cache=True, error_model="numpy")
+    def _atan2(y: float, x: float) -> float:  # pragma: no cover - jit
+        # atan2 without a branch or a libm call, so that a loop of them runs 4 wide (AVX2):
+        # 2.9 ns against libm's 25 ns here, where IK's 20 a pose were 70 % of its time.
+        # Cephes' atan (Moshier) on the octant: t = |y/x| or |x/y| in [0, 1], reduced by
+        # pi / 4 above 0.66, its rational P(z) / Q(z) in z = t^2; then the quadrant. Within
+        # 2 ulp of libm, and libm's exactly on the axes, at signed zeros and at one infinity
+        # (tests/test_kernels); NaN in, NaN out. Both infinite gives NaN: IK never passes it
+        ax, ay = abs(x), abs(y)
+        swap = ay > ax
+        num = ax if swap else ay
+        den = ay if swap else ax
+        t = num / (den if den != 0.0 else 1.0)  # 0/0 (y = x = 0) is 0, not NaN
+        big = t > 0.66
+        tr = (t - 1.0) / (t + 1.0)
+        t = tr if big else t
+        z = t * t
+        p = (((_AT_P[0] * z + _AT_P[1]) * z + _AT_P[2]) * z + _AT_P[3]) * z + _AT_P[4]
+        qz = ((((z + _AT_Q[0]) * z + _AT_Q[1]) * z + _AT_Q[2]) * z + _AT_Q[3]) * z + _AT_Q[4]
+        r = t + t * (z * p / qz)
+        r = (r + 0.5 * _MOREBITS) + _PI4 if big else r
+        # the quadrant, as fdlibm's atan2: pi / 2 -+ r if swapped, else pi - r for x < 0
+        neg = np.copysign(1.0, x) < 0.0
+        base = _PI2 if swap else (np.pi if neg else 0.0)
+        low = _MOREBITS if swap else (2.0 * _MOREBITS if neg else 0.0)
+        sign = (1.0 if neg else -1.0) if swap else (-1.0 if neg else 1.0)
+        return np.copysign(base + (sign * r + low), y)
+
+    _ATAN2 = _atan2
+
+    # one pose's IK in three steps, so that a batch can take its 20 atan2 4 wide: the
+    # arguments of every branch's angles (algebra only), then the atan2 of them all, then
+    # the angles fitted to the limits into the pose's slots. Per pose, A = 20 atan2 (y, x):
+    # for arm ia, slot 10 ia + 0 is q1 and + 1 gamma; for its elbow ie, slot 10 ia + 2 + 4 ie
+    # is beta and the next three q4, q5 and q6 (a singular wrist uses only the third). And
+    # F = 11 flags: reachable, elbows, acos_k; then BELOW and the wrist's case (0: regular,
+    # 1 and 2: singular with J5 at 0 or at pi) for each (arm, elbow)
+
+    @nb.njit(inline="always", cache=True, error_model="numpy")
+    def _args(
         r00: float,
         r01: float,
         r02: float,
@@ -353,105 +421,150 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
         tz: float,
         geo: np.ndarray,
         snaps: np.ndarray,
-        sense: np.ndarray,
-        low: np.ndarray,
-        high: np.ndarray,
-        span6: bool,
-        q4_ref: float,
-        q: np.ndarray,
-        valid: np.ndarray,
-        config: np.ndarray,
-        i: int,
+        Y: np.ndarray,
+        X: np.ndarray,
+        F: np.ndarray,
+        a: int,
+        f: int,
     ) -> bool:  # pragma: no cover - jit
-        # ik.solve for one T6 pose [R | p], into row i's fixed slots of q (N, K, 6), valid
-        # (N, K) and config (N, K), which the caller has cleared (ik.solve_batch's layout);
-        # True if some branch is within reach (ik.solve's ``reachable``)
+        # ik.solve for one T6 pose [R | p], its first step: the atan2 arguments of its
+        # branches into Y[a:a + 20] and X[a:a + 20] (y = 0, x = 1 where none), its flags into
+        # F[f:f + 11]; True if some branch is within reach (ik.solve's ``reachable``)
         a2, a3, d3, d4, fl = geo[0], geo[1], geo[2], geo[3], geo[4]
-        # SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, LIMIT_TOL, ABOVE_TIE
-        shoulder_snap, reach_tol, elbow_snap, wrist_sin, eps, tie = (
+        # SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, (LIMIT_TOL), ABOVE_TIE
+        shoulder_snap, reach_tol, elbow_snap, wrist_sin, tie = (
             snaps[0],
             snaps[1],
             snaps[2],
             snaps[3],
-            snaps[4],
             snaps[5],
         )
-        tau = 2.0 * np.pi
-        rep = 2 if span6 else 1
+        for k in range(20):
+            Y[a + k], X[a + k] = 0.0, 1.0
+        F[f] = 0.0
         L2 = a3 * a3 + d4 * d4
         px, py, pz = tx - fl * r02, ty - fl * r12, tz - fl * r22
         r2 = px * px + py * py
         delta, snap = r2 - d3 * d3, 2.0 * abs(d3) * shoulder_snap
         if delta < -snap:
             return False
-        X = np.sqrt(delta) if delta > snap else 0.0
+        Xs = np.sqrt(delta) if delta > snap else 0.0
         r = np.sqrt(r2)
-        reachable = False
+        # both arms (u = +-Xs) have the same rho and K, so the same reach and elbow angle
+        rho = np.sqrt(Xs * Xs + pz * pz)
+        K = (Xs * Xs + pz * pz + a2 * a2 - L2) / (2.0 * a2)
+        if rho < 1e-12 or abs(K) > rho + reach_tol:
+            return False
+        c = max(-1.0, min(1.0, K / rho))
+        n_elbows = 2
+        if c >= 1.0 - elbow_snap:
+            acos_k, n_elbows, cos_k, sin_k = 0.0, 1, 1.0, 0.0
+        elif c <= elbow_snap - 1.0:
+            acos_k, n_elbows, cos_k, sin_k = np.pi, 1, -1.0, 0.0
+        else:
+            acos_k, cos_k, sin_k = np.arccos(c), c, np.sqrt((1.0 - c) * (1.0 + c))
+        F[f], F[f + 1], F[f + 2] = 1.0, float(n_elbows), acos_k
         for ia in range(2):
             arm = 1.0 if ia == 0 else -1.0
-            u = arm * X
-            rho = np.sqrt(u * u + pz * pz)
-            K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
-            if rho < 1e-12 or abs(K) > rho + reach_tol:
-                continue
-            reachable = True
+            u = arm * Xs
             # cos and sin of q1 = atan2(py, px) - atan2(d3, u), of q2 = -gamma +- acos_k and
-            # of beta by the angle-sum identities, from the sides they are angles of: 21
-            # fewer transcendental calls a pose, where the time goes (ik.solve takes the
-            # functions; the two agree to rounding, tested)
+            # of beta by the angle-sum identities, from the sides they are angles of (ik.solve
+            # takes the functions; the two agree to rounding, tested)
             hyp = r * np.sqrt(d3 * d3 + u * u)
             if hyp > 0.0:
                 c1, s1 = (px * u + py * d3) / hyp, (py * u - px * d3) / hyp
-                q1 = np.arctan2(s1, c1)
             else:
                 q1 = np.arctan2(py, px) - np.arctan2(d3, u)
                 c1, s1 = np.cos(q1), np.sin(q1)
-            j1, ok1 = _FIT(q1 * sense[0], low[0], high[0], eps, tau)
-            if not ok1:
-                continue
-            gamma = np.arctan2(pz, u)
-            c = max(-1.0, min(1.0, K / rho))
-            n_elbows = 2
-            if c >= 1.0 - elbow_snap:
-                acos_k, n_elbows, cos_k, sin_k = 0.0, 1, 1.0, 0.0
-            elif c <= elbow_snap - 1.0:
-                acos_k, n_elbows, cos_k, sin_k = np.pi, 1, -1.0, 0.0
-            else:
-                acos_k, cos_k, sin_k = np.arccos(c), c, np.sqrt((1.0 - c) * (1.0 + c))
+            b = a + 10 * ia
+            Y[b], X[b] = s1, c1
+            Y[b + 1], X[b + 1] = pz, u
             cg, sg = u / rho, pz / rho
             m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
             m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
             for ie in range(n_elbows):
                 elbow = 1.0 if ie == 0 else -1.0
-                q2 = -gamma + elbow * acos_k
                 c2, s2 = cg * cos_k + elbow * sg * sin_k, elbow * cg * sin_k - sg * cos_k
                 du, dw = u - a2 * c2, pz + a2 * s2
                 by, bx = d4 * du + a3 * dw, d4 * dw - a3 * du
-                beta = np.arctan2(by, bx)
-                j2, ok2 = _FIT(q2 * sense[1], low[1], high[1], eps, tau)
-                j3, ok3 = _FIT((beta - q2) * sense[2], low[2], high[2], eps, tau)
-                if not (ok2 and ok3):
-                    continue
+                e = b + 2 + 4 * ie
+                Y[e], X[e] = by, bx
                 below = not ((abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > tie)
+                F[f + 3 + 2 * ia + ie] = 1.0 if below else 0.0
                 hb = np.sqrt(bx * bx + by * by)
                 cb, sb = (bx / hb, by / hb) if hb > 0.0 else (1.0, 0.0)
                 w02 = cb * m02 - sb * r22
                 w12 = m12
                 w22 = sb * m02 + cb * r22
                 s5 = np.sqrt(w02 * w02 + w12 * w12)
-                n_wrists = 2
                 if s5 < wrist_sin:
-                    n_wrists = 1
                     w00, w10 = cb * m00 - sb * r20, m10
                     if w22 > 0:
-                        q4, q5, q6 = q4_ref, 0.0, np.arctan2(w10, w00) - q4_ref
+                        F[f + 7 + 2 * ia + ie] = 1.0
+                        Y[e + 3], X[e + 3] = w10, w00
                     else:
-                        q4, q5, q6 = q4_ref, np.pi, q4_ref - np.arctan2(-w10, -w00)
+                        F[f + 7 + 2 * ia + ie] = 2.0
+                        Y[e + 3], X[e + 3] = -w10, -w00
                 else:
                     w20, w21 = sb * m00 + cb * r20, sb * m01 + cb * r21
-                    q4 = np.arctan2(w12, w02)
-                    q5 = np.arctan2(s5, w22)
-                    q6 = np.arctan2(w21, -w20)
+                    F[f + 7 + 2 * ia + ie] = 0.0
+                    Y[e + 1], X[e + 1] = w12, w02
+                    Y[e + 2], X[e + 2] = s5, w22
+                    Y[e + 3], X[e + 3] = w21, -w20
+        return True
+
+    _ARGS = _args
+
+    @nb.njit(inline="always", cache=True, error_model="numpy")
+    def _angles(
+        A: np.ndarray,
+        a: int,
+        F: np.ndarray,
+        f: int,
+        sense: np.ndarray,
+        low: np.ndarray,
+        high: np.ndarray,
+        span6: bool,
+        q4_ref: float,
+        eps: float,
+        q: np.ndarray,
+        valid: np.ndarray,
+        config: np.ndarray,
+        i: int,
+    ) -> None:  # pragma: no cover - jit
+        # the last step: the atan2 A[a:a + 20] of _args, fitted to the limits, into row i's
+        # fixed slots of q (N, K, 6), valid (N, K) and config (N, K), which the caller has
+        # cleared (ik.solve_batch's layout); q4_ref is J4 at a singular wrist
+        if F[f] == 0.0:
+            return
+        tau = 2.0 * np.pi
+        rep = 2 if span6 else 1
+        n_elbows, acos_k = int(F[f + 1]), F[f + 2]
+        for ia in range(2):
+            b = a + 10 * ia
+            j1, ok1 = _FIT(A[b] * sense[0], low[0], high[0], eps, tau)
+            if not ok1:
+                continue
+            gamma = A[b + 1]
+            for ie in range(n_elbows):
+                elbow = 1.0 if ie == 0 else -1.0
+                q2 = -gamma + elbow * acos_k
+                e = b + 2 + 4 * ie
+                j2, ok2 = _FIT(q2 * sense[1], low[1], high[1], eps, tau)
+                j3, ok3 = _FIT((A[e] - q2) * sense[2], low[2], high[2], eps, tau)
+                if not (ok2 and ok3):
+                    continue
+                below = F[f + 3 + 2 * ia + ie] != 0.0
+                case = F[f + 7 + 2 * ia + ie]
+                n_wrists = 2
+                if case == 0.0:
+                    q4, q5, q6 = A[e + 1], A[e + 2], A[e + 3]
+                elif case == 1.0:
+                    n_wrists = 1
+                    q4, q5, q6 = q4_ref, 0.0, A[e + 3] - q4_ref
+                else:
+                    n_wrists = 1
+                    q4, q5, q6 = q4_ref, np.pi, q4_ref - A[e + 3]
                 for iw in range(n_wrists):
                     if iw == 1:  # the flipped wrist: (q4 + pi, -q5, q6 + pi)
                         q4, q5, q6 = q4 + np.pi, -q5, q6 + np.pi
@@ -472,9 +585,8 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                         q[i, slot + 1, 5] = min(j6 + tau, high[5])
                         valid[i, slot + 1] = True
                         config[i, slot + 1] = code
-        return reachable
 
-    _POSE = _pose
+    _ANGLES = _angles
 
     @njit
     def ik(
@@ -491,36 +603,53 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
         rigid: np.ndarray,
     ) -> None:  # pragma: no cover - jit
         # ik.solve pose by pose, into fixed slots (ik.solve_batch's layout); and each pose's
-        # rigidity errors (bottom row, max |R^T R - I|, |det R - 1|) for the caller to check
-        for i in prange(T.shape[0]):
-            for k in range(q.shape[1]):
-                valid[i, k] = False
-                config[i, k] = 0
-            r00, r01, r02, tx = T[i, 0, 0], T[i, 0, 1], T[i, 0, 2], T[i, 0, 3]
-            r10, r11, r12, ty = T[i, 1, 0], T[i, 1, 1], T[i, 1, 2], T[i, 1, 3]
-            r20, r21, r22, tz = T[i, 2, 0], T[i, 2, 1], T[i, 2, 2], T[i, 2, 3]
-            row = max(abs(T[i, 3, 0]), abs(T[i, 3, 1]), abs(T[i, 3, 2]), abs(T[i, 3, 3] - 1.0))
-            orth = 0.0
-            for a in range(3):
-                for b in range(a, 3):
-                    d = T[i, 0, a] * T[i, 0, b] + T[i, 1, a] * T[i, 1, b] + T[i, 2, a] * T[i, 2, b]
-                    orth = max(orth, abs(d - (1.0 if a == b else 0.0)))
-            det = (
-                r00 * (r11 * r22 - r12 * r21)
-                - r01 * (r10 * r22 - r12 * r20)
-                + r02 * (r10 * r21 - r11 * r20)
-            )
-            rigid[i, 0], rigid[i, 1], rigid[i, 2] = row, orth, abs(det - 1.0)
-            _POSE(
-                r00, r01, r02, tx, r10, r11, r12, ty, r20, r21, r22, tz,
-                geo, snaps, sense, low, high, span6, 0.0, q, valid, config, i,
-            )  # fmt: skip
-            for k in range(q.shape[1]):  # NaN where no solution: each slot written once
-                if not valid[i, k]:
-                    for j in range(6):
-                        q[i, k, j] = np.nan
+        # rigidity errors (bottom row, max |R^T R - I|, |det R - 1|) for the caller to check.
+        # In blocks of _IK_BLOCK poses: each block's atan2 are one loop, 4 wide
+        n = T.shape[0]
+        for blk in prange((n + _IK_BLOCK - 1) // _IK_BLOCK):
+            i0 = blk * _IK_BLOCK
+            m = min(_IK_BLOCK, n - i0)
+            Y, X = np.empty(20 * m), np.empty(20 * m)
+            F = np.empty(11 * m)
+            for i in range(i0, i0 + m):
+                for k in range(q.shape[1]):
+                    valid[i, k] = False
+                    config[i, k] = 0
+                r00, r01, r02, tx = T[i, 0, 0], T[i, 0, 1], T[i, 0, 2], T[i, 0, 3]
+                r10, r11, r12, ty = T[i, 1, 0], T[i, 1, 1], T[i, 1, 2], T[i, 1, 3]
+                r20, r21, r22, tz = T[i, 2, 0], T[i, 2, 1], T[i, 2, 2], T[i, 2, 3]
+                row = max(abs(T[i, 3, 0]), abs(T[i, 3, 1]), abs(T[i, 3, 2]), abs(T[i, 3, 3] - 1.0))
+                orth = 0.0
+                for c in range(3):
+                    for d in range(c, 3):
+                        dot = T[i, 0, c] * T[i, 0, d] + T[i, 1, c] * T[i, 1, d]
+                        dot += T[i, 2, c] * T[i, 2, d]
+                        orth = max(orth, abs(dot - (1.0 if c == d else 0.0)))
+                det = (
+                    r00 * (r11 * r22 - r12 * r21)
+                    - r01 * (r10 * r22 - r12 * r20)
+                    + r02 * (r10 * r21 - r11 * r20)
+                )
+                rigid[i, 0], rigid[i, 1], rigid[i, 2] = row, orth, abs(det - 1.0)
+                _ARGS(
+                    r00, r01, r02, tx, r10, r11, r12, ty, r20, r21, r22, tz,
+                    geo, snaps, Y, X, F, 20 * (i - i0), 11 * (i - i0),
+                )  # fmt: skip
+            A = np.empty(20 * m)
+            for j in range(20 * m):  # the block's atan2, 4 wide
+                A[j] = _ATAN2(Y[j], X[j])
+            for i in range(i0, i0 + m):
+                _ANGLES(
+                    A, 20 * (i - i0), F, 11 * (i - i0), sense, low, high, span6, 0.0,
+                    snaps[4], q, valid, config, i,
+                )  # fmt: skip
+                for k in range(q.shape[1]):  # NaN where no solution: each slot written once
+                    if not valid[i, k]:
+                        for j in range(6):
+                            q[i, k, j] = np.nan
 
-    return {name: _twins(nb, fn) for name, fn in raw.items()}
+    # ik divides only where it has tested the divisor, or where inf or NaN is the answer
+    return {name: _twins(nb, fn, "numpy" if name == "ik" else "python") for name, fn in raw.items()}
 
 
 _IK_ONE: list[Callable[..., int]] = []  # the compiled one-pose IK, once made
@@ -544,9 +673,9 @@ def ik_one() -> Callable[..., int] | None:
     if not _have_numba() or "numba" not in sys.modules:
         return None
     nb = _jit()
-    _kernels()  # makes _FIT and _POSE, which the kernel inlines
+    _kernels()  # makes _FIT, _ARGS, _ATAN2 and _ANGLES, which the kernel inlines
 
-    @nb.njit(cache=True, fastmath=False, nogil=True)
+    @nb.njit(cache=True, fastmath=False, nogil=True, error_model="numpy")
     def ik_one_kernel(
         pose: np.ndarray, params: np.ndarray, q4_ref: float, q: np.ndarray, config: np.ndarray
     ) -> int:  # pragma: no cover - jit
@@ -570,13 +699,19 @@ def ik_one() -> Callable[..., int] | None:
         qs = np.empty((1, k, 6))
         valid = np.zeros((1, k), dtype=np.bool_)
         codes = np.zeros((1, k), dtype=np.uint8)
-        reach = _POSE(
+        Y, X, A, F = np.empty(20), np.empty(20), np.empty(20), np.empty(11)
+        reach = _ARGS(
             r00, r01, r02, tx, r10, r11, r12, ty, r20, r21, r22, tz,
-            params[0:5], params[5:11], params[11:17], params[17:23], params[23:29],
-            params[29] != 0.0, q4_ref, qs, valid, codes, 0,
+            params[0:5], params[5:11], Y, X, F, 0, 0,
         )  # fmt: skip
         if not reach:
             return -1
+        for j in range(20):
+            A[j] = _ATAN2(Y[j], X[j])
+        _ANGLES(
+            A, 0, F, 0, params[11:17], params[17:23], params[23:29], params[29] != 0.0,
+            q4_ref, params[9], qs, valid, codes, 0,
+        )  # fmt: skip
         n = 0
         for s in range(k):
             if valid[0, s]:
