@@ -96,18 +96,28 @@ def version(mod: str) -> str:
         return "not installed"
 
 
-def best_over_states(
-    fn: Callable[[np.ndarray], object], states: np.ndarray, rounds: int = 5
-) -> float:
-    """Seconds per call: the best of ``rounds`` passes over every state (issue 23's method)."""
-    fn(states[0])
-    best = float("inf")
+def paired_over_states(
+    ours: Callable[[np.ndarray], object],
+    our_states: np.ndarray,
+    raw: Callable[[np.ndarray], object],
+    raw_states: np.ndarray,
+    rounds: int = 7,
+) -> tuple[float, float]:
+    """Seconds per call of ours and of the raw call, a pass of each in turn, best of ``rounds``.
+
+    Passes alternate, so that a slow spell of a shared host (this VM's per-call times move by
+    2x from one second to the next) slows both sides of a ratio, not one.
+    """
+    best = [float("inf"), float("inf")]
+    ours(our_states[0])
+    raw(raw_states[0])
     for _ in range(rounds):
-        t = time.perf_counter()
-        for s in states:
-            fn(s)
-        best = min(best, (time.perf_counter() - t) / len(states))
-    return best
+        for k, (fn, states) in enumerate(((ours, our_states), (raw, raw_states))):
+            t = time.perf_counter()
+            for s in states:
+                fn(s)
+            best[k] = min(best[k], (time.perf_counter() - t) / len(states))
+    return best[0], best[1]
 
 
 class _Quiet:
@@ -567,9 +577,9 @@ def main() -> None:
             None)  # fmt: skip
 
     # ------------------------------------------------------------- issue 23: the per-call table
-    # 2000 random states, the best of 5 passes: puma761 with the head for the kinematics, the
-    # bare 560 for the dynamics; each against the raw library call, on the [fast] install
-    # (numba) and on the core one (numba off)
+    # 2000 random states, the best of 7 passes, each of ours paired with its raw library
+    # call: puma761 with the head for the kinematics, the bare 560 for the dynamics; on the
+    # [fast] install (numba) and on the core one (numba off)
     k761 = ph.Robot("puma761")
     d560 = ph.Robot("puma560", head=False)
     rs = np.random.default_rng(23)
@@ -584,32 +594,42 @@ def main() -> None:
     mm_model, fid = k761.mm_model, k761.frame_id("tool")
     mm_data = mm_model.createData()
     xfull = np.array([k761.config_vector(qk, np.zeros(3)) for qk in qs])
-    t_raw_place = best_over_states(
-        lambda x: (pin.forwardKinematics(mm_model, mm_data, x),
-                   pin.updateFramePlacement(mm_model, mm_data, fid)), xfull)  # fmt: skip
-    t_rnea = best_over_states(
-        lambda s: pin.rnea(d560.model, d560.data, s[:6], s[6:12], s[12:]), xva
-    )
-    t_crba = best_over_states(lambda s: pin.crba(d560.model, d560.data, s), xs_d)
-    t_grav = best_over_states(
-        lambda s: pin.computeGeneralizedGravity(d560.model, d560.data, s), xs_d
-    )
+
+    def raw_place(x: np.ndarray) -> None:
+        pin.forwardKinematics(mm_model, mm_data, x)
+        pin.updateFramePlacement(mm_model, mm_data, fid)
+
+    def rnea(s: np.ndarray) -> object:
+        return pin.rnea(d560.model, d560.data, s[:6], s[6:12], s[12:])
+
+    def crba(s: np.ndarray) -> object:
+        return pin.crba(d560.model, d560.data, s)
+
+    def grav(s: np.ndarray) -> object:
+        return pin.computeGeneralizedGravity(d560.model, d560.data, s)
+
+    def place(qk: np.ndarray) -> object:
+        return k761.placement("tool", qk)
+
     import numba  # noqa: F401  (the [fast] rows: numba loaded, as after any batch call)
 
     for install, on in (("[fast]", True), ("core", False)):
         numba_off(on)
-        t_place = best_over_states(lambda qk: k761.placement("tool", qk), qs)
-        t_id = best_over_states(lambda s: d560.inverse_dynamics(s[:6], s[6:12], s[12:]), xva)
-        t_mm = best_over_states(d560.mass_matrix, xs_d)
-        t_g = best_over_states(d560.gravity, xs_d)
-        t_ik = best_over_states(k761.ik, locs_k)
-        t_aim = best_over_states(lambda s: k761.aim(s[6:], s[:6]), qp)
+        # each of ours paired with its raw call, pass by pass (paired_over_states)
+        t_place, t_raw_place = paired_over_states(place, qs, raw_place, xfull)
+        t_id, t_rnea = paired_over_states(
+            lambda s: d560.inverse_dynamics(s[:6], s[6:12], s[12:]), xva, rnea, xva
+        )
+        t_mm, t_crba = paired_over_states(d560.mass_matrix, xs_d, crba, xs_d)
+        t_g, t_grav = paired_over_states(d560.gravity, xs_d, grav, xs_d)
+        t_ik, t_place_ik = paired_over_states(k761.ik, locs_k, place, qs)
+        t_aim, t_place_aim = paired_over_states(lambda s: k761.aim(s[6:], s[:6]), qp, place, qs)
         for what, o_, p_, peer, goal in (
             ("inverse_dynamics(q, v, a), friction on", t_id, t_rnea, "pin.rnea", 2.0),
             ("mass_matrix(q)", t_mm, t_crba, "pin.crba", 1.5),
             ("gravity(q)", t_g, t_grav, "pin.computeGeneralizedGravity", 1.5),
-            ("ik(loc), every solution", t_ik, t_place, "one placement", 3.0),
-            ("aim(point, q)", t_aim, t_place, "one placement", 2.0),
+            ("ik(loc), every solution", t_ik, t_place_ik, "one placement", 3.0),
+            ("aim(point, q)", t_aim, t_place_aim, "one placement", 2.0),
             ("placement(tool, q)", t_place, t_raw_place, "raw FK + one frame", None),
         ):
             row(f"{install} {what} vs {peer}", fmt_t(o_), fmt_t(p_), f"{o_ / p_:.2f}x its time",
