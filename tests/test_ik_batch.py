@@ -104,6 +104,34 @@ def test_the_numpy_and_compiled_paths_agree(monkeypatch: pytest.MonkeyPatch, rng
     np.testing.assert_allclose(ref[0], fast[0], rtol=0, atol=1e-12)
 
 
+@pytest.mark.parametrize("twin", ["serial", "parallel"])
+def test_the_kernel_solves_each_pose_of_its_blocks_and_their_remainder(
+    monkeypatch: pytest.MonkeyPatch, rng, twin: str
+) -> None:
+    """The compiled solver works in blocks of _IK_BLOCK poses (algebra, the block's atan2,
+    then the fit): batches of one pose, of a block less or more one, and of several blocks
+    with a remainder are numpy's answer pose by pose, on both twins."""
+    pytest.importorskip("numba")
+    robot = Robot("puma761")
+    monkeypatch.setattr(
+        _kernels,
+        "PARALLEL_MIN",
+        {**_kernels.PARALLEL_MIN, "ik": 0 if twin == "parallel" else 10**12},
+    )
+    b = _kernels._IK_BLOCK
+    T_all = _poses(robot, rng)[rng.permutation(N_RANDOM)[: 3 * b + 7]]
+    for n in (1, b - 1, b, b + 1, 3 * b + 7):
+        T = T_all[:n]
+        monkeypatch.setattr(_kernels, "enabled", lambda n: False)
+        ref = robot.ik_batch(T, configs=True)
+        monkeypatch.setattr(_kernels, "enabled", lambda n: True)
+        fast = robot.ik_batch(T, configs=True)
+        assert fast[1].sum() > 0
+        np.testing.assert_array_equal(ref[1], fast[1], err_msg=f"{n} poses")
+        np.testing.assert_array_equal(ref[2], fast[2], err_msg=f"{n} poses")
+        np.testing.assert_allclose(ref[0], fast[0], rtol=0, atol=1e-12, err_msg=f"{n} poses")
+
+
 def test_slots_are_fixed_branches(robot: Robot, rng) -> None:
     """Slot k holds one branch: its words never change with the pose (FLIP aside)."""
     T = np.array([robot.placement("tool", q) for q in random_q(robot, rng, 300)])
