@@ -145,15 +145,11 @@ def solve(
     tau, inv_tau, eps = _TWO_PI, 1.0 / _TWO_PI, LIMIT_TOL
     lows = _lows(lo)
     span6 = _span6(lo, hi)
-
-    def fit(i: int, v: float) -> float | None:
-        # the turn of sense * v in [low - eps, low + 2 pi), if it is within the limits
-        low, high = lows[i], hi[i]
-        v *= sense[i]
-        w = v - tau * floor((v - low + eps) * inv_tau)
-        if w > high:
-            return high if w <= high + eps else None
-        return low if w < low else w
+    # each joint is fitted inline, as: the turn of sense * v in [low - eps, low + 2 pi),
+    # clipped onto a limit within eps, or none (IK's hot path: a call costs more than a fit)
+    l0, l1, l2, l3, l4, l5 = lows
+    h0, h1, h2, h3, h4, h5 = hi
+    s0, s1_, s2_, s3, s4, s5_ = sense
 
     r00, r01, r02, tx = T[0][0], T[0][1], T[0][2], T[0][3]
     r10, r11, r12, ty = T[1][0], T[1][1], T[1][2], T[1][3]
@@ -196,25 +192,43 @@ def solve(
         else:
             acos_k, elbows = math.acos(c), (1.0, -1.0)
         reachable = True
-        j1 = fit(0, q1)
-        if j1 is None:
-            continue
+        j1 = q1 * s0
+        j1 -= tau * floor((j1 - l0 + eps) * inv_tau)
+        if j1 > h0:
+            if j1 > h0 + eps:
+                continue
+            j1 = h0
+        elif j1 < l0:
+            j1 = l0
         c1, s1 = cos(q1), sin(q1)
         # R1^T R: the target turned back by q1 about Z
         m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
         m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
-        shoulder = "LEFTY" if arm > 0 else "RIGHTY"
+        righty = 0 if arm > 0 else RIGHTY_BIT
         for elbow in elbows:
             q2 = -gamma + elbow * acos_k
             c2, s2 = cos(q2), sin(q2)
             du, dw = u - a2 * c2, pz + a2 * s2
             beta = atan2(d4 * du + a3 * dw, d4 * dw - a3 * du)
-            j2, j3 = fit(1, q2), fit(2, beta - q2)
-            if j2 is None or j3 is None:
-                continue
+            j2 = q2 * s1_
+            j2 -= tau * floor((j2 - l1 + eps) * inv_tau)
+            if j2 > h1:
+                if j2 > h1 + eps:
+                    continue
+                j2 = h1
+            elif j2 < l1:
+                j2 = l1
+            j3 = (beta - q2) * s2_
+            j3 -= tau * floor((j3 - l2 + eps) * inv_tau)
+            if j3 > h2:
+                if j3 > h2 + eps:
+                    continue
+                j3 = h2
+            elif j3 < l2:
+                j3 = l2
             # VAL's ABOVE: the elbow above the shoulder-wrist line, seen with the wrist in front
             side = abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)
-            above = "ABOVE" if side > ABOVE_TIE_MM2 else "BELOW"
+            code = righty if side > ABOVE_TIE_MM2 else righty + BELOW_BIT
             cb, sb = cos(beta), sin(beta)
             # W = Ry(beta)^T (R1^T R) = Rz(q4) Ry(q5) Rz(q6)
             w02 = cb * m02 - sb * r22
@@ -234,10 +248,6 @@ def solve(
                 q6 = atan2(w21, -w20)
                 # the flipped wrist: (q4 + pi, -q5, q6 + pi)
                 wrists = [(q4, q5, q6), (q4 + _PI, -q5, q6 + _PI)]
-            # the three wrist joints fitted inline: this loop is IK's hot path
-            l3, l4, l5 = lows[3], lows[4], lows[5]
-            h3, h4, h5 = hi[3], hi[4], hi[5]
-            s3, s4, s5_ = sense[3], sense[4], sense[5]
             for q4, q5, q6 in wrists:
                 j5 = q5 * s4
                 j5 -= tau * floor((j5 - l4 + eps) * inv_tau)
@@ -264,7 +274,7 @@ def solve(
                 elif j6 < l5:
                     j6 = l5
                 # VAL's FLIP: J5 negative, in the joints' own senses
-                words = f"{shoulder} {above} {'FLIP' if j5 < 0 else 'NOFLIP'}"
+                words = CONFIG_NAMES[code + FLIP_BIT if j5 < 0 else code]
                 out.append(((j1, j2, j3, j4, j5, j6), words))
                 if span6 and j6 + tau <= h5 + eps:  # J6 spans more than a turn
                     out.append(((j1, j2, j3, j4, j5, min(j6 + tau, h5)), words))
