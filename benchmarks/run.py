@@ -689,6 +689,41 @@ def main() -> None:
             busy = median_time(fn, 15)
         row(f"{what}, busy core against quiet (median)", fmt_t(busy), fmt_t(quiet),
             f"{busy / quiet:.2f}x its time", "<= 2x its time", busy / quiet <= 2)  # fmt: skip
+    # each kernel at its PARALLEL_MIN: there the parallel twin must win when the machine is
+    # quiet and must not stall when a core is busy (the serial twin runs below it). Sharing a
+    # core costs a two-thread kernel up to ~1.3x the serial one here; the stalls that moved
+    # the thresholds were 1.5-1.8x (loc_from_matrix at 200 000, project at 2M) and 4.8x
+    # (triangulate at 20 000)
+    from puma_head import _kernels
+
+    n_pm = {k: v if not QUICK else min(v, 100_000) for k, v in _kernels.PARALLEL_MIN.items()}
+    rs_pm = np.random.default_rng(4)
+    n_l = max(n_pm["loc_from_matrix"], n_pm["matrix_from_loc"])
+    locs_pm = np.column_stack(
+        [rs_pm.uniform(-2000, 2000, (n_l, 3)), rs_pm.uniform(-180, 180, (n_l, 3))]
+    )
+    D_pm = ph.matrix_from_loc(locs_pm[: n_pm["loc_from_matrix"]])
+    n_p = n_pm["project"]
+    pts_pm = np.column_stack([rs_pm.uniform(-300, 300, (n_p, 2)), rs_pm.uniform(600, 4000, n_p)])
+    for name, what, fn in (
+        ("ik", "Robot.ik_batch", lambda: robot.ik_batch(T_many[: n_pm["ik"]])),
+        ("matrix_from_loc", "matrix_from_loc",
+         lambda: ph.matrix_from_loc(locs_pm[: n_pm["matrix_from_loc"]])),
+        ("loc_from_matrix", "loc_from_matrix", lambda: ph.loc_from_matrix(D_pm)),
+        ("project", "Camera.project", lambda: cam.project(pts_pm)),
+    ):  # fmt: skip
+        saved = dict(_kernels.PARALLEL_MIN)
+        for load in ("quiet", "busy core"):
+            with Busy() if load == "busy core" else _Quiet():
+                _kernels.PARALLEL_MIN[name] = 10**15
+                t_ser = median_time(fn, 9)
+                _kernels.PARALLEL_MIN[name] = saved[name]
+                t_par = median_time(fn, 9)
+            goal = 1.0 if load == "quiet" else 1.5
+            row(f"{what} ({n_pm[name]:,}: its PARALLEL_MIN), {load}, parallel vs serial twin "
+                "(median)", fmt_t(t_par), fmt_t(t_ser), f"{t_par / t_ser:.2f}x its time",
+                f"<= {goal:g}x its time", t_par / t_ser <= goal)  # fmt: skip
+        _kernels.PARALLEL_MIN.update(saved)
     # calibration: 10 000 observations, both eyes, every parameter
     import warnings as _w
 

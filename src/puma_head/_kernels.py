@@ -58,16 +58,19 @@ MIN_BATCH = 20_000
 #: threshold is about 15 ms of serial work: above it two threads win when the machine is
 #: quiet (2x) and lose little when it is not. IK (0.4 us a pose) wins from 20 000 poses
 #: either way: 5.7 against 8.3 ms quiet, 8.0 against 10.2 ms with a core busy; at 200 000,
-#: 53 against 94 ms quiet and 102 against 93 ms busy.
-#: benchmarks/RESULTS.md has the rows, quiet and with a core busy.
+#: 53 against 94 ms quiet and 102 against 93 ms busy. Medians on this machine, serial
+#: against parallel, quiet then busy: loc_from_matrix at 200 000 stalled (32.7 / 17.1 ms
+#: quiet, 29.3 / 54.0 ms busy) and is even from 400 000 (60.0 / 39.2, 71.9 / 72.5);
+#: project at 2M stalled (9.4 / 7.3, 9.4 / 14.5) and is even at 4M (24.4 / 16.7, 24.8 /
+#: 24.9). benchmarks/RESULTS.md has the rows, at each threshold, quiet and with a core busy.
 PARALLEL_MIN = {
     "ik": 20_000,
-    "loc_from_matrix": 200_000,
+    "loc_from_matrix": 400_000,
     "matrix_from_loc": 250_000,
     # vectorised (AVX2) and bound by memory: a second thread lost at every size measured,
     # 200 000 to 4M pairs (11.8 ms serial against 14.9 ms at 1M)
     "triangulate": 10_000_000,
-    "project": 2_000_000,
+    "project": 4_000_000,
 }
 
 
