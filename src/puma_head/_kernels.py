@@ -432,7 +432,8 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
     ) -> bool:  # pragma: no cover - jit
         # ik.solve for one T6 pose [R | p], its first step: the atan2 arguments of its
         # branches into Y[a:a + 20] and X[a:a + 20] (y = 0, x = 1 where none), its flags into
-        # F[f:f + 11]; True if some branch is within reach (ik.solve's ``reachable``)
+        # F[f:f + 11]; True if some branch is within reach (ik.solve's ``reachable``). Out of
+        # reach, only F[f] = 0 is written
         a2, a3, d3, d4, fl = geo[0], geo[1], geo[2], geo[3], geo[4]
         # SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, (LIMIT_TOL), ABOVE_TIE
         shoulder_snap, reach_tol, elbow_snap, wrist_sin, tie = (
@@ -442,8 +443,6 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
             snaps[3],
             snaps[5],
         )
-        for k in range(20):
-            Y[a + k], X[a + k] = 0.0, 1.0
         F[f] = 0.0
         L2 = a3 * a3 + d4 * d4
         px, py, pz = tx - fl * r02, ty - fl * r12, tz - fl * r22
@@ -458,6 +457,8 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
         K = (Xs * Xs + pz * pz + a2 * a2 - L2) / (2.0 * a2)
         if rho < 1e-12 or abs(K) > rho + reach_tol:
             return False
+        for k in range(20):  # the slots that no branch writes: y = 0, x = 1
+            Y[a + k], X[a + k] = 0.0, 1.0
         c = max(-1.0, min(1.0, K / rho))
         n_elbows = 2
         if c >= 1.0 - elbow_snap:
@@ -607,13 +608,16 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
     ) -> None:  # pragma: no cover - jit
         # ik.solve pose by pose, into fixed slots (ik.solve_batch's layout); and each pose's
         # rigidity errors (bottom row, max |R^T R - I|, |det R - 1|) for the caller to check.
-        # In blocks of _IK_BLOCK poses: each block's atan2 are one loop, 4 wide
+        # In blocks of _IK_BLOCK poses: the atan2 of a block's poses within reach are one
+        # loop, 4 wide; a pose out of reach costs its checks and its NaN
         n = T.shape[0]
         for blk in prange((n + _IK_BLOCK - 1) // _IK_BLOCK):
             i0 = blk * _IK_BLOCK
             m = min(_IK_BLOCK, n - i0)
             Y, X = np.empty(20 * m), np.empty(20 * m)
             F = np.empty(11 * m)
+            rows = np.empty(m, dtype=np.int64)  # the block's poses within reach, packed
+            k_in = 0
             for i in range(i0, i0 + m):
                 for k in range(q.shape[1]):
                     valid[i, k] = False
@@ -634,18 +638,21 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                     + r02 * (r10 * r21 - r11 * r20)
                 )
                 rigid[i, 0], rigid[i, 1], rigid[i, 2] = row, orth, abs(det - 1.0)
-                _ARGS(
+                if _ARGS(
                     r00, r01, r02, tx, r10, r11, r12, ty, r20, r21, r22, tz,
-                    geo, snaps, Y, X, F, 20 * (i - i0), 11 * (i - i0),
-                )  # fmt: skip
-            A = np.empty(20 * m)
-            for j in range(20 * m):  # the block's atan2, 4 wide
+                    geo, snaps, Y, X, F, 20 * k_in, 11 * k_in,
+                ):  # fmt: skip
+                    rows[k_in] = i
+                    k_in += 1
+            A = np.empty(20 * k_in)
+            for j in range(20 * k_in):  # the atan2 of the poses within reach, 4 wide
                 A[j] = _ATAN2(Y[j], X[j])
-            for i in range(i0, i0 + m):
+            for r in range(k_in):
                 _ANGLES(
-                    A, 20 * (i - i0), F, 11 * (i - i0), sense, low, high, span6, 0.0,
-                    snaps[4], q, valid, config, i,
+                    A, 20 * r, F, 11 * r, sense, low, high, span6, 0.0,
+                    snaps[4], q, valid, config, rows[r],
                 )  # fmt: skip
+            for i in range(i0, i0 + m):
                 for k in range(q.shape[1]):  # NaN where no solution: each slot written once
                     if not valid[i, k]:
                         for j in range(6):
