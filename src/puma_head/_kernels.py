@@ -405,7 +405,7 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
     # the angles fitted to the limits into the pose's slots. Per pose, A = 20 atan2 (y, x):
     # for arm ia, slot 10 ia + 0 is q1 and + 1 gamma; for its elbow ie, slot 10 ia + 2 + 4 ie
     # is beta and the next three q4, q5 and q6 (a singular wrist uses only the third). And
-    # F = 11 flags: reachable, elbows, acos_k; then BELOW and the wrist's case (0: regular,
+    # F = 10 flags: elbows, acos_k; then BELOW and the wrist's case (0: regular,
     # 1 and 2: singular with J5 at 0 or at pi) for each (arm, elbow)
 
     @nb.njit(inline="always", cache=True, error_model="numpy")
@@ -432,8 +432,8 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
     ) -> bool:  # pragma: no cover - jit
         # ik.solve for one T6 pose [R | p], its first step: the atan2 arguments of its
         # branches into Y[a:a + 20] and X[a:a + 20] (y = 0, x = 1 where none), its flags into
-        # F[f:f + 11]; True if some branch is within reach (ik.solve's ``reachable``). Out of
-        # reach, only F[f] = 0 is written
+        # F[f:f + 10]; True if some branch is within reach (ik.solve's ``reachable``). Out of
+        # reach, nothing is written: the caller solves no further
         a2, a3, d3, d4, fl = geo[0], geo[1], geo[2], geo[3], geo[4]
         # SHOULDER_SNAP_MM, REACH_TOL_MM, ELBOW_SNAP, WRIST_SINGULAR_SIN, (LIMIT_TOL), ABOVE_TIE
         shoulder_snap, reach_tol, elbow_snap, wrist_sin, tie = (
@@ -443,7 +443,6 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
             snaps[3],
             snaps[5],
         )
-        F[f] = 0.0
         L2 = a3 * a3 + d4 * d4
         px, py, pz = tx - fl * r02, ty - fl * r12, tz - fl * r22
         r2 = px * px + py * py
@@ -467,7 +466,7 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
             acos_k, n_elbows, cos_k, sin_k = np.pi, 1, -1.0, 0.0
         else:
             acos_k, cos_k, sin_k = np.arccos(c), c, np.sqrt((1.0 - c) * (1.0 + c))
-        F[f], F[f + 1], F[f + 2] = 1.0, float(n_elbows), acos_k
+        F[f], F[f + 1] = float(n_elbows), acos_k
         for ia in range(2):
             arm = 1.0 if ia == 0 else -1.0
             u = arm * Xs
@@ -494,7 +493,7 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                 e = b + 2 + 4 * ie
                 Y[e], X[e] = by, bx
                 below = not ((abs(u) * (-a2 * s2) - pz * (arm * a2 * c2)) > tie)
-                F[f + 3 + 2 * ia + ie] = 1.0 if below else 0.0
+                F[f + 2 + 2 * ia + ie] = 1.0 if below else 0.0
                 hb = np.sqrt(bx * bx + by * by)
                 cb, sb = (bx / hb, by / hb) if hb > 0.0 else (1.0, 0.0)
                 w02 = cb * m02 - sb * r22
@@ -504,14 +503,14 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                 if s5 < wrist_sin:
                     w00, w10 = cb * m00 - sb * r20, m10
                     if w22 > 0:
-                        F[f + 7 + 2 * ia + ie] = 1.0
+                        F[f + 6 + 2 * ia + ie] = 1.0
                         Y[e + 3], X[e + 3] = w10, w00
                     else:
-                        F[f + 7 + 2 * ia + ie] = 2.0
+                        F[f + 6 + 2 * ia + ie] = 2.0
                         Y[e + 3], X[e + 3] = -w10, -w00
                 else:
                     w20, w21 = sb * m00 + cb * r20, sb * m01 + cb * r21
-                    F[f + 7 + 2 * ia + ie] = 0.0
+                    F[f + 6 + 2 * ia + ie] = 0.0
                     Y[e + 1], X[e + 1] = w12, w02
                     Y[e + 2], X[e + 2] = s5, w22
                     Y[e + 3], X[e + 3] = w21, -w20
@@ -538,12 +537,11 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
     ) -> None:  # pragma: no cover - jit
         # the last step: the atan2 A[a:a + 20] of _args, fitted to the limits, into row i's
         # fixed slots of q (N, K, 6), valid (N, K) and config (N, K), which the caller has
-        # cleared (ik.solve_batch's layout); q4_ref is J4 at a singular wrist
-        if F[f] == 0.0:
-            return
+        # cleared (ik.solve_batch's layout), for a pose that _args found within reach; q4_ref
+        # is J4 at a singular wrist
         tau = 2.0 * np.pi
         rep = 2 if span6 else 1
-        n_elbows, acos_k = int(F[f + 1]), F[f + 2]
+        n_elbows, acos_k = int(F[f]), F[f + 1]
         for ia in range(2):
             b = a + 10 * ia
             j1, ok1 = _FIT(A[b] * sense[0], low[0], high[0], eps, tau)
@@ -558,8 +556,8 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                 j3, ok3 = _FIT((A[e] - q2) * sense[2], low[2], high[2], eps, tau)
                 if not (ok2 and ok3):
                     continue
-                below = F[f + 3 + 2 * ia + ie] != 0.0
-                case = F[f + 7 + 2 * ia + ie]
+                below = F[f + 2 + 2 * ia + ie] != 0.0
+                case = F[f + 6 + 2 * ia + ie]
                 n_wrists = 2
                 if case == 0.0:
                     q4, q5, q6 = A[e + 1], A[e + 2], A[e + 3]
@@ -615,7 +613,7 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
             i0 = blk * _IK_BLOCK
             m = min(_IK_BLOCK, n - i0)
             Y, X = np.empty(20 * m), np.empty(20 * m)
-            F = np.empty(11 * m)
+            F = np.empty(10 * m)
             rows = np.empty(m, dtype=np.int64)  # the block's poses within reach, packed
             k_in = 0
             for i in range(i0, i0 + m):
@@ -640,7 +638,7 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                 rigid[i, 0], rigid[i, 1], rigid[i, 2] = row, orth, abs(det - 1.0)
                 if _ARGS(
                     r00, r01, r02, tx, r10, r11, r12, ty, r20, r21, r22, tz,
-                    geo, snaps, Y, X, F, 20 * k_in, 11 * k_in,
+                    geo, snaps, Y, X, F, 20 * k_in, 10 * k_in,
                 ):  # fmt: skip
                     rows[k_in] = i
                     k_in += 1
@@ -649,7 +647,7 @@ def _kernels() -> dict[str, tuple[Callable[..., Any], Callable[..., Any]]]:
                 A[j] = _ATAN2(Y[j], X[j])
             for r in range(k_in):
                 _ANGLES(
-                    A, 20 * r, F, 11 * r, sense, low, high, span6, 0.0,
+                    A, 20 * r, F, 10 * r, sense, low, high, span6, 0.0,
                     snaps[4], q, valid, config, rows[r],
                 )  # fmt: skip
             for i in range(i0, i0 + m):
@@ -709,7 +707,7 @@ def ik_one() -> Callable[..., int] | None:
         qs = np.empty((1, k, 6))
         valid = np.zeros((1, k), dtype=np.bool_)
         codes = np.zeros((1, k), dtype=np.uint8)
-        Y, X, A, F = np.empty(20), np.empty(20), np.empty(20), np.empty(11)
+        Y, X, A, F = np.empty(20), np.empty(20), np.empty(20), np.empty(10)
         reach = _ARGS(
             r00, r01, r02, tx, r10, r11, r12, ty, r20, r21, r22, tz,
             params[0:5], params[5:11], Y, X, F, 0, 0,
