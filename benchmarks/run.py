@@ -694,8 +694,6 @@ def main() -> None:
     # core costs a two-thread kernel up to ~1.3x the serial one here; the stalls that moved
     # the thresholds were 1.5-1.8x (loc_from_matrix at 200 000, project at 2M) and 4.8x
     # (triangulate at 20 000)
-    from puma_head import _kernels
-
     n_pm = {k: v if not QUICK else min(v, 100_000) for k, v in _kernels.PARALLEL_MIN.items()}
     rs_pm = np.random.default_rng(4)
     n_l = max(n_pm["loc_from_matrix"], n_pm["matrix_from_loc"])
