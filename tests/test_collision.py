@@ -395,7 +395,7 @@ def test_yourdfpy_model_has_the_collision_scene() -> None:
     u = ph.yourdfpy_model("puma560_head")
     assert u.collision_scene is not None
     with_shapes = [link for link in u.robot.links if link.collisions]
-    assert sum(len(link.collisions) for link in with_shapes) == 17  # on 11 links
+    assert sum(len(link.collisions) for link in with_shapes) == 19  # on 11 links
     assert len(u.collision_scene.graph.nodes_geometry) == len(with_shapes) == 11
     with pytest.raises(BadInput, match="name must be one of 'puma560'"):
         ph.load("puma600")
@@ -592,3 +592,87 @@ def test_pybullet_and_mujoco_find_no_self_contact_at_rest(model: str) -> None:
             d.qpos[m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)]] = v
         mujoco.mj_forward(m, d)
         assert all(d.contact[k].dist > 0 for k in range(d.ncon)), name
+
+
+@pytest.mark.parametrize("model", sorted(description.MODELS))
+def test_links_a_joint_joins_never_come_within_a_millimetre(model: str) -> None:
+    """Every pair the SRDF calls Adjacent, at every named state and 10 000 random in-limit
+    states: at least 1 mm apart (the shapes keep 2-3 mm by construction), so a tool that does
+    not read the SRDF finds no contact anywhere. The upper arm lay inside the elbow's hub, 87 mm
+    deep, and the platform's plate swung 15.7 mm into the neck."""
+    urdf = (REPO / "urdf" / f"{model}.urdf").read_text(encoding="utf-8")
+    srdf = ET.parse(REPO / "urdf" / f"{model}.srdf").getroot()
+    adjacent = {
+        frozenset((e.get("link1"), e.get("link2")))
+        for e in srdf.findall("disable_collisions")
+        if e.get("reason") == "Adjacent"
+    }
+    m = pin.buildModelFromXML(urdf)
+    gm = pin.buildGeomFromUrdfString(m, urdf, pin.GeometryType.COLLISION)
+    links = [m.frames[g.parentFrame].name for g in gm.geometryObjects]
+    for i in range(len(links)):
+        for j in range(i + 1, len(links)):
+            if frozenset((links[i], links[j])) in adjacent:
+                gm.addCollisionPair(pin.CollisionPair(i, j))
+    assert {frozenset((links[p.first], links[p.second])) for p in gm.collisionPairs} == adjacent
+    gd, data = pin.GeometryData(gm), m.createData()
+    rng = np.random.default_rng(34)
+    states = [np.zeros(m.nq)]
+    for gs in srdf.findall("group_state"):
+        x = np.zeros(m.nq)
+        for e in gs.findall("joint"):
+            x[m.joints[m.getJointId(e.get("name"))].idx_q] = float(e.get("value"))
+        states.append(x)
+    states += list(rng.uniform(m.lowerPositionLimit, m.upperPositionLimit, (10_000, m.nq)))
+    nearest = np.full(len(gm.collisionPairs), np.inf)
+    for x in states:
+        pin.computeDistances(m, data, gm, gd, x)
+        nearest = np.minimum(nearest, [r.min_distance for r in gd.distanceResults])
+    close = {
+        f"{links[p.first]}-{links[p.second]}": round(1000 * d, 2)
+        for p, d in zip(gm.collisionPairs, nearest)
+        if d < 0.001
+    }
+    assert not close, close
+    assert nearest.min() < 0.0031  # the 2-3 mm clearances are reached: no shape is shrunk more
+
+
+@pytest.mark.parametrize("model", ["puma560_head", "puma761_head"])
+def test_pybullet_finds_no_contact_between_joined_links_anywhere(model: str) -> None:
+    """PyBullet's own distance query (its cylinders are convex meshes with a 1 mm margin, not
+    ours), without the SRDF, at 300 random in-limit states: no two links that one joint joins
+    come within 1 mm. (Its contact
+    list after resetJointState keeps stale manifold points, so each state asks afresh.)"""
+    import pybullet as pb
+
+    robot = Robot(model.removesuffix("_head"))
+    path = str(description.urdf_dir() / f"{model}.urdf")
+    srdf = ET.parse(REPO / "urdf" / f"{model}.srdf").getroot()
+    joints = (*description.ARM_JOINTS, "altitude", "azimuth_left", "azimuth_right")
+    rng = np.random.default_rng(35)
+    cid = pb.connect(pb.DIRECT)
+    try:
+        body = pb.loadURDF(
+            path, useFixedBase=True, flags=pb.URDF_USE_SELF_COLLISION, physicsClientId=cid
+        )
+        n = pb.getNumJoints(body, physicsClientId=cid)
+        info = [pb.getJointInfo(body, j, physicsClientId=cid) for j in range(n)]
+        index = {i[1].decode(): i[0] for i in info}
+        link = {i[12].decode(): i[0] for i in info}
+        pairs = [
+            (link[e.get("link1")], link[e.get("link2")])
+            for e in srdf.findall("disable_collisions")
+            if e.get("reason") == "Adjacent"
+        ]
+        nearest = np.inf
+        for _ in range(300):
+            x = np.concatenate([random_q(robot, rng), random_head(robot, rng)])
+            for j, v in zip(joints, x):
+                pb.resetJointState(body, index[j], v, physicsClientId=cid)
+            for a, b in pairs:
+                near = pb.getClosestPoints(body, body, 0.01, a, b, physicsClientId=cid)
+                nearest = min([nearest, *(c[8] for c in near)])
+        assert nearest >= 0.00095, nearest  # our 2-3 mm, less PyBullet's 1 mm padding
+        assert nearest < 0.0015  # PyBullet does see the gaps close up: the query is not idle
+    finally:
+        pb.disconnect(cid)

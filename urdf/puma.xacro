@@ -80,6 +80,15 @@
     <xacro:property name="wu" value="${ph['upper_arm_width_mm'] / 1000.0}"/>
     <xacro:property name="rf" value="${ph['forearm_radius_mm'] / 1000.0}"/>
     <xacro:property name="rw" value="${ph['wrist_radius_mm'] / 1000.0}"/>
+    <!-- gap - the clearance between the shapes of two links joined by a joint, 3 mm (PyBullet
+         pads each cylinder by 1 mm), so that a tool without the SRDF finds no contact in any
+         configuration (tests/test_collision.py). Each joint's two links are kept apart by a
+         plane or a cylinder about the joint's axis, which the joint's turning leaves in place - J2 and J3, planes across Y (the upper arm
+         lies outboard of the forearm, as a Puma's does, from ya to yb); J4 - a plane across the
+         forearm; J5 and J6 - link6 starts beyond link5's wrist cylinder. -->
+    <xacro:property name="gap" value="0.003"/>
+    <xacro:property name="ya" value="${d3 + 1.2 * rf + gap}"/>
+    <xacro:property name="yb" value="${ya + 0.6 * wu}"/>
     <xacro:property name="dyn" value="${config['dynamics']['links']}"/>
     <xacro:property name="mot" value="${config['dynamics']['motors']}"/>
 
@@ -111,7 +120,8 @@
       <xacro:puma_joint_limit spec="${jt['j1']}"/>
       <xacro:puma_joint_dynamics motor="${mot['j1']}"/>
     </joint>
-    <!-- link1 - the trunk, turning about LAB Z. -->
+    <!-- link1 - the trunk, turning about LAB Z - the column, the shoulder housing on the J2 axis
+         behind it, and the shoulder's hub out to the upper arm (stopping gap short of it). -->
     <link name="link1">
       <visual>
         <origin xyz="0 0 ${-rc / 2 - rc / 4}" rpy="0 0 0"/>
@@ -131,6 +141,15 @@
         <origin xyz="0 ${-rc / 2} 0" rpy="${pi / 2} 0 0"/>
         <geometry><cylinder radius="${rc}" length="${rc}"/></geometry>
       </collision>
+      <visual>
+        <origin xyz="0 ${(ya - gap) / 2} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${wu / 2}" length="${ya - gap}"/></geometry>
+        <material name="puma_cream"/>
+      </visual>
+      <collision>
+        <origin xyz="0 ${(ya - gap) / 2} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${wu / 2}" length="${ya - gap}"/></geometry>
+      </collision>
       <xacro:puma_inertial spec="${dyn['link1']}"/>
     </link>
 
@@ -142,25 +161,36 @@
       <xacro:puma_joint_limit spec="${jt['j2']}"/>
       <xacro:puma_joint_dynamics motor="${mot['j2']}"/>
     </joint>
-    <!-- link2 - the upper arm, along +X at zero, offset d3 along the J2 axis (+Y). -->
+    <!-- link2 - the upper arm, along +X at zero, outboard of the forearm (y from ya to yb) - a
+         hub on the J2 axis, the beam, and a hub on the J3 axis. -->
     <link name="link2">
+      <xacro:property name="yc" value="${(ya + yb) / 2}"/>
       <visual>
-        <origin xyz="0 ${d3 / 2} 0" rpy="${pi / 2} 0 0"/>
-        <geometry><cylinder radius="${wu / 2}" length="${d3}"/></geometry>
+        <origin xyz="0 ${yc} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${wu / 2}" length="${yb - ya}"/></geometry>
         <material name="puma_cream"/>
       </visual>
       <collision>
-        <origin xyz="0 ${d3 / 2} 0" rpy="${pi / 2} 0 0"/>
-        <geometry><cylinder radius="${wu / 2}" length="${d3}"/></geometry>
+        <origin xyz="0 ${yc} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${wu / 2}" length="${yb - ya}"/></geometry>
       </collision>
       <visual>
-        <origin xyz="${a2 / 2} ${d3} 0" rpy="0 0 0"/>
-        <geometry><box size="${a2} ${0.6 * wu} ${wu}"/></geometry>
+        <origin xyz="${a2 / 2} ${yc} 0" rpy="0 0 0"/>
+        <geometry><box size="${a2} ${yb - ya} ${wu}"/></geometry>
         <material name="puma_cream"/>
       </visual>
       <collision>
-        <origin xyz="${a2 / 2} ${d3} 0" rpy="0 0 0"/>
-        <geometry><box size="${a2} ${0.6 * wu} ${wu}"/></geometry>
+        <origin xyz="${a2 / 2} ${yc} 0" rpy="0 0 0"/>
+        <geometry><box size="${a2} ${yb - ya} ${wu}"/></geometry>
+      </collision>
+      <visual>
+        <origin xyz="${a2} ${yc} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${wu / 2}" length="${yb - ya}"/></geometry>
+        <material name="puma_cream"/>
+      </visual>
+      <collision>
+        <origin xyz="${a2} ${yc} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${wu / 2}" length="${yb - ya}"/></geometry>
       </collision>
       <xacro:puma_inertial spec="${dyn['link2']}"/>
     </link>
@@ -174,25 +204,28 @@
       <xacro:puma_joint_dynamics motor="${mot['j3']}"/>
     </joint>
     <!-- link3 - the elbow. The forearm offset a3 points back toward the shoulder (-X at zero) -
-         a real Puma is chiral (notes item 15). -->
+         a real Puma is chiral (notes item 15). The elbow's hub reaches out to the upper arm
+         (stopping gap short of it); the inner forearm stops gap short of link4. -->
     <link name="link3">
+      <xacro:property name="h0" value="${-0.35 * wu}"/>
+      <xacro:property name="h1" value="${ya - gap - d3}"/>
       <visual>
-        <origin xyz="0 0 0" rpy="${pi / 2} 0 0"/>
-        <geometry><cylinder radius="${0.55 * wu}" length="${0.7 * wu}"/></geometry>
+        <origin xyz="0 ${(h0 + h1) / 2} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${0.55 * wu}" length="${h1 - h0}"/></geometry>
         <material name="puma_cream"/>
       </visual>
       <collision>
-        <origin xyz="0 0 0" rpy="${pi / 2} 0 0"/>
-        <geometry><cylinder radius="${0.55 * wu}" length="${0.7 * wu}"/></geometry>
+        <origin xyz="0 ${(h0 + h1) / 2} 0" rpy="${pi / 2} 0 0"/>
+        <geometry><cylinder radius="${0.55 * wu}" length="${h1 - h0}"/></geometry>
       </collision>
       <visual>
-        <origin xyz="${-a3} 0 ${0.25 * d4}" rpy="0 0 0"/>
-        <geometry><cylinder radius="${1.2 * rf}" length="${0.5 * d4}"/></geometry>
+        <origin xyz="${-a3} 0 ${(0.5 * d4 - gap) / 2}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${1.2 * rf}" length="${0.5 * d4 - gap}"/></geometry>
         <material name="puma_cream"/>
       </visual>
       <collision>
-        <origin xyz="${-a3} 0 ${0.25 * d4}" rpy="0 0 0"/>
-        <geometry><cylinder radius="${1.2 * rf}" length="${0.5 * d4}"/></geometry>
+        <origin xyz="${-a3} 0 ${(0.5 * d4 - gap) / 2}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${1.2 * rf}" length="${0.5 * d4 - gap}"/></geometry>
       </collision>
       <xacro:puma_inertial spec="${dyn['link3']}"/>
     </link>
@@ -252,21 +285,20 @@
       <xacro:puma_joint_limit spec="${jt['j6']}"/>
       <xacro:puma_joint_dynamics motor="${mot['j6']}"/>
     </joint>
-    <!-- link6 - the flange plate, turning about the approach axis (+Z at zero). -->
+    <!-- link6 - the flange plate, turning about the approach axis (+Z at zero). It starts gap
+         beyond link5's wrist cylinder (z = rw + gap), so that no turn of J5 or J6 brings them
+         together; the wrist cylinder covers the plate's root. -->
     <link name="link6">
+      <xacro:property name="z0" value="${rw + gap}"/>
+      <xacro:property name="zf" value="${k['flange_mm'] / 1000.0}"/>
       <visual>
-        <origin xyz="0 0 ${k['flange_mm'] / 2000.0}" rpy="0 0 0"/>
-        <geometry><cylinder radius="${0.6 * rw}" length="${k['flange_mm'] / 1000.0}"/></geometry>
+        <origin xyz="0 0 ${(zf + z0) / 2}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${0.6 * rw}" length="${zf - z0}"/></geometry>
         <material name="puma_grey"/>
       </visual>
-      <!-- collision - the plate beyond z = 0.8 rw. Nearer the wrist centre the plate is inside
-           link5's wrist cylinder (x^2 + z^2 <= (0.6 rw)^2 + (0.8 rw)^2 = rw^2), which covers it;
-           starting at 0 its end face would touch link4's, rigidly, in every configuration. -->
       <collision>
-        <origin xyz="0 0 ${(k['flange_mm'] / 1000.0 + 0.8 * rw) / 2}" rpy="0 0 0"/>
-        <geometry>
-          <cylinder radius="${0.6 * rw}" length="${k['flange_mm'] / 1000.0 - 0.8 * rw}"/>
-        </geometry>
+        <origin xyz="0 0 ${(zf + z0) / 2}" rpy="0 0 0"/>
+        <geometry><cylinder radius="${0.6 * rw}" length="${zf - z0}"/></geometry>
       </collision>
       <xacro:puma_inertial spec="${dyn['link6']}"/>
     </link>

@@ -54,7 +54,8 @@
     <limit effort="97.6" lower="-2.792526803190927" upper="2.792526803190927" velocity="3.490658503988659"/>
     <dynamics damping="5.8018217679508" friction="25.983606500000004"/>
   </joint>
-  <!-- link1 - the trunk, turning about LAB Z. -->
+  <!-- link1 - the trunk, turning about LAB Z - the column, the shoulder housing on the J2 axis
+         behind it, and the shoulder's hub out to the upper arm (stopping gap short of it). -->
   <link name="link1">
     <visual>
       <origin rpy="0 0 0" xyz="0 0 -0.06"/>
@@ -84,6 +85,19 @@
         <cylinder length="0.08" radius="0.08"/>
       </geometry>
     </collision>
+    <visual>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.101545 0"/>
+      <geometry>
+        <cylinder length="0.20309" radius="0.055"/>
+      </geometry>
+      <material name="puma_cream"/>
+    </visual>
+    <collision>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.101545 0"/>
+      <geometry>
+        <cylinder length="0.20309" radius="0.055"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0.0 0.0 -0.12"/>
       <mass value="13.0"/>
@@ -98,32 +112,46 @@
     <limit effort="186.4" lower="-3.9269908169872414" upper="0.7853981633974483" velocity="3.490658503988659"/>
     <dynamics damping="9.496868641825001" friction="10.6197775"/>
   </joint>
-  <!-- link2 - the upper arm, along +X at zero, offset d3 along the J2 axis (+Y). -->
+  <!-- link2 - the upper arm, along +X at zero, outboard of the forearm (y from ya to yb) - a
+         hub on the J2 axis, the beam, and a hub on the J3 axis. -->
   <link name="link2">
     <visual>
-      <origin rpy="1.5707963267948966 0 0" xyz="0 0.074545 0"/>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.23909 0"/>
       <geometry>
-        <cylinder length="0.14909" radius="0.055"/>
+        <cylinder length="0.066" radius="0.055"/>
       </geometry>
       <material name="puma_cream"/>
     </visual>
     <collision>
-      <origin rpy="1.5707963267948966 0 0" xyz="0 0.074545 0"/>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.23909 0"/>
       <geometry>
-        <cylinder length="0.14909" radius="0.055"/>
+        <cylinder length="0.066" radius="0.055"/>
       </geometry>
     </collision>
     <visual>
-      <origin rpy="0 0 0" xyz="0.2159 0.14909 0"/>
+      <origin rpy="0 0 0" xyz="0.2159 0.23909 0"/>
       <geometry>
         <box size="0.4318 0.066 0.11"/>
       </geometry>
       <material name="puma_cream"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0.2159 0.14909 0"/>
+      <origin rpy="0 0 0" xyz="0.2159 0.23909 0"/>
       <geometry>
         <box size="0.4318 0.066 0.11"/>
+      </geometry>
+    </collision>
+    <visual>
+      <origin rpy="1.5707963267948966 0 0" xyz="0.4318 0.23909 0"/>
+      <geometry>
+        <cylinder length="0.066" radius="0.055"/>
+      </geometry>
+      <material name="puma_cream"/>
+    </visual>
+    <collision>
+      <origin rpy="1.5707963267948966 0 0" xyz="0.4318 0.23909 0"/>
+      <geometry>
+        <cylinder length="0.066" radius="0.055"/>
       </geometry>
     </collision>
     <inertial>
@@ -141,32 +169,33 @@
     <dynamics damping="3.9804259903721997" friction="6.36419655"/>
   </joint>
   <!-- link3 - the elbow. The forearm offset a3 points back toward the shoulder (-X at zero) -
-         a real Puma is chiral (notes item 15). -->
+         a real Puma is chiral (notes item 15). The elbow's hub reaches out to the upper arm
+         (stopping gap short of it); the inner forearm stops gap short of link4. -->
   <link name="link3">
     <visual>
-      <origin rpy="1.5707963267948966 0 0" xyz="0 0 0"/>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.0077499999999999965 0"/>
       <geometry>
-        <cylinder length="0.077" radius="0.060500000000000005"/>
+        <cylinder length="0.0925" radius="0.060500000000000005"/>
       </geometry>
       <material name="puma_cream"/>
     </visual>
     <collision>
-      <origin rpy="1.5707963267948966 0 0" xyz="0 0 0"/>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.0077499999999999965 0"/>
       <geometry>
-        <cylinder length="0.077" radius="0.060500000000000005"/>
+        <cylinder length="0.0925" radius="0.060500000000000005"/>
       </geometry>
     </collision>
     <visual>
-      <origin rpy="0 0 0" xyz="-0.02032 0 0.1082675"/>
+      <origin rpy="0 0 0" xyz="-0.02032 0 0.1067675"/>
       <geometry>
-        <cylinder length="0.216535" radius="0.054"/>
+        <cylinder length="0.213535" radius="0.054"/>
       </geometry>
       <material name="puma_cream"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="-0.02032 0 0.1082675"/>
+      <origin rpy="0 0 0" xyz="-0.02032 0 0.1067675"/>
       <geometry>
-        <cylinder length="0.216535" radius="0.054"/>
+        <cylinder length="0.213535" radius="0.054"/>
       </geometry>
     </collision>
     <inertial>
@@ -244,22 +273,21 @@
     <limit effort="21.3" lower="-4.642575810304916" upper="4.642575810304916" velocity="5.235987755982989"/>
     <dynamics damping="0.2158232532732" friction="0.55443978"/>
   </joint>
-  <!-- link6 - the flange plate, turning about the approach axis (+Z at zero). -->
+  <!-- link6 - the flange plate, turning about the approach axis (+Z at zero). It starts gap
+         beyond link5's wrist cylinder (z = rw + gap), so that no turn of J5 or J6 brings them
+         together; the wrist cylinder covers the plate's root. -->
   <link name="link6">
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.028125"/>
+      <origin rpy="0 0 0" xyz="0 0 0.049625"/>
       <geometry>
-        <cylinder length="0.05625" radius="0.024"/>
+        <cylinder length="0.013249999999999998" radius="0.024"/>
       </geometry>
       <material name="puma_grey"/>
     </visual>
-    <!-- collision - the plate beyond z = 0.8 rw. Nearer the wrist centre the plate is inside
-           link5's wrist cylinder (x^2 + z^2 <= (0.6 rw)^2 + (0.8 rw)^2 = rw^2), which covers it;
-           starting at 0 its end face would touch link4's, rigidly, in every configuration. -->
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.044125"/>
+      <origin rpy="0 0 0" xyz="0 0 0.049625"/>
       <geometry>
-        <cylinder length="0.02425" radius="0.024"/>
+        <cylinder length="0.013249999999999998" radius="0.024"/>
       </geometry>
     </collision>
     <inertial>
@@ -432,22 +460,20 @@
     <child link="neck"/>
     <origin rpy="0 0 0" xyz="0 -0.1492 0"/>
   </joint>
-  <!-- neck - on the pitch (altitude) axis, which is its X; axes as FLANGE. Its bar runs from
-         the head base up to the pitch axis, behind the platform. -->
   <link name="neck">
     <visual>
-      <origin rpy="0 0 0" xyz="0.06985000000000001 0.0746 -0.03"/>
+      <origin rpy="0 0 0" xyz="0.06985000000000001 0.08398044456622768 -0.03"/>
       <geometry>
-        <box size="0.05 0.1492 0.05"/>
+        <box size="0.05 0.13043911086754464 0.05"/>
       </geometry>
       <material name="head_alu">
         <color rgba="0.75 0.76 0.78 1"/>
       </material>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0.06985000000000001 0.0746 -0.03"/>
+      <origin rpy="0 0 0" xyz="0.06985000000000001 0.08398044456622768 -0.03"/>
       <geometry>
-        <box size="0.05 0.1492 0.05"/>
+        <box size="0.05 0.13043911086754464 0.05"/>
       </geometry>
     </collision>
     <inertial>

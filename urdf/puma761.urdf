@@ -54,7 +54,8 @@
     <limit effort="400.0" lower="-2.792526803190927" upper="2.792526803190927" velocity="2.6179938779914944"/>
     <dynamics damping="5.8018217679508" friction="25.983606500000004"/>
   </joint>
-  <!-- link1 - the trunk, turning about LAB Z. -->
+  <!-- link1 - the trunk, turning about LAB Z - the column, the shoulder housing on the J2 axis
+         behind it, and the shoulder's hub out to the upper arm (stopping gap short of it). -->
   <link name="link1">
     <visual>
       <origin rpy="0 0 0" xyz="0 0 -0.0975"/>
@@ -84,6 +85,19 @@
         <cylinder length="0.13" radius="0.13"/>
       </geometry>
     </collision>
+    <visual>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.137065 0"/>
+      <geometry>
+        <cylinder length="0.27413" radius="0.085"/>
+      </geometry>
+      <material name="puma_cream"/>
+    </visual>
+    <collision>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.137065 0"/>
+      <geometry>
+        <cylinder length="0.27413" radius="0.085"/>
+      </geometry>
+    </collision>
     <inertial>
       <origin rpy="0 0 0" xyz="0.0 0.0 -0.12"/>
       <mass value="13.0"/>
@@ -98,32 +112,46 @@
     <limit effort="700.0" lower="-3.9269908169872414" upper="0.7853981633974483" velocity="2.6179938779914944"/>
     <dynamics damping="9.496868641825001" friction="10.6197775"/>
   </joint>
-  <!-- link2 - the upper arm, along +X at zero, offset d3 along the J2 axis (+Y). -->
+  <!-- link2 - the upper arm, along +X at zero, outboard of the forearm (y from ya to yb) - a
+         hub on the J2 axis, the beam, and a hub on the J3 axis. -->
   <link name="link2">
     <visual>
-      <origin rpy="1.5707963267948966 0 0" xyz="0 0.095065 0"/>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.32813 0"/>
       <geometry>
-        <cylinder length="0.19013" radius="0.085"/>
+        <cylinder length="0.10199999999999998" radius="0.085"/>
       </geometry>
       <material name="puma_cream"/>
     </visual>
     <collision>
-      <origin rpy="1.5707963267948966 0 0" xyz="0 0.095065 0"/>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.32813 0"/>
       <geometry>
-        <cylinder length="0.19013" radius="0.085"/>
+        <cylinder length="0.10199999999999998" radius="0.085"/>
       </geometry>
     </collision>
     <visual>
-      <origin rpy="0 0 0" xyz="0.325 0.19013 0"/>
+      <origin rpy="0 0 0" xyz="0.325 0.32813 0"/>
       <geometry>
-        <box size="0.65 0.10200000000000001 0.17"/>
+        <box size="0.65 0.10199999999999998 0.17"/>
       </geometry>
       <material name="puma_cream"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0.325 0.19013 0"/>
+      <origin rpy="0 0 0" xyz="0.325 0.32813 0"/>
       <geometry>
-        <box size="0.65 0.10200000000000001 0.17"/>
+        <box size="0.65 0.10199999999999998 0.17"/>
+      </geometry>
+    </collision>
+    <visual>
+      <origin rpy="1.5707963267948966 0 0" xyz="0.65 0.32813 0"/>
+      <geometry>
+        <cylinder length="0.10199999999999998" radius="0.085"/>
+      </geometry>
+      <material name="puma_cream"/>
+    </visual>
+    <collision>
+      <origin rpy="1.5707963267948966 0 0" xyz="0.65 0.32813 0"/>
+      <geometry>
+        <cylinder length="0.10199999999999998" radius="0.085"/>
       </geometry>
     </collision>
     <inertial>
@@ -141,32 +169,33 @@
     <dynamics damping="3.9804259903721997" friction="6.36419655"/>
   </joint>
   <!-- link3 - the elbow. The forearm offset a3 points back toward the shoulder (-X at zero) -
-         a real Puma is chiral (notes item 15). -->
+         a real Puma is chiral (notes item 15). The elbow's hub reaches out to the upper arm
+         (stopping gap short of it); the inner forearm stops gap short of link4. -->
   <link name="link3">
     <visual>
-      <origin rpy="1.5707963267948966 0 0" xyz="0 0 0"/>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.012249999999999997 0"/>
       <geometry>
-        <cylinder length="0.119" radius="0.09350000000000001"/>
+        <cylinder length="0.1435" radius="0.09350000000000001"/>
       </geometry>
       <material name="puma_cream"/>
     </visual>
     <collision>
-      <origin rpy="1.5707963267948966 0 0" xyz="0 0 0"/>
+      <origin rpy="1.5707963267948966 0 0" xyz="0 0.012249999999999997 0"/>
       <geometry>
-        <cylinder length="0.119" radius="0.09350000000000001"/>
+        <cylinder length="0.1435" radius="0.09350000000000001"/>
       </geometry>
     </collision>
     <visual>
-      <origin rpy="0 0 0" xyz="-0.0 0 0.15"/>
+      <origin rpy="0 0 0" xyz="-0.0 0 0.1485"/>
       <geometry>
-        <cylinder length="0.3" radius="0.084"/>
+        <cylinder length="0.297" radius="0.084"/>
       </geometry>
       <material name="puma_cream"/>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="-0.0 0 0.15"/>
+      <origin rpy="0 0 0" xyz="-0.0 0 0.1485"/>
       <geometry>
-        <cylinder length="0.3" radius="0.084"/>
+        <cylinder length="0.297" radius="0.084"/>
       </geometry>
     </collision>
     <inertial>
@@ -244,22 +273,21 @@
     <limit effort="60.0" lower="-4.642575810304916" upper="4.642575810304916" velocity="4.363323129985824"/>
     <dynamics damping="0.2158232532732" friction="0.55443978"/>
   </joint>
-  <!-- link6 - the flange plate, turning about the approach axis (+Z at zero). -->
+  <!-- link6 - the flange plate, turning about the approach axis (+Z at zero). It starts gap
+         beyond link5's wrist cylinder (z = rw + gap), so that no turn of J5 or J6 brings them
+         together; the wrist cylinder covers the plate's root. -->
   <link name="link6">
     <visual>
-      <origin rpy="0 0 0" xyz="0 0 0.1875"/>
+      <origin rpy="0 0 0" xyz="0 0 0.219"/>
       <geometry>
-        <cylinder length="0.375" radius="0.036"/>
+        <cylinder length="0.312" radius="0.036"/>
       </geometry>
       <material name="puma_grey"/>
     </visual>
-    <!-- collision - the plate beyond z = 0.8 rw. Nearer the wrist centre the plate is inside
-           link5's wrist cylinder (x^2 + z^2 <= (0.6 rw)^2 + (0.8 rw)^2 = rw^2), which covers it;
-           starting at 0 its end face would touch link4's, rigidly, in every configuration. -->
     <collision>
-      <origin rpy="0 0 0" xyz="0 0 0.2115"/>
+      <origin rpy="0 0 0" xyz="0 0 0.219"/>
       <geometry>
-        <cylinder length="0.327" radius="0.036"/>
+        <cylinder length="0.312" radius="0.036"/>
       </geometry>
     </collision>
     <inertial>

@@ -30,22 +30,20 @@
     <child link="neck"/>
     <origin rpy="0 0 0" xyz="0 -0.1492 0"/>
   </joint>
-  <!-- neck - on the pitch (altitude) axis, which is its X; axes as FLANGE. Its bar runs from
-         the head base up to the pitch axis, behind the platform. -->
   <link name="neck">
     <visual>
-      <origin rpy="0 0 0" xyz="0.06985000000000001 0.0746 -0.03"/>
+      <origin rpy="0 0 0" xyz="0.06985000000000001 0.08398044456622768 -0.03"/>
       <geometry>
-        <box size="0.05 0.1492 0.05"/>
+        <box size="0.05 0.13043911086754464 0.05"/>
       </geometry>
       <material name="head_alu">
         <color rgba="0.75 0.76 0.78 1"/>
       </material>
     </visual>
     <collision>
-      <origin rpy="0 0 0" xyz="0.06985000000000001 0.0746 -0.03"/>
+      <origin rpy="0 0 0" xyz="0.06985000000000001 0.08398044456622768 -0.03"/>
       <geometry>
-        <box size="0.05 0.1492 0.05"/>
+        <box size="0.05 0.13043911086754464 0.05"/>
       </geometry>
     </collision>
     <inertial>

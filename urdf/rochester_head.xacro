@@ -165,16 +165,26 @@
       <origin xyz="0 ${ny} 0" rpy="0 0 0"/>
     </joint>
     <!-- neck - on the pitch (altitude) axis, which is its X; axes as FLANGE. Its bar runs from
-         the head base up to the pitch axis, behind the platform. -->
+         the head base up toward the pitch axis, behind the platform, and stops 3 mm short of
+         the farthest the platform's plate and bar reach toward it (y = n0) within the altitude
+         limits; no altitude brings the two together, so a tool that does not read the SRDF
+         finds no contact. The platform's nearest plate edge is (yp, zp) in the pitch plane;
+         turned by phi it reaches y = R cos(beta - |phi|). -->
+    <xacro:property name="alt" value="${config['joints']['altitude']}"/>
+    <xacro:property name="m" value="${radians(max(math.fabs(alt['lower_deg']), math.fabs(alt['upper_deg'])))}"/>
+    <xacro:property name="yp" value="${ay + 0.036}"/>
+    <xacro:property name="zp" value="0.035"/>
+    <xacro:property name="beta" value="${math.atan2(zp, yp)}"/>
+    <xacro:property name="n0" value="${max(math.hypot(yp, zp) * cos(max(0.0, beta - m)), ay / 2 * cos(min(m, pi)) + 0.012) + 0.003}"/>
     <link name="${prefix}neck">
       <visual>
-        <origin xyz="${(lx + rx) / 2} ${-ny / 2} -0.03" rpy="0 0 0"/>
-        <geometry><box size="0.05 ${-ny} 0.05"/></geometry>
+        <origin xyz="${(lx + rx) / 2} ${(n0 - ny) / 2} -0.03" rpy="0 0 0"/>
+        <geometry><box size="0.05 ${-ny - n0} 0.05"/></geometry>
         <material name="head_alu"><color rgba="0.75 0.76 0.78 1"/></material>
       </visual>
       <collision>
-        <origin xyz="${(lx + rx) / 2} ${-ny / 2} -0.03" rpy="0 0 0"/>
-        <geometry><box size="0.05 ${-ny} 0.05"/></geometry>
+        <origin xyz="${(lx + rx) / 2} ${(n0 - ny) / 2} -0.03" rpy="0 0 0"/>
+        <geometry><box size="0.05 ${-ny - n0} 0.05"/></geometry>
       </collision>
       <xacro:rochester_head_inertial mass="${ph['neck_mass_kg']}" size="${[0.05, -ny, 0.05]}"/>
     </link>

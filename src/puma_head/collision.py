@@ -1,6 +1,8 @@
 """Self-collision: the description's collision geometry, through Pinocchio and coal (hpp-fcl).
 
-The collision shapes are primitives that enclose the visuals (``urdf/*.xacro``). Which pairs of
+The collision shapes are the visuals' primitives (``urdf/*.xacro``; the eyes' bodies stop short
+of the platform), and two links that one joint joins keep at least 2 mm apart in every in-limit
+configuration, so that tools without an SRDF see no contact (docs/conventions.md). Which pairs of
 links are checked comes from the SRDF (``urdf/<model>.srdf``), made the way MoveIt's setup
 assistant makes one: pairs that are adjacent in the tree (or rigid to each other) are disabled,
 and so are pairs that never touched, or always touched, in :data:`SRDF_SAMPLES` random in-limit
