@@ -681,11 +681,19 @@ def test_a_location_file_reads_and_writes_back_to_the_digit(tmp_path: Path) -> N
 
 @given(st.lists(st.tuples(*[st.floats(-2000, 2000, allow_nan=False)] * 6), min_size=1, max_size=5))
 def test_written_locations_read_back_rounded_as_printed(rows: list[tuple[float, ...]]) -> None:
+    from decimal import ROUND_HALF_EVEN, Decimal
+
+    def rounded(values: tuple[float, ...], digits: int) -> list[float]:
+        """Each float's exact binary value rounded to ``digits`` decimals (0.015 is stored as
+        0.01499..., so it prints 0.01: np.round's scaling says 0.02)."""
+        q = Decimal(1).scaleb(-digits)
+        return [float(Decimal(v).quantize(q, ROUND_HALF_EVEN)) for v in values]
+
     locs = {f"P{k}": Loc(*r) for k, r in enumerate(rows)}
     got = read_locations(write_locations(locs))
     for k, r in enumerate(rows):
-        np.testing.assert_allclose(got[f"P{k}"][:3], np.round(r[:3], 2), atol=1e-9)
-        np.testing.assert_allclose(got[f"P{k}"][3:], np.round(r[3:], 3), atol=1e-9)
+        np.testing.assert_allclose(got[f"P{k}"][:3], rounded(r[:3], 2), atol=1e-9)
+        np.testing.assert_allclose(got[f"P{k}"][3:], rounded(r[3:], 3), atol=1e-9)
     assert write_locations(got) == write_locations(locs)
 
 
