@@ -62,9 +62,9 @@ def test_the_delay_is_real(robot: Robot) -> None:
     the lag from 1/30 + 1/60 + 2/30 = 0.117 s to 0.050 s, and the error by that factor, 2.33:
     measured 2.3."""
     f = sinusoid(robot)
-    c = control.GazeController(robot, predict=False)
+    c = control.GazeController(robot, predict=False, gain=30.0)
     late = control.run(robot, c, f, 6.0, q=Q, seed=1).rms_px(1.5)
-    c0 = control.GazeController(robot, predict=False, delay_frames=0)
+    c0 = control.GazeController(robot, predict=False, delay_frames=0, gain=30.0)
     now = control.run(robot, c0, f, 6.0, q=Q, seed=1).rms_px(1.5)
     lag = lambda d: 1 / c.gain + 0.5 / c.rate_hz + d / c.rate_hz  # noqa: E731
     assert late / now == pytest.approx(lag(2) / lag(0), rel=0.1), (late, now)
@@ -177,7 +177,9 @@ def test_rendered_eyes_close_the_loop_as_the_model_does(robot: Robot) -> None:
     assert 0 < servo.max() < np.radians(0.1), np.degrees(servo.max(axis=0))
     model = control.run(robot, control.GazeController(robot), f, 3.0, q=Q)
     np.testing.assert_array_equal(model.head, model.commanded)
-    np.testing.assert_allclose(rec.error_px, model.error_px, atol=1.0)  # the same run, to noise
+    # the same run, to noise (the bank of filters weighs its predictors sharply: a 0.3 px
+    # detection difference moves a tick by up to 1.1 px)
+    np.testing.assert_allclose(rec.error_px, model.error_px, atol=1.5)
 
 
 def test_track_renders_and_writes_a_gif(tmp_path) -> None:
@@ -329,23 +331,22 @@ def test_the_process_noise_is_the_continuous_white_noise_integral(accel: bool) -
         np.testing.assert_allclose(model.F(dt), expm(A * dt), atol=1e-15)
 
 
-def test_the_mixed_estimate_is_the_mixtures_mean_and_covariance() -> None:
-    """The IMM's output (Bar-Shalom): the mean and covariance of the two models' Gaussians
-    mixed by their weights, against 400 000 samples of that mixture."""
+def test_the_banks_estimate_is_the_mixtures_mean_and_covariance() -> None:
+    """The bank's output: the mean and covariance of its filters' Gaussians mixed by their
+    weights, against 400 000 samples of that mixture."""
     rng = np.random.default_rng(3)
-    tracker = control._Tracker(50.0)
-    for m in tracker.models:
-        m.x = rng.normal(0.0, 3.0, 9)
-        L = rng.normal(size=(9, 9))
-        m.P = L @ L.T / 9.0
-    tracker.mu = np.array([0.3, 0.7])
-    tracker._mix_out(1.5)
+    tracker = control._Tracker([50.0, 5000.0])
+    tracker.xs = rng.normal(0.0, 3.0, (2, 9))
+    L = rng.normal(size=(2, 9, 9))
+    tracker.Ps = L @ L.transpose(0, 2, 1) / 9.0
+    tracker.w = np.array([0.3, 0.7])
+    tracker._finish(1.5)
     n = 400_000
     pick = rng.random(n) < 0.3
     samples = np.where(
         pick[:, None],
-        rng.multivariate_normal(tracker.models[0].x, tracker.models[0].P, n),
-        rng.multivariate_normal(tracker.models[1].x, tracker.models[1].P, n),
+        rng.multivariate_normal(tracker.xs[0], tracker.Ps[0], n),
+        rng.multivariate_normal(tracker.xs[1], tracker.Ps[1], n),
     )
     assert tracker.t == 1.5
     np.testing.assert_allclose(tracker.x, samples.mean(axis=0), atol=0.03)
@@ -445,3 +446,128 @@ def test_a_scenario_runs_through_the_loop(robot) -> None:
                       noise_px=0.3, seed=1)  # fmt: skip
     assert np.isfinite(rec.rms_px(1.0)) and rec.rms_px(1.0) < 20.0
     assert np.abs(rec.q[-1] - q0).max() > np.radians(5)  # the arm moved during it
+
+
+def test_the_servo_rate_error_ends_each_tick_where_the_next_tick_starts(robot) -> None:
+    """Recording.servo_error_px is the retinal error at the end of each servo step: its last
+    step of a tick is the next tick's error_px (the same state), and there are servo_hz/rate_hz
+    steps a tick."""
+    s = control.scenarios(robot)["lissajous"]
+    rec = s.run(robot, noise_px=0.3, seed=1)
+    sub = round(200.0 / 30.0)
+    assert rec.servo_t.shape == (len(rec.t) * sub,) and rec.servo_error_px.shape[1:] == (2, 2)
+    np.testing.assert_allclose(rec.servo_t[sub - 1 :: sub][:-1], rec.t[1:], atol=1e-12)
+    np.testing.assert_allclose(rec.servo_error_px[sub - 1 :: sub][:-1], rec.error_px[1:],
+                               atol=1e-9)  # fmt: skip
+    assert rec.rms_servo_px(1.5) != pytest.approx(rec.rms_px(1.5), rel=1e-3)
+    with pytest.raises(BadInput, match="no servo step at or after 99"):
+        rec.rms_servo_px(99.0)
+
+
+def test_the_limit_grows_with_the_motions_speed_and_bounds_the_controller(robot) -> None:
+    """limit_px: the best predictor for one motion alone. Faster sinusoids are harder; and
+    the controller, tuned for none of them, is never below it."""
+    sc = control.scenarios(robot)
+    limits = [control.limit_px(sc[f"sine_x_{hz}"], robot)[0] for hz in ("0.2", "0.5", "1")]
+    assert 0.3 < limits[0] < limits[1] < limits[2], limits
+    lim, jerk = control.limit_px(sc["sine_y_0.5"], robot)
+    assert 100.0 < jerk < 1e6
+    ours = sc["sine_y_0.5"].run(robot, control.GazeController(robot, pixel_sigma=0.3),
+                                noise_px=0.3, seed=1).rms_servo_px(1.5)  # fmt: skip
+    assert lim < ours
+    # tuned for another motion, the same filter does worse on this one
+    other = control.limit_px(sc["sine_y_0.5"], robot, jerks_mm_s3=[30_000.0])[0]
+    assert other > 1.2 * lim
+
+
+@pytest.mark.parametrize("name", ["sine_y_0.5", "lissajous", "random", "circle"])
+def test_one_controller_is_within_the_goal_of_each_motions_limit(robot, name: str) -> None:
+    """Issue 35's goal, on four band-limited motions up to 1 Hz: the RMS retinal error over
+    every servo step after 1.5 s, model eyes, at most 1.4 x the limit + 0.3 px, with one
+    controller (the defaults, told the true pixel noise)."""
+    s = control.scenarios(robot)[name]
+    lim = control.limit_px(s, robot)[0]
+    ours = s.run(robot, control.GazeController(robot, pixel_sigma=0.3), noise_px=0.3,
+                 seed=1).rms_servo_px(1.5)  # fmt: skip
+    assert ours <= 1.4 * lim + 0.3, (ours, lim)
+
+
+def _reacquired_by(rec, t0: float, px: float = 8.0) -> float:
+    """[s] the first servo step at or after t0 from which the error stays under px for 0.2 s."""
+    e = np.linalg.norm(rec.servo_error_px, axis=-1).max(axis=1)
+    steps = np.flatnonzero(rec.servo_t >= t0)
+    for i in steps:
+        window = (rec.servo_t >= rec.servo_t[i]) & (rec.servo_t < rec.servo_t[i] + 0.2)
+        if np.all(e[window] < px):
+            return float(rec.servo_t[i])
+    return np.inf
+
+
+def test_an_occluded_target_is_reacquired_within_a_third_of_a_second(robot) -> None:
+    """One eye loses it for 0.3 s, then both: the events say so, and within 0.3 s of each
+    reappearance the error is under 8 px for 0.2 s (pursuit of this motion alone peaks at
+    about 6), with no saccade that makes it worse."""
+    s = control.scenarios(robot)["occlusion"]
+    rec = s.run(robot, control.GazeController(robot, pixel_sigma=0.3), noise_px=0.3, seed=1)
+    kinds = [(round(e.t, 2), e.kind) for e in rec.events]
+    assert (2.07, "one eye") in kinds and (3.57, "lost") in kinds, kinds
+    assert [k for _, k in kinds].count("found") == 2
+    e = np.linalg.norm(rec.servo_error_px, axis=-1).max(axis=1)
+    for t0 in s.reappear_s:
+        assert _reacquired_by(rec, t0) <= t0 + 0.3, (t0, _reacquired_by(rec, t0))
+        for sac in rec.saccades():
+            if t0 <= sac.t <= t0 + 0.3:  # a saccade then must close the gap, not widen it
+                before = e[np.searchsorted(rec.servo_t, sac.t) - 1]
+                after = e[np.searchsorted(rec.servo_t, sac.t + 0.1)]
+                assert after < before, (sac, before, after)
+
+
+def test_a_target_that_leaves_the_range_is_a_limit_event_and_pursuit_resumes(robot) -> None:
+    """Swung out past the eyes' 60 deg and back: "limit" events while it is out of reach,
+    and within 0.3 s of its return into reach the error is under 8 px for 0.2 s; the eyes
+    do not lose it again."""
+    s = control.scenarios(robot)["leave_range"]
+    rec = s.run(robot, control.GazeController(robot, pixel_sigma=0.3), noise_px=0.3, seed=1)
+    (back,) = s.reappear_s
+    limits = [e.t for e in rec.events if e.kind == "limit"]
+    assert limits and min(limits) < back - 1.0
+    assert _reacquired_by(rec, back) <= back + 0.3
+    assert not [e for e in rec.events if e.t > back and e.kind in ("lost", "one eye")]
+
+
+def test_every_scenario_is_named_in_scenarios_and_track_runs_one(robot, tmp_path) -> None:
+    import json
+
+    from .test_cli import run
+
+    assert tuple(control.scenarios(robot)) == control.SCENARIOS
+    res = run("track", "--target", "circle", "--seconds", "2", "--json", "--out", str(tmp_path))
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["rms_px"] < 5.0 and (tmp_path / "error.png").exists()
+
+
+def test_limit_px_refuses_a_jerk_that_is_not_positive(robot) -> None:
+    s = control.scenarios(robot)["ramp"]
+    with pytest.raises(BadInput, match=r"jerks_mm_s3 must be positive numbers \[mm/s\^3\]"):
+        control.limit_px(s, robot, jerks_mm_s3=[100.0, -1.0])
+
+
+def _gaze_table(path) -> str:
+    text = path.read_text(encoding="utf-8")
+    return text[text.index("<!-- gaze-table -->") : text.index("<!-- /gaze-table -->")]
+
+
+def test_the_docs_table_is_the_benchmarks_and_its_limits_are_limit_px(robot) -> None:
+    """docs/gaze.md and benchmarks/RESULTS.md carry the same table, a row for every motion, and
+    its limit column is what limit_px gives (seeded): the table is from a run of this code."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    docs = _gaze_table(root / "docs" / "gaze.md")
+    assert docs == _gaze_table(root / "benchmarks" / "RESULTS.md")
+    rows = {r.split("|")[1].strip().strip("`"): r.split("|") for r in docs.splitlines()[3:]}
+    assert tuple(rows) == control.SCENARIOS
+    sc = control.scenarios(robot)
+    for name in ("ramp", "sine_y_0.5"):
+        assert float(rows[name][2]) == round(control.limit_px(sc[name], robot)[0], 2), name
+    assert all("met" in rows[n][6] for n in control.SCENARIOS[:-2]), "a goal is missed"

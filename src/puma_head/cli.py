@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -669,8 +670,18 @@ def _cmd_track(a: argparse.Namespace) -> Any:
         robot, predict=not a.no_predict, vor=not a.no_vor, delay_frames=a.delay
     )
     render = a.eyes == "render"
-    rec = control.run(robot, c, control.target(robot, q, a.target), a.seconds, q=q,
-                      eyes=a.eyes, noise_px=a.noise, seed=a.seed, keep_frames=render)  # fmt: skip
+    if a.target in control.TARGETS:
+        seconds = 6.0 if a.seconds is None else a.seconds
+        f = control.target(robot, q, a.target)
+        rec = control.run(robot, c, f, seconds, q=q, eyes=a.eyes, noise_px=a.noise,
+                          seed=a.seed, keep_frames=render)  # fmt: skip
+    else:  # one of the gaze benchmark's motions, laid out in front of the head at q
+        s = control.scenarios(robot, q)[a.target]
+        if a.seconds is not None:
+            s = dataclasses.replace(s, seconds=a.seconds)
+        seconds = s.seconds
+        rec = s.run(robot, c, eyes=a.eyes, noise_px=a.noise, seed=a.seed, keep_frames=render)
+    a.seconds = seconds
     out = Path(a.out)
     npz = rec.save(out / "recording.npz")
     png = rec.plot(out / "error.png", f"{a.target}: gaze control at 30 Hz, {a.delay}-frame delay")
@@ -892,6 +903,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
+    from . import control as control_names  # the gaze benchmark's motions, for --target
+
     p = _Parser(
         prog="puma-head",
         description="The Rochester Puma and two-camera head (TR 259). Degrees and mm.",
@@ -1088,8 +1101,17 @@ def _parser() -> argparse.ArgumentParser:
     )
     joints(sp, required=False)
     head(sp, angles=False)
-    sp.add_argument("--target", default="sine", choices=("sine", "jump", "approach"))
-    sp.add_argument("--seconds", type=float, default=6.0, help="how long [s] (default 6)")
+    sp.add_argument(
+        "--target",
+        default="sine",
+        choices=(*control_names.TARGETS, *control_names.SCENARIOS),
+        metavar="NAME",
+        help="sine, jump, approach, or a gaze benchmark motion (docs/gaze.md): "
+        + ", ".join(control_names.SCENARIOS),
+    )
+    sp.add_argument(
+        "--seconds", type=float, default=None, help="how long [s] (default 6, or the motion's)"
+    )
     sp.add_argument(
         "--eyes",
         default="model",

@@ -8,11 +8,12 @@ closes that loop the way the Rochester head did (Brown 1990; Coombs & Brown 1993
   both eyes as they were ``delay_frames`` ticks ago. It triangulates them with the head and
   arm as they were then (it keeps its own record of the state it commanded), or takes the one
   eye's ray where the other has lost the target.
-- **Estimation.** A constant-acceleration Kalman filter on the target's LAB position, fed the
-  triangulated points with their covariance (depth is far less certain than bearing), predicts
-  across the delay. A constant-velocity model lags a target that turns (a ±250 mm sinusoid at
-  0.4 Hz accelerates at 1.6 m/s²: 8 mm of lag over the 0.1 s horizon, ~5 px); the
-  acceleration state removes that, and its noise is the filter's one tuning knob.
+- **Estimation.** A bank of Kalman filters on the target's LAB position (a steady one and
+  constant-acceleration ones from a slow to a fast jerk), fed the triangulated points with
+  their covariance (depth is far less certain than bearing), predicts across the delay. Each
+  filter is weighted by how well it has lately predicted the frames at the controller's
+  horizon: one tuning for every motion, which follows the motion at hand (docs/gaze.md, whose
+  benchmark measures it against the best predictor for each motion, :func:`limit_px`).
 - **Pursuit and vergence.** The head is steered at the aim (TR 259 §10) of the predicted
   point, both azimuths at once, so vergence follows depth. With ``predict=False`` it steers at
   the delayed measurement instead: the comparison.
@@ -46,11 +47,13 @@ from .model import Robot
 from .motion import Trajectory
 
 __all__ = [
+    "SCENARIOS",
     "TARGETS",
     "Event",
     "GazeController",
     "Recording",
     "Scenario",
+    "limit_px",
     "run",
     "scenarios",
     "target",
@@ -111,85 +114,145 @@ class _Model:
 
 
 class _Tracker:
-    """The target's LAB position [mm], by an interacting-multiple-model (IMM) Kalman filter.
+    """The target's LAB position [mm], by a bank of Kalman filters weighted by how they predict.
 
-    Two models, mixed by how well each explains the measurements (Bar-Shalom's IMM): a nearly
-    constant velocity (a still or steadily moving target: its predictions across the delay are
-    quiet) and a constant acceleration with white jerk (a target that turns: no lag on a
-    sinusoid). One model alone must trade one for the other: a still target seen with 0.3 px
-    of noise came out 1.3 px off through the acceleration model's noisy predictions, against
-    0.25 px through the steady one, which lags a sinusoid by ~5 px instead.
+    The bank: a nearly-constant-velocity filter (white acceleration, :data:`STEADY_MM_S2`) and
+    constant-acceleration ones, one per white-jerk noise in :data:`JERKS`, all run on every
+    measurement. When a frame arrives, each filter's predictions of it, made ``delay_frames``
+    and one more frames earlier (the controller's horizon), are scored by their error in
+    units of the measurement's noise, across the line of sight and (a quarter weight, as
+    vergence sees it) along it; the scores are averaged over the last :data:`MEMORY` seconds,
+    and the bank predicts with the weights ``(score / best) ** -POWER``. A filter tuned for
+    the motion at hand is the best of its kind (:func:`limit_px`); the bank finds which from
+    the motion's own recent past, and follows it when the motion changes. Until
+    :data:`SETTLE` frames have been scored it predicts with the steady filter alone.
+    docs/gaze.md says why this and not an IMM.
     """
 
-    #: the chance per tick of switching model (a Markov chain's off-diagonal)
-    SWITCH = 0.05
+    #: [mm/s^3] the bank's jerk noises: from a target all but still to a fast one's turns
+    JERKS = np.geomspace(30.0, 30_000.0, 10)
+    #: the weights are score^-POWER: how sharply the best predictor is preferred
+    POWER = 8.0
+    #: [s] the scores' memory (an exponential average)
+    MEMORY = 0.5
+    #: [mm/s^2] the steady model's white-acceleration noise
+    STEADY_MM_S2 = 30.0
+    #: the weight of the error along the view (depth, seen as vergence) against across it
+    DEPTH = 0.25
+    #: how many frames are scored before the scores choose (the steady model until then)
+    SETTLE = 5
 
-    def __init__(self, jerk_mm_s3: float, accel_mm_s2: float = 30.0) -> None:
-        self.models = [_Model(False, accel_mm_s2), _Model(True, jerk_mm_s3)]
-        self.mu = np.array([0.5, 0.5])
+    def __init__(
+        self,
+        jerks: Any = None,
+        memory_s: float | None = None,
+        like: _Tracker | None = None,
+        delay_frames: int = 2,
+    ) -> None:
+        self.jerks = np.atleast_1d(np.asarray(self.JERKS if jerks is None else jerks, dtype=float))
+        self.memory_s = float(self.MEMORY if memory_s is None else memory_s)
+        # a nearly constant velocity (a still or steady target: the quietest predictions and
+        # the quickest to settle), then the constant accelerations
+        self.models = [_Model(False, self.STEADY_MM_S2)] if jerks is None else []
+        self.models += [_Model(True, float(j)) for j in self.jerks]
+        n = len(self.models)
         self.t = 0.0
-        self.x: np.ndarray | None = None  # the mixed state (9,)
+        self.x: np.ndarray | None = None  # (9,) the weighted state, for the controller
         self.P = np.zeros((9, 9))
+        self.xs = np.zeros((n, 9))
+        self.Ps = np.zeros((n, 9, 9))
+        self.score = np.full(n, np.nan)  # mean squared prediction error / measurement noise
+        self.w = np.zeros(n)  # until the first scores: the first model (steady, if any)
+        self.w[0] = 1.0
+        self._made: list[tuple[float, np.ndarray]] = []  # (t made, xs)
+        # the predictions scored: those made as old as the controller's are when used, from
+        # the delay to one tick more [ticks]
+        self._ages = (max(delay_frames, 1) - 0.5, delay_frames + 1.5)
+        self._dt = 0.0
+        self.scored = 0  # how many frames have been scored
+        self._FQ: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        if like is not None and like.w.shape == self.w.shape:  # a new target, the old habits
+            self.w, self.score, self.scored = like.w.copy(), like.score.copy(), like.scored
+
+    def _fq(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """Each model's F and Q, stacked (n, 9, 9), for a step of ``dt`` [s]."""
+        key = round(dt, 12)
+        if key not in self._FQ:
+            F = np.array([m.F(dt) for m in self.models])
+            Q = np.array([m.Q(dt) for m in self.models])
+            self._FQ[key] = (F, Q)
+        return self._FQ[key]
 
     def update(self, t: float, z: np.ndarray, R: np.ndarray) -> None:
         if self.x is None:
-            for m in self.models:
-                m.x = np.concatenate([z, np.zeros(6)])
-                m.P = np.zeros((9, 9))
-                m.P[:3, :3] = R
-                m.P[3:6, 3:6] = np.eye(3) * 1000.0**2  # [mm/s]^2: unknown
-                m.P[6:, 6:] = np.eye(3) * 3000.0**2 if m.accel else 0.0
-            self._mix_out(t)
+            self.xs[:] = np.concatenate([z, np.zeros(6)])
+            self.Ps[:] = 0.0
+            self.Ps[:, :3, :3] = R
+            self.Ps[:, 3:6, 3:6] = np.eye(3) * 1000.0**2
+            for P, m in zip(self.Ps, self.models):
+                P[6:, 6:] = np.eye(3) * 3000.0**2 if m.accel else 0.0
+            self._finish(t)
             return
         dt = t - self.t
-        s = self.SWITCH
-        Pi = np.array([[1 - s, s], [s, 1 - s]])
-        c = Pi.T @ self.mu
-        w = Pi * self.mu[:, None] / c[None, :]  # w[i, j]: from model i into model j
-        xs = [m.x for m in self.models]
-        likelihood = np.empty(2)
-        mixed = []
-        for j in range(2):
-            x0 = sum(w[i, j] * xs[i] for i in range(2))
-            P0 = sum(
-                w[i, j] * (self.models[i].P + np.outer(xs[i] - x0, xs[i] - x0)) for i in range(2)
-            )
-            mixed.append((x0, P0))
-        for j, (m, (x0, P0)) in enumerate(zip(self.models, mixed)):
-            F = m.F(dt)
-            x = F @ x0
-            P = F @ P0 @ F.T + m.Q(dt)
-            S = P[:3, :3] + R
-            Si = np.linalg.inv(S)
-            nu = z - x[:3]
-            K = P[:, :3] @ Si
-            m.x = x + K @ nu
-            m.P = P - K @ P[:3, :]
-            likelihood[j] = math.exp(-0.5 * float(nu @ Si @ nu)) / math.sqrt(
-                max(np.linalg.det(2 * math.pi * S), 1e-300)
-            )
-        mu = likelihood * c
-        self.mu = mu / mu.sum() if mu.sum() > 0 else c
-        self._mix_out(t)
+        self._score(t, z, R)
+        F, Q = self._fq(dt)
+        x = np.einsum("kij,kj->ki", F, self.xs)
+        P = F @ self.Ps @ F.transpose(0, 2, 1) + Q
+        S = P[:, :3, :3] + R
+        G = np.linalg.solve(S, P[:, :3, :]).transpose(0, 2, 1)  # (K, 9, 3): P H^T S^-1
+        nu = z - x[:, :3]
+        self.xs = x + np.einsum("kij,kj->ki", G, nu)
+        P = P - G @ P[:, :3, :]
+        self.Ps = 0.5 * (P + P.transpose(0, 2, 1))  # kept symmetric: the update's rounding grows
+        self._finish(t)
 
-    def _mix_out(self, t: float) -> None:
+    def _score(self, t: float, z: np.ndarray, R: np.ndarray) -> None:
+        """Score each filter's earlier predictions of this frame's time against the frame.
+
+        The error across the line of sight (R's long axis) and a quarter of it along, each in
+        units of the measurement's own noise there.
+        """
+        lam, vec = np.linalg.eigh(R)
+        u = vec[:, 2]  # along the view: the depth, far less certain
+        errs = []
+        for made, xs in self._made:
+            age = t - made
+            if not self._ages[0] * self._dt <= age <= self._ages[1] * self._dt:
+                continue
+            p = xs[:, :3] + age * xs[:, 3:6] + 0.5 * age * age * xs[:, 6:]
+            d = p - z
+            along = d @ u
+            across = d - np.outer(along, u)
+            errs.append(np.sum(across * across, axis=1) / lam[0] + self.DEPTH * along**2 / lam[2])
+        self._made = [m for m in self._made if t - m[0] < self._ages[1] * self._dt]
+        if not errs:
+            return
+        e = np.mean(errs, axis=0)
+        a = 1.0 - math.exp(-(t - self.t) / self.memory_s)
+        self.score = np.where(np.isnan(self.score), e, (1 - a) * self.score + a * e)
+        self.scored += 1
+        if self.scored < self.SETTLE:
+            return  # too few scores to choose by: the prior's weights stay
+        best = max(float(np.min(self.score)), 1e-12)  # noiseless frames score 0
+        s = np.maximum(self.score, best) / best
+        w = s**-self.POWER
+        self.w = w / w.sum()
+
+    def _finish(self, t: float) -> None:
+        if self.x is not None:
+            self._dt = t - self.t if self._dt == 0.0 else self._dt
         self.t = t
-        x = np.zeros_like(self.models[0].x)
-        for mu, m in zip(self.mu, self.models):
-            x = x + mu * m.x
-        P = np.zeros_like(self.models[0].P)
-        for mu, m in zip(self.mu, self.models):
-            P = P + mu * (m.P + np.outer(m.x - x, m.x - x))
-        self.x, self.P = x, P
+        self.x = self.w @ self.xs
+        d = self.xs - self.x
+        self.P = np.einsum("k,kij->ij", self.w, self.Ps + d[:, :, None] * d[:, None, :])
+        self._made.append((t, self.xs.copy()))
 
     def predict(self, t: float) -> np.ndarray:
-        """(3,) [mm] the point predicted at time ``t`` [s], each model's weighted."""
+        """(3,) [mm] the point predicted at time ``t`` [s], the filters' weighted."""
         assert self.x is not None
         dt = t - self.t
-        cv, ca = self.models
-        p_cv = cv.x[:3] + dt * cv.x[3:6]
-        p_ca = ca.x[:3] + dt * ca.x[3:6] + (0.5 * dt * dt) * ca.x[6:]
-        return self.mu[0] * p_cv + self.mu[1] * p_ca
+        p = self.xs[:, :3] + dt * self.xs[:, 3:6] + (0.5 * dt * dt) * self.xs[:, 6:]
+        return self.w @ p
 
 
 class GazeController:
@@ -204,7 +267,9 @@ class GazeController:
         vor: feed the arm's rates forward through the head Jacobians at the servo rate.
         saccade_px: [px] an error beyond this in either eye starts a saccade.
         pixel_sigma: [px] the pixel noise the filter assumes.
-        jerk_mm_s3: [mm/s^3] the filter's process noise (white jerk).
+        jerk_mm_s3: [mm/s^3] None (the default): a bank of filters from 30 to 30 000, weighted
+            by how well each has predicted lately (one controller for every motion); a number:
+            one constant-acceleration filter with that white-jerk noise.
         servo_hz: [Hz] the head servo's rate, at which the VOR runs.
         gain: [1/s] how fast pursuit closes the gap to the aimed point.
     """
@@ -219,15 +284,14 @@ class GazeController:
         vor: bool = True,
         saccade_px: float = 40.0,
         pixel_sigma: float = 0.5,
-        jerk_mm_s3: float = 2_000.0,
+        jerk_mm_s3: float | None = None,
         servo_hz: float = 200.0,
-        gain: float = 30.0,
+        gain: float = 100.0,
     ) -> None:
         if not isinstance(robot, Robot) or not robot.has_head:
             raise BadInput(f"GazeController needs a Robot with the head, got {robot!r}")
-        nums = as_array(
-            [rate_hz, saccade_px, pixel_sigma, jerk_mm_s3, servo_hz, gain], "args", (6,)
-        )
+        jerk = 1.0 if jerk_mm_s3 is None else jerk_mm_s3
+        nums = as_array([rate_hz, saccade_px, pixel_sigma, jerk, servo_hz, gain], "args", (6,))
         if np.any(nums <= 0):
             raise BadInput("rate_hz, saccade_px, pixel_sigma, jerk_mm_s3, servo_hz, gain > 0")
         if not isinstance(delay_frames, int) or delay_frames < 0:
@@ -237,7 +301,7 @@ class GazeController:
         self.predict, self.vor = bool(predict), bool(vor)
         self.saccade_px, self.pixel_sigma = float(saccade_px), float(pixel_sigma)
         self.servo_hz, self.gain = float(servo_hz), float(gain)
-        self._jerk = float(jerk_mm_s3)
+        self._jerk = None if jerk_mm_s3 is None else float(jerk_mm_s3)
         lo, hi = robot.lower[6:] - robot.head_zeros, robot.upper[6:] - robot.head_zeros
         self.lower, self.upper = lo, hi  # [rad] the head's limits, as readings
         self.velocity = np.asarray(robot.model.velocityLimit[6:], dtype=float).copy()
@@ -252,7 +316,7 @@ class GazeController:
 
     def reset(self) -> None:
         """Forget the target and the history (a new run)."""
-        self.filter = _Tracker(self._jerk)
+        self.filter = _Tracker(self._jerk, delay_frames=self.delay_frames)
         self.goal: np.ndarray | None = None  # the head readings being steered at [rad]
         self.saccade_to: np.ndarray | None = None
         self.estimate: np.ndarray | None = None  # [mm] the target, believed, at the last tick
@@ -263,6 +327,8 @@ class GazeController:
         self.states: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self.events: list[Event] = []
         self._seen = "both"
+        self._restarted = -math.inf  # [s] when the filter last started afresh on a jump
+        self._out_of_reach = False  # the target is where the head cannot aim
 
     # ----------------------------------------------------------------- vision, each tick
     def _measure(self, k: int, pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -335,10 +401,13 @@ class GazeController:
         t_seen = t - self.delay_frames * dt_tick
         centre = np.array([self.robot.camera_for(e).center for e in EYES])
         jumped = np.nanmax(np.linalg.norm(px - centre, axis=1)) > self.saccade_px
-        if jumped and self.filter.x is not None and self.saccade_to is None:
+        fresh = t - self._restarted < 0.2  # [s] a restarted filter is still learning the speed
+        if jumped and self.filter.x is not None and self.saccade_to is None and not fresh:
+            self._restarted = t
             # far off in a frame taken while pursuing: a new target, not the old one
-            # accelerating (a constant-acceleration model would overshoot): start afresh
-            self.filter = _Tracker(self._jerk)
+            # accelerating (a constant-acceleration model would overshoot): start afresh,
+            # keeping what the bank learnt of how the target moves (its scores and weights)
+            self.filter = _Tracker(self._jerk, like=self.filter, delay_frames=self.delay_frames)
         if self.predict:
             self.filter.update(t_seen, z, R)
             target_now = self.filter.predict(t)
@@ -351,12 +420,14 @@ class GazeController:
         err = self._error_now(target_now, q, head, centre)
         aim = self._aim(target_next, q)
         if aim is None:
-            self.events.append(
-                Event(t, "limit", detail=f"cannot aim at {np.round(target_next, 1)}")
-            )
+            if not self._out_of_reach:  # one event as it leaves the head's reach
+                self.events.append(
+                    Event(t, "limit", detail=f"cannot aim at {np.round(target_next, 1)}")
+                )
+            self._out_of_reach = True
             self.tracking = False
             return
-        self.tracking = True
+        self.tracking, self._out_of_reach = True, False
         # the target's own motion, fed forward: d aim / dt at a still arm, over the next tick
         self._target_rates = np.zeros(3)
         if self.predict:
@@ -437,6 +508,15 @@ class Recording:
             eyes it is ``head``; with rendered eyes the head follows it through MuJoCo's
             servos (:meth:`puma_head.sim.Scene.step`), and ``head - commanded`` is their
             tracking error.
+        servo_t: (S,) [s] the end of every servo step (``servo_hz``), S about T times
+            servo_hz / rate_hz.
+        servo_q: (S, 6) [rad] the arm's joints then.
+        servo_head: (S, 3) [rad] the head's true angles then, where the step took it.
+        servo_target: (S, 3) [mm] the true target then.
+        servo_error_px: (S, 2, 2) [px] (a property, worked out from the four above when first
+            read) the true retinal error at the end of each servo step: the error between the
+            ticks too, where :attr:`error_px` samples it only at each tick, just before a new
+            frame arrives (when the prediction is oldest). NaN where behind a camera.
     """
 
     t: np.ndarray
@@ -450,12 +530,46 @@ class Recording:
     realtime: float = math.nan
     frames: list[np.ndarray] = field(default_factory=list)
     commanded: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    servo_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    servo_q: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
+    servo_head: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    servo_target: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    robot: Robot | None = field(default=None, repr=False, compare=False)
+    _servo_error: np.ndarray | None = field(default=None, init=False, repr=False, compare=False)
+
+    @property
+    def servo_error_px(self) -> np.ndarray:
+        """(S, 2, 2) [px] the true retinal error at the end of each servo step (class doc)."""
+        if self._servo_error is None:
+            err = np.full((self.servo_t.size, 2, 2), np.nan)
+            if self.robot is not None:
+                robot = self.robot
+                centre = np.array([robot.camera_for(e).center for e in EYES])
+                readings = self.servo_head - robot.head_zeros
+                for i in range(self.servo_t.size):
+                    for e, eye in enumerate(EYES):
+                        px, ok = robot.project(self.servo_target[i][None], self.servo_q[i],
+                                               readings[i], eye, return_mask=True)  # fmt: skip
+                        if ok[0]:
+                            err[i, e] = px[0] - centre[e]
+            self._servo_error = err
+        return self._servo_error
 
     def rms_px(self, after_s: float = 0.0) -> float:
         """[px] sqrt(mean |error|^2) over both eyes and the ticks at or after ``after_s`` [s]."""
         e = self.error_px[self.t >= after_s]
         if e.size == 0:
             raise BadInput(f"no tick at or after {after_s} s (the run ends at {self.t[-1]:.3f} s)")
+        return float(np.sqrt(np.nanmean(np.sum(e * e, axis=-1))))
+
+    def rms_servo_px(self, after_s: float = 0.0) -> float:
+        """[px] sqrt(mean |error|^2) over both eyes and every servo step from ``after_s`` [s].
+
+        The retinal error over time, between the ticks too: what :func:`limit_px` bounds.
+        """
+        e = self.servo_error_px[self.servo_t >= after_s]
+        if e.size == 0:
+            raise BadInput(f"no servo step at or after {after_s} s")
         return float(np.sqrt(np.nanmean(np.sum(e * e, axis=-1))))
 
     def save(self, path: str | Path) -> Path:
@@ -555,6 +669,11 @@ class Scenario:
         band_hz: [Hz] the motion's highest frequency, or None (ramps, steps).
         description: what it is, in words.
         arm: the arm's VAL MOVE during it (a :class:`~puma_head.motion.Trajectory`), or None.
+        q: (6,) [rad] the arm's joints it is laid out from (held, unless ``arm``).
+        visible: time [s] to two bools (left, right eye sees it), or None (always both): an
+            occluder, for :func:`run`'s ``visible``.
+        reappear_s: [s] the times the target comes back into view or into the head's range,
+            from which reacquisition is timed.
     """
 
     name: str
@@ -563,12 +682,34 @@ class Scenario:
     band_hz: float | None
     description: str
     arm: Trajectory | None = None
+    q: np.ndarray = field(default_factory=lambda: np.radians([10.0, -35.0, 75.0, 0.0, 35.0, 0.0]))
+    visible: Callable[[float], Any] | None = None
+    reappear_s: tuple[float, ...] = ()
+
+    def run(
+        self, robot: Robot, controller: GazeController | None = None, **kwargs: Any
+    ) -> Recording:
+        """:func:`run` this motion: its duration, pose, arm and occluder.
+
+        ``controller`` defaults to a :class:`GazeController` with its defaults; ``kwargs`` go
+        to :func:`run` (``eyes``, ``noise_px``, ``seed``, ...).
+        """
+        controller = controller if controller is not None else GazeController(robot)
+        kwargs.setdefault("q", self.q)
+        return run(robot, controller, self.target, self.seconds, arm=self.arm,
+                   visible=self.visible, **kwargs)  # fmt: skip
 
 
 #: (axis name, FLANGE axis index, amplitude [mm]) of the sinusoids: sideways, vertical, depth
 _SINE_AXES = (("x", 0, 250.0), ("y", 1, 90.0), ("depth", 2, 300.0))
 #: [Hz] the sinusoids' frequencies
 _SINE_HZ = (0.2, 0.5, 1.0)
+#: The names of :func:`scenarios`, in order (``puma-head track --target NAME``).
+SCENARIOS = (
+    *(f"sine_{name}_{hz:g}" for name, _, _ in _SINE_AXES for hz in _SINE_HZ),
+    "lissajous", "lissajous_depth", "random", "ramp", "stop_and_go", "pendulum", "circle",
+    "approach_recede", "sine_x_0.5_during_move", "occlusion", "leave_range",
+)  # fmt: skip
 
 
 def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> dict[str, Scenario]:
@@ -599,8 +740,8 @@ def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> di
     out: dict[str, Scenario] = {}
 
     def add(name: str, f: Callable[[float], np.ndarray], seconds: float, band: float | None,
-            what: str, arm: Trajectory | None = None) -> None:  # fmt: skip
-        out[name] = Scenario(name, f, seconds, band, what, arm)
+            what: str, arm: Trajectory | None = None, **more: Any) -> None:  # fmt: skip
+        out[name] = Scenario(name, f, seconds, band, what, arm, q0.copy(), **more)
 
     def along(k: int, amp: float, hz: float) -> Callable[[float], np.ndarray]:
         return lambda t: centre + axes[k] * amp * math.sin(2 * math.pi * hz * t)
@@ -637,9 +778,9 @@ def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> di
         4.5, None, "sideways at a constant 200 mm/s for 3 s, from -300 mm")  # fmt: skip
 
     def stop_and_go(t: float) -> np.ndarray:
-        k, r = divmod(t, 1.0)  # 0.5 s moving 150 mm (a cosine step), 0.5 s still
+        k, r = divmod(t, 1.0)  # 0.5 s moving 150 mm (a cosine step), 0.5 s still, 4 times
         step = 0.5 * (1 - math.cos(math.pi * min(r / 0.5, 1.0)))
-        return centre + axes[0] * (-300.0 + 150.0 * (min(k, 3.0) + (step if k < 4 else 0.0)))
+        return centre + axes[0] * (-300.0 + 150.0 * (k + step if k < 4 else 4.0))
 
     add("stop_and_go", stop_and_go, 5.0, None, "150 mm sideways in 0.5 s, then 0.5 s still, x4")
     w = math.sqrt(9810.0 / 500.0)  # [rad/s] a 500 mm pendulum, 25 deg, hung above the centre
@@ -671,7 +812,143 @@ def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> di
         "the 0.5 Hz sideways sinusoid while the arm makes a VAL MOVE at SPEED 50",
         move,
     )
+
+    def occluder(t: float) -> tuple[bool, bool]:
+        return (not 2.0 <= t < 2.3 and not 3.5 <= t < 3.8), not 3.5 <= t < 3.8
+
+    add(
+        "occlusion",
+        along(0, 250.0, 0.5),
+        6.0,
+        0.5,
+        "the 0.5 Hz sideways sinusoid; the left eye loses it for 0.3 s at 2 s, both at 3.5 s",
+        visible=occluder,
+        reappear_s=(2.3, 3.8),
+    )
+    # a target that swings about the head out past its 60 deg azimuth limit, and back
+    pivot = o - axes[1] * 120.0
+    reach = math.radians(85.0)
+
+    def swing_out(t: float) -> np.ndarray:
+        u = min(max((t - 0.5) / 2.0, 0.0), 1.0) if t < 3.0 else max(1.0 - (t - 3.0) / 2.0, 0.0)
+        a = reach * 0.5 * (1.0 - math.cos(math.pi * u))
+        return pivot + 1600.0 * (axes[0] * math.sin(a) + axes[2] * math.cos(a))
+
+    back = 3.0 + 2.0 * math.acos(1.0 - 2.0 * math.radians(60.0) / reach) / math.pi
+    add(
+        "leave_range",
+        swing_out,
+        7.0,
+        None,
+        "1.6 m from the head, swung sideways to 85 deg (the eyes turn to 60) and back",
+        reappear_s=(back,),
+    )
     return out
+
+
+def limit_px(
+    scenario: Scenario,
+    robot: Robot | None = None,
+    *,
+    rate_hz: float = 30.0,
+    delay_frames: int = 2,
+    noise_px: float = 0.3,
+    seed: int = 0,
+    after_s: float = 1.5,
+    jerks_mm_s3: Any = None,
+) -> tuple[float, float]:
+    """The best a linear predictor does on one motion alone: the anchor of the gaze benchmark.
+
+    Each tick (``rate_hz``) both eyes, aimed exactly at the target, see it with Gaussian pixel
+    noise ``noise_px`` (each axis); the two rays are triangulated (the midpoint, with the
+    controller's covariance). A constant-acceleration Kalman filter (white jerk) predicts the
+    point ``delay_frames + 0.5`` ticks ahead (the controller's delay, and half a tick: the mean
+    age of a prediction between two frames), and the error is that prediction's pixels in each
+    eye aimed at the true point then, from ``after_s`` [s] on. The filter's jerk noise is the
+    best of ``jerks_mm_s3`` (default 24 values from 100 to 10^6 mm/s^3) for this motion:
+    tuned for it alone, which no controller for every motion can be.
+
+    Args:
+        scenario: one of :func:`scenarios`.
+        robot: the robot (default the lab's, ``Robot("puma761")``).
+        rate_hz: [Hz] the vision rate.
+        delay_frames: the frames' delay, in ticks.
+        noise_px: [px] the pixel noise.
+        seed: the noise's seed.
+        after_s: [s] the error counts from here.
+        jerks_mm_s3: [mm/s^3] the jerk noises to try.
+
+    Returns:
+        (RMS error [px] over both eyes, the best jerk noise [mm/s^3]).
+    """
+    robot = robot if robot is not None else Robot("puma761")
+    jerks = np.atleast_1d(
+        np.geomspace(100.0, 1e6, 24)
+        if jerks_mm_s3 is None
+        else as_array(jerks_mm_s3, "jerks_mm_s3", ())
+    )
+    if jerks.ndim != 1 or jerks.size == 0 or np.any(jerks <= 0):
+        raise BadInput(f"jerks_mm_s3 must be positive numbers [mm/s^3], got {jerks_mm_s3!r}")
+    rng = np.random.default_rng(seed)
+    dt = 1.0 / rate_hz
+    n = round(scenario.seconds * rate_hz) + 1
+    t = np.arange(n) * dt
+    horizon = (delay_frames + 0.5) * dt
+
+    def arm_q(tt: float) -> np.ndarray:
+        arm = scenario.arm
+        if arm is None:
+            return scenario.q
+        return arm.q[-1] if tt >= arm.duration else arm.at(np.array([tt]))[0][0]
+
+    centre = np.array([robot.camera_for(e).center for e in EYES])
+    f = robot.camera_for("left").f
+    Z, R = np.empty((n, 3)), np.empty((n, 3, 3))
+    for k in range(n):
+        qk = arm_q(t[k])
+        p = np.asarray(scenario.target(t[k]), dtype=float)
+        h = robot.aim(p, qk)
+        rays = [robot.rays(centre[e] + rng.normal(0.0, noise_px, 2), qk, h, eye)
+                for e, eye in enumerate(EYES)]  # fmt: skip
+        (o_l, d_l), (o_r, d_r) = ((o, d.reshape(3)) for o, d in rays)
+        w = o_l - o_r
+        b, dd, ee = float(d_l @ d_r), float(d_l @ w), float(d_r @ w)
+        s_l, s_r = (b * ee - dd) / (1 - b * b), (ee - b * dd) / (1 - b * b)
+        Z[k] = 0.5 * (o_l + s_l * d_l + o_r + s_r * d_r)
+        view = Z[k] - 0.5 * (o_l + o_r)
+        r = float(np.linalg.norm(view))
+        across = noise_px / f * r
+        along = across * r / float(np.linalg.norm(w))
+        u = view / r
+        R[k] = across**2 * np.eye(3) + (along**2 - across**2) * np.outer(u, u)
+    ahead = t + horizon
+    keep = (ahead >= after_s) & (ahead <= scenario.seconds)
+    truth = [(arm_q(tt), np.asarray(scenario.target(tt), dtype=float)) for tt in ahead[keep]]
+    aims = [robot.aim(p, qk) for qk, p in truth]
+    best = (math.inf, math.nan)
+    unit = _Model(True, 1.0)  # the white-jerk Q is the unit one times jerk^2
+    F, Q1 = unit.F(dt), unit.Q(dt)
+    G = np.eye(9)
+    G[:3, 3:6] = horizon * np.eye(3)
+    G[:3, 6:] = 0.5 * horizon**2 * np.eye(3)
+    for jerk in jerks:
+        Q = float(jerk) ** 2 * Q1
+        x = np.concatenate([Z[0], np.zeros(6)])
+        P = np.zeros((9, 9))
+        P[:3, :3], P[3:6, 3:6], P[6:, 6:] = R[0], np.eye(3) * 1e6, np.eye(3) * 9e6
+        pred = np.empty((n, 3))
+        pred[0] = Z[0]
+        for k in range(1, n):
+            x, P = F @ x, F @ P @ F.T + Q
+            K = P[:, :3] @ np.linalg.inv(P[:3, :3] + R[k])
+            x, P = x + K @ (Z[k] - x[:3]), P - K @ P[:3, :]
+            pred[k] = (G @ x)[:3]
+        err = np.array([[robot.project(ph, qk, h, eye) - centre[e] for e, eye in enumerate(EYES)]
+                        for ph, (qk, _), h in zip(pred[keep], truth, aims)])  # fmt: skip
+        rms = float(np.sqrt(np.mean(np.sum(err * err, axis=-1))))
+        if rms < best[0]:
+            best = (rms, float(jerk))
+    return best
 
 
 def run(
@@ -688,6 +965,7 @@ def run(
     head0: Any = None,
     radius_mm: float = 10.0,
     keep_frames: bool = False,
+    visible: Callable[[float], Any] | None = None,
 ) -> Recording:
     """Run the loop: the arm moves (or holds), the target moves, the head follows.
 
@@ -710,6 +988,9 @@ def run(
         radius_mm: [mm] the rendered target sphere's radius.
         keep_frames: with ``eyes="render"``, keep each tick's two images side by side, at half
             size, in :attr:`Recording.frames` (for a GIF).
+        visible: a function from time [s] to two bools (left, right): whether each eye can see
+            the target then (an occluder); default both, always. A hidden eye's pixels are
+            NaN, as for a target off its image.
 
     Returns:
         The :class:`Recording`, one row a vision tick.
@@ -745,7 +1026,8 @@ def run(
     centre = np.array([robot.camera_for(e).center for e in EYES])
     lo, hi, vmax = controller.lower, controller.upper, controller.velocity
     rec: dict[str, list[Any]] = {
-        k: [] for k in ("t", "q", "head", "target", "error", "seen", "commanded")
+        k: []
+        for k in ("t", "q", "head", "target", "error", "seen", "commanded", "st", "sq", "sh", "sp")
     }
     scene, sphere = None, ""
     frames: list[np.ndarray] = []
@@ -788,6 +1070,9 @@ def run(
         noisy = px + rng.normal(0.0, noise_px, (2, 2)) if noise_px > 0 else px.copy()
         inside = np.array([robot.camera_for(e).in_image(noisy[i]) for i, e in enumerate(EYES)])
         noisy[~inside] = np.nan  # off the image: not seen
+        if visible is not None:
+            shown = np.asarray(visible(t), dtype=bool).reshape(2)
+            noisy[~shown] = np.nan  # occluded
         measured[k] = noisy
         seen = measured.pop(k - controller.delay_frames, None)
         rec["seen"].append(np.full((2, 2), np.nan) if seen is None else seen)
@@ -807,6 +1092,12 @@ def run(
                 h = h_cmd
             else:  # the head moves through MuJoCo's servos, the encoders read where it went
                 h = scene.step(arm_at(ts + dt / sub)[0], h_cmd, dt / sub, head_rates=rates)
+            # the state when the step ends, where the head now is (Recording.servo_error_px)
+            te = ts + dt / sub
+            rec["st"].append(te)
+            rec["sq"].append(arm_at(te)[0])
+            rec["sh"].append(h + robot.head_zeros)
+            rec["sp"].append(as_array(target(te), "target(t)", (3,)))
     if scene is not None:
         scene.close()
     wall = time.perf_counter() - started
@@ -822,4 +1113,9 @@ def run(
         float(rec["t"][-1]) / wall if wall > 0 else math.inf,
         frames,
         np.array(rec["commanded"]),
+        np.array(rec["st"]),
+        np.array(rec["sq"]).reshape(-1, 6),
+        np.array(rec["sh"]).reshape(-1, 3),
+        np.array(rec["sp"]).reshape(-1, 3),
+        robot,
     )
