@@ -73,6 +73,7 @@ nav:
   - TR 259 errata: tr259-errata.md
   - Motions, ik_batch, workspace maps: motion.md
   - VAL programs and the monitor: val.md
+  - Gaze control and its benchmark: gaze.md
   - API reference: api.md
   - Command line: cli.md
   - The API contract: contract.md

@@ -44,6 +44,7 @@ RUNS: list[tuple[str, list[str], dict[str, str]]] = [
         },
     ),
     ("13_gaze_control.py", ["."], {"gaze_control.png": "gaze_control.png"}),
+    ("15_gaze_benchmark.py", ["."], {"gaze_scenarios.png": "gaze_scenarios.png"}),
 ]
 
 

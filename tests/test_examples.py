@@ -31,6 +31,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "11_calibrate_head.py": [str(tmp_path)],
         "12_motions_and_workspace.py": [str(tmp_path)],
         "13_gaze_control.py": [str(tmp_path)],
+        "15_gaze_benchmark.py": [str(tmp_path)],
     }.get(script.name, [])
     res = subprocess.run(
         [sys.executable, str(script), *args],
@@ -60,6 +61,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
             "workspace.html",
         ],
         "13_gaze_control.py": ["gaze_control.png"],
+        "15_gaze_benchmark.py": ["gaze_scenarios.png"],
     }.get(script.name, []):
         assert (tmp_path / name).stat().st_size > 1000
 
