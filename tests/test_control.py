@@ -180,6 +180,8 @@ def test_rendered_eyes_close_the_loop_as_the_model_does(robot: Robot) -> None:
     # the same run, to noise (the bank of filters weighs its predictors sharply: a 0.3 px
     # detection difference moves a tick by up to 1.1 px)
     np.testing.assert_allclose(rec.error_px, model.error_px, atol=1.5)
+    # issue 35's goal: rendered eyes within 1 px of the model eyes' RMS, over every servo step
+    assert rec.rms_servo_px(1.5) <= model.rms_servo_px(1.5) + 1.0
 
 
 def test_track_renders_and_writes_a_gif(tmp_path) -> None:
@@ -490,6 +492,17 @@ def test_one_controller_is_within_the_goal_of_each_motions_limit(robot, name: st
     ours = s.run(robot, control.GazeController(robot, pixel_sigma=0.3), noise_px=0.3,
                  seed=1).rms_servo_px(1.5)  # fmt: skip
     assert ours <= 1.4 * lim + 0.3, (ours, lim)
+
+
+def test_pursuit_during_a_move_is_within_the_goal_of_pursuit_alone(robot) -> None:
+    """Issue 35's goal for pursuit and the VOR at once: the 0.5 Hz sinusoid while the arm makes
+    a VAL MOVE, at most 1.4 x the limit of the same pursuit with the arm still + 0.5 px."""
+    sc = control.scenarios(robot)
+    alone = control.limit_px(sc["sine_x_0.5"], robot)[0]
+    s = sc["sine_x_0.5_during_move"]
+    rec = s.run(robot, control.GazeController(robot, pixel_sigma=0.3), noise_px=0.3, seed=1)
+    assert np.abs(rec.q[-1] - rec.q[0]).max() > np.radians(5)  # the arm did move
+    assert rec.rms_servo_px(1.5) <= 1.4 * alone + 0.5, (rec.rms_servo_px(1.5), alone)
 
 
 def _reacquired_by(rec, t0: float, px: float = 8.0) -> float:
