@@ -5,8 +5,9 @@ filter for that motion alone, predicting the controller's 2.5 ticks ahead, from 
 noise), the controller's RMS retinal error over every servo step after 1.5 s (model eyes,
 ``GazeController`` defaults but ``pixel_sigma`` = the noise), the ratio, the goal
 (1.4 x limit + 0.3 px; during the arm's MOVE 1.4 x the pursuit-only limit + 0.5 px) met or
-not, and without prediction. ``--render`` adds rendered eyes for
-four motions. Writes a Markdown table (``--out``, default out/bench/gaze.md).
+not, and without prediction. A motion during the arm's MOVE is measured over the MOVE, and
+its limit is the same motion's with the arm still, over the same span. ``--render`` adds
+rendered eyes for four motions. Writes a Markdown table (``--out``, default out/bench/gaze.md).
 
     python benchmarks/gaze_limit.py [--render] [--out FILE]
 """
@@ -37,17 +38,23 @@ def main() -> None:
     ]
     for name, s in control.scenarios(robot).items():
         t0 = time.perf_counter()
-        ours = s.run(robot, control.GazeController(robot, pixel_sigma=NOISE_PX),
-                     noise_px=NOISE_PX, seed=1).rms_servo_px(1.5)  # fmt: skip
-        off = s.run(robot, control.GazeController(robot, predict=False), noise_px=NOISE_PX,
-                    seed=1).rms_servo_px(1.5)  # fmt: skip
+        rec = s.run(robot, control.GazeController(robot, pixel_sigma=NOISE_PX),
+                    noise_px=NOISE_PX, seed=1)  # fmt: skip
+        rec_off = s.run(robot, control.GazeController(robot, predict=False), noise_px=NOISE_PX,
+                        seed=1)  # fmt: skip
+        ours, off = rec.rms_servo_px(1.5), rec_off.rms_servo_px(1.5)
         if s.visible is None and not s.reappear_s:
-            limit = control.limit_px(s, robot, noise_px=NOISE_PX)[0]
             if s.arm is None:
+                limit = control.limit_px(s, robot, noise_px=NOISE_PX)[0]
                 goal = 1.4 * limit + 0.3
-            else:  # pursuit during a MOVE: against the pursuit-only limit
+            else:  # pursuit during a MOVE, over the MOVE: against pursuit alone then, + 0.5 px
+                a_s, b_s = s.moving_s
+                ours = rec.rms_servo_px(a_s, b_s)
+                off = rec_off.rms_servo_px(a_s, b_s)
                 alone = dataclasses.replace(s, arm=None)
-                goal = 1.4 * control.limit_px(alone, robot, noise_px=NOISE_PX)[0] + 0.5
+                limit = control.limit_px(alone, robot, noise_px=NOISE_PX, after_s=a_s,
+                                         until_s=b_s)[0]  # fmt: skip
+                goal = 1.4 * limit + 0.5
             cells = [f"{limit:.2f}", f"{ours:.2f}", f"{ours / limit:.2f}",
                      ("met" if ours <= goal else "**missed**") + f" ({goal:.2f})"]  # fmt: skip
         else:  # occlusion and leaving the range: judged by reacquisition (tests/test_control.py)

@@ -1,10 +1,11 @@
 """The gaze benchmark's target motions (``control.scenarios()``), and one against its limit.
 
 Plots every motion's path in FLANGE axes (sideways x, vertical y, depth) over its run, with
-the occluded spans and the head's range marked, to gaze_scenarios.png. Then runs the
-Lissajous figure through one controller (the defaults, told the 0.3 px noise) and prints its
-RMS retinal error against the best predictor for that motion alone (``control.limit_px``).
-``benchmarks/gaze_limit.py`` runs them all (docs/gaze.md has the table).
+the occluded spans and the head's range marked, to gaze_scenarios.png (each ``*_during_move``
+motion is its namesake's path while the arm makes a VAL MOVE from 2 s: one panel shows both).
+Then runs the Lissajous figure through one controller (the defaults, told the 0.3 px noise)
+and prints its RMS retinal error against the best predictor for that motion alone
+(``control.limit_px``). ``benchmarks/gaze_limit.py`` runs them all (docs/gaze.md has the table).
 
 Run: python examples/15_gaze_benchmark.py [out]
 """
@@ -26,7 +27,8 @@ def main() -> None:
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "out")
     out.mkdir(parents=True, exist_ok=True)
     robot = Robot("puma761")
-    motions = control.scenarios(robot)
+    every = control.scenarios(robot)
+    motions = {k: s for k, s in every.items() if not k.endswith("_during_move")}
     cols = 4
     rows = math.ceil(len(motions) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(16, 2.5 * rows), constrained_layout=True)
@@ -47,7 +49,10 @@ def main() -> None:
             ax.legend(fontsize=7, loc="lower left")
         for r in s.reappear_s:
             ax.axvline(r, color="k", ls=":", lw=1)
-        ax.set_title(s.name + (" (+ arm MOVE)" if s.arm is not None else ""), fontsize=9)
+        during = every.get(f"{s.name}_during_move")
+        if during is not None:
+            ax.axvspan(*during.moving_s, color="C3", alpha=0.12, label="arm MOVE (_during_move)")
+        ax.set_title(s.name + (" (and _during_move)" if during is not None else ""), fontsize=9)
         ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(motions) :]:
@@ -59,12 +64,12 @@ def main() -> None:
         ax.set_xlabel("time [s]", fontsize=8)
     fig.suptitle(
         "The gaze benchmark's target motions, in FLANGE axes (x sideways, y down, depth ahead); "
-        "dotted: back in view or in reach",
+        "shaded red: the arm's MOVE in each _during_move twin; dotted: back in view or in reach",
         fontsize=11,
     )
     fig.savefig(out / "gaze_scenarios.png", dpi=90)
-    print(f"wrote {out / 'gaze_scenarios.png'} ({len(motions)} motions)")
-    s = motions["lissajous"]
+    print(f"wrote {out / 'gaze_scenarios.png'} ({len(every)} motions, {len(motions)} paths)")
+    s = every["lissajous"]
     limit, jerk = control.limit_px(s, robot)
     rec = s.run(robot, control.GazeController(robot, pixel_sigma=0.3), noise_px=0.3, seed=1)
     ours = rec.rms_servo_px(1.5)

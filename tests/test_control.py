@@ -494,15 +494,32 @@ def test_one_controller_is_within_the_goal_of_each_motions_limit(robot, name: st
     assert ours <= 1.4 * lim + 0.3, (ours, lim)
 
 
-def test_pursuit_during_a_move_is_within_the_goal_of_pursuit_alone(robot) -> None:
-    """Issue 35's goal for pursuit and the VOR at once: the 0.5 Hz sinusoid while the arm makes
-    a VAL MOVE, at most 1.4 x the limit of the same pursuit with the arm still + 0.5 px."""
+@pytest.mark.parametrize("name", ["sine_x_0.5", "lissajous", "sine_depth_1"])
+def test_pursuit_during_a_move_is_within_the_goal_of_pursuit_alone(robot, name: str) -> None:
+    """Issue 35's goal for pursuit and the VOR at once: the motion while the arm makes a VAL
+    MOVE, over the MOVE, at most 1.4 x the limit of the same pursuit with the arm still, over
+    the same span, + 0.5 px."""
     sc = control.scenarios(robot)
-    alone = control.limit_px(sc["sine_x_0.5"], robot)[0]
-    s = sc["sine_x_0.5_during_move"]
+    s = sc[f"{name}_during_move"]
+    a, b = s.moving_s
+    assert s.target is sc[name].target and 1.5 <= a < b < s.seconds
+    alone = control.limit_px(sc[name], robot, after_s=a, until_s=b)[0]
     rec = s.run(robot, control.GazeController(robot, pixel_sigma=0.3), noise_px=0.3, seed=1)
-    assert np.abs(rec.q[-1] - rec.q[0]).max() > np.radians(5)  # the arm did move
-    assert rec.rms_servo_px(1.5) <= 1.4 * alone + 0.5, (rec.rms_servo_px(1.5), alone)
+    moving = (rec.t > a) & (rec.t < b)
+    assert np.all(np.abs(rec.q[moving] - rec.q[0]).max(axis=1) > 0)  # the arm moves then
+    np.testing.assert_array_equal(
+        rec.q[rec.t <= a], np.broadcast_to(s.arm.q[0], (int((rec.t <= a).sum()), 6))
+    )
+    assert rec.rms_servo_px(a, b) <= 1.4 * alone + 0.5, (rec.rms_servo_px(a, b), alone)
+
+
+def test_the_arm_start_and_the_windows_refuse_what_cannot_be(robot) -> None:
+    s = control.scenarios(robot)["sine_x_0.5_during_move"]
+    with pytest.raises(BadInput, match=r"arm_start_s must be a time >= 0 \[s\]"):
+        control.run(robot, control.GazeController(robot), s.target, 1.0, arm=s.arm,
+                    arm_start_s=-1.0)  # fmt: skip
+    with pytest.raises(BadInput, match="no tick between 3 s and 2 s"):
+        control.limit_px(s, robot, after_s=3.0, until_s=2.0)
 
 
 def _reacquired_by(rec, t0: float, px: float = 8.0) -> float:

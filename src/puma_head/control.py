@@ -555,19 +555,23 @@ class Recording:
             self._servo_error = err
         return self._servo_error
 
-    def rms_px(self, after_s: float = 0.0) -> float:
-        """[px] sqrt(mean |error|^2) over both eyes and the ticks at or after ``after_s`` [s]."""
-        e = self.error_px[self.t >= after_s]
+    def rms_px(self, after_s: float = 0.0, until_s: float = math.inf) -> float:
+        """[px] sqrt(mean |error|^2) over both eyes and the ticks from ``after_s`` [s].
+
+        Ticks at or after ``until_s`` [s] are left out.
+        """
+        e = self.error_px[(self.t >= after_s) & (self.t < until_s)]
         if e.size == 0:
             raise BadInput(f"no tick at or after {after_s} s (the run ends at {self.t[-1]:.3f} s)")
         return float(np.sqrt(np.nanmean(np.sum(e * e, axis=-1))))
 
-    def rms_servo_px(self, after_s: float = 0.0) -> float:
+    def rms_servo_px(self, after_s: float = 0.0, until_s: float = math.inf) -> float:
         """[px] sqrt(mean |error|^2) over both eyes and every servo step from ``after_s`` [s].
 
         The retinal error over time, between the ticks too: what :func:`limit_px` bounds.
+        Steps at or after ``until_s`` [s] are left out.
         """
-        e = self.servo_error_px[self.servo_t >= after_s]
+        e = self.servo_error_px[(self.servo_t >= after_s) & (self.servo_t < until_s)]
         if e.size == 0:
             raise BadInput(f"no servo step at or after {after_s} s")
         return float(np.sqrt(np.nanmean(np.sum(e * e, axis=-1))))
@@ -670,6 +674,7 @@ class Scenario:
         description: what it is, in words.
         arm: the arm's VAL MOVE during it (a :class:`~puma_head.motion.Trajectory`), or None.
         q: (6,) [rad] the arm's joints it is laid out from (held, unless ``arm``).
+        arm_start_s: [s] when the arm starts its MOVE (it holds at the MOVE's start until then).
         visible: time [s] to two bools (left, right eye sees it), or None (always both): an
             occluder, for :func:`run`'s ``visible``.
         reappear_s: [s] the times the target comes back into view or into the head's range,
@@ -685,6 +690,14 @@ class Scenario:
     q: np.ndarray = field(default_factory=lambda: np.radians([10.0, -35.0, 75.0, 0.0, 35.0, 0.0]))
     visible: Callable[[float], Any] | None = None
     reappear_s: tuple[float, ...] = ()
+    arm_start_s: float = 0.0
+
+    @property
+    def moving_s(self) -> tuple[float, float] | None:
+        """[s] (start, end) of the arm's MOVE within the run, or None without one."""
+        if self.arm is None:
+            return None
+        return self.arm_start_s, self.arm_start_s + self.arm.duration
 
     def run(
         self, robot: Robot, controller: GazeController | None = None, **kwargs: Any
@@ -697,19 +710,21 @@ class Scenario:
         controller = controller if controller is not None else GazeController(robot)
         kwargs.setdefault("q", self.q)
         return run(robot, controller, self.target, self.seconds, arm=self.arm,
-                   visible=self.visible, **kwargs)  # fmt: skip
+                   arm_start_s=self.arm_start_s, visible=self.visible, **kwargs)  # fmt: skip
 
 
 #: (axis name, FLANGE axis index, amplitude [mm]) of the sinusoids: sideways, vertical, depth
 _SINE_AXES = (("x", 0, 250.0), ("y", 1, 90.0), ("depth", 2, 300.0))
 #: [Hz] the sinusoids' frequencies
 _SINE_HZ = (0.2, 0.5, 1.0)
-#: The names of :func:`scenarios`, in order (``puma-head track --target NAME``).
-SCENARIOS = (
+#: The motions that :func:`scenarios` also gives during an arm MOVE.
+_BASE = (
     *(f"sine_{name}_{hz:g}" for name, _, _ in _SINE_AXES for hz in _SINE_HZ),
     "lissajous", "lissajous_depth", "random", "ramp", "stop_and_go", "pendulum", "circle",
-    "approach_recede", "sine_x_0.5_during_move", "occlusion", "leave_range",
+    "approach_recede",
 )  # fmt: skip
+#: The names of :func:`scenarios`, in order (``puma-head track --target NAME``).
+SCENARIOS = (*_BASE, *(f"{n}_during_move" for n in _BASE), "occlusion", "leave_range")
 
 
 def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> dict[str, Scenario]:
@@ -719,7 +734,10 @@ def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> di
     sinusoids at 0.2, 0.5 and 1.0 Hz along FLANGE x (±250 mm), y (±90 mm) and depth (±300 mm);
     two Lissajous figures; band-limited random motion (20 sinusoids from 0.05 to 1 Hz, random
     phases from ``seed``); a constant-velocity ramp; stop-and-go; a pendulum; a circle about the
-    centre; approach and recession; and a sinusoid while the arm makes a VAL MOVE at SPEED 50.
+    centre; approach and recession; each of those again as ``<name>_during_move``, while the
+    arm makes a VAL MOVE at SPEED 50 from 2 s (pursuit and the VOR at once); a sinusoid with
+    one eye, then both, occluded (``occlusion``); and a target that swings out of the head's
+    range and back (``leave_range``).
 
     Args:
         robot: the robot (with the head); default the lab's, ``Robot("puma761")``.
@@ -803,15 +821,12 @@ def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> di
     near, far = o + axes[2] * 900.0 - axes[1] * 120.0, o + axes[2] * 3000.0 - axes[1] * 120.0
     add("approach_recede", lambda t: far + (near - far) * 0.5 * (1 - math.cos(2 * math.pi * t / 6)),
         6.0, 1 / 6, "from 3 m to 0.9 m and back, in 6 s (a cosine)")  # fmt: skip
-    move = motion.move(robot, q0, q0 + np.radians([15.0, -5.0, 5.0, 0, 0, 0]), speed=50.0)
-    add(
-        "sine_x_0.5_during_move",
-        along(0, 250.0, 0.5),
-        6.0,
-        0.5,
-        "the 0.5 Hz sideways sinusoid while the arm makes a VAL MOVE at SPEED 50",
-        move,
-    )
+    # each motion also while the arm makes a VAL MOVE (pursuit and the VOR at once), from 2 s
+    move = motion.move(robot, q0, q0 + np.radians([15.0, -5.0, 5.0, 0.0, 0.0, 0.0]), speed=50.0)
+    for base in list(out.values()):
+        add(f"{base.name}_during_move", base.target, base.seconds, base.band_hz,
+            f"{base.description}, while the arm makes a VAL MOVE at SPEED 50 from 2 s",
+            move, arm_start_s=2.0)  # fmt: skip
 
     def occluder(t: float) -> tuple[bool, bool]:
         return (not 2.0 <= t < 2.3 and not 3.5 <= t < 3.8), not 3.5 <= t < 3.8
@@ -856,6 +871,7 @@ def limit_px(
     seed: int = 0,
     after_s: float = 1.5,
     jerks_mm_s3: Any = None,
+    until_s: float = math.inf,
 ) -> tuple[float, float]:
     """The best a linear predictor does on one motion alone: the anchor of the gaze benchmark.
 
@@ -877,6 +893,7 @@ def limit_px(
         seed: the noise's seed.
         after_s: [s] the error counts from here.
         jerks_mm_s3: [mm/s^3] the jerk noises to try.
+        until_s: [s] and up to here (say, a MOVE's span in another scenario).
 
     Returns:
         (RMS error [px] over both eyes, the best jerk noise [mm/s^3]).
@@ -896,10 +913,7 @@ def limit_px(
     horizon = (delay_frames + 0.5) * dt
 
     def arm_q(tt: float) -> np.ndarray:
-        arm = scenario.arm
-        if arm is None:
-            return scenario.q
-        return arm.q[-1] if tt >= arm.duration else arm.at(np.array([tt]))[0][0]
+        return _arm_state(scenario.arm, scenario.q, tt - scenario.arm_start_s)[0]
 
     centre = np.array([robot.camera_for(e).center for e in EYES])
     f = robot.camera_for("left").f
@@ -922,7 +936,9 @@ def limit_px(
         u = view / r
         R[k] = across**2 * np.eye(3) + (along**2 - across**2) * np.outer(u, u)
     ahead = t + horizon
-    keep = (ahead >= after_s) & (ahead <= scenario.seconds)
+    keep = (ahead >= after_s) & (ahead <= min(scenario.seconds, until_s))
+    if not keep.any():
+        raise BadInput(f"no tick between {after_s:g} s and {min(scenario.seconds, until_s):g} s")
     truth = [(arm_q(tt), np.asarray(scenario.target(tt), dtype=float)) for tt in ahead[keep]]
     aims = [robot.aim(p, qk) for qk, p in truth]
     best = (math.inf, math.nan)
@@ -951,6 +967,21 @@ def limit_px(
     return best
 
 
+def _arm_state(arm: Trajectory | None, q: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """(q (6,) [rad], qdot (6,) [rad/s]) of ``arm`` at ``t`` [s] from its start.
+
+    Still at its ends before it starts and after it ends; ``q``, still, without one.
+    """
+    if arm is None:
+        return q, np.zeros(6)
+    if t <= 0.0:
+        return arm.q[0], np.zeros(6)
+    if t >= arm.duration:
+        return arm.q[-1], np.zeros(6)
+    qs, qds, _ = arm.at(np.array([t]))
+    return qs[0], qds[0]
+
+
 def run(
     robot: Robot,
     controller: GazeController,
@@ -966,6 +997,7 @@ def run(
     radius_mm: float = 10.0,
     keep_frames: bool = False,
     visible: Callable[[float], Any] | None = None,
+    arm_start_s: float = 0.0,
 ) -> Recording:
     """Run the loop: the arm moves (or holds), the target moves, the head follows.
 
@@ -991,6 +1023,7 @@ def run(
         visible: a function from time [s] to two bools (left, right): whether each eye can see
             the target then (an occluder); default both, always. A hidden eye's pixels are
             NaN, as for a target off its image.
+        arm_start_s: [s] when ``arm`` starts; the arm holds at its first sample until then.
 
     Returns:
         The :class:`Recording`, one row a vision tick.
@@ -1003,15 +1036,12 @@ def run(
     if arm is not None and not isinstance(arm, Trajectory):
         raise BadInput(f"arm must be a motion.Trajectory, got {type(arm).__name__}")
     q_still = np.zeros(6) if q is None else as_array(q, "q", (6,))
+    if not (math.isfinite(arm_start_s) and arm_start_s >= 0.0):
+        raise BadInput(f"arm_start_s must be a time >= 0 [s], got {arm_start_s!r}")
     rng = np.random.default_rng(seed)
 
     def arm_at(t: float) -> tuple[np.ndarray, np.ndarray]:
-        if arm is None:
-            return q_still, np.zeros(6)
-        if t >= arm.duration:
-            return arm.q[-1], np.zeros(6)
-        qs, qds, _ = arm.at(np.array([t]))
-        return qs[0], qds[0]
+        return _arm_state(arm, q_still, t - arm_start_s)
 
     p0 = as_array(target(0.0), "target(0)", (3,))
     h = (
