@@ -255,6 +255,35 @@ class _Tracker:
         return self.w @ p
 
 
+def _midpoint(
+    rays: list[tuple[np.ndarray, np.ndarray]], sigma_rad: float
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The midpoint of two rays (TR 259 §12) and its covariance from the geometry.
+
+    Args:
+        rays: the left and right eyes' (origin (3,) [mm], direction (1, 3) or (3,)).
+        sigma_rad: [rad] each ray's angular noise (pixel noise / f).
+
+    Returns:
+        (point (3,) [mm], covariance (3, 3) [mm^2]): sigma times the range across the view,
+        and range / baseline times that along it; None for parallel rays.
+    """
+    (o_l, d_l), (o_r, d_r) = ((o, np.reshape(d, 3)) for o, d in rays)
+    w = o_l - o_r
+    b, dd, ee = float(d_l @ d_r), float(d_l @ w), float(d_r @ w)
+    den = 1.0 - b * b
+    if den <= 1e-12:
+        return None
+    s_l, s_r = (b * ee - dd) / den, (ee - b * dd) / den
+    X = 0.5 * (o_l + s_l * d_l + o_r + s_r * d_r)
+    view = X - 0.5 * (o_l + o_r)
+    rng_mm = float(np.linalg.norm(view))
+    across = sigma_rad * rng_mm
+    along = across * rng_mm / max(float(np.linalg.norm(w)), 1e-9)
+    u = view / rng_mm
+    return X, across**2 * np.eye(3) + (along**2 - across**2) * np.outer(u, u)
+
+
 class GazeController:
     """Saccades, pursuit with prediction, vergence and VOR for the head (module docstring).
 
@@ -338,23 +367,10 @@ class GazeController:
         if seen.all():
             # the midpoint of the two rays (TR 259 §12), and its covariance from the geometry:
             # sigma [px] / f across each ray, and (range / baseline) times that along the view
-            (o_l, d_l), (o_r, d_r) = (
-                self.robot.rays(pixels[e], q, head, eye) for e, eye in enumerate(EYES)
-            )
-            d_l, d_r = d_l.reshape(3), d_r.reshape(3)
-            w = o_l - o_r
-            b, dd, ee = float(d_l @ d_r), float(d_l @ w), float(d_r @ w)
-            den = 1.0 - b * b
-            if den > 1e-12:
-                s_l, s_r = (b * ee - dd) / den, (ee - b * dd) / den
-                X = 0.5 * (o_l + s_l * d_l + o_r + s_r * d_r)
-                view = X - 0.5 * (o_l + o_r)
-                rng_mm = float(np.linalg.norm(view))
-                across = self.pixel_sigma / self.robot.camera_for("left").f * rng_mm
-                along = across * rng_mm / max(float(np.linalg.norm(o_l - o_r)), 1e-9)
-                u = view / rng_mm
-                R = across**2 * np.eye(3) + (along**2 - across**2) * np.outer(u, u)
-                return X, R
+            rays = [self.robot.rays(pixels[e], q, head, eye) for e, eye in enumerate(EYES)]
+            both = _midpoint(rays, self.pixel_sigma / self.robot.camera_for("left").f)
+            if both is not None:
+                return both
         for e, eye in enumerate(EYES):  # one eye: the point on its ray nearest the estimate
             if seen[e] and self.filter.x is not None:
                 o, d = self.robot.rays(pixels[e], q, head, eye)
@@ -513,6 +529,8 @@ class Recording:
         servo_q: (S, 6) [rad] the arm's joints then.
         servo_head: (S, 3) [rad] the head's true angles then, where the step took it.
         servo_target: (S, 3) [mm] the true target then.
+        robot: the :class:`Robot` of the run (None for a recording made by hand: then
+            :attr:`servo_error_px` is NaN).
         servo_error_px: (S, 2, 2) [px] (a property, worked out from the four above when first
             read) the true retinal error at the end of each servo step: the error between the
             ticks too, where :attr:`error_px` samples it only at each tick, just before a new
@@ -916,55 +934,34 @@ def limit_px(
         return _arm_state(scenario.arm, scenario.q, tt - scenario.arm_start_s)[0]
 
     centre = np.array([robot.camera_for(e).center for e in EYES])
-    f = robot.camera_for("left").f
-    Z, R = np.empty((n, 3)), np.empty((n, 3, 3))
+    sigma = noise_px / robot.camera_for("left").f
+    # every jerk at once: the controller's own bank of constant-acceleration filters
+    bank = _Tracker(jerks, delay_frames=delay_frames)
+    pred = np.empty((n, jerks.size, 3))  # [mm] each filter's prediction, horizon ahead
     for k in range(n):
         qk = arm_q(t[k])
-        p = np.asarray(scenario.target(t[k]), dtype=float)
-        h = robot.aim(p, qk)
+        h = robot.aim(np.asarray(scenario.target(t[k]), dtype=float), qk)
         rays = [robot.rays(centre[e] + rng.normal(0.0, noise_px, 2), qk, h, eye)
                 for e, eye in enumerate(EYES)]  # fmt: skip
-        (o_l, d_l), (o_r, d_r) = ((o, d.reshape(3)) for o, d in rays)
-        w = o_l - o_r
-        b, dd, ee = float(d_l @ d_r), float(d_l @ w), float(d_r @ w)
-        s_l, s_r = (b * ee - dd) / (1 - b * b), (ee - b * dd) / (1 - b * b)
-        Z[k] = 0.5 * (o_l + s_l * d_l + o_r + s_r * d_r)
-        view = Z[k] - 0.5 * (o_l + o_r)
-        r = float(np.linalg.norm(view))
-        across = noise_px / f * r
-        along = across * r / float(np.linalg.norm(w))
-        u = view / r
-        R[k] = across**2 * np.eye(3) + (along**2 - across**2) * np.outer(u, u)
+        z_R = _midpoint(rays, sigma)
+        assert z_R is not None  # both eyes aimed at one point within reach: their rays meet
+        bank.update(t[k], *z_R)
+        xs = bank.xs
+        pred[k] = xs[:, :3] + horizon * xs[:, 3:6] + (0.5 * horizon**2) * xs[:, 6:]
     ahead = t + horizon
     keep = (ahead >= after_s) & (ahead <= min(scenario.seconds, until_s))
     if not keep.any():
         raise BadInput(f"no tick between {after_s:g} s and {min(scenario.seconds, until_s):g} s")
-    truth = [(arm_q(tt), np.asarray(scenario.target(tt), dtype=float)) for tt in ahead[keep]]
-    aims = [robot.aim(p, qk) for qk, p in truth]
-    best = (math.inf, math.nan)
-    unit = _Model(True, 1.0)  # the white-jerk Q is the unit one times jerk^2
-    F, Q1 = unit.F(dt), unit.Q(dt)
-    G = np.eye(9)
-    G[:3, 3:6] = horizon * np.eye(3)
-    G[:3, 6:] = 0.5 * horizon**2 * np.eye(3)
-    for jerk in jerks:
-        Q = float(jerk) ** 2 * Q1
-        x = np.concatenate([Z[0], np.zeros(6)])
-        P = np.zeros((9, 9))
-        P[:3, :3], P[3:6, 3:6], P[6:, 6:] = R[0], np.eye(3) * 1e6, np.eye(3) * 9e6
-        pred = np.empty((n, 3))
-        pred[0] = Z[0]
-        for k in range(1, n):
-            x, P = F @ x, F @ P @ F.T + Q
-            K = P[:, :3] @ np.linalg.inv(P[:3, :3] + R[k])
-            x, P = x + K @ (Z[k] - x[:3]), P - K @ P[:3, :]
-            pred[k] = (G @ x)[:3]
-        err = np.array([[robot.project(ph, qk, h, eye) - centre[e] for e, eye in enumerate(EYES)]
-                        for ph, (qk, _), h in zip(pred[keep], truth, aims)])  # fmt: skip
-        rms = float(np.sqrt(np.mean(np.sum(err * err, axis=-1))))
-        if rms < best[0]:
-            best = (rms, float(jerk))
-    return best
+    sq = np.zeros(jerks.size)  # [px^2] each jerk's summed squared error, both eyes
+    for j in np.flatnonzero(keep):
+        qk = arm_q(ahead[j])
+        h = robot.aim(np.asarray(scenario.target(ahead[j]), dtype=float), qk)
+        for e, eye in enumerate(EYES):
+            err = robot.project(pred[j], qk, h, eye) - centre[e]
+            sq += np.sum(err * err, axis=-1)
+    rms = np.sqrt(sq / (2 * keep.sum()))
+    i = int(np.argmin(rms))
+    return float(rms[i]), float(jerks[i])
 
 
 def _arm_state(arm: Trajectory | None, q: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
