@@ -681,12 +681,11 @@ def _cmd_track(a: argparse.Namespace) -> Any:
             s = dataclasses.replace(s, seconds=a.seconds)
         seconds = s.seconds
         rec = s.run(robot, c, eyes=a.eyes, noise_px=a.noise, seed=a.seed, keep_frames=render)
-    a.seconds = seconds
     out = Path(a.out)
     npz = rec.save(out / "recording.npz")
     png = rec.plot(out / "error.png", f"{a.target}: gaze control at 30 Hz, {a.delay}-frame delay")
     written = [str(npz), str(png)] + ([str(rec.gif(out / "eyes.gif"))] if render else [])
-    after = min(1.5, a.seconds / 2)
+    after = min(1.5, seconds / 2)
     sacc = rec.saccades()
     if a.json:
         return {
