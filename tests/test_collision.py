@@ -676,3 +676,36 @@ def test_pybullet_finds_no_contact_between_joined_links_anywhere(model: str) -> 
         assert nearest < 0.0015  # PyBullet does see the gaps close up: the query is not idle
     finally:
         pb.disconnect(cid)
+
+
+@pytest.mark.parametrize("limit_deg", [30.0, 85.0])
+def test_the_neck_clears_the_platform_for_a_heads_own_altitude_limits(tmp_path, limit_deg) -> None:
+    """The neck bar's end is worked out in the xacro from the head YAML's altitude limits: a
+    head that pitches further (85 deg) gets a shorter bar, one that pitches less (30 deg) a
+    longer one, and across its whole range the platform stays 3 mm off the bar."""
+    import yaml
+
+    from puma_head.description import head_config
+
+    cfg = {k: (dict(v) if isinstance(v, dict) else v) for k, v in head_config().items()}
+    cfg["joints"] = {k: dict(v) for k, v in cfg["joints"].items()}
+    cfg["joints"]["altitude"].update(lower_deg=-limit_deg, upper_deg=limit_deg)
+    path = tmp_path / "head.yaml"
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False), encoding="utf-8")
+    robot = Robot("puma761", head_config=path)
+    m = robot.model
+    gm = pin.buildGeomFromUrdfString(m, robot.urdf, pin.GeometryType.COLLISION)
+    names = [m.frames[g.parentFrame].name for g in gm.geometryObjects]
+    for i, a in enumerate(names):
+        for j, b in enumerate(names):
+            if a == "head_platform" and b == "neck":
+                gm.addCollisionPair(pin.CollisionPair(i, j))
+    gd, data = pin.GeometryData(gm), m.createData()
+    alt = m.joints[m.getJointId("altitude")].idx_q
+    nearest = np.inf
+    for phi in np.radians(np.linspace(-limit_deg, limit_deg, 241)):
+        x = np.zeros(m.nq)
+        x[alt] = phi
+        pin.computeDistances(m, data, gm, gd, x)
+        nearest = min(nearest, *(r.min_distance for r in gd.distanceResults))
+    assert 0.0029 < nearest < 0.0032, nearest  # 3 mm at the limits, and no more

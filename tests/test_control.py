@@ -601,3 +601,16 @@ def test_the_docs_table_is_the_benchmarks_and_its_limits_are_limit_px(robot) -> 
     for name in ("ramp", "sine_y_0.5"):
         assert float(rows[name][2]) == round(control.limit_px(sc[name], robot)[0], 2), name
     assert all("met" in rows[n][6] for n in control.SCENARIOS[:-2]), "a goal is missed"
+
+
+def test_a_single_filter_of_a_given_jerk_is_one_filter_and_worse_mistuned(robot) -> None:
+    """GazeController(jerk_mm_s3=J): one constant-acceleration filter of that jerk, no bank.
+    Tuned far too low for the 1 Hz vertical sinusoid it lags, where the bank does not."""
+    s = control.scenarios(robot)["sine_y_1"]
+    assert s.moving_s is None  # no arm MOVE in the plain motions
+    one = control.GazeController(robot, pixel_sigma=0.3, jerk_mm_s3=30.0)
+    slow = s.run(robot, one, noise_px=0.3, seed=1).rms_servo_px(1.5)
+    assert len(one.filter.models) == 1 and one.filter.models[0].accel
+    assert one.filter.models[0].noise == 30.0
+    bank = s.run(robot, control.GazeController(robot, pixel_sigma=0.3), noise_px=0.3, seed=1)
+    assert slow > 1.5 * bank.rms_servo_px(1.5), (slow, bank.rms_servo_px(1.5))
