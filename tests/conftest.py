@@ -56,6 +56,26 @@ ROS_DEBS = " ".join(dict.fromkeys(" ".join(ROS_NEEDS.values()).split()))
 SYSTEM_PYTHON = "/usr/bin/python3"
 
 
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption(
+        "--every-file",
+        action="store_true",
+        help="fail unless every test file keeps at least one selected test (make check)",
+    )
+
+
+@pytest.hookimpl(trylast=True)  # after -m has deselected
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """``--every-file``: the fast subset still touches every test file, so every module.
+    (Under xdist only the workers collect: make check asks with ``--collect-only`` first.)"""
+    if not config.getoption("--every-file") or hasattr(config, "workerinput"):
+        return
+    kept = {Path(str(item.fspath)).name for item in items}
+    every = {p.name for p in Path(__file__).parent.glob("test_*.py")}
+    if missing := sorted(every - kept):
+        raise pytest.UsageError(f"no test of these files is selected: {', '.join(missing)}")
+
+
 @pytest.fixture(scope="session", params=ARMS)
 def robot(request: pytest.FixtureRequest) -> Robot:
     return Robot(request.param)

@@ -87,6 +87,7 @@ def test_a_lab_off_the_report_is_recovered(cal, obs, poses) -> None:
     assert per_coordinate <= 1.2 * SIGMA
 
 
+@pytest.mark.slow
 def test_the_std_is_the_scatter_over_repeats(poses) -> None:
     """50 seeded repeats: the predicted std against the scatter of the estimates.
 
@@ -392,6 +393,7 @@ def test_every_planned_pose_is_what_plan_promises() -> None:
                                   np.array([np.r_[q, h] for q, h in out]))  # fmt: skip
 
 
+@pytest.mark.slow
 def test_the_cli_simulates_the_same_lab_every_time(tmp_path: Path) -> None:
     """``calibrate --simulate``: the example lab's 30 seeded poses, written (its folder made)
     as the Python API writes them, then fitted: the same file on every run and machine."""

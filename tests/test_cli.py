@@ -18,6 +18,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from puma_head import _kernels
+
 from .conftest import examples
 
 CMD = [sys.executable, "-m", "puma_head.cli"]
@@ -195,6 +197,7 @@ def test_aim_project_triangulate_round_trip(tmp_path: Path) -> None:
     np.testing.assert_allclose([float(v) for v in one.split()], [850, 1600, 250], atol=1e-3)
 
 
+@pytest.mark.slow
 def test_urdf_to_stdout_and_folder(tmp_path: Path) -> None:
     assert ok("urdf", "--arm", "puma761").startswith("<?xml")
     said = ok("urdf", "--all", "--out", str(tmp_path))
@@ -212,6 +215,7 @@ def test_urdf_to_stdout_and_folder(tmp_path: Path) -> None:
     assert all(Path(p).is_file() for p in written["written"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("args", "stdin", "match"),
     [
@@ -313,6 +317,7 @@ def shell(command: str, cwd: Path, timeout: float = 120) -> subprocess.Completed
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "cmd",
     [
@@ -389,6 +394,7 @@ def alive(pid: int) -> bool:
     return state != "Z"  # a zombie has ended
 
 
+@pytest.mark.slow
 @spawns
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
 def test_no_child_outlives_view(sig: signal.Signals) -> None:
@@ -525,15 +531,23 @@ def test_binary_input_is_a_one_line_error(tmp_path: Path, data: bytes) -> None:
         assert "binary file" in err or "not UTF-8 text" in err
 
 
+#: how the notice of numba's one-time compile starts
+COMPILING = _kernels.COMPILE_NOTICE.split("{name}")[0]
+
+
 def test_a_closed_pipe_ends_quietly(tmp_path: Path) -> None:
     f = tmp_path / "many.csv"
     f.write_text("650,190.13,975,90,-90,0\n" * 20000, encoding="utf-8")
     res = shell(f"puma-head loc --input {f} | head -1", tmp_path)
     assert res.stdout.strip() == "1.000000  0.000000  0.000000  650.000000"
-    assert res.stderr == ""  # no BrokenPipeError, no "Exception ignored"
+    # no BrokenPipeError, no "Exception ignored"; only, on a fresh install, the notice that
+    # numba compiles the batch kernel once (20 000 rows take the compiled path)
+    said = [ln for ln in res.stderr.splitlines() if not ln.startswith(COMPILING)]
+    assert said == [], res.stderr
     assert res.returncode in (0, 141)  # pipefail: our 141 is SIGPIPE's, as for any Unix tool
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args",
     [
@@ -603,6 +617,7 @@ def test_triangulating_rays_along_the_baseline_is_parallel_rays() -> None:
     assert res.returncode == 2 and "rays (nearly) parallel" in res.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("args", "match"),
     [
@@ -663,6 +678,7 @@ def test_the_readme_lists_commands() -> None:
     assert len(cmds) >= 12 and any(c.startswith("printf") for c in cmds)
 
 
+@pytest.mark.slow
 @spawns
 @pytest.mark.parametrize("command", _readme_commands())
 def test_every_readme_command_runs_as_shown(command: str, tmp_path: Path) -> None:
@@ -864,6 +880,7 @@ def test_triangulate_refuses_rays_closer_than_min_angle() -> None:
     assert res.returncode == 2 and "rays (nearly) parallel" in res.stderr
 
 
+@pytest.mark.slow
 def test_workspace_text_and_page_show_the_map_from_its_survey_pose(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -945,6 +962,7 @@ def test_val_without_a_program_is_the_monitor_on_stdin() -> None:
     assert data == [{"line": "DO MOVE NOWHERE", "printed": "*UNDEFINED VALUE*"}]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("content", "says"),
     [
@@ -978,6 +996,7 @@ def test_a_broken_head_config_is_one_line_naming_the_file_and_the_fault(
         assert re.search(rf"error: --head-config {re.escape(str(path))}: {says}", line), line
 
 
+@pytest.mark.slow
 @pytest.mark.timeout(120)
 def test_val_on_a_port_drives_the_controller_after_a_dry_run(tmp_path: Path) -> None:
     from puma_head.console import Emulator

@@ -37,6 +37,7 @@ def _sample(robot: Robot, rng: np.random.Generator, n: int):
 
 
 # ------------------------------------------------------------------ SRDF and named states
+@pytest.mark.slow
 @pytest.mark.parametrize(("arm", "head"), [*ROBOTS, (None, True)])
 def test_committed_srdf_is_the_sampled_one(arm, head) -> None:
     """`make urdf` writes it; regenerating with the same seed gives the same file."""

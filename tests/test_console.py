@@ -52,6 +52,7 @@ def agree(rig: ph.Rig, emu: Emulator, con: ValConsole) -> None:
     np.testing.assert_allclose(np.array(emu.rig.jntang), np.array(rig.jntang), atol=0.0015)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("tcp", [False, True], ids=["pty", "tcp"])
 def test_every_rig_motion_through_the_line_lands_where_robot_says(
     tcp: bool, no_threads_left

@@ -84,6 +84,7 @@ def _random_state(robot: Robot, rng: np.random.Generator) -> tuple[np.ndarray, n
     return random_q(robot, rng), (random_head(robot, rng) if robot.has_head else np.zeros(3))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("file", "arm", "head"), ROBOT_FILES)
 def test_yourdfpy_agrees_with_pinocchio(file, arm, head, rng: np.random.Generator) -> None:
     yourdfpy = pytest.importorskip("yourdfpy")

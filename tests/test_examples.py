@@ -18,6 +18,7 @@ def test_every_example_is_listed() -> None:
         assert f"`{ex.name}`" in readme
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script", EXAMPLES, ids=[e.name for e in EXAMPLES])
 def test_example_runs(script: Path, tmp_path: Path) -> None:
     """Each example runs as a user runs it, in its own process. The render example takes

@@ -21,6 +21,7 @@ def wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
+@pytest.mark.slow
 def test_random_round_trips_recover_the_joints(robot: Robot, rng: np.random.Generator) -> None:
     worst_pos = worst_rot = 0.0
     for q in random_q(robot, rng, 10000):

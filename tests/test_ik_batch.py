@@ -75,6 +75,7 @@ def _assert_same_as_ik(
     assert not mismatch, f"{len(mismatch)} poses differ, first {mismatch[:5]}"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("arm", ["puma560", "puma761"])
 def test_ik_batch_equals_ik_on_100k_poses(arm: str, rng: np.random.Generator) -> None:
     robot = Robot(arm)

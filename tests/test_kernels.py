@@ -181,3 +181,33 @@ def test_the_ik_kernels_atan2_is_libms_to_2_ulp_with_its_quadrants_and_zeros(
                 assert g == w, (a, b, g, w)
     assert np.isnan(atan2(np.nan, 1.0)) and np.isnan(atan2(1.0, np.nan))
     assert np.isnan(atan2(np.nan, 0.0)) and np.isnan(atan2(0.0, np.nan))
+
+
+@pytest.mark.slow
+def test_the_first_compile_of_an_install_is_announced_once(twin: str, tmp_path) -> None:
+    """A cold on-disk cache: one line on stderr before numba compiles, naming the cache; a warm
+    one (the next process): silence, and no compile. Each twin has its own cache entry."""
+    import os
+    import subprocess
+    import sys
+
+    n = 20_000 if twin == "serial" else 250_000  # below and at matrix_from_loc's PARALLEL_MIN
+    code = (
+        "import numpy as np, puma_head as ph\n"
+        f"v = np.zeros(({n}, 6)); v[:, 4] = -90.0\n"
+        "ph.matrix_from_loc(v); ph.matrix_from_loc(v)\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path), "PUMA_HEAD_NUMBA": "1"}
+
+    def stderr() -> str:
+        res = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300
+        )
+        assert res.returncode == 0, res.stderr
+        return res.stderr
+
+    cold = stderr()
+    assert cold.count("puma-head: compiling the numba kernels") == 1, cold
+    assert "for matrix_from_loc, once for this install" in cold and str(tmp_path) in cold
+    assert any(tmp_path.rglob("*.nbi"))  # it was cached where it said
+    assert "compiling" not in stderr()

@@ -162,6 +162,7 @@ def test_the_cli_reads_and_prints_readings_of_a_calibrated_head(
     assert np.abs(nominal.placement("cam_left", Q, head) - fk["frames"]["cam_left"]).max() > 1.0
 
 
+@pytest.mark.slow
 def test_every_head_command_takes_head_config() -> None:
     from .test_cli import run
 

@@ -51,6 +51,7 @@ def _perspective_bias(robot: Robot, p_cam: np.ndarray, radius: float) -> float:
     return float(np.hypot(robot.camera.f * x / z * k, robot.camera.fy * y / z * k))
 
 
+@pytest.mark.slow
 def test_a_rendered_sphere_is_where_project_says(robot, scene, rng) -> None:
     """Random poses, points over the whole image (centre to corners), 0.7-4 m away.
 
@@ -240,6 +241,7 @@ def test_an_off_centre_principal_point_renders_where_project_says(rng) -> None:
         s.close()
 
 
+@pytest.mark.slow
 def test_stabilisation_seen_in_the_images(robot) -> None:
     """The stabiliser's predicted pixels are the rendered ones, step by step, on and off."""
     t = np.arange(0, 0.4, 2e-3)

@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from .conftest import ROS_DEBS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -29,6 +31,7 @@ def run_marked(tmp_path: Path, ci: bool) -> subprocess.CompletedProcess:
     )
 
 
+@pytest.mark.slow
 def test_without_the_tools_the_tests_skip_and_say_why(tmp_path: Path) -> None:
     res = run_marked(tmp_path, ci=False)
     assert res.returncode == 0, res.stdout[-3000:]
@@ -45,6 +48,7 @@ def test_without_the_tools_the_tests_skip_and_say_why(tmp_path: Path) -> None:
     assert skipped >= 10  # the four TF tests, the four KDL ones, colcon, the browser ones
 
 
+@pytest.mark.slow
 def test_in_ci_a_missing_tool_is_a_failure(tmp_path: Path) -> None:
     res = run_marked(tmp_path, ci=True)
     assert res.returncode == 1, res.stdout[-3000:]

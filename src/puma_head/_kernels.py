@@ -18,6 +18,7 @@ import os
 import sys
 import types
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -129,10 +130,40 @@ def _jit() -> Any:
     return numba
 
 
+#: What a process says before a kernel's first compile of an install, and how long that takes:
+#: ik's took 23 s cold on a 2-core VM with the other core busy (``ik_batch`` of 20 000 poses;
+#: 0.8 s once cached), the others a few seconds each.
+COMPILE_NOTICE = (
+    "puma-head: compiling the numba kernels for {name}, once for this install (typically"
+    " {typical}); later runs load them from {where}"
+)
+_TYPICAL = {"ik": "20-45 s"}
+_ANNOUNCED: set[str] = set()  # the kernels whose cold compile this process announced
+
+
+def _announce(name: str, kernel: Any) -> None:
+    """Say on stderr, once, that ``kernel`` is about to compile: its on-disk cache is empty.
+
+    numba names a function's cache index ``<qualname>-<first line>.py<version>.nbi`` in the
+    folder its public ``stats.cache_path`` gives.
+    """
+    if name in _ANNOUNCED:
+        return
+    where = kernel.stats.cache_path
+    fn = kernel.py_func
+    index = f"*.{fn.__name__}-{fn.__code__.co_firstlineno}.py*.nbi"
+    if where is None or not any(Path(where).glob(index)):
+        _ANNOUNCED.add(name)
+        typical = _TYPICAL.get(name, "a few seconds")
+        print(COMPILE_NOTICE.format(name=name, typical=typical, where=where), file=sys.stderr)
+
+
 def _compile(name: str, n: int) -> Callable[..., Any]:
     """Kernel ``name`` for a batch of ``n``: the parallel one from its :data:`PARALLEL_MIN` up."""
     serial, parallel = _kernels()[name]
-    return parallel if n >= PARALLEL_MIN[name] else serial
+    kernel = parallel if n >= PARALLEL_MIN[name] else serial
+    _announce(name, kernel)
+    return kernel
 
 
 def _twins(
