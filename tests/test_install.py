@@ -68,6 +68,7 @@ def plain_venv(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return env_dir
 
 
+@pytest.mark.slow
 def test_the_plain_install_has_no_extra(plain_venv: Path) -> None:
     py = plain_venv / "bin" / "python"
     for module in ("mujoco", "cv2", "scipy", "meshcat", "matplotlib"):
@@ -75,6 +76,7 @@ def test_the_plain_install_has_no_extra(plain_venv: Path) -> None:
         assert res.returncode != 0, f"{module} came with the plain install"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cmd", sorted(EXAMPLES))
 def test_every_help_example_works_or_names_its_extra(
     plain_venv: Path, cmd: str, tmp_path: Path
@@ -97,11 +99,12 @@ def test_every_help_example_works_or_names_its_extra(
         assert res.returncode == 2, (res.returncode, res.stderr)
         lines = res.stderr.strip().splitlines()
         assert len(lines) == 1, lines
-        assert f"puma-head[{extra}]" in lines[0] and "pip install" in lines[0], lines[0]
+        assert f"[{extra}] extra: in this venv, pip install '" in lines[0], lines[0]
     else:
         assert res.returncode == 0, res.stderr[-2000:]
 
 
+@pytest.mark.slow
 def test_drake_plant_without_drake_names_its_extra(plain_venv: Path) -> None:
     code = (
         "import puma_head as ph\n"
@@ -112,4 +115,4 @@ def test_drake_plant_without_drake_names_its_extra(plain_venv: Path) -> None:
     res = subprocess.run([str(py), "-c", code], capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr[-2000:]
     assert "drake_plant needs pydrake, in puma-head's [drake] extra" in res.stdout
-    assert "pip install 'puma-head[drake]'" in res.stdout
+    assert "in this venv, pip install 'drake>=1.30'" in res.stdout

@@ -327,9 +327,17 @@ def test_a_missing_extra_names_the_package_and_the_extra_that_installs_it(
     from puma_head.exceptions import MissingExtra
 
     monkeypatch.setitem(sys.modules, blocked, None)  # import raises ImportError
+    from pathlib import Path
+
+    import tomllib
+
+    # the extra's own requirements, as pyproject.toml declares them: puma-head is not on PyPI,
+    # so 'puma-head[sim]' installs nothing; the packages do, in any venv
+    project = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())
+    pkgs = " ".join(sorted(f"'{r}'" for r in project["project"]["optional-dependencies"][extra]))
     text = (
-        f"{what} needs {module}, in puma-head's [{extra}] extra: pip install 'puma-head[{extra}]' "
-        f"(from a checkout: pip install '.[{extra}]')"
+        f"{what} needs {module}, in puma-head's [{extra}] extra: in this venv, pip install {pkgs} "
+        f"(in a checkout, pip install -e '.[{extra}]' does the same)"
     )
     with pytest.raises(MissingExtra, match=re.escape(text)) as info:
         call()

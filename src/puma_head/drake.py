@@ -107,7 +107,7 @@ def drake_plant(model: str = "puma761_head", *, time_step: float = 0.0) -> Drake
         time_step: [s] 0 for a continuous plant (Drake's integrators), else a discrete one.
 
     Raises:
-        MissingExtra: pydrake is not installed (``pip install 'puma-head[drake]'``).
+        MissingExtra: pydrake is not installed (``pip install drake``).
     """
     try:
         from pydrake.multibody.parsing import Parser

@@ -49,9 +49,31 @@ class MissingExtra(PumaHeadError, ImportError):
     def __init__(self, what: str, module: str, extra: str) -> None:
         self.module, self.extra = module, extra
         super().__init__(
-            f"{what} needs {module}, in puma-head's [{extra}] extra: "
-            f"pip install 'puma-head[{extra}]' (from a checkout: pip install '.[{extra}]')"
+            f"{what} needs {module}, in puma-head's [{extra}] extra: in this venv, "
+            f"pip install {' '.join(_extra_requirements(extra)) or module} "
+            f"(in a checkout, pip install -e '.[{extra}]' does the same)"
         )
+
+
+def _extra_requirements(extra: str) -> list[str]:
+    """The requirements of one of puma-head's extras, as the installed package declares them.
+
+    They are what ``pip install`` needs in any venv: puma-head is not on PyPI, so
+    ``pip install 'puma-head[sim]'`` finds nothing; from a wheel or a checkout alike, the
+    packages themselves install. Empty if the package's metadata cannot be read.
+    """
+    from importlib import metadata
+
+    try:
+        declared = metadata.requires("puma-head") or []
+    except metadata.PackageNotFoundError:  # pragma: no cover - run from a bare source tree
+        return []
+    out = []
+    for req in declared:
+        spec, _, marker = req.partition(";")
+        if f'extra == "{extra}"' in marker.replace("'", '"'):
+            out.append(f"'{spec.strip()}'")
+    return sorted(out)
 
 
 class NotRigid(BadInput):
