@@ -684,7 +684,7 @@ def test_the_readme_lists_commands() -> None:
 def test_every_readme_command_runs_as_shown(command: str, tmp_path: Path) -> None:
     if " view " in command and "--html" not in command:
         pytest.importorskip("meshcat")
-        line = command.replace(".venv/bin/puma-head", f"exec {sys.executable} -m puma_head.cli")
+        line = f"exec {sys.executable} -m puma_head.cli" + command.split("puma-head", 1)[1]
         proc = subprocess.Popen(
             ["bash", "-c", line],
             cwd=tmp_path,

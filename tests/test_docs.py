@@ -71,6 +71,7 @@ def run_sh(block: str, cwd: Path, where: str) -> None:
         assert res.returncode == 0, (where, line, res.stderr[-2000:])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("page", QUICKSTARTS, ids=[p.stem for p in QUICKSTARTS])
 def test_every_quick_start_runs_as_written(
     page: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
@@ -193,6 +194,7 @@ def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_the_site_builds_strict_and_offline(site: Path) -> None:
     index = (site / "index.html").read_text(encoding="utf-8")
     assert "puma-head" in index
@@ -289,6 +291,7 @@ def assert_not_blank(png: Path) -> None:
     assert counts.max() < 0.98 * len(flat), png.name
 
 
+@pytest.mark.slow
 def test_the_gallery_shows_each_figure_with_its_command() -> None:
     images = _gallery_images()
     assert len(images) >= 6
@@ -379,3 +382,250 @@ def test_make_gallery_without_chromium_says_so_in_one_line(tmp_path: Path) -> No
         "installed (apt-get install chromium)"
     ]
     assert not any(tmp_path.iterdir())
+
+
+# ---------------------------------------------------------------------- quoted figures
+#: A figure a page quotes: a number with a unit of measure (time, pixels, size, length, share,
+#: a ratio); "6×6" and "1–" ranges' first halves are not figures of their own
+FIGURE = re.compile(
+    r"(?<![\w.\-−/])\d[\d,]*(?:\.\d+)?"
+    r"(?:M poses/s|x real time|\s?(?:µs|ms|px|MB|GB|mm|%)(?![\w/²])|[x×](?![\w\d]))"
+)
+#: The pages whose prose is checked: all but the generated ones and the changelog's history
+FIGURE_PAGES = [
+    ROOT / "README.md",
+    ROOT / "examples" / "README.md",
+    *[
+        p
+        for p in sorted((ROOT / "docs").glob("*.md"))
+        if p.name not in {"api.md", "cli.md", "changelog.md", "contract.md"}
+    ],
+    *QUICKSTARTS,
+]
+#: The commands pages show, by the words a page names them with, and what runs for each
+COMMANDS = {
+    "examples/05_stereo_noise.py": "python examples/05_stereo_noise.py {tmp}/noise.png",
+    "examples/11_calibrate_head.py": "python examples/11_calibrate_head.py {tmp}",
+    "examples/13_gaze_control.py": "python examples/13_gaze_control.py {tmp}",
+    "puma-head calibrate": "puma-head calibrate {tmp}/obs.csv --simulate --arm puma761 "
+    "--out {tmp}/head.yaml",
+    "puma-head render": "puma-head render --arm puma761 --joints 10 -35 75 0 35 0 "
+    "--point 850 1600 250 --out {tmp}/stereo.png",
+}
+#: page -> figure -> where it comes from when benchmarks/RESULTS.md does not have it: a key of
+#: COMMANDS (the page shows that command, and the test runs it), a test file that asserts the
+#: number (the page names it), or "given: ..." for what is not measured (an input, a
+#: constant of the description or of TR 259, a bound, a record of a past run)
+SOURCES: dict[str, dict[str, str]] = {
+    "README.md": {
+        "491 MB": "given: docs/install.md's sizes, of fresh venvs",
+        "1.3 GB": "given: docs/install.md's sizes, of fresh venvs",
+        "2.8 GB": "given: docs/install.md's sizes, of fresh venvs",
+        "128 px": "tests/test_head.py",
+        "933.6 mm": "given: the presets' lengths, added",
+        "24 mm": "examples/05_stereo_noise.py",
+        "22 mm": "tests/test_stereo.py",
+        "537 mm": "tests/test_stereo.py",
+        "0.3 px": "given: the bound of tests/test_sim.py, and the simulated noise",
+        "0.002 mm": "puma-head render",
+        "1 %": "given: how far the simulated lab is off",
+        "16.3 px": "puma-head calibrate",
+        "0.42 px": "puma-head calibrate",
+        "240.1 mm": "examples/11_calibrate_head.py",
+        "6.27 mm": "examples/11_calibrate_head.py",
+        "250 mm": "given: the target's motion",
+        "26.54 px": "examples/13_gaze_control.py",
+        "0.53 px": "examples/13_gaze_control.py",
+        "34.87 px": "examples/13_gaze_control.py",
+        "56.25 mm": "given: the preset's length",
+        "975 mm": "given: TR 259's INIT",
+    },
+    "docs/conventions.md": {
+        "2 mm": "tests/test_collision.py",
+        "3 mm": "given: the collision shapes' design gap",
+        "1 mm": "given: PyBullet's cylinder margin",
+        "6.45 mm": "given: the eye boxes' shortening, of the head's YAML",
+        "50 mm": "given: the camera body's drawn length",
+        "100 mm": "given: the example TOOL's offset",
+        "980.5 px": "given: TR 259's CAM_F",
+        "34.9 mm": "given: TR 259's AZ_OFFSET",
+    },
+    "docs/gallery.md": {
+        "20 mm": "given: TR 259's own words",
+        "16 px": "examples/11_calibrate_head.py",
+        "0.42 px": "examples/11_calibrate_head.py",
+        "400 mm": "given: the survey's distance",
+    },
+    "docs/gaze.md": {
+        **dict.fromkeys(
+            ["250 mm", "90 mm", "300 mm", "260 mm", "200 mm", "150 mm", "500 mm"],
+            "given: the motions' amplitudes",
+        ),
+        "83 ms": "given: the horizon, 2.5 ticks at 30 Hz",
+        "0.53 px": "examples/13_gaze_control.py",
+    },
+    "docs/install.md": dict.fromkeys(
+        ["491 MB", "683 MB", "754 MB", "633 MB", "819 MB", "1296 MB", "2.8 GB"],
+        "given: du -sm of a fresh venv, as the page says",
+    ),
+    "docs/motion.md": {
+        "50 mm": "given: the example's APPRO distance",
+        "50 %": "given: the example's SPEED",
+        "180 mm": "given: the benchmark line's length",
+        "768 MB": "given: 16 x 6 float64 a pose, a million poses",
+    },
+    "docs/testing.md": {
+        "1.7 mm": "tests/test_ik.py",
+        "0.01 mm": "given: a record of a mutation run",
+        "80 mm": "given: the demo's dot grid",
+        "1 mm": "given: a record of a mutation run",
+        "86 %": "given: a record of a mutation run",
+    },
+    "docs/tr259-errata.md": {
+        **dict.fromkeys(
+            ["149.09 mm", "65.1 mm", "149.2 mm", "980.5 px", "165.1 mm", "34.9 mm", "100 mm"],
+            "given: TR 259's constants, the presets' and the example TOOL's",
+        ),
+        **dict.fromkeys(["20mm", "20 mm"], "given: TR 259's own words"),
+        "25 mm": 'given: the band TR 259\'s "~20" allows',
+        **dict.fromkeys(["1187 mm", "933.6 mm", "921.6 mm"], "given: the presets' lengths, added"),
+        "128 px": "tests/test_head.py",
+        "102 px": "tests/test_head.py",
+        "3.7 %": "tests/test_camera.py",
+        "3.3 %": "tests/test_model.py",
+        **dict.fromkeys(["24.3 mm", "34.3 mm", "34.4 mm"], "examples/05_stereo_noise.py"),
+        **dict.fromkeys(
+            ["14.4 mm", "22.2 mm", "350 mm", "537 mm", "17.5 mm"], "tests/test_stereo.py"
+        ),
+    },
+    "docs/val.md": {
+        "100 %": "given: VAL's SPEED cap",
+        "10 ms": "given: the input's sampling period",
+        "0.01 mm": "given: LISTL's printed precision",
+    },
+    "docs/quickstart/drake.md": {
+        "2 mm": "tests/test_collision.py",
+        "3 mm": "given: the collision shapes' design gap",
+        "1 mm": "given: PyBullet's cylinder margin",
+        "6.45 mm": "given: the eye boxes' shortening, of the head's YAML",
+    },
+    "docs/quickstart/val.md": {
+        "150 mm": "given: the example TOOL's offset",
+        "70 ms": "given: a row's characters at 9600 baud",
+    },
+    "docs/quickstart/vision.md": {
+        "4 mm": "given: the block above prints [4. 7.6 4.5]",
+        "8 mm": "given: the block above prints [4. 7.6 4.5]",
+        "165 mm": "given: TR 259's baseline",
+        "1 %": "given: how far the simulated lab is off",
+    },
+}
+
+
+def _number(figure: str) -> str:
+    return re.match(r"\d[\d,]*(?:\.\d+)?", figure).group(0)
+
+
+def _said(number: str, text: str) -> bool:
+    """The text has the number, or one that rounds to it at the digits it is quoted with
+    (a page may quote 0.423 px as 0.42 px, or 24.3 mm as 24 mm; never 24.6 as 24.3)."""
+    want = float(number.replace(",", ""))
+    digits = len(number.partition(".")[2])
+    for got in re.findall(r"(?<![\d.])\d[\d,]*(?:\.\d+)?(?![\d])", text):
+        if (
+            len(got.partition(".")[2]) >= digits
+            and round(float(got.replace(",", "")), digits) == want
+        ):
+            return True
+    return False
+
+
+def _prose(page: Path) -> str:
+    """A page without its code: blocks and inline code are run and checked elsewhere."""
+    text = re.sub(r"```.*?```", "", page.read_text(encoding="utf-8"), flags=re.S)
+    return re.sub(r"`[^`\n]*`", "", text)
+
+
+def _in_results(figure: str, results: str) -> bool:
+    if figure in results:
+        return True
+    n = _number(figure)  # a table cell of RESULTS.md's gaze table, or a ratio written "x"
+    return f"| {n} |" in results or (figure[-1] in "x×" and f"{n}x" in results)
+
+
+@pytest.mark.parametrize(
+    "page", FIGURE_PAGES, ids=[p.relative_to(ROOT).as_posix() for p in FIGURE_PAGES]
+)
+def test_every_figure_a_page_quotes_has_its_source(page: Path) -> None:
+    """Every figure is in benchmarks/RESULTS.md, or SOURCES says where it comes from: a command
+    the page shows, a test the page names that asserts it, or what it is given by. An entry a
+    page no longer quotes is dropped, so that the table stays the page's own."""
+    name = page.relative_to(ROOT).as_posix()
+    results = (ROOT / "benchmarks" / "RESULTS.md").read_text(encoding="utf-8")
+    text = page.read_text(encoding="utf-8")
+    quoted = dict.fromkeys(FIGURE.findall(_prose(page)))
+    sources = SOURCES.get(name, {})
+    unsourced = [f for f in quoted if f not in sources and not _in_results(f, results)]
+    assert not unsourced, f"{name} quotes figures with no source: {unsourced}"
+    assert not (stale := sorted(set(sources) - set(quoted))), f"{name} no longer quotes {stale}"
+    for figure, source in sources.items():
+        if source.startswith("given: "):
+            continue
+        assert source in COMMANDS or source.startswith("tests/"), (figure, source)
+        shown = source if source in COMMANDS else Path(source).name
+        assert shown in text or Path(source).stem in text, f"{name} does not show {source}"
+        if source.startswith("tests/"):
+            assert _said(_number(figure), (ROOT / source).read_text(encoding="utf-8")), (
+                f"{source} does not assert {figure} ({name})"
+            )
+
+
+@pytest.mark.slow
+def test_every_figure_from_a_command_is_what_the_command_prints(tmp_path: Path) -> None:
+    """Each command of COMMANDS runs as a page shows it, and prints every figure SOURCES takes
+    from it (the README said 270 mm -> 6.54 mm where example 11 printed 240.1 -> 6.27)."""
+    wanted: dict[str, set[str]] = {}
+    for figures in SOURCES.values():
+        for figure, source in figures.items():
+            if source in COMMANDS:
+                wanted.setdefault(source, set()).add(figure)
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+    for source, figures in sorted(wanted.items()):
+        cmd = COMMANDS[source].format(tmp=tmp_path).replace("python ", f"{sys.executable} ", 1)
+        res = subprocess.run(
+            ["bash", "-c", cmd], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600
+        )
+        assert res.returncode == 0, (cmd, res.stderr[-2000:])
+        missing = [f for f in sorted(figures) if not _said(_number(f), res.stdout)]
+        assert not missing, f"{source} printed none of {missing}:\n{res.stdout[-3000:]}"
+
+
+def test_one_version_story() -> None:
+    """pyproject, the installed package (``--version``), the CHANGELOG's newest release and the
+    install page's wheel name give one version (the architecture page spoke of 0.3 while
+    ``--version`` said 0.2.0)."""
+    from importlib import metadata
+
+    import tomllib
+
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    assert metadata.version("puma-head") == version
+    import puma_head
+
+    assert puma_head.__version__ == version
+    released = re.findall(r"^## \[(\d+\.\d+\.\d+)\]", (ROOT / "CHANGELOG.md").read_text(), re.M)
+    assert released[0] == version, released
+    install = (ROOT / "docs" / "install.md").read_text(encoding="utf-8")
+    assert f"puma_head-{version}-py3-none-any.whl" in install
+    # a release a page names is this one or an older one ("since 0.2.0"); only a deprecation's
+    # end ("through 0.3", "until 0.3") may name the next
+    named = re.compile(
+        r"\b(in|since|through|until) (\d+\.\d+(?:\.\d+)?)"
+        r"(?![\d.]|\s?(?:µs|ms|s|px|mm|m|%|Hz|°|x)\b)"
+    )
+    major, minor = (int(x) for x in version.split(".")[:2])
+    for page in FIGURE_PAGES:
+        for word, said in named.findall(page.read_text(encoding="utf-8")):
+            n = tuple(int(x) for x in said.split(".")[:2])
+            ahead = word in ("through", "until") and n == (major, minor + 1)
+            assert said in released or said == version or ahead, (page.name, word, said)

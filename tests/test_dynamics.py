@@ -469,3 +469,28 @@ def test_the_motor_terms_are_read_only_as_documented() -> None:
         with pytest.raises(ValueError, match="read-only"):
             arr[0] = 1.0
     assert r.friction(np.ones(r.x_shape)).shape == r.x_shape
+
+
+@pytest.mark.slow
+def test_pybullet_warns_only_of_the_root_which_has_no_inertial() -> None:
+    """PyBullet's loader, in its own process (it writes to the C stdout): one "No inertial
+    data" warning per URDF, naming the fixed root, and nothing else, as the quick start says."""
+    import subprocess
+    import sys
+
+    pytest.importorskip("pybullet")
+    from puma_head.description import urdf_dir
+
+    code = (
+        "import pybullet as p, sys\np.connect(p.DIRECT)\np.loadURDF(sys.argv[1], useFixedBase=True)"
+    )
+    for urdf in sorted(urdf_dir().glob("*.urdf")):
+        res = subprocess.run(
+            [sys.executable, "-c", code, str(urdf)], capture_output=True, text=True, timeout=120
+        )
+        assert res.returncode == 0, res.stderr
+        said = res.stdout  # PyBullet's warnings, on the C stdout (its stderr: its build time)
+        root = "flange" if urdf.stem == "rochester_head" else "lab"
+        assert said.count("b3Warning") == 2, (urdf.name, said)  # the message, then the link
+        assert "No inertial data for link" in said, said
+        assert said.splitlines()[-1] == root, (urdf.name, said)
