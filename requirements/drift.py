@@ -46,7 +46,7 @@ def drift(pins: dict[str, str], now: dict[str, str]) -> list[tuple[str, str, str
     rows = []
     for name in sorted(set(pins) | set(now)):
         a, b = pins.get(name, "-"), now.get(name, "-")
-        if a != b and name not in {"puma-head", "pip"}:
+        if a != b and name not in {"puma-head", "pip", "setuptools", "wheel"}:  # venv's own
             rows.append((name, a, b))
     return rows
 

@@ -176,14 +176,19 @@ def test_no_file_io_or_xacro_after_construction(
 ) -> None:
     import xacro
 
+    # once numba is imported (by any earlier test of this process), ik's first call loads its
+    # compiled kernel from numba's on-disk cache, once a process for every robot: another
+    # robot's call does that here, and the robot under test makes its first calls below
+    other = Robot("puma560")
+    other.ik(other.loc(np.zeros(6)))
     robot = Robot("puma761")
+    q, head = random_q(robot, rng), random_head(robot, rng)
 
     def forbidden(*args, **kwargs):
         raise AssertionError("file I/O or xacro after construction")
 
     monkeypatch.setattr(builtins, "open", forbidden)
     monkeypatch.setattr(xacro, "process_file", forbidden)
-    q, head = random_q(robot, rng), random_head(robot, rng)
     robot.placements(q, head)
     robot.placement("cam_left", q, head)
     robot.loc(q)

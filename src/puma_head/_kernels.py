@@ -138,7 +138,7 @@ COMPILE_NOTICE = (
     " {typical}); later runs load them from {where}"
 )
 _TYPICAL = {"ik": "20-45 s"}
-_ANNOUNCED: set[str] = set()  # the kernels whose cold compile this process announced
+_CHECKED: set[str] = set()  # the kernels whose cache this process has looked for, once each
 
 
 def _announce(name: str, kernel: Any) -> None:
@@ -147,13 +147,13 @@ def _announce(name: str, kernel: Any) -> None:
     numba names a function's cache index ``<qualname>-<first line>.py<version>.nbi`` in the
     folder its public ``stats.cache_path`` gives.
     """
-    if name in _ANNOUNCED:
+    if name in _CHECKED:  # one look a process: a batch call does no file I/O for it
         return
+    _CHECKED.add(name)
     where = kernel.stats.cache_path
     fn = kernel.py_func
     index = f"*.{fn.__name__}-{fn.__code__.co_firstlineno}.py*.nbi"
     if where is None or not any(Path(where).glob(index)):
-        _ANNOUNCED.add(name)
         typical = _TYPICAL.get(name, "a few seconds")
         print(COMPILE_NOTICE.format(name=name, typical=typical, where=where), file=sys.stderr)
 
