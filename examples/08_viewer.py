@@ -19,6 +19,8 @@ def main(path: str = "out/scene.html") -> None:
     scene = Viewer(robot)
     try:
         scene.show(q, head, fixation=point)
+        # the camera on what show() drew and labelled, from above and across the gaze
+        scene.frame(direction=(-0.62, 0.21, 0.75), fill=0.9)
         print(f"wrote {scene.save_html(path)}; a live viewer was at {scene.url()}")
     finally:
         scene.close()

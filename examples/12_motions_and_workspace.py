@@ -73,7 +73,9 @@ def main() -> None:
     plt.close(fig)
     scene = Viewer(rig.robot)
     try:
-        frames = scene.animate(program, fps=25)  # the four motions, one after another
+        names = ["APPRO", "MOVES", "DEPARTS", "MOVE"]  # the program's four motions, in turn
+        frames = scene.animate(program, fps=25, names=names)
+        scene.frame()  # on the TOOL's path: its start, end and each motion's label
         scene.save_html(out / "program.html")
     finally:
         scene.close()
@@ -106,6 +108,8 @@ def main() -> None:
         centre = np.array([0.0, 1200.0, z])
         scene.show(survey, r761.aim(centre, survey), fixation=centre)
         scene.table_map(tmap)
+        corners = tmap.points()[[0, -1]]  # the map's two far corners [mm]
+        scene.frame([*corners, r761.placement("lab", survey)[:3, 3], centre])
         scene.save_html(out / "workspace.html")
     finally:
         scene.close()

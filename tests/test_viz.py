@@ -102,6 +102,9 @@ def test_a_screenshot_chromium_did_not_write_is_an_error(tmp_path, monkeypatch) 
     from puma_head.viz import screenshot as take
 
     monkeypatch.setattr(shutil, "which", lambda name: "/bin/true")  # runs, writes nothing
+    with pytest.raises(PumaHeadError, match="no page to photograph at"):
+        take(tmp_path / "page.html", tmp_path / "page.png")
+    (tmp_path / "page.html").write_text("<html><body></body></html>", encoding="utf-8")
     with pytest.raises(PumaHeadError, match="Chromium wrote no picture of"):
         take(tmp_path / "page.html", tmp_path / "page.png")
 
@@ -193,3 +196,138 @@ def test_the_suite_stops_only_the_meshcat_servers_it_started() -> None:
         for p in (theirs, ours):  # both were started here, by this test
             p.terminate()
             p.wait(timeout=20)
+
+
+def _labels(page: str) -> list[dict]:
+    import json
+    import re
+
+    return json.loads(re.search(r"const labels = (\[.*?\]), legend", page, re.S).group(1))
+
+
+def test_a_saved_page_labels_what_show_draws_in_threejs_coordinates() -> None:
+    """meshcat turns LAB's Z-up scene into three.js's Y-up one: a label's point goes to the
+    page as (x, z, -y) [m], the coordinates the camera's matrices project (a label given in
+    LAB's own coordinates stood mirrored, far from its point)."""
+    from puma_head.viz import Viewer
+
+    robot = Robot("puma761")
+    q = np.radians([10, -35, 75, 0, 35, 0])
+    point = np.array([850.0, 1600.0, 250.0])
+    head = robot.aim(point, q)
+    scene = Viewer(robot)
+    try:
+        scene.show(q, head, fixation=point, points=[point])
+        page = scene.static_html()
+    finally:
+        scene.close()
+    by_text = {lab["text"]: lab for lab in _labels(page)}
+    assert {"LAB", "FLANGE", "cam_left (CamPos)", "cam_right (CamPos)", "left eye's view",
+            "right eye's view", "gaze rays", "fixation point",
+            "triangulated"} <= set(by_text)  # fmt: skip
+    x, y, z = robot.placement("cam_right", q, head)[:3, 3] / 1000.0
+    np.testing.assert_allclose(by_text["cam_right (CamPos)"]["p"], [x, z, -y], atol=1e-6)
+    F = robot.placement("flange", q, head)  # FLANGE's stands on a leader, 250 mm back along z
+    x, y, z = (F[:3, 3] - 250.0 * F[:3, 2]) / 1000.0
+    np.testing.assert_allclose(by_text["FLANGE"]["p"], [x, z, -y], atol=1e-6)
+    np.testing.assert_allclose(by_text["fixation point"]["p"], [0.85, 0.25, -1.6], atol=1e-6)
+    assert by_text["cam_left (CamPos)"]["left"] and not by_text["cam_right (CamPos)"]["left"]
+
+
+def test_an_animation_labels_its_path_not_what_moves() -> None:
+    """animate: the TOOL path's start and end (one label for a round trip), each motion a
+    third of the way along with its name and kind; the labels of the moving frames, which
+    would stay at the first pose, are dropped."""
+    from puma_head import JntAng, Loc, Rig
+    from puma_head.exceptions import BadInput
+    from puma_head.viz import Viewer
+
+    rig = Rig("puma560", tool=Loc(0, 0, 120, 90, -90, 0))
+    rig.move(JntAng(10, -40, 70, 5, 60, 0))
+    start = rig.q
+    above = Loc(450, 100, -150, 0, 90, 0)
+    rig.appro(above, 80)
+    rig.move(above, path="straight")
+    rig.move(JntAng.from_radians(start))
+    paths = rig.history[1:]  # APPRO, MOVES, and MOVE back: a round trip
+    scene = Viewer(rig.robot)
+    try:
+        with pytest.raises(BadInput, match="animate has 3 paths but 1 names"):
+            scene.animate(paths, names=["MOVES"])
+        scene.animate(paths[1:], names=["MOVES", "MOVE"])  # not a round trip
+        apart = sorted(lab["text"] for lab in _labels(scene.static_html()))
+        scene.animate(paths, names=["APPRO", "MOVES", "MOVE"])
+        page = scene.static_html()
+    finally:
+        scene.close()
+    assert apart == ["1 MOVES (straight)", "2 MOVE (joint)", "LAB", "end", "start"]
+    texts = sorted(lab["text"] for lab in _labels(page))
+    assert texts == ["1 APPRO (joint)", "2 MOVES (straight)", "3 MOVE (joint)", "LAB",
+                     "start and end"]  # fmt: skip
+    by_text = {lab["text"]: lab["p"] for lab in _labels(page)}
+    x, y, z = rig.robot.placement("tool", paths[1].q[len(paths[1].q) // 3])[:3, 3] / 1000.0
+    np.testing.assert_allclose(by_text["2 MOVES (straight)"], [x, z, -y], atol=1e-6)
+
+
+def test_the_camera_and_label_arguments_are_checked() -> None:
+    from puma_head.exceptions import BadInput
+    from puma_head.viz import Viewer
+
+    scene = Viewer(Robot("puma761"))
+    try:
+        with pytest.raises(BadInput, match="look needs finite, distinct target and eye"):
+            scene.look([0, 0, 0], [0, 0, 0])
+        with pytest.raises(BadInput, match="look needs finite, distinct target and eye"):
+            scene.look([0, 0, np.nan], [1, 0, 0])
+        with pytest.raises(BadInput, match=r"frame needs finite \(N, 3\) points \[mm\]"):
+            scene.frame([[0.0, 0.0]])
+        with pytest.raises(BadInput, match="frame needs a direction and 0 < fill <= 1"):
+            scene.frame([[0.0, 0.0, 0.0]], fill=1.5)
+        with pytest.raises(BadInput, match="a label's point must be finite"):
+            scene.label("x", "x", [0.0, np.inf, 0.0])
+    finally:
+        scene.close()
+
+
+@pytest.mark.browser
+def test_a_label_stands_on_its_point_and_a_still_has_no_controls(tmp_path: Path) -> None:
+    """In Chromium: a red sphere off the view's centre, and its label in a blue no other
+    pixel has. The label's text starts just right of the sphere's centre and is centred on it
+    (a label projected in LAB's own axes stood far away); a still hides meshcat's "Open
+    Controls" bar, which controls=True keeps."""
+    import meshcat.geometry as mg
+    from PIL import Image
+
+    from puma_head.viz import Viewer, screenshot
+
+    chromium()
+    scene = Viewer(Robot("puma761"))
+    try:
+        scene.viewer["puma_head"].set_property("visible", False)
+        scene.viewer["/Axes"].set_property("visible", False)  # meshcat's own, red in x
+        probe = np.array([600.0, 900.0, 300.0])
+        T = np.eye(4)
+        T[:3, 3] = probe / 1000.0
+        scene.viewer["probe"].set_object(mg.Sphere(0.03), mg.MeshBasicMaterial(color=0xFF0000))
+        scene.viewer["probe"].set_transform(T)
+        scene.label("probe", "probe", probe, 0x0000FF)
+        scene.frame([probe, [0.0, 0.0, 0.0], [900.0, 1400.0, 900.0]])
+        page = scene.save_html(tmp_path / "probe.html")
+    finally:
+        scene.close()
+    still = np.asarray(Image.open(screenshot(page, tmp_path / "still.png"))).astype(int)[..., :3]
+    r, g, b = still[..., 0], still[..., 1], still[..., 2]
+    red = (r > 200) & (g < 60) & (b < 60)
+    blue = (b > 180) & (r < 80) & (g < 80)
+    assert red.sum() > 100 and blue.sum() > 20, (red.sum(), blue.sum())
+    ys, xs = np.nonzero(red)
+    ty, tx = np.nonzero(blue)
+    cx, cy = xs.mean(), ys.mean()
+    assert abs(cx - 550) > 30 or abs(cy - 400) > 30  # not at the view's centre by luck
+    # the text's box: 8 px right of its point, plus the label's padding; centred on it
+    assert 0 < tx.min() - cx < 30, (tx.min(), cx)
+    assert abs((ty.min() + ty.max()) / 2 - cy) < 6, (ty.min(), ty.max(), cy)
+    bar = still[:20, 860:1100]  # where meshcat draws its black "Open Controls" bar
+    assert (bar.max(axis=2) < 40).mean() < 0.05, "the still shows meshcat's controls"
+    kept = np.asarray(Image.open(screenshot(page, tmp_path / "kept.png", controls=True)))
+    assert (kept[:20, 860:1100, :3].astype(int).max(axis=2) < 40).mean() > 0.5

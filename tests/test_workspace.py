@@ -289,6 +289,9 @@ def test_the_scene_colours_each_point_by_what_it_allows(setup, rng) -> None:
         def __init__(self) -> None:
             self.viewer = {"table_map": Node()}
 
+        def legend(self, entries) -> None:
+            sent["legend"] = list(entries)
+
     Viewer.table_map(Fake(), tmap)  # type: ignore[arg-type]
     pts, colors = sent["geometry"].position.T * 1000.0, sent["geometry"].color.T
     np.testing.assert_allclose(pts, tmap.points(), atol=1e-9)
@@ -302,6 +305,15 @@ def test_the_scene_colours_each_point_by_what_it_allows(setup, rng) -> None:
     grey = np.all(colors == [0.6, 0.6, 0.6], axis=1)
     np.testing.assert_array_equal(grey, ~reach & ~fix)
     assert green.any() and blue.any() and amber.any() and grey.any()
+    # the legend: one row a colour, with that colour and its own count of points
+    rows = {text.split(" (")[0]: (int(text.split("(")[1].split()[0]), colour)
+            for text, colour in sent["legend"]}  # fmt: skip
+    assert rows == {
+        "reachable and fixatable": (green.sum(), 0x19B233),
+        "reachable only": (blue.sum(), 0x2659D8),
+        "fixatable only": (amber.sum(), 0xE59900),
+        "neither": (grey.sum(), 0x999999),
+    }, rows
 
 
 def test_the_map_is_the_same_in_chunks(setup, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -313,11 +325,12 @@ def test_the_map_is_the_same_in_chunks(setup, monkeypatch: pytest.MonkeyPatch) -
     np.testing.assert_array_equal(chunked.best, whole.best)
 
 
-def test_the_maps_titles_fit_and_every_legend_row_has_its_line(
+def test_the_maps_titles_fit_and_every_legend_row_draws_its_region(
     setup, tmp_path, saved_figures
 ) -> None:
     """The right title was clipped, and a region that covered the whole grid had a legend row
-    with no line (nothing to draw): it is said in the title now."""
+    with no line (nothing to draw): it is said in the title now. A region's row was a line
+    that traced only its inner edge: it is a hatched patch, as the region is drawn."""
     from dataclasses import replace
 
     *_rest, tmap = setup
@@ -331,12 +344,11 @@ def test_the_maps_titles_fit_and_every_legend_row_has_its_line(
             t = ax.title.get_window_extent()
             assert box.x0 <= t.x0 and t.x1 <= box.x1 and t.y1 <= box.y1, ax.get_title()
         legend = fig.axes[0].get_legend()
-        for handle in legend.legend_handles:
-            assert handle.get_linestyle() not in ("None", " ", "") or handle.get_marker() not in (
-                "None",
-                " ",
-                "",
-            ), handle
+        for handle, text in zip(legend.legend_handles, legend.get_texts()):
+            if "J1 axis" in text.get_text():
+                assert handle.get_marker() == "+", handle
+            else:  # a region: its row is a hatched patch, the area it is (not one edge's line)
+                assert handle.get_hatch() in ("//", ".."), (text.get_text(), handle)
         if m.visible is not None and m.visible.all():
             assert "visible from the survey pose: the whole grid" in fig.axes[0].get_title()
             assert not any("visible" in t.get_text() for t in legend.get_texts())

@@ -325,29 +325,31 @@ def plot_table_map(tmap: Any, path: str | Path) -> Path:
 
     whole: list[str] = []  # what covers the whole grid: said in the title, not the legend
 
-    def outline(mask: np.ndarray, style: str, label: str) -> None:
+    def region(mask: np.ndarray, color: str, hatch: str, label: str) -> None:
+        # an area, hatched, with its edge inside the grid (the grid's own edges bound it too);
+        # its legend row is a hatched patch, as the area is, not a line along one edge
+        from matplotlib.patches import Patch
+
         if mask.any() and not mask.all():
-            ax1.contour(
-                x,
-                y,
-                mask.astype(float),
-                levels=[0.5],
-                colors=style[0],
-                linestyles="-" if style[1:] == "-" else "--",
-                linewidths=1.5,
+            ax1.contourf(
+                x, y, mask.astype(float), levels=[0.5, 1.5], colors="none", hatches=[hatch]
             )
-        if mask.all():  # no edge to draw, so no legend row without its line
+            ax1.contour(x, y, mask.astype(float), levels=[0.5], colors=color, linewidths=1.5)
+        if mask.all():  # no edge to draw: said in the title, not the legend
             whole.append(label)
         else:
-            ax1.plot([], [], style, label=f"{label} ({mask.mean():.0%})")
+            patch = Patch(facecolor="none", edgecolor=color, hatch=hatch, linewidth=1.5)
+            handles.append((patch, f"{label} ({mask.mean():.0%})"))
 
-    outline(tmap.both, "r-", "both: reachable and fixatable")
+    handles: list[tuple[Any, str]] = []
+    region(tmap.both, "r", "//", "both: reachable and fixatable")
     if tmap.visible is not None:
-        outline(tmap.visible, "c--", "visible from the survey pose")
+        region(tmap.visible, "c", "..", "visible from the survey pose")
     if x[0] <= 0 <= x[-1] and y[0] <= 0 <= y[-1]:
-        ax1.plot([0], [0], "k+", ms=12, label="J1 axis")
-    if ax1.get_legend_handles_labels()[0]:
-        ax1.legend(loc="upper right", fontsize=8)
+        (axis,) = ax1.plot([0], [0], "k+", ms=12)
+        handles.append((axis, "J1 axis"))
+    if handles:
+        ax1.legend(*zip(*handles), loc="upper right", fontsize=8)
     title = (
         f"TOOL pointing down at z = {tmap.z_mm:.0f} mm\nreachable {tmap.reachable.mean():.0%}, "
         f"reachable and fixatable {tmap.both.mean():.0%}"
