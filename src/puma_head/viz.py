@@ -65,8 +65,22 @@ def plot_stereo_noise(study: dict[str, Any], path: str | Path) -> Path:
     return out
 
 
-#: meshcat's "Open Controls" bar (dat.GUI's own container), hidden in a still
-_NO_CONTROLS = "<style>.dg { display: none !important; }</style>"
+#: What a still adds to its page: meshcat's "Open Controls" bar (dat.GUI's) hidden, and an
+#: animation shown at its end, paused there: software-rendered in Chromium's virtual time,
+#: an animation still playing sometimes never let the picture be taken (past 180 s where one
+#: took 5), and the end is what a picture of it means
+_STILL = """<style>.dg { display: none !important; }</style>
+<script>
+(function () {
+  function end() {
+    const a = viewer.animator;
+    if (a && a.actions.length) { a.pause(); a.seek(1e9); return; }
+    requestAnimationFrame(end);
+  }
+  requestAnimationFrame(end);
+})();
+</script>
+"""
 
 
 def screenshot(
@@ -84,7 +98,8 @@ def screenshot(
         png: the PNG to write.
         size: (width, height) [px] of the window.
         wait_ms: [ms] of virtual time the page gets to draw before the picture.
-        controls: keep meshcat's "Open Controls" bar in the picture (a still leaves it out).
+        controls: take the page as it is: meshcat's "Open Controls" bar, and an animation as
+            it plays (a still hides the bar and shows an animation at its end).
 
     Returns:
         The PNG's path.
@@ -109,7 +124,7 @@ def screenshot(
             text = page.read_text(encoding="utf-8")
             page = Path(profile) / "still.html"
             end = text.rfind("</body>")
-            page.write_text(text[:end] + _NO_CONTROLS + text[end:], encoding="utf-8")
+            page.write_text(text[:end] + _STILL + text[end:], encoding="utf-8")
         cmd = [
             browser,
             "--headless",
@@ -127,10 +142,51 @@ def screenshot(
             f"--screenshot={out.resolve()}",
             page.as_uri(),
         ]
-        res = subprocess.run(cmd, capture_output=True, text=True, timeout=180)
+        with _one_chromium():
+            res = _run_chromium(cmd, timeout_s=180.0)
     if not out.exists():
         raise PumaHeadError(f"Chromium wrote no picture of {html}: {res.stderr[-500:]}")
     return out
+
+
+@contextlib.contextmanager
+def _one_chromium() -> Any:
+    """One headless Chromium at a time on this machine (other processes wait their turn).
+
+    Software-rendered pages with an animation, several at once, starve each other: two took
+    10 and 30 s where one takes 5, and three ran past 180 s. A lock file serialises them.
+    """
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX: no lock
+        yield
+        return
+    with open(Path(tempfile.gettempdir()) / "puma-head-chromium.lock", "a") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
+def _run_chromium(cmd: list[str], timeout_s: float) -> subprocess.CompletedProcess:
+    """Run Chromium in its own process group, killed whole after ``timeout_s`` [s].
+
+    Its renderer and GPU processes outlived the browser's own kill, and slowed the next run.
+    """
+    import os
+    import signal
+
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
+    try:
+        out, err = proc.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)  # the group this call started, and only it
+        out, err = proc.communicate()
+        raise PumaHeadError(f"Chromium took more than {timeout_s:.0f} s: {err[-300:]}") from None
+    return subprocess.CompletedProcess(cmd, proc.returncode, out, err)
 
 
 #: A saved page's labels and legend: each label is a LAB point [m] that the page projects
