@@ -952,6 +952,18 @@ def test_val_exits_2_with_vals_message_and_the_line(tmp_path: Path) -> None:
     assert res.returncode == 2 and "load: no file " in res.stderr and "none.pg" in res.stderr
 
 
+@pytest.mark.parametrize("port", ["", "  "])
+def test_an_empty_port_is_refused_not_the_simulated_rig(port: str) -> None:
+    """`val --port ""` ran the simulated rig and exited 0: a user who meant a real arm saw
+    a session that moved nothing. It is one line and exit 2, and the monitor never starts."""
+    res = run("val", "--port", port, stdin="WHERE\n")
+    assert res.returncode == 2 and res.stdout == ""
+    assert res.stderr == (
+        "puma-head val: error: --port is empty: give the controller's line (a device, a pty, "
+        "socket://host:port), or leave --port out for the simulated rig\n"
+    )
+
+
 def test_val_without_a_program_is_the_monitor_on_stdin() -> None:
     out = ok("val", "--arm", "puma761", stdin="WHERE\nDO DRIVE 1, 10\nHERE A\nWH\n")
     lines = out.splitlines()
@@ -1035,3 +1047,16 @@ def test_val_html_writes_the_runs_animation(tmp_path: Path) -> None:
              str(REPO / "examples" / "pick.lc"), "--joints", "10", "-40", "170", "0", "50", "0",
              "--html", str(page))  # fmt: skip
     assert out.splitlines()[-1] == f"wrote {page}" and page.stat().st_size > 10_000
+
+
+def test_val_and_its_emulator_default_to_the_same_arm() -> None:
+    """A 560 monitor drove the 761 emulator and reported a TOOL 500 mm from where the arm
+    stood: the monitor, its emulator and console.Emulator default to one arm."""
+    import inspect
+
+    from puma_head.cli import _parser
+    from puma_head.console import Emulator
+
+    parser = _parser()
+    emulator = inspect.signature(Emulator).parameters["arm"].default
+    assert parser.parse_args(["val"]).arm == parser.parse_args(["val-emulator"]).arm == emulator

@@ -20,6 +20,7 @@ from puma_head.console import Emulator, HeadLink, ValConsole, parse_where
 from puma_head.exceptions import (
     BadInput,
     ControllerLost,
+    ControllerMismatch,
     ControllerOutOfSync,
     ControllerRefused,
 )
@@ -161,13 +162,15 @@ def test_a_where_that_disagrees_is_out_of_sync(no_threads_left) -> None:
     [
         ({"hangup_after": 2}, r"the line went down|no prompt within"),
         ({"stall_s": 1.5}, r"no prompt within"),
-        ({"drop_rate": 0.05, "seed": 3}, r"the echo came back as|no prompt within|cut short"),
-        ({"garble_rate": 0.05, "seed": 4}, r"the echo came back as|not text|cut short|WHERE"),
+        # seeds that leave the greeting and the WHERE of connecting whole (a 160-byte WHERE
+        # survives 5 % garbling 3 times in 10 000, so that line garbles 1 %)
+        ({"drop_rate": 0.05, "seed": 4}, r"the echo came back as|no prompt within|cut short"),
+        ({"garble_rate": 0.01, "seed": 18}, r"the echo came back as|not text|cut short|WHERE"),
     ],
     ids=["hang-up mid-move", "stall", "dropped bytes", "garbled bytes"],
 )
 def test_a_lost_line_is_controller_lost_and_changes_nothing(faults, says, no_threads_left) -> None:
-    emu, con, rig = fault_case(**faults)  # the seeds leave the greeting whole: the rig is tested
+    emu, con, rig = fault_case(**faults)  # the seeds leave the connection whole: the rig is tested
     try:
         with pytest.raises(ControllerLost, match=says):
             for _ in range(6):  # the fault comes within a few commands (seeded)
@@ -311,3 +314,31 @@ def test_a_program_on_the_line_stops_with_the_controllers_own_words(no_threads_l
             assert (r.error.message, r.error.line) == ("*JOINT 3 LIMIT STOP*", 2)
             assert len(r.trajectories) == 1 and len(rig.history) == 1
             assert program.Monitor(rig).execute("DO DRIVE 2, -5") == ""  # the line goes on
+
+
+@pytest.mark.parametrize(
+    ("rig_arm", "tool", "fits"),
+    [
+        ("puma560", ph.NULLTOOL, r"the controller's arm looks like puma761: Rig\(arm=\.\.\.\)"),
+        ("puma761", ph.Loc(0, 0, 120, 90, -90, 0), r"no arm preset fits with this TOOL"),
+    ],
+    ids=["another arm", "another TOOL"],
+)
+def test_a_controller_the_rig_does_not_explain_is_refused_before_any_motion(
+    rig_arm, tool, fits, no_threads_left
+) -> None:
+    """A 560 rig drove a 761 controller and reported TRANS(446.5, 149.1, 757.0) while the
+    arm stood at TRANS(939.7, 190.1, 1226.7): only joints were compared. On connecting, the
+    console reads WHERE, and the rig's FK of its joints must give its Loc; the emulator
+    hears nothing after that WHERE."""
+    with Emulator("puma761", seed=0) as emu:
+        emu.monitor.execute("DO MOVE #PPOINT(10, -35, 75, 0, 35, 0)")
+        with ValConsole(emu.port, timeout=5.0) as con:
+            heard = len(emu.received)
+            with pytest.raises(ControllerMismatch, match=fits) as info:
+                ph.Rig(rig_arm, controller=con, tool=tool)
+            assert "Nothing was sent" in str(info.value)
+            assert info.value.loc == con.connected_where[0]
+            assert len(emu.received) == heard and emu.received[-1] == "WHERE"
+            rig = ph.Rig("puma761", controller=con)  # the arm that fits connects
+            assert rig.sync() == con.connected_where[1]

@@ -877,3 +877,70 @@ def test_parse_command_checks_a_wire_line_against_the_grammar() -> None:
         program.parse_command("FROB")
     with pytest.raises(ValSyntaxError, match=r"\*INVALID ARGUMENT\* at line 1, column 9"):
         program.parse_command("DO MOVE ,")
+
+
+#: Lines a VAL user mistypes: each is refused with VAL's message, and nothing moves or is sent
+MISTYPED = {
+    "READ ASSEMBLY1": r"\*UNKNOWN INSTRUCTION\* \(READ would be READY, which moves the arm",
+    "REA": r"\*UNKNOWN INSTRUCTION\* \(REA would be READY",
+    "READY NOW PLEASE": r"\*INVALID ARGUMENT\* \(READY takes nothing after it, got 'NOW PLEASE'\)",
+    "WHERE 1 2 3": r"\*INVALID ARGUMENT\* \(WHERE takes nothing after it",
+    "PROCEED NOW": r"\*INVALID ARGUMENT\* \(PROCEED takes nothing after it",
+    "STATUS ALL": r"\*INVALID ARGUMENT\* \(STATUS takes nothing after it",
+    "ZERO PLEASE": r"\*INVALID ARGUMENT\* \(ZERO takes nothing after it",
+    "EXECUTE T, 1, 3": r"\*INVALID ARGUMENT\*",
+    "DO DRI 1, 5": r"\*UNKNOWN INSTRUCTION\* \(DRI would be DRIVE, which moves the arm",
+    "DO MO P": r"\*UNKNOWN INSTRUCTION\* \(MO would be MOVE|\*AMBIGUOUS NAME\*",
+    "DO DEPARTS": r"\*MISSING ARGUMENT\*|\*INVALID ARGUMENT\*",
+    "DO READY NOW": r"\*INVALID ARGUMENT\*",
+}
+
+
+@pytest.mark.parametrize("line", list(MISTYPED))
+def test_a_mistyped_line_is_refused_and_nothing_moves_or_is_sent(line: str) -> None:
+    """READ ASSEMBLY1 ran READY (a unique prefix) and moved the arm; READY NOW PLEASE and
+    WHERE 1 2 3 were taken, EXECUTE T, 1, 3 dropped its third argument. Each is refused now,
+    before the controller is sent anything (docs/val.md, "Nothing moves by a typo")."""
+    from puma_head.rig import SimulatedController
+
+    class Records(SimulatedController):
+        def __init__(self) -> None:
+            super().__init__()
+            self.sent: list = []
+
+        def move_joints(self, q) -> None:
+            self.sent.append(("joints", q))
+            super().move_joints(q)
+
+        def move_path(self, qs) -> None:
+            self.sent.append(("path", qs))
+            super().move_path(qs)
+
+    ctl = Records()
+    rig = ph.Rig("puma560", controller=ctl)
+    monitor = program.Monitor(rig)
+    monitor.execute("EDIT T")
+    for text in ("DRIVE 1, 5", "E"):
+        monitor.execute(text)
+    monitor.execute("HERE P")
+    before = rig.q.copy()
+    said = monitor.execute(line)
+    assert re.match(MISTYPED[line], said), said
+    assert ctl.sent == [] and np.array_equal(rig.q, before)
+    assert monitor.execute("WHERE").startswith("        X")  # the monitor goes on
+
+
+def test_a_motion_typed_in_full_still_runs_and_other_words_keep_their_abbreviations() -> None:
+    rig = ph.Rig("puma560")
+    monitor = program.Monitor(rig)
+    assert monitor.execute("WH").startswith("        X")  # WHERE, abbreviated
+    assert monitor.execute("DO DRIVE 1, 5") == ""
+    np.testing.assert_allclose(np.degrees(rig.q[0]), 5.0, atol=1e-9)
+    assert monitor.execute("READY") == ""
+    np.testing.assert_allclose(np.degrees(rig.q), [0, -90, 90, 0, 0, 0], atol=1e-9)
+    name, _ = program.parse_command("EXEC T, 2")
+    assert name == "EXECUTE"
+    with pytest.raises(ph.exceptions.ValSyntaxError, match=r"READ would be READY"):
+        program.parse_command("READ ASSEMBLY1")
+    with pytest.raises(ph.exceptions.ValSyntaxError, match=r"WHERE takes nothing after it"):
+        program.parse_command("WHERE 1 2 3")

@@ -487,3 +487,52 @@ def test_sync_takes_the_controllers_joints_and_refuses_ones_outside_the_limits()
         rig.sync()
     np.testing.assert_allclose(np.degrees(rig.q), [10, -20, 30, 0, 15, 0])  # unchanged
     assert Rig("puma560").sync() == JntAng(0, 0, 0, 0, 0, 0)  # no where(): the rig's own
+
+
+@pytest.mark.parametrize("via", ["step", "path"])
+def test_a_lost_line_leaves_the_rig_untrusted_until_sync(via: str) -> None:
+    """ControllerLost during a motion (a hang-up, a timeout): the rig no longer knows where the
+    arm is. Every motion after it is refused before anything is sent, until sync() reads the
+    joints back (a DO MOVE was planned from the old pose while the arm stood elsewhere)."""
+    from puma_head.exceptions import ControllerLost, ControllerOutOfSync
+
+    class Hangs:  # a line that stops answering; steps only, or a whole path ("path")
+        mode = "console"
+
+        def __init__(self) -> None:
+            self.lost, self.sent, self.at = False, 0, JntAng(5, -25, 55, 0, 20, 0)
+
+        def _go(self, *args) -> None:
+            self.sent += 1
+            if self.lost:
+                raise ControllerLost("DO MOVE", "no reply in 5.0 s")
+
+        move_joints = _go
+
+        def move_head(self, head) -> None:
+            pass
+
+        def where(self) -> JntAng:
+            return self.at
+
+    ctl = Hangs()
+    if via == "path":
+        ctl.move_path = ctl._go  # type: ignore[attr-defined]
+    rig = Rig("puma560", controller=ctl)
+    rig.move(JntAng(10, -30, 60, 5, 20, 0))
+    assert rig.trusted
+    ctl.lost = True
+    with pytest.raises(ControllerLost):
+        rig.move(JntAng(20, -30, 60, 5, 20, 0))
+    assert not rig.trusted
+    ctl.lost, ctl.sent = False, 0
+    for action in (
+        lambda: rig.move(JntAng(0, -20, 40, 0, 10, 0)),
+        lambda: rig.move(rig.robot.loc(np.radians([0, -20, 40, 0, 10, 0])), path="straight"),
+    ):
+        with pytest.raises(ControllerOutOfSync, match=r"line to the controller was lost"):
+            action()
+    assert ctl.sent == 0  # refused before anything went on the line
+    assert rig.sync() == ctl.at and rig.trusted
+    rig.move(JntAng(0, -20, 40, 0, 10, 0))  # planned from where the arm really is
+    assert ctl.sent > 0

@@ -715,6 +715,11 @@ def _cmd_val(a: argparse.Namespace) -> Any:
     robot = _robot(a)
     q, _ = _state(a, robot)
     console = None
+    if a.port is not None and not a.port.strip():  # never the simulated rig by mistake
+        raise CliError(
+            "--port is empty: give the controller's line (a device, a pty, "
+            "socket://host:port), or leave --port out for the simulated rig"
+        )
     if a.port:  # a real controller: the arm is where it says
         from .console import ValConsole
 
@@ -1124,7 +1129,11 @@ def _parser() -> argparse.ArgumentParser:
     sp.add_argument("--no-vor", action="store_true", help="no feedforward of the arm's rates")
     sp.add_argument("--out", default="out/track", help="folder for recording.npz and error.png")
 
-    sp = add("val", "run a VAL program on the simulated rig, or the VAL monitor (no program)")
+    # the lab's arm, as val-emulator's (and console.Emulator's): a monitor and the emulator it
+    # drives agree on the arm unless told otherwise
+    sp = add(
+        "val", "run a VAL program on the simulated rig, or the VAL monitor (no program)", "puma761"
+    )
     sp.add_argument("program", nargs="?", help="a program listing (.PG); none: the monitor")
     sp.add_argument("--locations", metavar="F.LC", help="the program's locations, as LISTL lists")
     sp.add_argument("--save-locations", metavar="F.LC", help="write the locations after the run")

@@ -305,6 +305,9 @@ class ValConsole:
         self._speed: float | None = None
         try:
             self._line.greet()
+            #: WHERE as it stood on connecting: (Loc [mm, deg], JntAng [deg]); a Rig checks
+            #: that its arm's kinematics give this Loc from these joints before it sends a move
+            self.connected_where: tuple[Loc, JntAng] = self._where()
         except ControllerLost:
             self._line.close()
             raise
@@ -336,11 +339,15 @@ class ValConsole:
         Raises:
             ControllerLost: no WHERE table in the reply.
         """
+        return self._where()[1]
+
+    def _where(self) -> tuple[Loc, JntAng]:
         reply = self.command("WHERE")
         try:
-            return parse_where(reply)[1]
+            loc, joints, _ = parse_where(reply)
         except BadInput as exc:
             raise ControllerLost("WHERE", str(exc)) from None
+        return loc, joints
 
     def set_speed(self, percent: float) -> None:
         """VAL's ``SPEED n`` [percent], sent only when it changes."""
@@ -587,8 +594,10 @@ class Emulator:
                 if self.realtime and len(self.rig.history) > before:
                     time.sleep(self.rig.history[-1].duration)
         elif upper == "WHERE" and self.where_offset_deg:
+            # as if the arm stood that far off: VAL prints the Loc of the joints it prints
             q = JntAng(*(v + self.where_offset_deg for v in self.rig.jntang))
-            reply = format_where(self.rig.loc, q, self.rig.hand.opening_mm)
+            loc = self.rig.robot.loc(q.radians)
+            reply = format_where(loc, q, self.rig.hand.opening_mm)
         else:
             reply = self.monitor.execute(text)
         body = (reply.replace("\n", "\r\n") + "\r\n") if reply else ""

@@ -8,12 +8,14 @@ is not rigid, an unknown name) raise a subclass of :class:`BadInput`, which is a
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from typing import Any
 
 __all__ = [
     "BadInput",
     "BehindCamera",
     "CannotAim",
     "ControllerLost",
+    "ControllerMismatch",
     "ControllerOutOfSync",
     "ControllerRefused",
     "FrameNotFound",
@@ -270,6 +272,32 @@ class ControllerRefused(PumaHeadError):
     def __init__(self, command: str, message: str) -> None:
         self.command, self.message = command, message
         super().__init__(f"the controller refused {command!r}: {message}")
+
+
+class ControllerMismatch(PumaHeadError):
+    """The controller's WHERE does not fit the rig's arm, TOOL or zeros: nothing was sent.
+
+    The rig's forward kinematics of the joints WHERE prints, with the TOOL the rig holds,
+    must give the location WHERE prints, to its printed precision.
+
+    Attributes:
+        loc: the :class:`~puma_head.val.Loc` WHERE printed [mm, deg].
+        predicted: the Loc the rig computes from WHERE's joints [mm, deg].
+        fits: the arm presets whose kinematics give WHERE's Loc from its joints, with the
+            rig's TOOL (empty if none does: another TOOL, or other zeros).
+    """
+
+    def __init__(self, loc: Any, predicted: Any, fits: Sequence[str], off: str) -> None:
+        self.loc, self.predicted, self.fits = loc, predicted, tuple(fits)
+        hint = (
+            f"the controller's arm looks like {', '.join(self.fits)}: Rig(arm=...) with it"
+            if self.fits
+            else "no arm preset fits with this TOOL: the controller's TOOL or zeros differ"
+        )
+        super().__init__(
+            f"the controller's WHERE does not fit the rig: it prints {loc}, the rig's arm puts "
+            f"those joints at {predicted} ({off}); {hint}. Nothing was sent"
+        )
 
 
 class ControllerLost(PumaHeadError):

@@ -1869,6 +1869,45 @@ def _aligned(T: np.ndarray) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- the monitor
+#: Typed at the monitor, a command or a DO instruction that moves the arm is taken only when
+#: spelled in full: the sources allow abbreviation (a unique prefix) without saying whether
+#: a motion may be abbreviated, and a unique prefix is one typo from another word ("READ
+#: ASSEMBLY1" was READY, and the arm moved). docs/val.md writes this choice down.
+MOVES_THE_ARM = frozenset(n for n, i in INSTRUCTIONS.items() if i.group == "motion") | {"READY"}
+
+
+def _monitor_word(text: str) -> tuple[str, str]:
+    """(the command's full name, the rest of the line) of a typed monitor line.
+
+    Raises:
+        _Syntax: an unknown or ambiguous command, one that moves the arm given as an
+            abbreviation, or text after a command that takes none; DO's instruction is
+            checked the same way.
+    """
+    word, _, rest = text.partition(" ")
+    typed = word.upper()
+    name = _resolve(typed, MONITOR_COMMANDS, 1)
+    rest = rest.strip()
+    if name in MOVES_THE_ARM and typed != name:
+        raise _Syntax(
+            "unknown", 1, f"{typed} would be {name}, which moves the arm: type it in full"
+        )
+    if MONITOR_COMMANDS[name].syntax == name and rest:
+        raise _Syntax("argument", len(word) + 2, f"{name} takes nothing after it, got {rest!r}")
+    if name == "DO" and rest:
+        inner = rest.partition(" ")[0].upper()
+        try:
+            full = _resolve(inner, INSTRUCTIONS, len(word) + 2)
+        except _Syntax:  # not an instruction: the statement's own parse says so
+            full = inner
+        if full in MOVES_THE_ARM and inner != full:
+            raise _Syntax(
+                "unknown", len(word) + 2,
+                f"{inner} would be {full}, which moves the arm: type it in full",
+            )  # fmt: skip
+    return name, rest
+
+
 def parse_command(line: str) -> tuple[str, Statement | None]:
     """A monitor line's command (its full name) and, for DO, its parsed instruction; no units.
 
@@ -1881,7 +1920,7 @@ def parse_command(line: str) -> tuple[str, Statement | None]:
     text = _strip_comment(line).strip()
     word, _, rest = text.partition(" ")
     try:
-        name = _resolve(word.upper(), MONITOR_COMMANDS, 1)
+        name, _ = _monitor_word(text)
     except _Syntax as exc:
         raise ValSyntaxError(MESSAGES[exc.key], line=1, column=exc.col, instruction=text,
                              detail=exc.detail) from None  # fmt: skip
@@ -1958,12 +1997,10 @@ class Monitor:
             return f"{MESSAGES['file error']} ({exc.strerror}: {exc.filename})"
 
     def _command(self, text: str) -> str:
-        word, _, rest = text.partition(" ")
-        word = word.upper()
+        word = text.partition(" ")[0].upper()
         if word in INSTRUCTIONS and word not in MONITOR_COMMANDS:
             raise ValError(MESSAGES["unknown"], detail=f"a program instruction: DO {text}")
-        cmd = _resolve(word, MONITOR_COMMANDS, 1)
-        rest = rest.strip()
+        cmd, rest = _monitor_word(text)  # refused here, before anything runs
         handler = getattr(self, "_" + cmd.lower())
         return str(handler(rest))
 
@@ -2008,6 +2045,10 @@ class Monitor:
 
     def _execute(self, rest: str) -> str:
         parts = [p.strip().upper() for p in rest.split(",")] if rest else [""]
+        if len(parts) > 2:
+            raise ValError(
+                MESSAGES["argument"], detail=f"EXECUTE takes a program and cycles, got {rest!r}"
+            )
         name = parts[0] or (
             self._machine.main if self._machine and self._machine.main in self.programs else ""
         )

@@ -8,7 +8,10 @@ implementation of the same interface; none exists in this package.
 
 from __future__ import annotations
 
+import contextlib
+import math
 import time
+from collections.abc import Iterator
 from typing import Any, NamedTuple, Protocol
 
 import numpy as np
@@ -16,17 +19,28 @@ import numpy as np
 from . import motion
 from ._checks import as_array, choice, invert
 from .camera import Camera
-from .exceptions import BadInput, ControllerOutOfSync, SelfCollision
+from .description import ARMS
+from .exceptions import (
+    BadInput,
+    ControllerLost,
+    ControllerMismatch,
+    ControllerOutOfSync,
+    SelfCollision,
+)
 from .head import EYES
 from .kinematics import base_from_val
 from .model import REPORT_FRAMES, Robot, frame_table
 from .stereo import triangulate
-from .val import NULLTOOL, JntAng, Loc
+from .val import NULLTOOL, JntAng, Loc, matrix_from_loc
 
 __all__ = ["HAND_STATES", "Controller", "Hand", "Rig", "SimulatedController"]
 
 #: VAL's hand states: OPEN/OPENI, CLOSE/CLOSEI (and GRASP), RELAX (the valves off).
 HAND_STATES = ("open", "closed", "relaxed")
+#: [mm] and [deg]: how far the rig's FK of a controller's printed joints may be from the Loc it
+#: prints (joints to 0.001 deg over arms of 1-2 m, X Y Z to 0.01 mm, O A T to 0.001 deg)
+WHERE_FIT_MM = 0.1
+WHERE_FIT_DEG = 0.01
 
 
 class Hand(NamedTuple):
@@ -163,6 +177,9 @@ class Rig:
         self._hand = Hand("open")
         self._trusted = True
         self.history: list[motion.Trajectory] = []
+        connected = getattr(self.controller, "connected_where", None)
+        if connected is not None:  # before anything is sent
+            self._check_controller(*connected)
 
     @property
     def camera(self) -> Camera:
@@ -307,6 +324,49 @@ class Rig:
         if send is not None:
             send(tool)
 
+    def _check_controller(self, loc: Loc, joints: JntAng) -> None:
+        """Refuse a controller whose WHERE this rig's arm and TOOL do not explain.
+
+        The rig's FK of WHERE's joints must give WHERE's Loc to its printed precision (joints
+        to 0.001 deg, X Y Z to 0.01 mm, O A T to 0.001 deg): within :data:`WHERE_FIT_MM` and
+        :data:`WHERE_FIT_DEG`, compared as transforms (O and T are not apart at A = +-90).
+
+        Raises:
+            ControllerMismatch: it does not; names the arm presets that would fit.
+        """
+        q = joints.radians
+
+        def off(robot: Robot) -> tuple[float, float, Loc]:
+            T = robot.placement("tool", q)
+            W = matrix_from_loc(loc)
+            c = (np.trace(T[:3, :3].T @ W[:3, :3]) - 1.0) / 2.0
+            angle = math.degrees(math.acos(min(1.0, max(-1.0, c))))
+            return float(np.linalg.norm(T[:3, 3] - W[:3, 3])), angle, robot.loc(q)
+
+        mm, deg, predicted = off(self.robot)
+        if mm <= WHERE_FIT_MM and deg <= WHERE_FIT_DEG:
+            return
+        fits = []
+        for arm in ARMS:
+            other = Robot(arm, head=False, tool=self.robot.tool, base=self.robot.base)
+            o_mm, o_deg, _ = off(other)
+            if o_mm <= WHERE_FIT_MM and o_deg <= WHERE_FIT_DEG:
+                fits.append(arm)
+        raise ControllerMismatch(loc, predicted, fits, f"{mm:.2f} mm and {deg:.3f} deg apart")
+
+    @contextlib.contextmanager
+    def _arm_command(self) -> Iterator[None]:
+        """An arm motion on the controller, and what its failure means.
+
+        A lost line, or a controller that lost track of the arm, leaves the rig not knowing
+        where the arm is, until :meth:`sync`.
+        """
+        try:
+            yield
+        except (ControllerLost, ControllerOutOfSync):
+            self._trusted = False
+            raise
+
     def _send_path(self, qs: np.ndarray) -> None:
         """Send a path to the controller, all of it or (in effect) none of it.
 
@@ -315,6 +375,10 @@ class Rig:
         is raised. If the way back is refused too, :class:`ControllerOutOfSync` says where
         the arm was last sent.
         """
+        with self._arm_command():
+            self._send_steps(qs)
+
+    def _send_steps(self, qs: np.ndarray) -> None:
         whole = getattr(self.controller, "move_path", None)
         if whole is not None:
             whole(qs.copy())
@@ -434,14 +498,11 @@ class Rig:
             self._refuse_collision(traj.q[hit], self._head, where)
         self._check_trusted()
         whole = getattr(self.controller, "move_trajectory", None)
-        try:
+        with self._arm_command():  # lost or out of sync: untrusted until sync()
             if whole is not None:
                 whole(traj)
             else:
                 self._send_path(traj.q[1:] if len(traj) > 1 else traj.q)
-        except ControllerOutOfSync:
-            self._trusted = False  # until sync() reads the arm back
-            raise
         self._q = traj.q[-1].copy()
         self._cache = None
         self.modified["joints"] = time.time()
@@ -450,14 +511,18 @@ class Rig:
 
     @property
     def trusted(self) -> bool:
-        """False after a controller lost track of the arm, until :meth:`sync` (no units)."""
+        """Whether the rig knows where the arm is (no units).
+
+        False after the line was lost, or the controller lost track of the arm, during a
+        motion, until :meth:`sync`.
+        """
         return self._trusted
 
     def _check_trusted(self) -> None:
         if not self._trusted:
             raise ControllerOutOfSync(
-                "the rig does not know where the arm is since the controller lost track of "
-                "it: Rig.sync() reads the joints back"
+                "the rig does not know where the arm is since the line to the controller was "
+                "lost or the controller lost track of it: Rig.sync() reads the joints back"
             )
 
     def sync(self) -> JntAng:
