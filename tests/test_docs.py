@@ -302,6 +302,7 @@ def test_the_gallery_shows_each_figure_with_its_command() -> None:
         assert "`python examples/" in section or "`puma-head " in section, name
 
 
+@pytest.mark.slow
 @pytest.mark.browser
 def test_make_gallery_regenerates_every_figure(tmp_path: Path) -> None:
     """``make gallery`` (docs/gallery.py) writes every image the page shows, none blank.

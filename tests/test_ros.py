@@ -227,6 +227,7 @@ def need_colcon() -> None:
     )
 
 
+@pytest.mark.slow
 @pytest.mark.ros
 def test_colcon_builds_and_tests_the_package(tmp_path: Path) -> None:
     """colcon build installs the description, launch files and RViz config; colcon test runs
@@ -316,6 +317,7 @@ def test_the_ros2_launch_file_parses_and_declares_its_arguments() -> None:
     assert "def generate_launch_description" in text
 
 
+@pytest.mark.slow
 @pytest.mark.ros
 def test_the_ros1_quick_start_runs_as_written(tmp_path: Path) -> None:
     """docs/quickstart/ros1.md's commands, as one script, on a free port of our own."""

@@ -41,6 +41,7 @@ def scene_page(tmp_path: Path, name: str, hide_robot: bool) -> Path:
         scene.close()
 
 
+@pytest.mark.slow
 @pytest.mark.browser
 def test_the_page_draws_the_robot(tmp_path: Path) -> None:
     with_robot = scene_page(tmp_path, "scene.html", hide_robot=False)
@@ -289,6 +290,7 @@ def test_the_camera_and_label_arguments_are_checked() -> None:
         scene.close()
 
 
+@pytest.mark.slow
 @pytest.mark.browser
 def test_a_label_stands_on_its_point_and_a_still_has_no_controls(tmp_path: Path) -> None:
     """In Chromium: a red sphere off the view's centre, and its label in a blue no other
