@@ -333,3 +333,27 @@ def test_a_label_stands_on_its_point_and_a_still_has_no_controls(tmp_path: Path)
     assert (bar.max(axis=2) < 40).mean() < 0.05, "the still shows meshcat's controls"
     kept = np.asarray(Image.open(screenshot(page, tmp_path / "kept.png", controls=True)))
     assert (kept[:20, 860:1100, :3].astype(int).max(axis=2) < 40).mean() > 0.5
+
+
+def test_a_chromium_that_hangs_is_killed_with_its_children_and_said(tmp_path: Path) -> None:
+    """_run_chromium's timeout: one line naming the limit, and the whole process group gone
+    (a browser's renderer and GPU processes had outlived its own kill)."""
+    import os
+    import time
+
+    from puma_head.exceptions import PumaHeadError
+    from puma_head.viz import _run_chromium
+
+    pid_file = tmp_path / "child"
+    started = time.monotonic()
+    with pytest.raises(PumaHeadError, match=r"Chromium took more than 1 s"):
+        _run_chromium(["bash", "-c", f"sleep 30 & echo $! > {pid_file}; wait"], timeout_s=1.0)
+    assert time.monotonic() - started < 10
+    child = int(pid_file.read_text())
+    time.sleep(0.2)
+    try:
+        os.kill(child, 0)  # the test's own child: only asks whether it still exists
+        state = Path(f"/proc/{child}/stat").read_text().split(")")[-1].split()[0]
+        assert state == "Z", "the hung process's child outlived the timeout"
+    except ProcessLookupError:
+        pass

@@ -636,8 +636,6 @@ class Viewer:
         Its labels and legend are drawn over it; no units (the scene is in metres).
         """
         page = str(self.viewer.static_html())
-        if not (self._labels or self._legend or self._target.any()):
-            return page
         import json
 
         # three.js is Y-up, and meshcat turns LAB's Z-up scene into it: LAB's (x, y, z) [m]
