@@ -1,7 +1,10 @@
 """The purdue mode: RCCL's position equations, the generator, the link and the arm's servos.
 
-Every test runs the real link against the emulated arm on 127.0.0.1, under a timeout, with
-its request loops bounded; every fault is timed or seeded; and nothing is left behind.
+Every test but those marked ``realtime`` runs the link in lockstep with the emulated arm on a
+virtual clock: the same packets through the same encoder and decoder, in memory, one period a
+sample, so that each result is the same at any load. The ``realtime`` ones run over UDP on
+127.0.0.1 on the wall clock (``make test-realtime``) and assert only what a busy machine
+still guarantees: no crash, the right exception, nothing left running.
 """
 
 from __future__ import annotations
@@ -11,7 +14,6 @@ import os
 import random
 import socket
 import threading
-import time
 
 import numpy as np
 import psutil
@@ -62,24 +64,39 @@ def nothing_left():
     me = psutil.Process(os.getpid())
     before = {c.laddr for c in me.net_connections(kind="udp")}
     yield
-    deadline = time.monotonic() + 5
-    while time.monotonic() < deadline:
+    done = threading.Event()
+    threads: list[threading.Thread] = []
+    socks: set = set()
+    for _ in range(100):  # up to 5 s for a thread to end (bounded, event-timed)
         threads = [t for t in threading.enumerate() if t.name.startswith("rccl-")]
         socks = {c.laddr for c in me.net_connections(kind="udp")} - before
         if not threads and not socks:
             break
-        time.sleep(0.05)
+        done.wait(0.05)
     assert not threads, threads
     assert not socks, socks
 
 
+def virtual(link: dict | None = None, **emu_kw) -> tuple[rccl.ServoEmulator, rccl.Link, ph.Rig]:
+    """An emulated 761 on a virtual clock (``emu_kw``), a lockstep link to it (``link``'s
+    keywords), and a rig on the link."""
+    emu = rccl.ServoEmulator(ARM, clock="virtual", **emu_kw)
+    lk = rccl.Link(emu, **(link or {}))
+    return emu, lk, ph.Rig(ARM, controller=lk)
+
+
 @pytest.fixture
-def arm(nothing_left):
-    """An emulated 761, a link to it and a rig on the link; all closed afterwards."""
-    emu = rccl.ServoEmulator(ARM)
-    link = rccl.Link(emu.address)
-    rig = ph.Rig(ARM, controller=link)
+def arm():
+    """An emulated 761 on a virtual clock, a link to it and a rig on the link; all closed after.
+
+    A virtual emulator and its link have no thread and no socket: the test checks that too.
+    """
+    me = psutil.Process(os.getpid())
+    socks0 = len(me.net_connections(kind="udp"))
+    emu, link, rig = virtual()
     yield emu, link, rig
+    assert not [t for t in threading.enumerate() if t.name.startswith("rccl-")]
+    assert len(me.net_connections(kind="udp")) == socks0
     link.close()
     emu.close()
 
@@ -222,61 +239,104 @@ class Tap:
         self.sock.close()
 
 
-def test_every_packet_the_link_sends_decodes_under_the_documented_format(nothing_left) -> None:
-    with rccl.ServoEmulator(ARM) as emu:
-        tap = Tap(emu.address)
-        try:
-            link = rccl.Link(tap.address)
-            rig = ph.Rig(ARM, controller=link)
-            rig.move(JntAng(12, -68, 185, 3, -35, 4))
-            link.close()
-        finally:
-            tap.close()
-    got = [packets.decode_setpoint(p) for p in tap.sent]
-    assert got[0].command == packets.HELLO and got[0].t == rccl.servo.DEFAULT_PERIOD_S
+class Recorder:
+    """A virtual emulator's receive, wrapped: every packet the link hands it, kept."""
+
+    def __init__(self, emu: rccl.ServoEmulator) -> None:
+        self.sent: list[bytes] = []
+        self._receive = emu.receive
+        emu.receive = self  # type: ignore[method-assign]
+
+    def __call__(self, data: bytes) -> None:
+        self.sent.append(data)
+        self._receive(data)
+
+
+def check_the_wire(sent: list[bytes], period: float) -> None:
+    got = [packets.decode_setpoint(p) for p in sent]
+    assert got[0].command == packets.HELLO and got[0].t == period
     assert got[-1].command == packets.RELEASE
     body = [g for g in got if g.command == packets.SETPOINT]
     seqs = np.array([g.seq for g in body])
     assert len(body) > 10 and np.all(np.diff(seqs) >= 1)
     # each setpoint's time is its sample's: seq periods from the channel's start
-    np.testing.assert_allclose([g.t for g in body], seqs * link.period_s, rtol=0, atol=1e-12)
+    np.testing.assert_allclose([g.t for g in body], seqs * period, rtol=0, atol=1e-12)
 
 
-def test_random_bytes_change_nothing_in_the_arm_and_crash_nothing(nothing_left) -> None:
+def test_every_packet_the_lockstep_link_sends_decodes_under_the_documented_format() -> None:
+    emu = rccl.ServoEmulator(ARM, clock="virtual")
+    rec = Recorder(emu)
+    link = rccl.Link(emu)
+    rig = ph.Rig(ARM, controller=link)
+    rig.move(JntAng(12, -68, 185, 3, -35, 4))
+    link.close()
+    check_the_wire(rec.sent, rccl.servo.DEFAULT_PERIOD_S)
+    body = [packets.decode_setpoint(p) for p in rec.sent[1:-1]]
+    assert [g.seq for g in body] == list(range(1, len(body) + 1))  # none skipped, in lockstep
+
+
+@pytest.mark.realtime
+def test_every_packet_the_link_sends_over_udp_decodes_under_the_documented_format(
+    nothing_left,
+) -> None:
+    with rccl.ServoEmulator(ARM) as emu:
+        tap = Tap(emu.address)
+        try:
+            link = rccl.Link(tap.address, timeout_s=2.0)
+            rig = ph.Rig(ARM, controller=link)
+            rig.speed = 30
+            rig.move(JntAng(12, -68, 185, 3, -35, 4))
+            link.close()
+        finally:
+            tap.close()
+    check_the_wire(tap.sent, link.period_s)
+    print(f"\n  over UDP: {link.stats!r}")
+
+
+def test_random_bytes_change_nothing_in_the_arm_and_crash_nothing() -> None:
+    rng = random.Random(3)
+    emu = rccl.ServoEmulator(ARM, clock="virtual")
+    q0 = emu.q
+    good = packets.encode_setpoint(packets.SETPOINT, 1, 0.028, q0 + 0.3)
+    for i in range(1500):
+        kind = i % 3
+        if kind == 0:
+            data = rng.randbytes(rng.randrange(0, 200))
+        elif kind == 1:  # the right size and magic, garbage after
+            data = b"RCSP" + rng.randbytes(packets.SETPOINT_SIZE - 4)
+        else:  # a real setpoint with one byte flipped
+            k = rng.randrange(len(good))
+            data = good[:k] + bytes([good[k] ^ (1 << rng.randrange(8))]) + good[k + 1 :]
+        emu.receive(data)
+        emu.clock.sleep(0.001)
+    assert emu.received == 1500 and emu.bad == 1500
+    np.testing.assert_array_equal(emu.q, q0)
+    assert emu.powered and emu.fault == 0 and emu.answered == 0 and emu.reply() is None
+    link = rccl.Link(emu)  # and it still serves
+    rig = ph.Rig(ARM, controller=link)
+    rig.move(JntAng(12, -68, 185, 3, -35, 4))
+    link.close()
+
+
+@pytest.mark.realtime
+def test_random_bytes_over_udp_crash_nothing(nothing_left) -> None:
     rng = random.Random(3)
     with rccl.ServoEmulator(ARM) as emu:
         q0 = emu.q
         host, port = emu.address[len("udp://") :].split(":")
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-            good = packets.encode_setpoint(packets.SETPOINT, 1, 0.028, q0 + 0.3)
-            for i in range(1500):
-                kind = i % 3
-                if kind == 0:
-                    data = rng.randbytes(rng.randrange(0, 200))
-                elif kind == 1:  # the right size and magic, garbage after
-                    data = b"RCSP" + rng.randbytes(packets.SETPOINT_SIZE - 4)
-                else:  # a real setpoint with one byte flipped
-                    k = rng.randrange(len(good))
-                    data = good[:k] + bytes([good[k] ^ (1 << rng.randrange(8))]) + good[k + 1 :]
-                s.sendto(data, (host, int(port)))
+            for i in range(300):
+                s.sendto(rng.randbytes(rng.randrange(0, 200)), (host, int(port)))
                 if i % 50 == 49:  # within the port's buffer
-                    time.sleep(0.02)
-            deadline = time.monotonic() + 10
-            while emu.received < 1500 and time.monotonic() < deadline:
-                time.sleep(0.01)
-        assert emu.received == 1500 and emu.bad == 1500
+                    threading.Event().wait(0.02)
         np.testing.assert_array_equal(emu.q, q0)
         assert emu.powered and emu.fault == 0 and emu.answered == 0
-        link = rccl.Link(emu.address)  # and it still serves
-        rig = ph.Rig(ARM, controller=link)
-        rig.move(JntAng(12, -68, 185, 3, -35, 4))
-        link.close()
 
 
 # ----------------------------------------------------------------------------- the link
 def test_a_rig_in_purdue_mode_moves_the_emulated_arm_where_it_says(arm) -> None:
     emu, link, rig = arm
-    assert rig.mode == "purdue" and rig.trusted
+    assert rig.mode == "purdue" and rig.trusted and link.virtual
     np.testing.assert_allclose(rig.q, emu.q, atol=1e-12)  # read back on connecting
     rig.move(JntAng(15, -60, 175, 10, -40, 20))
     np.testing.assert_allclose(np.degrees(emu.q), [15, -60, 175, 10, -40, 20], atol=0.011)
@@ -284,6 +344,47 @@ def test_a_rig_in_purdue_mode_moves_the_emulated_arm_where_it_says(arm) -> None:
     rig.depart(50.0)
     np.testing.assert_allclose(np.degrees(emu.q), np.degrees(rig.q), atol=0.011)
     assert link.stats.missed == 0 and emu.late == 0 and emu.fault == 0
+    # lockstep: the clock moved one period a sample, and no setpoint was late
+    assert link.time_s == pytest.approx(link.stats.sent * link.period_s, abs=1e-9)
+    assert link.stats.late == 0 and max(link.stats.lateness_s) == 0.0
+
+
+def run_of(seed: int) -> tuple:
+    """Two motions with seeded drops and corruptions: everything the run shows."""
+    emu, link, rig = virtual(drop_rate=0.05, corrupt_rate=0.05, seed=seed)
+    rig.speed = 30
+    rig.move(JntAng(40, -50, 170, 20, -50, 60))
+    rig.move(Loc(*rig.loc[:2], rig.loc[2] - 60, *rig.loc[3:]), path="straight")
+    link.close()
+    arm_log = [(s, t, q.tobytes(), qd.tobytes()) for s, t, q, qd in emu.log]
+    link_log = [(s, q.tobytes()) for s, q in link.log]
+    st_ = link.stats
+    counts = (st_.sent, st_.late, st_.replies, st_.missed, st_.corrupt, st_.skipped,
+              emu.dropped, emu.late, emu.answered)  # fmt: skip
+    return arm_log, link_log, counts, rig.q.tobytes()
+
+
+def test_a_run_on_the_virtual_clock_repeats_bit_for_bit() -> None:
+    a, b, c = run_of(5), run_of(5), run_of(6)
+    assert a == b
+    assert a[2][4] > 0 and a[2][6] > 0  # the faults were there: drops, corruptions
+    assert c[0] != a[0]  # another seed is another run
+
+
+def test_sleep_runs_samples_for_that_long_and_the_arm_holds(arm) -> None:
+    emu, link, rig = arm
+    rig.move(JntAng(12, -68, 185, 3, -35, 4))
+    sent, t = link.stats.sent, link.time_s
+    link.sleep(1.0)
+    assert link.time_s == pytest.approx(t + 1.0, abs=1e-12)
+    assert link.stats.sent - sent == math.floor(1.0 / link.period_s + 1e-9) - 0  # 35 samples
+    np.testing.assert_allclose(np.degrees(emu.q), [12, -68, 185, 3, -35, 4], atol=0.011)
+    with pytest.raises(BadInput, match="time >= 0"):
+        link.sleep(-1.0)
+    with pytest.raises(BadInput, match="samples >= 1"):
+        link.delay(0.01, samples=0)
+    with pytest.raises(BadInput, match="'wall' or 'virtual'"):
+        rccl.ServoEmulator(ARM, clock="sundial")
 
 
 def test_a_straight_line_at_speed_50_stays_within_half_a_millimetre_of_it(arm) -> None:
@@ -327,33 +428,29 @@ def test_loc_feedback_recovers_the_arms_joints_in_every_configuration(arm) -> No
 
 def test_a_link_to_nothing_or_to_an_arm_that_sends_joints_is_refused(nothing_left) -> None:
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        s.bind(("127.0.0.1", 0))
+        s.bind(("127.0.0.1", 0))  # a port that hears and never answers
         port = s.getsockname()[1]
-        with pytest.raises(ControllerLost, match="no answer"):
+        with pytest.raises(ControllerLost, match="no answer from udp://127.0.0.1"):
             rccl.Link(f"udp://127.0.0.1:{port}", timeout_s=0.2)
     with pytest.raises(BadInput, match="udp://HOST:PORT"):
         rccl.Link("127.0.0.1")
     with pytest.raises(BadInput, match="feedback"):
         rccl.Link("udp://127.0.0.1:9", feedback="pose")
-    with rccl.ServoEmulator(ARM, feedback="joints") as emu:
-        link = rccl.Link(emu.address)  # expects Locs
-        rig = ph.Rig(ARM, controller=link)
-        with pytest.raises(ControllerLost, match="sends joints"):
-            rig.move(JntAng(12, -68, 185, 3, -35, 4))
-        assert not rig.trusted
-        link.close()
-    with rccl.ServoEmulator(ARM, period_s=0.004) as emu:
-        with pytest.raises(ControllerRefused, match="NOT UNDER CONTROL"):
-            rccl.Link(emu.address)  # at 28 ms
-
-
-def test_joint_feedback_works_too(nothing_left) -> None:
-    with rccl.ServoEmulator(ARM, feedback="joints") as emu:
-        link = rccl.Link(emu.address, feedback="joints")
-        rig = ph.Rig(ARM, controller=link)
+    emu, link, rig = virtual(feedback="joints")  # the link expects Locs
+    with pytest.raises(ControllerLost, match="sends joints"):
         rig.move(JntAng(12, -68, 185, 3, -35, 4))
-        np.testing.assert_allclose(np.degrees(emu.q), [12, -68, 185, 3, -35, 4], atol=0.011)
-        link.close()
+    assert not rig.trusted
+    link.close()
+    emu = rccl.ServoEmulator(ARM, clock="virtual", period_s=0.004)
+    with pytest.raises(ControllerRefused, match="NOT UNDER CONTROL"):
+        rccl.Link(emu)  # at 28 ms
+
+
+def test_joint_feedback_works_too() -> None:
+    emu, link, rig = virtual(link={"feedback": "joints"}, feedback="joints")
+    rig.move(JntAng(12, -68, 185, 3, -35, 4))
+    np.testing.assert_allclose(np.degrees(emu.q), [12, -68, 185, 3, -35, 4], atol=0.011)
+    link.close()
 
 
 # ----------------------------------------------------------------------------- faults
@@ -373,88 +470,87 @@ def stops_where_the_arm_says(emu, link, rig) -> None:
     [("power_off_after_s", "ARM POWER OFF"), ("servo_fault_after_s", "SERVO FAULT")],
 )
 def test_an_arm_fault_part_way_stops_it_and_leaves_the_rig_untrusted(
-    fault: str, words: str, nothing_left
+    fault: str, words: str
 ) -> None:
-    with rccl.ServoEmulator(ARM, **{fault: 0.3}) as emu:
-        link = rccl.Link(emu.address)
-        rig = ph.Rig(ARM, controller=link)
-        start = rig.q
-        with pytest.raises(ControllerOutOfSync, match=f"{words}: the arm stopped part way") as e:
-            rig.move(JntAng(60, -30, 150, 40, -60, 90))
-        assert isinstance(e.value.__cause__, ControllerRefused)
-        assert np.abs(emu.q - start).max() > 0.01 and not emu.powered
-        stops_where_the_arm_says(emu, link, rig)
-        with pytest.raises(ControllerRefused, match=words):
-            rig.move(JntAng(10, -70, 190, 0, -30, 0))
-        before = emu.q
-        assert rig.trusted  # a refusal before any motion: the arm did not move
-        np.testing.assert_array_equal(emu.q, before)
-        emu.power_on()
+    emu, link, rig = virtual(**{fault: 0.3})
+    start = rig.q
+    with pytest.raises(ControllerOutOfSync, match=f"{words}: the arm stopped part way") as e:
+        rig.move(JntAng(60, -30, 150, 40, -60, 90))
+    assert isinstance(e.value.__cause__, ControllerRefused)
+    assert np.abs(emu.q - start).max() > 0.01 and not emu.powered
+    assert str(emu.fault) == words and emu.fault == packets.Fault[words.replace(" ", "_")]
+    # timed in virtual seconds from the first setpoint that moved the arm (its state is the
+    # next sample's): the brakes hold at the first sample 0.3 s or more after it
+    P = link.period_s
+    moved_at = min(t for _, t, q, _ in emu.log if np.any(q != start)) - P
+    t_off = min(t for _, t, q, qd in emu.log if t > moved_at + P and np.all(qd == 0.0))
+    assert 0.3 - 1e-9 <= t_off - moved_at < 0.3 + P
+    stops_where_the_arm_says(emu, link, rig)
+    with pytest.raises(ControllerRefused, match=words):
         rig.move(JntAng(10, -70, 190, 0, -30, 0))
-        np.testing.assert_allclose(np.degrees(emu.q), [10, -70, 190, 0, -30, 0], atol=0.011)
-        link.close()
+    before = emu.q
+    assert rig.trusted  # a refusal before any motion: the arm did not move
+    np.testing.assert_array_equal(emu.q, before)
+    emu.power_on()
+    rig.move(JntAng(10, -70, 190, 0, -30, 0))
+    np.testing.assert_allclose(np.degrees(emu.q), [10, -70, 190, 0, -30, 0], atol=0.011)
+    link.close()
 
 
 @pytest.mark.parametrize(
     ("kwargs", "match"),
-    [({"hang_after_s": 0.2}, "no reply from the arm"), ({"corrupt_rate": 0.0}, "no reply")],
+    [({"hang_after_s": 0.2}, "no reply from the arm"), ({}, "no reply from the arm")],
     ids=["hang-up", "arm-gone"],
 )
 def test_a_lost_link_raises_controller_lost_and_the_rig_stays_untrusted(
-    kwargs: dict, match: str, nothing_left
+    kwargs: dict, match: str
 ) -> None:
-    with rccl.ServoEmulator(ARM, **kwargs) as emu:
-        link = rccl.Link(emu.address, timeout_s=0.2)
-        rig = ph.Rig(ARM, controller=link)
-        if "hang_after_s" not in kwargs:
-            emu.close()  # the arm's side goes away between motions
-        with pytest.raises(ControllerLost, match=match):
-            rig.move(JntAng(60, -30, 150, 40, -60, 90))
-        assert not rig.trusted
-        with pytest.raises(ControllerLost, match=match):
-            rig.sync()
-        assert not rig.trusted
-        link.close()
+    emu, link, rig = virtual(link={"timeout_s": 0.2}, **kwargs)
+    if "hang_after_s" not in kwargs:
+        emu.close()  # the arm's side goes away between motions
+    t0 = link.time_s
+    with pytest.raises(ControllerLost, match=match):
+        rig.move(JntAng(60, -30, 150, 40, -60, 90))
+    assert not rig.trusted
+    if "hang_after_s" not in kwargs:  # lost within the timeout and a sample, on the clock
+        assert link.time_s - t0 == pytest.approx(0.2, abs=2 * link.period_s)
+    with pytest.raises(ControllerLost, match=match):
+        rig.sync()
+    assert not rig.trusted
+    link.close()
 
 
-def test_every_setpoint_lost_is_late_samples_and_the_arm_stops_unmoved(nothing_left) -> None:
-    with rccl.ServoEmulator(ARM, drop_rate=1.0) as emu:
-        link = rccl.Link(emu.address)
-        rig = ph.Rig(ARM, controller=link)
-        start = emu.q
-        with pytest.raises(ControllerRefused, match="TOO MANY LATE SAMPLES"):
-            rig.move(JntAng(12, -68, 185, 3, -35, 4))
-        assert rig.trusted and not emu.powered and emu.late == rccl.servo.MAX_LATE
-        np.testing.assert_allclose(emu.q, start, atol=1e-9)
-        link.close()
+def test_every_setpoint_lost_is_late_samples_and_the_arm_stops_unmoved() -> None:
+    emu, link, rig = virtual(drop_rate=1.0)
+    start = emu.q
+    with pytest.raises(ControllerRefused, match="TOO MANY LATE SAMPLES"):
+        rig.move(JntAng(12, -68, 185, 3, -35, 4))
+    assert rig.trusted and not emu.powered and emu.late == rccl.servo.MAX_LATE
+    np.testing.assert_allclose(emu.q, start, atol=1e-9)
+    link.close()
 
 
-def test_a_reply_always_garbled_is_a_lost_link_from_hello_on(nothing_left) -> None:
-    with rccl.ServoEmulator(ARM, corrupt_rate=1.0) as emu:
-        with pytest.raises(ControllerLost, match="no readable answer"):
-            rccl.Link(emu.address, timeout_s=0.2)
+def test_a_reply_always_garbled_is_a_lost_link_from_hello_on() -> None:
+    emu = rccl.ServoEmulator(ARM, clock="virtual", corrupt_rate=1.0)
+    with pytest.raises(ControllerLost, match="no readable answer"):
+        rccl.Link(emu, timeout_s=0.2)
 
 
-def test_a_few_lost_or_garbled_packets_are_ridden_out(nothing_left) -> None:
-    with rccl.ServoEmulator(ARM, drop_rate=0.05, corrupt_rate=0.05, seed=11) as emu:
-        link = rccl.Link(emu.address)
-        rig = ph.Rig(ARM, controller=link)
-        rig.speed = 30  # a lost setpoint is a held one: at full speed a stop-and-go saturates
-        rig.move(JntAng(40, -50, 170, 20, -50, 60))
-        rig.move(JntAng(10, -70, 190, 0, -30, 0))
-        assert emu.dropped > 0 and link.stats.corrupt > 0 and link.stats.missed > 0
-        assert emu.fault == 0 and rig.trusted
-        np.testing.assert_allclose(np.degrees(emu.q), [10, -70, 190, 0, -30, 0], atol=0.011)
-        link.close()
+def test_a_few_lost_or_garbled_packets_are_ridden_out() -> None:
+    emu, link, rig = virtual(drop_rate=0.05, corrupt_rate=0.05, seed=11)
+    rig.speed = 30  # a lost setpoint is a held one: at full speed a stop-and-go saturates
+    rig.move(JntAng(40, -50, 170, 20, -50, 60))
+    rig.move(JntAng(10, -70, 190, 0, -30, 0))
+    assert emu.dropped > 0 and link.stats.corrupt > 0 and link.stats.missed > 0
+    assert emu.fault == 0 and rig.trusted
+    np.testing.assert_allclose(np.degrees(emu.q), [10, -70, 190, 0, -30, 0], atol=0.011)
+    link.close()
 
 
-def raw_hello(emu: rccl.ServoEmulator) -> tuple[socket.socket, packets.State]:
-    host, port = emu.address[len("udp://") :].split(":")
-    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-    s.connect((host, int(port)))
-    s.settimeout(2.0)
-    s.send(packets.encode_setpoint(packets.HELLO, 0, 0.028, np.zeros(6)))
-    return s, packets.decode_state(s.recv(4096))
+def hello(emu: rccl.ServoEmulator) -> packets.State:
+    """The protocol by hand, in memory: HELLO, and the arm's answer."""
+    emu.receive(packets.encode_setpoint(packets.HELLO, 0, 0.028, np.zeros(6)))
+    return packets.decode_state(emu.reply())
 
 
 @pytest.mark.parametrize(
@@ -464,51 +560,85 @@ def raw_hello(emu: rccl.ServoEmulator) -> tuple[socket.socket, packets.State]:
         ((0, 0, 40.0, 0, 0, 0), "JOINT LIMIT"),  # J3 to 230, over its 225
     ],
 )
-def test_the_arm_checks_each_setpoint_and_stops_on_a_bad_one(step_deg, words, nothing_left) -> None:
-    with rccl.ServoEmulator(ARM) as emu:
-        s, hello = raw_hello(emu)
-        with s:
-            q0 = hello.feedback
-            s.send(packets.encode_setpoint(packets.SETPOINT, 1, 0.028, q0 + np.radians(step_deg)))
-            got = packets.decode_state(s.recv(4096))
-        assert packets.FAULTS[got.fault] == words and not got.powered
-        np.testing.assert_array_equal(emu.q, q0)
+def test_the_arm_checks_each_setpoint_and_stops_on_a_bad_one(step_deg, words) -> None:
+    emu = rccl.ServoEmulator(ARM, clock="virtual")
+    q0 = hello(emu).feedback
+    emu.clock.sleep(0.028)
+    emu.receive(packets.encode_setpoint(packets.SETPOINT, 1, 0.028, q0 + np.radians(step_deg)))
+    got = packets.decode_state(emu.reply())
+    assert packets.FAULTS[got.fault] == words and not got.powered
+    assert got.fault == packets.Fault[words.replace(" ", "_")]
+    np.testing.assert_array_equal(emu.q, q0)
 
 
-def test_a_stalled_motor_is_a_current_fault(nothing_left) -> None:
+def test_a_stalled_motor_is_a_current_fault() -> None:
     """J2 asked to swing ±2 deg every sample (under its rate limit): its amplifier saturates."""
-    with rccl.ServoEmulator(ARM) as emu:
-        s, hello = raw_hello(emu)
-        with s:
-            q0 = hello.feedback
-            for k in range(1, 40):
-                q = q0 + np.radians([0, 2.0 * (-1) ** k, 0, 0, 0, 0])
-                s.send(packets.encode_setpoint(packets.SETPOINT, k, 0.028 * k, q))
-                got = packets.decode_state(s.recv(4096))
-                if got.fault:
-                    break
-        assert packets.FAULTS[got.fault] == "MOTOR CURRENT LIMIT"
-        assert np.abs(got.torque[1]) == pytest.approx(emu.robot.model.effortLimit[1])
+    emu = rccl.ServoEmulator(ARM, clock="virtual")
+    q0 = hello(emu).feedback
+    for k in range(1, 40):
+        emu.clock.sleep(0.028)
+        q = q0 + np.radians([0, 2.0 * (-1) ** k, 0, 0, 0, 0])
+        emu.receive(packets.encode_setpoint(packets.SETPOINT, k, 0.028 * k, q))
+        got = packets.decode_state(emu.reply())
+        if got.fault:
+            break
+    assert packets.FAULTS[got.fault] == "MOTOR CURRENT LIMIT"
+    assert np.abs(got.torque[1]) == pytest.approx(emu.robot.model.effortLimit[1])
 
 
-def test_a_late_host_is_held_then_powered_off_after_max_late_samples(nothing_left) -> None:
-    with rccl.ServoEmulator(ARM) as emu:
-        s, hello = raw_hello(emu)
-        with s:
-            deadline = time.monotonic() + 5
-            states = []
-            while time.monotonic() < deadline:
-                try:
-                    states.append(packets.decode_state(s.recv(4096)))
-                except TimeoutError:
-                    break
-                if states[-1].fault:
-                    break
-        lates = [x.late for x in states]
-        assert lates == list(range(1, rccl.servo.MAX_LATE + 1))
-        assert all(x.held for x in states)
-        assert packets.FAULTS[states[-1].fault] == "TOO MANY LATE SAMPLES"
-        np.testing.assert_allclose(emu.q, hello.feedback, atol=1e-6)  # it held
+def test_a_silent_host_is_held_then_powered_off_after_max_late_samples() -> None:
+    emu = rccl.ServoEmulator(ARM, clock="virtual")
+    q0 = hello(emu).feedback
+    emu.clock.sleep(10 * 0.028)  # nothing from the host for ten periods
+    states = []
+    while (data := emu.reply()) is not None:
+        states.append(packets.decode_state(data))
+    assert [x.late for x in states] == list(range(1, rccl.servo.MAX_LATE + 1))
+    assert all(x.held for x in states)
+    # each late sample a period and a half after the last setpoint, then a period apart
+    np.testing.assert_allclose([x.t for x in states], 0.028 * (1.5 + np.arange(5)), atol=1e-12)
+    assert packets.FAULTS[states[-1].fault] == "TOO MANY LATE SAMPLES"
+    np.testing.assert_allclose(emu.q, q0, atol=1e-6)  # it held
+
+
+@pytest.mark.parametrize("late_periods", [0.3, 1.2, 4.4, 4.6])
+def test_a_late_host_is_held_and_powered_off_exactly_at_max_late(arm, late_periods) -> None:
+    """The host late by ``late_periods`` periods at one sample: each late sample the arm holds
+    is a period and a half after the last setpoint, then one a period; the fifth powers it
+    off."""
+    emu, link, rig = arm
+    P = link.period_s
+    rig.move(JntAng(12, -68, 185, 3, -35, 4))
+    link.sleep(5 * P)
+    late0, held, host_late0 = emu.late, emu.q, link.stats.late
+    link.delay(late_periods * P)
+    link.sleep(3 * P + late_periods * P)
+    expect = math.floor(late_periods - 0.5) + 1 if late_periods >= 0.5 else 0
+    assert emu.late - late0 == expect
+    assert link.stats.late - host_late0 == 1  # the one sample, counted by the host too
+    powered_off = expect >= rccl.servo.MAX_LATE
+    assert emu.powered is not powered_off
+    if powered_off:
+        assert str(emu.fault) == "TOO MANY LATE SAMPLES"
+        with pytest.raises(ControllerRefused, match="TOO MANY LATE SAMPLES"):
+            rig.move(JntAng(10, -70, 190, 0, -30, 0))
+    np.testing.assert_allclose(emu.q, held, atol=2e-5)  # held where it was (settling in µrad)
+    if not powered_off:
+        rig.move(JntAng(10, -70, 190, 0, -30, 0))
+        np.testing.assert_allclose(np.degrees(emu.q), [10, -70, 190, 0, -30, 0], atol=0.011)
+
+
+def test_the_fault_codes_are_an_enum_with_the_arms_words() -> None:
+    assert [int(f) for f in packets.Fault] == list(range(8))
+    assert str(packets.Fault.MOTOR_CURRENT_LIMIT) == "MOTOR CURRENT LIMIT"
+    assert packets.FAULTS[packets.Fault.NONE] == "" and packets.FAULTS[5] == "TOO MANY LATE SAMPLES"
+    st_ = packets.State(1, 0.0, False, False, 0, packets.Fault.SERVO_FAULT, False, np.zeros(6),
+                        np.zeros(6))  # fmt: skip
+    got = packets.decode_state(packets.encode_state(st_))
+    assert got.fault is packets.Fault.SERVO_FAULT
+    with pytest.raises(BadInput, match="fault 9"):
+        bad = st_._replace(fault=9)
+        packets.decode_state(packets.encode_state(bad))
 
 
 # ----------------------------------------------------------------------------- the generator
@@ -537,7 +667,7 @@ def test_the_arm_follows_a_conveyor_within_a_millimetre(arm) -> None:
     n0 = emu.log.total
     req = m.move(eq, mode="cartesian")
     assert m.wait(req, timeout_s=10) and req.status == "done"
-    time.sleep(1.0)  # tracking
+    link.sleep(1.0)  # tracking
     m.stop()
     log = emu.log[n0 - emu.log.total :]
     # the arm's TOOL against COORD · POS at the same time: the state for setpoint k is the arm
@@ -558,7 +688,7 @@ def test_the_arm_follows_a_conveyor_within_a_millimetre(arm) -> None:
 
 
 def test_a_cartesian_motion_to_a_still_target_is_a_straight_line(arm) -> None:
-    emu, _link, rig = arm
+    emu, link, rig = arm
     T0 = emu.t6()
     goal = T0.copy()
     goal[:3, 3] += (-200.0, 150.0, 100.0)
@@ -566,7 +696,7 @@ def test_a_cartesian_motion_to_a_still_target_is_a_straight_line(arm) -> None:
     n0 = emu.log.total
     req = m.move(rccl.Position([rccl.T6], [rccl.const(goal)]), mode="cartesian", velocity=150.0)
     assert m.wait(req, timeout_s=10)
-    time.sleep(0.5)
+    link.sleep(0.5)
     m.close()
     pts = np.array([arm_t6(emu, q)[:3, 3] for _, _, q, _ in emu.log[n0 - emu.log.total :]])
     a, b = T0[:3, 3], goal[:3, 3]
@@ -578,7 +708,7 @@ def test_a_cartesian_motion_to_a_still_target_is_a_straight_line(arm) -> None:
 
 
 def test_a_joint_motion_and_its_queue_run_in_order(arm) -> None:
-    emu, _link, rig = arm
+    emu, link, rig = arm
     T0 = emu.t6()
     up, down = T0 @ trans(0, 0, -60), T0 @ trans(30, 0, 0)
     m = rccl.Manipulator(rig)
@@ -589,13 +719,14 @@ def test_a_joint_motion_and_its_queue_run_in_order(arm) -> None:
     assert r1.status == r2.status == "done"
     assert r1.ended_s <= r2.started_s + 1e-9
     assert r1.duration_s == pytest.approx(0.6)
-    time.sleep(0.4)
+    assert r1.ended_s == pytest.approx(r1.started_s + 0.6, abs=link.period_s)  # on the clock
+    link.sleep(0.4)
     np.testing.assert_allclose(emu.t6()[:3, 3], down[:3, 3], atol=0.1)
     m.close()
 
 
 def test_the_generator_stops_the_arm_rather_than_send_a_bad_setpoint(arm) -> None:
-    emu, _link, rig = arm
+    emu, link, rig = arm
     far = emu.t6()
     far[0, 3] += 5000.0  # out of reach
     m = rccl.Manipulator(rig)
@@ -604,25 +735,21 @@ def test_the_generator_stops_the_arm_rather_than_send_a_bad_setpoint(arm) -> Non
         m.wait(req, timeout_s=60)
     assert e.value.reason in ("out of reach", "too fast", "too sudden")
     assert req.status == "failed"
-    deadline = time.monotonic() + 3.0
-    while np.abs(emu.qd).max() > 1e-3 and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert np.abs(emu.qd).max() < 1e-3 and emu.fault == 0  # stopped, not faulted
+    assert link.run_until(lambda: np.abs(emu.qd).max() < 1e-3, 3.0)
+    assert emu.fault == 0  # stopped, not faulted
     # and a target that the joints' rate cannot follow: a jump, the rate check refuses it
     jump = rccl.varb(emu.t6(), "JUMP")
     req = m.move(rccl.Position([rccl.T6], [jump]), mode="cartesian", velocity=50.0)
     assert m.wait(req, timeout_s=10)
     jump.set(emu.t6() @ rotz(60.0))  # J6 would turn 60 deg in one sample
-    t0 = time.monotonic()
-    while emu.fault == 0 and time.monotonic() - t0 < 1.0 and m.stats.samples < 10_000:
-        time.sleep(0.05)
-    assert emu.fault == 0
+    assert not link.run_until(lambda: emu.fault != 0, 1.0)  # never sent: the arm never faults
+    assert isinstance(m.error, Unreachable) and m.error.reason == "too fast"
     m.stop()
     m.close()
 
 
 def test_a_joint_motion_changes_configuration_and_the_new_one_is_held(arm) -> None:
-    emu, _link, rig = arm
+    emu, link, rig = arm
     robot = rig.robot
     T0 = emu.t6()
     words0 = set(ik.config_of(emu.q, robot).split())
@@ -642,7 +769,7 @@ def test_a_joint_motion_changes_configuration_and_the_new_one_is_held(arm) -> No
         m.move(here, config="UPSIDE")
     r = m.move(here, mode="joint", tseg_s=3.0, config=elbow)
     assert m.wait(r, timeout_s=20), m.error
-    time.sleep(0.5)
+    link.sleep(0.5)
     assert elbow in ik.config_of(emu.q, robot).split()
     np.testing.assert_allclose(emu.t6()[:3, 3], T0[:3, 3], atol=0.2)  # the same pose
     r = m.move(rccl.Position([rccl.T6], [rccl.const(T0 @ trans(0, 0, -30))]), mode="cartesian",
@@ -676,26 +803,54 @@ def test_a_manipulator_needs_a_trusted_purdue_rig() -> None:
         rccl.Manipulator(ph.Rig(ARM))
 
 
-def test_an_overrunning_func_term_is_counted_and_its_setpoint_reported_late(arm) -> None:
+@pytest.mark.realtime
+def test_an_overrunning_func_term_is_counted_and_its_setpoint_reported_late(nothing_left) -> None:
+    with rccl.ServoEmulator(ARM) as emu:
+        link = rccl.Link(emu, timeout_s=2.0)
+        rig = ph.Rig(ARM, controller=link)
+        T = emu.t6()
+        slow_at = []
+
+        def slow(t: float) -> np.ndarray:
+            if len(slow_at) == 10:
+                threading.Event().wait(0.6 * link.period_s)  # over its share, within the period
+            if len(slow_at) == 20:
+                threading.Event().wait(1.3 * link.period_s)  # past the next sample: late
+            slow_at.append(t)
+            return T
+
+        m = rccl.Manipulator(rig)
+        req = m.move(rccl.Position([rccl.T6], [rccl.func(slow, "SLOW")]), tseg_s=0.8)
+        assert m.wait(req, timeout_s=10)
+        # the two slow calls (and any that a busy machine made slow too), each counted once
+        assert m.stats.overruns == req.position.rhs[0].overruns >= 2
+        assert link.stats.late >= 1
+        assert max(link.stats.lateness_s) > 0.25 * link.period_s  # the 1.3-period one
+        print(f"\n  {link.stats!r}; arm: late {emu.late}, fault {emu.fault!r}")
+        m.close()
+        link.close()
+
+
+def test_on_the_virtual_clock_a_func_term_sees_the_samples_times_and_costs_none(arm) -> None:
     emu, link, rig = arm
     T = emu.t6()
-    slow_at = []
+    seen: list[float] = []
 
-    def slow(t: float) -> np.ndarray:
-        if len(slow_at) == 10:
-            time.sleep(0.6 * link.period_s)  # over its share (a quarter), within the period
-        if len(slow_at) == 20:
-            time.sleep(1.3 * link.period_s)  # past the next sample: its setpoint goes late
-        slow_at.append(t)
+    def still(t: float) -> np.ndarray:
+        seen.append(t)
         return T
 
     m = rccl.Manipulator(rig)
-    req = m.move(rccl.Position([rccl.T6], [rccl.func(slow, "SLOW")]), tseg_s=0.8)
+    req = m.move(rccl.Position([rccl.T6], [rccl.func(still, "STILL")]), tseg_s=0.8)
+    link.delay(0.5 * link.period_s, samples=2)  # the host late twice: reported, not absorbed
     assert m.wait(req, timeout_s=10)
-    # the two slow calls (and any that a busy machine made slow too), each counted once
-    assert m.stats.overruns == req.position.rhs[0].overruns >= 2
-    assert link.stats.late >= 1 and emu.fault == 0
-    assert max(link.stats.lateness_s) > 0.25 * link.period_s  # the 1.3-period one
+    P = link.period_s
+    ks = np.array(seen) / P
+    np.testing.assert_allclose(ks, np.round(ks), atol=1e-9)  # each a sample's time, k P
+    assert np.all(np.diff(np.round(ks)) == 1)  # once a sample, none skipped
+    assert req.position.rhs[0].budget_s is None and m.stats.overruns == 0
+    assert link.stats.late == 2 and max(link.stats.lateness_s) == pytest.approx(0.5 * P)
+    assert emu.late == 0  # half a period late is not late for the arm (a period and a half)
     m.close()
 
 

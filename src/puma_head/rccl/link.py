@@ -1,18 +1,24 @@
 """The purdue mode of TR 259 §15: the host streams a joint setpoint every sample to the arm.
 
 :class:`Link` is a :class:`~puma_head.rig.Controller` (``mode == "purdue"``) for
-``Rig(arm, controller=rccl.Link(address))``. A thread of its own, the real-time channel, sends
-one setpoint (:mod:`puma_head.rccl.packets`) at every sample of its period, on a clock of its
-own, and reads the arm's state back; it runs apart from the user's code, as RCCL's channel ran
-apart from the user's program. Between motions it sends the last setpoint again (the arm holds).
-While a link runs, the interpreter's thread switch interval is a fiftieth of its period, so
-that a user's thread that computes for seconds cannot hold the channel up for longer; and the
-channel wakes a little before each sample (:data:`EARLY_S`) and waits the rest out awake.
+``Rig(arm, controller=rccl.Link(address))``. Its channel sends one setpoint
+(:mod:`puma_head.rccl.packets`) at every sample of its period and reads the arm's state back;
+between motions it sends the last setpoint again (the arm holds). The channel is one sample at
+a time (``_cycle``), on a clock (:mod:`puma_head.clock`) and a packet line
+(:mod:`puma_head.rccl.transport`) that it is given:
+
+- on the wall clock, over UDP, a thread of its own drives it, as RCCL's channel ran apart from
+  the user's program. While a link runs, the interpreter's thread switch interval is a
+  fiftieth of its period, so that a user's thread that computes for seconds cannot hold the
+  channel up for longer; and the channel wakes a little before each sample
+  (:data:`~puma_head.clock.EARLY_S`) and waits the rest out awake;
+- on a virtual clock (``Link(ServoEmulator(clock="virtual"))``), in memory, the waiting
+  calls drive it: nothing sleeps, and every run is the same.
 
 - A rig motion (``Rig.move`` and the rest) is sampled at the period and streamed; the call
   returns once the arm has come to its end (within :data:`SETTLE_DEG`).
 - :class:`~puma_head.rccl.Manipulator` puts RCCL's trajectory generator on the channel:
-  it computes each setpoint, one sample ahead, in the channel's thread.
+  it computes each setpoint, one sample ahead, in the channel.
 - The state is T6's Loc by default (TR 259 §7: "Our current Purdue robot control software
   only returns a Loc"). The arm's answer to HELLO gives its joints once; after that the link
   recovers the joints from each Loc with the configuration it holds: the closed-form IK
@@ -27,13 +33,14 @@ What a failure means, as on the console (the rig's trust rules hold):
 - the arm's fault (power off, a velocity, torque or joint limit, too many late samples, a
   servo fault): :class:`~puma_head.exceptions.ControllerRefused` with the arm's words if the
   arm had not moved, else :class:`~puma_head.exceptions.ControllerOutOfSync` (the arm stopped
-  part way), caused by the refusal.
+  part way), caused by the refusal. A sample whose state says power is off is skipped (no
+  generator call, no new setpoint), as RCCL's channel skipped it; once power is back on the
+  channel goes on.
 """
 
 from __future__ import annotations
 
 import math
-import socket
 import sys
 import threading
 import time
@@ -46,13 +53,15 @@ import numpy as np
 from .. import ik, motion
 from .._checks import choice
 from .._window import Window
+from ..clock import EARLY_S, VirtualClock, WallClock
 from ..exceptions import BadInput, ControllerLost, ControllerOutOfSync, ControllerRefused
 from ..model import Robot
 from ..rig import Hand
 from ..val import JntAng, Loc, matrix_from_loc
 from . import packets
 from .packets import FAULTS, HELLO, RELEASE, SETPOINT, State
-from .servo import DEFAULT_PERIOD_S
+from .servo import DEFAULT_PERIOD_S, ServoEmulator
+from .transport import MemoryLine, Transport, UdpLine
 
 __all__ = [
     "DEFAULT_TIMEOUT_S",
@@ -81,10 +90,6 @@ DEFAULT_TIMEOUT_S = 0.25
 #: that a user's thread that computes for seconds holds the GIL (and the channel) for at most
 #: that long (Python's own default is 5 ms, a fifth of RCCL's 28 ms period).
 _SWITCH_SHARE = 1.0 / 50.0
-#: [s] The channel wakes this long before each sample (at most a quarter of the period) and
-#: waits out the rest awake, so that the system's wake-up delay on a busy machine is spent
-#: before the sample, not after it.
-EARLY_S = 0.002
 _switch_lock = threading.Lock()
 _switch: dict[str, Any] = {"links": 0, "saved": None}
 
@@ -157,19 +162,31 @@ class LinkStats:
 
 
 class Link:
-    """A :class:`~puma_head.rig.Controller` that streams setpoints to the arm over UDP.
+    """A :class:`~puma_head.rig.Controller` that streams setpoints to the arm, one a sample.
 
     Args:
-        address: the arm's ``udp://HOST:PORT`` (a :class:`~puma_head.rccl.ServoEmulator`'s
-            ``address``).
+        address: the arm's ``udp://HOST:PORT`` (a wall-clock
+            :class:`~puma_head.rccl.ServoEmulator`'s ``address``), or a
+            :class:`~puma_head.rccl.ServoEmulator` itself: on a virtual clock the link runs in
+            lockstep with it, in memory (see below); on the wall clock, over its UDP port.
         feedback: ``"loc"`` (the arm returns T6's Loc; the link recovers joints) or
             ``"joints"``; it must be what the arm sends.
         timeout_s: [s] how long without a usable reply before the link is lost (default
             :data:`DEFAULT_TIMEOUT_S`, at least four periods).
-        period_s: [s] the sample period (default 28 ms, RCCL's on the Unimate).
+        period_s: [s] the sample period (default 28 ms, our choice: no source gives RCCL's).
+
+    **The virtual clock.** Given a ``ServoEmulator(clock="virtual")``, the link has no thread
+    and no socket. Each sample's setpoint and state pass in memory through the same encoder
+    and decoder as on UDP, the emulator integrates that sample, and the shared clock moves
+    one period a sample; nothing sleeps. Time passes only while the host waits:
+    ``Rig.move`` (and every rig motion), ``Manipulator.wait`` and :meth:`sleep` run samples
+    until they are done. So a program written for the real arm runs unchanged, and the same
+    seeds give the same joints, states and stats, bit for bit, at any load.
+    :meth:`delay` makes the host late for chosen samples, on either clock.
 
     Attributes:
         period_s: [s] the sample period.
+        clock: the link's clock (the emulator's, on the virtual clock).
         stats: the channel's :class:`LinkStats`.
         log: the newest :data:`KEEP_SAMPLES` states as the link read them, ``(seq, q (6,)
             [rad])``, the joints recovered from each Loc (a ``Window``).
@@ -186,7 +203,7 @@ class Link:
 
     def __init__(
         self,
-        address: str,
+        address: str | ServoEmulator,
         *,
         feedback: str = "loc",
         timeout_s: float | None = None,
@@ -201,8 +218,21 @@ class Link:
         if not wait > 0.0 or not math.isfinite(wait):
             raise BadInput(f"timeout_s must be a positive time [s], got {timeout_s!r}")
         self.timeout_s = max(wait, 4.0 * period)
-        self.host, self.port = _address(address)
-        self.address = f"udp://{self.host}:{self.port}"
+        self.clock: WallClock | VirtualClock
+        self._line: Transport
+        if isinstance(address, ServoEmulator) and address.virtual:
+            self.clock = address.clock
+            self._line = MemoryLine(address)
+            self.host, self.port, self.address = "", 0, "memory"
+        else:
+            text = address.address if isinstance(address, ServoEmulator) else address
+            self.host, self.port = _address(str(text))
+            self.address = f"udp://{self.host}:{self.port}"
+            self.clock = WallClock(early_s=min(EARLY_S, period / 4.0))
+            try:
+                self._line = UdpLine(self.host, self.port, self.clock)
+            except OSError as exc:
+                raise ControllerLost("HELLO", f"cannot reach {self.address}") from exc
         self.stats = LinkStats(period)
         self.log: Window[tuple[int, np.ndarray]] = Window(KEEP_SAMPLES)
         self.robot: Robot | None = None
@@ -212,39 +242,47 @@ class Link:
         self._lost: str | None = None
         self._failure: BaseException | None = None  # a source's error, for its caller
         self._closed = False
+        self._delays: deque[float] = deque()  # [s] how late the next samples go (delay())
         self.head = np.zeros(3)
         self.tool: Loc | None = None
         self.hand: Hand | None = None
-        self._sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
-            self._sock.connect((self.host, self.port))
-            self._sock.settimeout(self.timeout_s)
-            self._sock.send(packets.encode_setpoint(HELLO, 0, period, np.zeros(6)))
+            self._line.send(packets.encode_setpoint(HELLO, 0, period, np.zeros(6)))
             state = self._hello_reply()
-        except (OSError, ControllerLost, ControllerRefused):
-            self._sock.close()
+        except OSError as exc:
+            self._line.close()
+            raise ControllerLost("HELLO", f"cannot reach {self.address}") from exc
+        except (ControllerLost, ControllerRefused):
+            self._line.close()
             raise
         self.state: State = state
         self._q_arm = state.feedback.copy()  # the joints, once; Locs after (feedback="loc")
         self._q_before = self._q_arm.copy()  # the joints one state before
         self._q_cmd = self._q_arm.copy()
-        self._last_good = time.monotonic()
+        self._last_good = self.clock.now()
         self._thread = threading.Thread(target=self._channel, name="rccl-channel", daemon=True)
         self._stop = threading.Event()
+        self._attached = False
+        self._t0 = 0.0  # [s] the channel's start on the clock: setpoint k is for t0 + k P
+        self._k = 0  # the newest sample's number
+        self._sp = self._q_cmd.copy()  # the setpoint the next sample sends
         self._sent_seq = 0  # the newest setpoint's sequence number
 
+    @property
+    def virtual(self) -> bool:
+        """Whether the link runs in lockstep on a virtual clock (no thread, no socket)."""
+        return self.clock.virtual
+
     def _hello_reply(self) -> State:
-        deadline = time.monotonic() + self.timeout_s
+        deadline = self.clock.now() + self.timeout_s
         unreadable = 0
         while True:
-            try:
-                self._sock.settimeout(max(1e-3, deadline - time.monotonic()))
-                data = self._sock.recv(4096)
-            except (TimeoutError, OSError) as exc:
-                why = f"no answer from {self.address}: {exc}"
+            data = self._line.recv(deadline)
+            if data is None:
+                why = f"no answer from {self.address} within {self.timeout_s:g} s"
                 if unreadable:
                     why = f"no readable answer ({unreadable} packets that were not states)"
-                raise ControllerLost("HELLO", why) from None
+                raise ControllerLost("HELLO", why)
             try:
                 state = packets.decode_state(data)
             except BadInput:
@@ -260,11 +298,16 @@ class Link:
     def attach(self, robot: Robot) -> None:
         """Take the rig's :class:`Robot` (for the IK that recovers joints) and start the channel.
 
-        :class:`~puma_head.rig.Rig` calls it when it is made, then reads the joints back.
+        :class:`~puma_head.rig.Rig` calls it when it is made, then reads the joints back. On
+        the wall clock the channel is a thread; on the virtual clock it runs when time passes.
         """
         with self._cv:
             self.robot = robot
-        if not self._thread.is_alive() and not self._stop.is_set():
+            if self._attached or self._closed:
+                return
+            self._attached = True
+            self._t0 = self.clock.now()
+        if not self.virtual:
             _fast_switch(self.period_s)
             self._thread.start()
 
@@ -286,7 +329,7 @@ class Link:
             raise ControllerLost(command, "the link is closed")
         if self._lost is not None:
             raise ControllerLost(command, self._lost)
-        if not self._thread.is_alive():
+        if not self._attached:
             raise BadInput("the link has no robot yet: give it to a Rig (Rig(controller=link))")
 
     def where(self) -> JntAng:
@@ -315,7 +358,12 @@ class Link:
     def state_age_s(self) -> float:
         """[s] how long ago the newest state came (for extrapolating ``q_arm`` by ``qd_arm``)."""
         with self._cv:
-            return time.monotonic() - self._last_good
+            return self.clock.now() - self._last_good
+
+    @property
+    def time_s(self) -> float:
+        """[s] the link's clock: the time since the channel started (setpoint k is for k P)."""
+        return self.clock.now() - self._t0
 
     @property
     def q_command(self) -> np.ndarray:
@@ -366,7 +414,7 @@ class Link:
                     "from where the motion starts: Rig.sync() reads it back"
                 )
             self._queue.extend(rows)
-            give_up = time.monotonic() + traj.duration * 2.0 + SETTLE_S + self.timeout_s
+            give_up = self.clock.now() + traj.duration * 2.0 + SETTLE_S + self.timeout_s
             while True:
                 if self._lost is not None:
                     raise ControllerLost(command, self._lost)
@@ -375,22 +423,22 @@ class Link:
                     raise self.refusal(command, start)
                 if not self._queue and np.degrees(np.abs(self._q_arm - end)).max() <= SETTLE_DEG:
                     return
-                if time.monotonic() > give_up:
+                if self.clock.now() > give_up:
                     self._queue.clear()
                     raise ControllerOutOfSync(
                         f"the arm did not settle at the motion's end: it is at "
                         f"{np.degrees(self._q_arm).round(3).tolist()} deg"
                     )
-                self._cv.wait(timeout=self.period_s)
+                self._pass_time(give_up)
 
     def _fresh_state(self, command: str) -> None:
         """Wait (holding the condition) for the arm's answer to a setpoint sent after now."""
         after = self._sent_seq
-        give_up = time.monotonic() + self.timeout_s
+        give_up = self.clock.now() + self.timeout_s
         while self.state.seq <= after and self._lost is None:
-            if time.monotonic() > give_up:
+            if self.clock.now() > give_up:
                 break  # the channel's own timeout says lost; the check below raises it
-            self._cv.wait(timeout=self.period_s)
+            self._pass_time(give_up)
         if self._lost is not None:
             raise ControllerLost(command, self._lost)
 
@@ -414,15 +462,88 @@ class Link:
         """The hand is not on the channel: recorded only."""
         self.hand = hand
 
+    # ------------------------------------------------------------------ time passing
+    def _pass_time(self, until: float) -> None:
+        """Let at most a period pass (holding the condition), and no later than ``until`` [s].
+
+        On the virtual clock one sample runs (or, once the channel has ended, the clock
+        moves on a period); on the wall clock the channel's thread runs while this waits.
+        """
+        if self.virtual:
+            if self._attached and self._lost is None and not self._closed:
+                self._cycle()
+            else:
+                self.clock.sleep_until(min(until, self.clock.now() + self.period_s))
+            return
+        left = until - self.clock.now()
+        self._cv.wait(timeout=max(1e-4, min(self.period_s, left)))
+
+    def run_until(self, done: Callable[[], bool], timeout_s: float) -> bool:
+        """Let time pass until ``done()`` is true or ``timeout_s`` [s] have passed on the clock.
+
+        On the virtual clock samples run meanwhile; on the wall clock it waits for the
+        channel's thread. Returns whether ``done()`` came true.
+        """
+        give_up = self.clock.now() + float(timeout_s)
+        with self._cv:
+            while not done():
+                if self.clock.now() >= give_up:
+                    return False
+                self._pass_time(give_up)
+            return True
+
+    def sleep(self, seconds: float) -> None:
+        """Let ``seconds`` [s] pass on the link's clock: samples run for that long.
+
+        On the wall clock it sleeps (the channel's thread runs meanwhile).
+
+        Raises:
+            BadInput: not a finite time >= 0.
+        """
+        s = float(seconds)
+        if not (math.isfinite(s) and s >= 0.0):
+            raise BadInput(f"sleep takes a time >= 0 [s], got {seconds!r}")
+        if not self.virtual:
+            time.sleep(s)
+            return
+        end = self.clock.now() + s
+        with self._cv:
+            P = self.period_s
+            while self._t0 + (self._k + 1) * P <= end + 1e-12:
+                if not (self._attached and self._lost is None and not self._closed):
+                    break
+                self._cycle()
+            self.clock.sleep_until(end)
+
+    def delay(self, seconds: float, samples: int = 1) -> None:
+        """Make the host late: each of the next ``samples`` samples goes ``seconds`` [s] late.
+
+        A test of the arm's hold and of its power-off after ``MAX_LATE`` late samples: on the
+        virtual clock the lateness is exact. A delay of a period or more skips samples, as a
+        host that late would.
+
+        Raises:
+            BadInput: not a time >= 0, or not a whole number of samples >= 1.
+        """
+        s = float(seconds)
+        if not (math.isfinite(s) and s >= 0.0) or int(samples) != samples or samples < 1:
+            raise BadInput(f"delay takes a time >= 0 [s] and samples >= 1, got {seconds!r}, "
+                           f"{samples!r}")  # fmt: skip
+        with self._cv:
+            self._delays.extend([s] * int(samples))
+
     # ------------------------------------------------------------------ the generator hook
     def drive(self, source: Callable[[float, np.ndarray], np.ndarray | None] | None) -> None:
         """Put a setpoint generator on the channel (None takes it off).
 
-        ``source(t [s], q_last (6,) [rad]) -> (6,) [rad] or None`` is called in the channel's
-        thread once a sample, a sample ahead. ``t`` is the time (on the link's clock) at which
-        the arm is to be at the setpoint: it is sent at the next sample, and the servos reach
-        it a period later. None holds the last setpoint. An exception from it stops the
-        stream: the arm holds, and the exception is kept for the source (:meth:`failure`).
+        ``source(t [s], q_last (6,) [rad]) -> (6,) [rad] or None`` is called in the channel
+        (its thread on the wall clock) once a sample, a sample ahead: RCCL's second user hook,
+        whose commands go out at the next sample. ``t`` is the time (on the link's clock,
+        :attr:`time_s`) at which the arm is to be at the setpoint: it is sent at the next
+        sample, and the servos reach it a period later. None holds the last setpoint. An
+        exception from it stops the stream: the arm holds, and the exception is kept for the
+        source (:meth:`failure`). A sample whose state says arm power is off, or a fault, is
+        skipped: the source is not called.
 
         Raises:
             ControllerRefused: a rig motion is under way, or another source drives the arm.
@@ -443,59 +564,52 @@ class Link:
 
     # ------------------------------------------------------------------ the channel
     def _channel(self) -> None:
+        """The wall clock's driver: one sample each period until stopped or lost."""
+        while not self._stop.is_set() and self._cycle():
+            pass
+
+    def _cycle(self) -> bool:
+        """One sample: its setpoint at its time, the arm's state back, the next setpoint.
+
+        Returns False once the channel has ended (the link lost).
+        """
         P = self.period_s
-        early = min(EARLY_S, P / 4.0)
-        t0 = time.monotonic()
-        k = 0
-        sp = self.q_command
-        waiting_for = -1
-        while not self._stop.is_set():
-            k += 1
-            deadline = t0 + k * P
-            pause = deadline - early - time.monotonic()
-            if pause > 0:
-                time.sleep(pause)
-            while time.monotonic() < deadline:  # awake for the last moment
-                pass
-            now = time.monotonic()
-            if now - deadline > P:  # a whole period (or more) late: skip to the present
-                behind = int((now - deadline) // P)
-                self.stats.skipped += behind
-                k += behind
-                deadline = t0 + k * P
-            lateness = max(0.0, now - deadline)
-            try:
-                self._sock.send(packets.encode_setpoint(SETPOINT, k, k * P, sp))
-            except OSError as exc:
-                self._lose(f"the port failed: {exc}")
-                return
-            self.stats.sent += 1
-            self._sent_seq = k
-            self.stats.lateness_s.append(lateness)
-            if lateness > 0.1 * P:
-                self.stats.late += 1
-            waiting_for = k
-            got = self._read_replies(waiting_for, deadline + 0.6 * P)
-            if not got:
-                self.stats.missed += 1
-            if time.monotonic() - self._last_good > self.timeout_s:
-                self._lose(f"no reply from the arm for {self.timeout_s:.3f} s")
-                return
-            sp = self._next(sp, (k + 2) * P)  # sent at k + 1, reached at k + 2
+        self._k += 1
+        deadline = self._t0 + self._k * P
+        with self._cv:
+            extra = self._delays.popleft() if self._delays else 0.0
+        self.clock.sleep_until(deadline + extra)
+        now = self.clock.now()
+        if now - deadline > P:  # a whole period (or more) late: skip to the present
+            behind = int((now - deadline) // P)
+            self.stats.skipped += behind
+            self._k += behind
+            deadline = self._t0 + self._k * P
+        k = self._k
+        lateness = max(0.0, now - deadline)
+        try:
+            self._line.send(packets.encode_setpoint(SETPOINT, k, k * P, self._sp))
+        except OSError as exc:
+            self._lose(f"the port failed: {exc}")
+            return False
+        self.stats.sent += 1
+        self._sent_seq = k
+        self.stats.lateness_s.append(lateness)
+        if lateness > 0.1 * P:
+            self.stats.late += 1
+        if not self._read_replies(k, deadline + 0.6 * P):
+            self.stats.missed += 1
+        if self.clock.now() - self._last_good > self.timeout_s:
+            self._lose(f"no reply from the arm for {self.timeout_s:.3f} s")
+            return False
+        self._sp = self._next(self._sp, (k + 2) * P)  # sent at k + 1, reached at k + 2
+        return True
 
     def _read_replies(self, seq: int, until: float) -> bool:
         """Read states until the one for ``seq`` (True) or the time ``until`` (False)."""
         while True:
-            left = until - time.monotonic()
-            if left <= 0:
-                return False
-            self._sock.settimeout(left)
-            try:
-                data = self._sock.recv(4096)
-            except TimeoutError:
-                return False
-            except OSError:  # ICMP port unreachable: nobody listens; counted as missing
-                time.sleep(max(0.0, until - time.monotonic()))
+            data = self._line.recv(until)
+            if data is None:
                 return False
             try:
                 state = packets.decode_state(data)
@@ -509,7 +623,7 @@ class Link:
     def _take(self, state: State) -> None:
         with self._cv:
             self.stats.replies += 1
-            self._last_good = time.monotonic()
+            self._last_good = self.clock.now()
             self.state = state
             if state.joints != (self.feedback == "joints"):
                 sends = "joints" if state.joints else "a Loc"
@@ -534,7 +648,8 @@ class Link:
     def _next(self, sp: np.ndarray, t: float) -> np.ndarray:
         """The next setpoint, for the arm at ``t`` [s]: a queued row, the generator's, or ``sp``."""
         with self._cv:
-            if self.state.fault:
+            skipped = bool(self.state.fault) or not self.state.powered
+            if skipped:
                 self._queue.clear()
                 nxt = self._q_arm.copy()  # the arm is stopped: hold where it stands
             elif self._queue:
@@ -542,18 +657,18 @@ class Link:
             else:
                 nxt = sp
             source = self._source
-        if source is not None and not self.state.fault:
+        if source is not None and not skipped:
             try:
                 got = source(t, sp)
             except Exception as exc:  # the generator's error is its caller's, not ours
                 with self._cv:
                     self._failure, self._source = exc, None
-                    self._cv.notify_all()
                 got = None
             if got is not None:
                 nxt = np.array(got, dtype=float)
         with self._cv:
             self._q_cmd = nxt
+            self._cv.notify_all()
         return nxt
 
     def _lose(self, why: str) -> None:
@@ -570,10 +685,10 @@ class Link:
             self._thread.join(timeout=5.0)
             _restore_switch()
         try:
-            self._sock.send(packets.encode_setpoint(RELEASE, 0, 0.0, self._q_cmd))
+            self._line.send(packets.encode_setpoint(RELEASE, 0, 0.0, self._q_cmd))
         except OSError:
             pass
-        self._sock.close()
+        self._line.close()
         with self._cv:
             self._closed = True
             self._cv.notify_all()

@@ -321,8 +321,8 @@ class Manipulator:
         req = Request(position, mode, tseg_s, (pair[0], pair[1]), ta)
         req.config = words
         for term in position.terms:
-            if term.kind == "func":
-                term.budget_s = FUNC_SHARE * self.period_s
+            if term.kind == "func":  # on a virtual clock a call takes no time: no budget
+                term.budget_s = None if self.link.virtual else FUNC_SHARE * self.period_s
         with self._lock:
             self._queue.append(req)
         return req
@@ -337,13 +337,14 @@ class Manipulator:
             ControllerRefused: the arm faulted before it moved.
             ControllerOutOfSync: the arm faulted part way.
         """
-        limit = None if timeout_s is None else time.monotonic() + float(timeout_s)
+        clock = self.link.clock
+        limit = None if timeout_s is None else clock.now() + float(timeout_s)
         while not request.finished:
             self._check_link(request)
-            left = self.period_s if limit is None else min(self.period_s, limit - time.monotonic())
+            left = self.period_s if limit is None else min(self.period_s, limit - clock.now())
             if left <= 0:
                 return False
-            request.over_within(left)
+            self.link.run_until(lambda: request.finished, left)
         if request.error is not None:
             raise request.error
         return True
@@ -402,16 +403,23 @@ class Manipulator:
         if self._closed:
             return
         self.stop()
-        deadline = time.monotonic() + SETTLE_S
-        while not self._at_rest() and time.monotonic() < deadline:
-            time.sleep(self.period_s)
+        clock = self.link.clock
+        deadline = clock.now() + SETTLE_S
+        self.link.run_until(self._at_rest, SETTLE_S)
         self._closed = True
         self.link.drive(None)
-        while time.monotonic() < deadline and self.link.failure() is None:  # the arm settles
-            off = np.degrees(np.abs(self.link.q_arm - self.link.q_command)).max()
-            if off <= SETTLE_DEG:
-                break
-            time.sleep(self.period_s)
+
+        def settled() -> bool:  # the arm at its last setpoint, or the link gone
+            if self.link.failure() is not None or self.link.state.fault:
+                return True
+            try:
+                self.link.where()
+            except ControllerLost:
+                return True
+            return bool(np.degrees(np.abs(self.link.q_arm - self.link.q_command)).max()
+                        <= SETTLE_DEG)  # fmt: skip
+
+        self.link.run_until(settled, max(0.0, deadline - clock.now()))
         self.rig.sync()
 
     def _at_rest(self) -> bool:

@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import struct
 import zlib
+from enum import IntEnum
 from typing import NamedTuple
 
 import numpy as np
@@ -57,6 +58,7 @@ __all__ = [
     "HELLO",
     "RELEASE",
     "SETPOINT",
+    "Fault",
     "Setpoint",
     "State",
     "decode_setpoint",
@@ -74,17 +76,29 @@ SETPOINT = 2
 RELEASE = 3
 COMMANDS = (HELLO, SETPOINT, RELEASE)
 POWERED, HELD, JOINTS = 1, 2, 4
+
+
+class Fault(IntEnum):
+    """The arm's fault codes (the state's ``fault`` field), after RCCL's checks.
+
+    ``str(fault)`` is the arm's words for it (:data:`FAULTS`).
+    """
+
+    NONE = 0
+    ARM_POWER_OFF = 1
+    JOINT_VELOCITY_LIMIT = 2
+    MOTOR_CURRENT_LIMIT = 3
+    JOINT_LIMIT = 4
+    TOO_MANY_LATE_SAMPLES = 5
+    SERVO_FAULT = 6
+    NOT_UNDER_CONTROL = 7
+
+    def __str__(self) -> str:
+        return FAULTS[self]
+
+
 #: The arm's fault codes and what each means (the emulator's words, after RCCL's checks).
-FAULTS = {
-    0: "",
-    1: "ARM POWER OFF",
-    2: "JOINT VELOCITY LIMIT",
-    3: "MOTOR CURRENT LIMIT",
-    4: "JOINT LIMIT",
-    5: "TOO MANY LATE SAMPLES",
-    6: "SERVO FAULT",
-    7: "NOT UNDER CONTROL",
-}
+FAULTS = {f.value: ("" if f is Fault.NONE else f.name.replace("_", " ")) for f in Fault}
 _SP = struct.Struct("<4sHHId6dI")
 _ST = struct.Struct("<4sHHIIHHd6d6d")
 SETPOINT_SIZE = _SP.size + 4
@@ -199,6 +213,6 @@ def decode_state(data: bytes) -> State:
     if not (np.isfinite(t) and np.all(np.isfinite(feedback)) and np.all(np.isfinite(torque))):
         raise BadInput("a state with a number that is not finite")
     return State(
-        seq, t, bool(flags & POWERED), bool(flags & HELD), late, fault, bool(flags & JOINTS),
+        seq, t, bool(flags & POWERED), bool(flags & HELD), late, Fault(fault), bool(flags & JOINTS),
         feedback, torque,
     )  # fmt: skip

@@ -1,0 +1,172 @@
+"""The arm's joint servos on the URDF's dynamics: the plant behind RCCL's real-time channel.
+
+:class:`ServoPlant` is the arm alone, with no protocol, no clock and no port: it is told a
+setpoint and the time to reach it, and integrates. The channel's protocol (what a packet
+means, when a sample is late) is :class:`~puma_head.rccl.ServoEmulator`'s.
+
+As in the Unimate that RCCL drove, the joint-servo cards close the joint loops; the host only
+sends setpoints (the controller's LSI-11 gathered data and passed them on). Between two
+setpoints the servos follow the straight joint line from the last one to the newest, over the
+time between them.
+
+The arm is the preset's URDF dynamics with the head on it, locked (Pinocchio's CRBA and RNEA
+of the whole model, the arm's 6 x 6 block), motors' armature and friction included. Each
+joint has a PD servo with gravity, friction, velocity and acceleration feed-forward; the gains
+are the joint's inertia times a 10 Hz natural frequency, critically damped. It is integrated
+by semi-implicit Euler at :data:`SERVO_DT_S` (1 kHz) or finer.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..model import Robot
+from ..val import loc_from_matrix
+from .packets import Fault
+
+__all__ = ["SERVO_DT_S", "SERVO_HZ", "STALL_S", "VELOCITY_MARGIN", "ServoPlant"]
+
+#: [s] the servos' integration step, at most.
+SERVO_DT_S = 0.001
+#: [Hz] the servos' natural frequency, and their damping ratio.
+SERVO_HZ = 10.0
+SERVO_ZETA = 1.0
+#: [rad/s] the velocity over which Coulomb friction builds up: smoothed, so that the 1 kHz
+#: integration of it is stable for every joint (its slope times the step over the inertia < 1).
+STICTION_RAD_S = 0.02
+#: [s] an amplifier saturated this long is a motor current fault (a stall).
+STALL_S = 0.05
+#: The observed velocity may exceed the URDF's limit by this factor before the arm stops.
+VELOCITY_MARGIN = 1.05
+
+
+class ServoPlant:
+    """The arm's six joint servos and their dynamics, from joints ``q0`` (6,) [rad].
+
+    Args:
+        robot: the arm's :class:`~puma_head.model.Robot` (its URDF dynamics and limits).
+        q0: (6,) [rad] where the arm stands.
+
+    Attributes:
+        q, qd: (6,) [rad], [rad/s] the arm's joints and rates now.
+        tau: (6,) [N m] the torques the servos commanded last.
+        powered: arm power.
+        fault: the :class:`~puma_head.rccl.packets.Fault` that powered it off, or NONE.
+    """
+
+    def __init__(self, robot: Robot, q0: np.ndarray) -> None:
+        self.robot = robot
+        m = robot.model
+        self.lower, self.upper = np.array(robot.lower[:6]), np.array(robot.upper[:6])
+        self.vmax = np.array(m.velocityLimit[:6]) * VELOCITY_MARGIN
+        self.tmax = np.array(m.effortLimit[:6])
+        visc, pos, neg = robot.motors.friction_terms
+        self._visc = np.array(visc[:6])
+        self._coul = (np.array(pos[:6]), np.array(neg[:6]))
+        self.q, self.qd = np.array(q0, dtype=float), np.zeros(6)
+        self._x = robot.config_vector(self.q)
+        self._v = np.zeros(m.nv)
+        self.tau = np.zeros(6)
+        self.powered = True
+        self.fault = Fault.NONE
+        self._saturated_s = 0.0
+        self.hold_here()
+
+    def hold_here(self) -> None:
+        """The servos hold where the arm stands: the segment is empty, its rate zero."""
+        self._sp_prev, self._sp = self.q.copy(), self.q.copy()
+        self._span, self._vel_prev, self._saturated_s = 0.0, np.zeros(6), 0.0
+
+    @property
+    def setpoint(self) -> np.ndarray:
+        """(6,) [rad] the setpoint the servos go to (a copy)."""
+        return self._sp.copy()
+
+    def power_on(self) -> None:
+        """ARM POWER ON: clears a fault; the arm holds where it stands."""
+        self.powered, self.fault = True, Fault.NONE
+        self.hold_here()
+
+    def power_off(self, fault: Fault) -> None:
+        """Arm power off, with the fault that caused it: the brakes hold the arm where it is."""
+        if self.powered:
+            self.powered, self.fault = False, Fault(fault)
+            self.qd[:] = 0.0
+            self.hold_here()
+
+    def t6(self, q: np.ndarray | None = None) -> np.ndarray:
+        """(4, 4) [mm] T6 in the arm's base frame, at ``q`` (6,) [rad] or where the arm is."""
+        return self.robot.base_inv @ self.robot.placement("t6", self.q if q is None else q)
+
+    def loc(self) -> np.ndarray:
+        """(6,) T6's Loc now: X, Y, Z [mm], O, A, T [deg], in the arm's base frame."""
+        return np.array(tuple(loc_from_matrix(self.t6())), dtype=float)
+
+    def check(self, q: np.ndarray, span: float) -> Fault:
+        """The fault a setpoint ``q`` (6,) [rad] reached in ``span`` [s] would cause, or NONE.
+
+        A joint limit, or an observed velocity (the step from the last setpoint over the
+        time between them) over the URDF's limit.
+        """
+        if np.any(q < self.lower - 1e-9) or np.any(q > self.upper + 1e-9):
+            return Fault.JOINT_LIMIT
+        if span > 0.0 and np.any(np.abs(q - self._sp) / span > self.vmax):
+            return Fault.JOINT_VELOCITY_LIMIT
+        return Fault.NONE
+
+    def follow(self, q: np.ndarray, span: float) -> None:
+        """Finish the segment under way, then take the next: to ``q`` (6,) [rad] in ``span`` [s]."""
+        self.integrate(self._span)
+        self._sp_prev, self._sp, self._span = self._sp.copy(), np.array(q, float), span
+
+    def hold(self, span: float) -> None:
+        """No new setpoint: finish the segment under way, then hold its end for ``span`` [s]."""
+        self.integrate(self._span)
+        self._sp_prev, self._span = self._sp.copy(), span
+
+    def _friction(self, qd: np.ndarray) -> np.ndarray:
+        s = np.tanh(qd / STICTION_RAD_S)
+        return self._visc * qd + np.where(s > 0.0, self._coul[0], -self._coul[1]) * s
+
+    def integrate(self, span: float) -> None:
+        """Servo the arm for ``span`` [s] along the segment from the last setpoint to the new.
+
+        The servo's torque is gravity and friction at the segment's rate, the inertia times
+        the change of rate from the segment before (spread over this one), and PD on the
+        error; the amplifier saturates at the URDF's effort limit, and a saturation that
+        lasts :data:`STALL_S` is a motor current fault.
+        """
+        if not self.powered or span <= 0.0:
+            return
+        n = max(1, math.ceil(span / SERVO_DT_S - 1e-9))
+        dt = span / n
+        m, d = self.robot.model, self.robot.data
+        vel = (self._sp - self._sp_prev) / span  # the segment's rate: velocity feed-forward
+        acc_ff = (vel - self._vel_prev) / span
+        self._vel_prev = vel
+        w = 2.0 * math.pi * SERVO_HZ
+        zero = np.zeros(m.nv)
+        for i in range(n):
+            f = (i + 1) / n
+            q_d = self._sp_prev + f * (self._sp - self._sp_prev)
+            self._x[:6] = self.q
+            self._v[:6] = self.qd
+            M = pin.crba(m, d, self._x)[:6, :6]
+            h = pin.rnea(m, d, self._x, self._v, zero)[:6]  # gravity, Coriolis
+            g = pin.computeGeneralizedGravity(m, d, self._x)[:6]
+            k = np.diag(M)
+            pd = k * (w * w * (q_d - self.q) + 2.0 * SERVO_ZETA * w * (vel - self.qd))
+            tau = g + self._friction(vel) + M @ acc_ff + pd
+            tau = np.clip(tau, -self.tmax, self.tmax)  # the amplifiers saturate
+            self.tau = tau
+            saturated = bool(np.any(np.abs(tau) >= self.tmax))
+            self._saturated_s = self._saturated_s + dt if saturated else 0.0
+            if self._saturated_s >= STALL_S:
+                self.power_off(Fault.MOTOR_CURRENT_LIMIT)
+                return
+            acc = np.linalg.solve(M, tau - h - self._friction(self.qd))
+            self.qd = self.qd + dt * acc
+            self.q = self.q + dt * self.qd
