@@ -15,7 +15,7 @@ UV_VERSION := 0.13.8
 # the newest releases, for `make test-latest` (its own venv; the locked .venv is untouched)
 LATEST := .venv-latest
 
-.PHONY: demo test check lint test-latest lock bench urdf mutate stress docs gallery clean
+.PHONY: demo test check test-realtime lint test-latest lock bench urdf mutate stress docs gallery clean
 
 $(BIN)/python:
 	$(PY) -m venv $(VENV)
@@ -43,14 +43,20 @@ lint: $(TEST_STAMP)
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
 
-# the whole suite on two workers (each test file stays on one worker: its fixtures are shared)
+# the whole suite on two workers (each test file stays on one worker: its fixtures are shared);
+# the `realtime` tests, whose figures depend on the machine's scheduler, are test-realtime's
 test: lint
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile --durations=15
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not realtime" --durations=15
 
-# the inner loop: lint, types and the fast tests of every test file (the `slow` ones out)
+# the inner loop: lint, types and the fast tests of every test file (`slow` and `realtime` out)
 check: lint
-	$(BIN)/python -m pytest -q --collect-only -m "not slow" --every-file -p no:cacheprovider >/dev/null
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not slow" --durations=5
+	$(BIN)/python -m pytest -q --collect-only -m "not slow and not realtime" --every-file -p no:cacheprovider >/dev/null
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile -m "not slow and not realtime" --durations=5
+
+# the tests that run on the wall clock (UDP, a real serial line, the channel's own process):
+# serially, each printing its lateness; they assert only what a busy machine still guarantees
+test-realtime: $(TEST_STAMP)
+	$(BIN)/python -m pytest -q -s -m realtime -p no:cacheprovider
 
 # the suite against the newest releases of everything, in $(LATEST); it writes
 # out/latest/drift.md (what differs from the lock, and what failed) and exits as pytest did

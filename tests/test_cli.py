@@ -1045,7 +1045,16 @@ def test_val_emulator_serves_and_refuses_bad_faults() -> None:
     assert res.returncode == 2 and "--pty or --port, not both" in res.stderr
 
 
-def test_rccl_emulator_serves_a_link_and_refuses_bad_options() -> None:
+def test_rccl_emulator_refuses_bad_options() -> None:
+    res = run("rccl-emulator", "--drop-rate", "2")
+    assert res.returncode == 2 and res.stderr.count("\n") == 1
+    assert "--drop-rate is a share in [0, 1], got 2.0" in res.stderr
+    res = run("rccl-emulator", "--port", "70000")
+    assert res.returncode == 2 and "--port is a UDP port" in res.stderr
+
+
+@pytest.mark.realtime
+def test_rccl_emulator_serves_a_link_over_udp_on_the_wall_clock() -> None:
     import puma_head as ph
     from puma_head import rccl
 
@@ -1057,8 +1066,9 @@ def test_rccl_emulator_serves_a_link_and_refuses_bad_options() -> None:
         m = re.fullmatch(r"RCCL servo emulator \(puma761\) on (udp://127\.0\.0\.1:\d+)  "
                          r"\(Ctrl-C to stop\)\n", line)  # fmt: skip
         assert m, line
-        with rccl.Link(m.group(1)) as link:
+        with rccl.Link(m.group(1), timeout_s=2.0) as link:
             rig = ph.Rig("puma761", controller=link)
+            rig.speed = 30  # a late sample is a held one: slow enough to ride one out
             rig.move(ph.JntAng(12, -68, 185, 3, -35, 4))
             np.testing.assert_allclose(np.array(link.where()), [12, -68, 185, 3, -35, 4],
                                        atol=0.011)  # fmt: skip
@@ -1066,11 +1076,6 @@ def test_rccl_emulator_serves_a_link_and_refuses_bad_options() -> None:
         proc.terminate()
         _, err = proc.communicate(timeout=20)
     assert proc.returncode == 128 + 15 and "Traceback" not in err
-    res = run("rccl-emulator", "--drop-rate", "2")
-    assert res.returncode == 2 and res.stderr.count("\n") == 1
-    assert "--drop-rate is a share in [0, 1], got 2.0" in res.stderr
-    res = run("rccl-emulator", "--port", "70000")
-    assert res.returncode == 2 and "--port is a UDP port" in res.stderr
 
 
 def test_val_html_writes_the_runs_animation(tmp_path: Path) -> None:

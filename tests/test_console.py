@@ -1,7 +1,11 @@
-"""The console mode: the rig drives a VAL controller (the emulator) over a pty or TCP.
+"""The console mode: the rig drives a VAL controller (the emulator) over its terminal line.
 
-Every fault is injected deterministically (counted or seeded) and every test runs under a
-timeout: nothing may hang, and nothing is left running.
+Every test but those marked ``realtime`` speaks to the emulator in memory on a virtual clock
+(``Emulator(clock="virtual")``, ``ValConsole(emu)``): each byte arrives at its virtual time,
+and every wait and timeout runs on that clock, so nothing sleeps and each result is the same
+at any load. The ``realtime`` ones run over a pty or TCP on the wall clock. Every fault is
+injected deterministically (counted or seeded), and an error test asserts the exception's
+class and its documented message, never an operating system's words.
 """
 
 from __future__ import annotations
@@ -34,10 +38,18 @@ START = ph.JntAng(10, -35, 75, 0, 35, 0)
 def no_threads_left():
     before = set(threading.enumerate())
     yield
-    deadline = time.monotonic() + 5
-    while set(threading.enumerate()) - before and time.monotonic() < deadline:
-        time.sleep(0.05)
+    pause = threading.Event()
+    for _ in range(100):  # up to 5 s for a thread to end (bounded, event-timed)
+        if not set(threading.enumerate()) - before:
+            break
+        pause.wait(0.05)
     assert not set(threading.enumerate()) - before, set(threading.enumerate()) - before
+
+
+def virtual(**faults) -> tuple[Emulator, ValConsole]:
+    """An emulated controller on a virtual clock, and a console on its in-memory line."""
+    emu = Emulator("puma761", clock="virtual", **faults)
+    return emu, ValConsole(emu, timeout=5.0)
 
 
 def wire_is_val(emu: Emulator) -> None:
@@ -53,13 +65,17 @@ def agree(rig: ph.Rig, emu: Emulator, con: ValConsole) -> None:
     np.testing.assert_allclose(np.array(emu.rig.jntang), np.array(rig.jntang), atol=0.0015)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("tcp", [False, True], ids=["pty", "tcp"])
+@pytest.mark.parametrize(
+    "line",
+    ["virtual", pytest.param("pty", marks=pytest.mark.realtime),
+     pytest.param("tcp", marks=pytest.mark.realtime)],
+)  # fmt: skip
 def test_every_rig_motion_through_the_line_lands_where_robot_says(
-    tcp: bool, no_threads_left
+    line: str, no_threads_left
 ) -> None:
-    with Emulator("puma761", tcp_port=0 if tcp else None) as emu:
-        with ValConsole(emu.port, timeout=5.0) as con:
+    kw = {"clock": "virtual"} if line == "virtual" else {"tcp_port": 0} if line == "tcp" else {}
+    with Emulator("puma761", **kw) as emu:
+        with ValConsole(emu, timeout=5.0) as con:
             rig = ph.Rig("puma761", controller=con)
             rig.move(START)
             agree(rig, emu, con)
@@ -93,7 +109,8 @@ def test_every_rig_motion_through_the_line_lands_where_robot_says(
 def test_a_non_integer_speed_reaches_the_wire_and_the_emulators_rig_unchanged() -> None:
     """SPEED went out as ``%g`` of the planned speed; VAL keeps hundredths, so the rig plans at
     VAL's resolution and the controller is sent exactly that, and times the motion alike."""
-    with Emulator("puma761") as emu, ValConsole(emu.port, timeout=5.0) as con:
+    emu, con = virtual()
+    with emu, con:
         rig = ph.Rig("puma761", controller=con)
         rig.sync()
         rig.speed = 33.333
@@ -112,8 +129,8 @@ def test_a_non_integer_speed_reaches_the_wire_and_the_emulators_rig_unchanged() 
 
 def fault_case(**faults):
     """A rig on the emulator with these faults, moved once cleanly, then asked to move again."""
-    emu = Emulator("puma761", **faults)
-    con = ValConsole(emu.port, timeout=1.0)
+    emu = Emulator("puma761", clock="virtual", **faults)
+    con = ValConsole(emu, timeout=1.0)
     rig = ph.Rig("puma761", controller=con)
     return emu, con, rig
 
@@ -180,7 +197,7 @@ def test_a_where_that_disagrees_is_out_of_sync(no_threads_left) -> None:
 @pytest.mark.parametrize(
     ("faults", "says"),
     [
-        ({"hangup_after": 2}, r"the line went down|no prompt within"),
+        ({"hangup_after": 2}, r"the line went down"),
         ({"stall_s": 1.5}, r"no prompt within"),
         # seeds that leave the greeting and the WHERE of connecting whole (a 160-byte WHERE
         # survives 5 % garbling 3 times in 10 000, so that line garbles 1 %)
@@ -288,7 +305,8 @@ def test_a_path_that_is_not_one_val_motion_goes_as_rows_within_its_tolerance(
     assert len(path_rows(arc, 0.1)) > len(rows)  # a tighter tolerance, more rows
     with pytest.raises(BadInput, match="tol_deg is positive"):
         path_rows(arc, 0.0)
-    with Emulator("puma761") as emu, ValConsole(emu.port, timeout=5.0) as con:
+    emu, con = virtual()
+    with emu, con:
         rig = ph.Rig("puma761", controller=con)
         rig.move(ph.JntAng.from_radians(arc[0]))
         traj = ph.motion.Trajectory(np.linspace(0, 2, 401), arc, np.zeros_like(arc),
@@ -302,7 +320,8 @@ def test_a_path_that_is_not_one_val_motion_goes_as_rows_within_its_tolerance(
 
 
 def test_an_orbit_goes_through_the_line_step_by_step(no_threads_left) -> None:
-    with Emulator("puma761") as emu, ValConsole(emu.port, timeout=5.0) as con:
+    emu, con = virtual()
+    with emu, con:
         rig = ph.Rig("puma761", controller=con)
         rig.move(START)
         point = rig.placement("cam_left")[:3, 3] + 400.0 * rig.placement("cam_left")[:3, 2]
@@ -314,21 +333,41 @@ def test_an_orbit_goes_through_the_line_step_by_step(no_threads_left) -> None:
         wire_is_val(emu)
 
 
+def test_on_the_virtual_clock_a_motion_takes_its_time_and_bytes_their_baud_rate() -> None:
+    emu, con = virtual()
+    with emu, con:
+        rig = ph.Rig("puma761", controller=con)
+        t0 = con.clock.now()
+        rig.drive(1, 10)
+        took = con.clock.now() - t0
+        assert rig.history[-1].duration <= took < rig.history[-1].duration + 0.5
+    emu = Emulator("puma761", clock="virtual", baudrate=2400)
+    with emu, ValConsole(emu, timeout=5.0) as con:
+        t0 = con.clock.now()
+        reply = con.command("WHERE")
+        sent = len("WHERE\r\n") + len(reply.replace("\n", "\r\n")) + len("\r\n.")
+        took = con.clock.now() - t0
+        # 10 bits a byte for what came back, then the quiet read that ends the reply
+        assert took == pytest.approx(10.0 * sent / 2400 + val.console.READ_S, abs=1e-6)
+
+
+@pytest.mark.realtime
 def test_the_emulator_takes_real_time_and_models_the_baud_rate(no_threads_left) -> None:
-    with Emulator("puma761", realtime=True) as emu, ValConsole(emu.port, timeout=5.0) as con:
+    with Emulator("puma761", realtime=True) as emu, ValConsole(emu, timeout=5.0) as con:
         rig = ph.Rig("puma761", controller=con)
         t0 = time.monotonic()
         rig.drive(1, 10)
         assert time.monotonic() - t0 >= rig.history[-1].duration
-    with Emulator("puma761", baudrate=2400) as emu, ValConsole(emu.port, timeout=5.0) as con:
+    with Emulator("puma761", baudrate=2400) as emu, ValConsole(emu, timeout=5.0) as con:
         t0 = time.monotonic()
         reply = con.command("WHERE")
         assert time.monotonic() - t0 >= 10.0 * len(reply) / 2400  # 10 bits a byte, at least
 
 
 def test_a_program_on_the_line_stops_with_the_controllers_own_words(no_threads_left) -> None:
-    with Emulator("puma761", refuse={2: "*JOINT 3 LIMIT STOP*"}) as emu:
-        with ValConsole(emu.port, timeout=5.0) as con:
+    emu, con = virtual(refuse={2: "*JOINT 3 LIMIT STOP*"})
+    with emu, con:
+        if True:
             rig = ph.Rig("puma761", controller=con)
             r = val.load("DRIVE 1, 10\nDRIVE 3, 20\nTYPE never").run(rig)
             assert (r.error.message, r.error.line) == ("*JOINT 3 LIMIT STOP*", 2)
@@ -351,9 +390,9 @@ def test_a_controller_the_rig_does_not_explain_is_refused_before_any_motion(
     arm stood at TRANS(939.7, 190.1, 1226.7): only joints were compared. On connecting, the
     console reads WHERE, and the rig's FK of its joints must give its Loc; the emulator
     hears nothing after that WHERE."""
-    with Emulator("puma761", seed=0) as emu:
+    with Emulator("puma761", clock="virtual", seed=0) as emu:
         emu.monitor.execute("DO MOVE #PPOINT(10, -35, 75, 0, 35, 0)")
-        with ValConsole(emu.port, timeout=5.0) as con:
+        with ValConsole(emu, timeout=5.0) as con:
             heard = len(emu.received)
             with pytest.raises(ControllerMismatch, match=fits) as info:
                 ph.Rig(rig_arm, controller=con, tool=tool)
@@ -375,7 +414,8 @@ def test_on_a_console_abort_is_sent_and_calib_is_confirmed_then_the_rig_syncs() 
             if Pressed.motions == 2:
                 Pressed.monitor.abort()
 
-    with Emulator("puma761") as emu, Pressed(emu.port, timeout=5.0) as con:
+    emu = Emulator("puma761", clock="virtual")
+    with emu, Pressed(emu, timeout=5.0) as con:
         rig = ph.Rig("puma761", controller=con)
         rig.sync()
         m = val.Monitor(rig)

@@ -28,12 +28,12 @@ from __future__ import annotations
 
 import math
 import re
-import time
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from .. import motion
+from ..clock import VirtualClock, WallClock
 from ..exceptions import (
     BadInput,
     ControllerLost,
@@ -132,16 +132,85 @@ def _ppoint(q: np.ndarray) -> str:
     return "#PPOINT(" + ", ".join(f"{round(v, 3) + 0.0:.3f}" for v in np.degrees(q)) + ")"
 
 
-class _Line:
-    """One VAL terminal line: send a command, read to the prompt, check the echo."""
+#: [s] how long one read waits for a byte: a read that brings nothing is a quiet line.
+READ_S = 0.05
 
-    def __init__(self, port: str, baudrate: int, timeout: float) -> None:
+
+class VirtualLine(Protocol):
+    """A VAL controller's terminal in memory, on a virtual clock (a virtual-clock Emulator)."""
+
+    clock: VirtualClock
+
+    def write(self, data: bytes) -> None:
+        """Take the client's bytes now (OSError once the line has hung up)."""
+        ...
+
+    def read(self, n: int) -> bytes:
+        """Up to ``n`` bytes that have arrived by now (OSError once hung up and empty)."""
+        ...
+
+    def waiting(self) -> int:
+        """How many bytes have arrived by now."""
+        ...
+
+    def next_arrival(self) -> float | None:
+        """[s] when the next byte not yet read arrives, or None."""
+        ...
+
+
+class _MemoryPort:
+    """What ``_Line`` reads and writes on a virtual line: pyserial's few members, in memory.
+
+    A read waits (on the virtual clock) up to :data:`READ_S` for a byte, as pyserial's does on
+    the wall clock.
+    """
+
+    def __init__(self, line: VirtualLine) -> None:
+        self.line = line
+        self.clock = line.clock
+
+    @property
+    def in_waiting(self) -> int:
+        return self.line.waiting()
+
+    def write(self, data: bytes) -> None:
+        self.line.write(data)
+
+    def read(self, n: int) -> bytes:
+        got = self.line.read(n)
+        if got:
+            return got
+        until = self.clock.now() + READ_S
+        nxt = self.line.next_arrival()
+        self.clock.sleep_until(until if nxt is None else min(until, nxt))
+        return self.line.read(n)
+
+    def close(self) -> None:
+        pass
+
+
+class _Line:
+    """One VAL terminal line: send a command, read to the prompt, check the echo.
+
+    ``port`` is a pyserial URL (the wall clock), or a :class:`VirtualLine` (its clock).
+    """
+
+    def __init__(self, port: str | VirtualLine, baudrate: int, timeout: float) -> None:
         if not (isinstance(timeout, (int, float)) and timeout > 0):
             raise BadInput(f"timeout is positive [s], got {timeout!r}")
-        serial = _serial()
         self.timeout = float(timeout)
+        self.port: Any
+        self.clock: WallClock | VirtualClock
+        if not isinstance(port, str):
+            self.port, self.clock = _MemoryPort(port), port.clock
+            self.errors: tuple[type[BaseException], ...] = (OSError,)
+            self.name = "memory"
+            return
+        serial = _serial()
+        self.clock = WallClock(early_s=0.0)
+        self.errors = (serial.SerialException, OSError)
         try:
-            self.port = serial.serial_for_url(port, baudrate=baudrate, timeout=0.05)
+            self.port = serial.serial_for_url(port, baudrate=baudrate, timeout=READ_S)
         except (serial.SerialException, OSError, ValueError) as exc:
             raise ControllerLost("", f"cannot open {port}: {exc}") from None
         self.name = port
@@ -155,16 +224,18 @@ class _Line:
         A banner sent before the port was opened may or may not be there (opening may flush
         it); either way the next command then starts on a clean line.
         """
-        serial = _serial()
-        self.port.write(b"\r")
-        data, quiet_since = b"", time.monotonic()
+        try:
+            self.port.write(b"\r")
+        except self.errors as exc:
+            raise ControllerLost("", f"the line went down: {exc}") from None
+        data, quiet_since = b"", self.clock.now()
         deadline = quiet_since + self.timeout
         while True:
             try:
                 chunk = self.port.read(self.port.in_waiting or 1)
-            except (serial.SerialException, OSError) as exc:
+            except self.errors as exc:
                 raise ControllerLost("", f"the line went down: {exc}") from None
-            now = time.monotonic()
+            now = self.clock.now()
             if chunk:
                 data, quiet_since = data + chunk, now
             elif data.endswith(b".") and now - quiet_since > 0.2:
@@ -174,15 +245,14 @@ class _Line:
 
     def read_until(self, command: str, wait_s: float, end: bytes, what: str) -> bytes:
         """Bytes up to ``end`` and then a quiet read, within ``wait_s`` [s] (or lost)."""
-        serial = _serial()
         data = b""
-        deadline = time.monotonic() + wait_s
+        deadline = self.clock.now() + wait_s
         while True:
-            if time.monotonic() > deadline:
+            if self.clock.now() > deadline:
                 raise ControllerLost(command, f"no {what} within {wait_s:.3g} s (got {data!r})")
             try:
                 chunk = self.port.read(self.port.in_waiting or 1)
-            except (serial.SerialException, OSError) as exc:
+            except self.errors as exc:
                 raise ControllerLost(command, f"the line went down: {exc}") from None
             if data.endswith(end) and not chunk:
                 return data  # the end, and then nothing: the line is ours again
@@ -200,10 +270,9 @@ class _Line:
             ControllerLost: no prompt within the timeout plus ``wait_s`` [s], the line down, a
                 garbled echo.
         """
-        serial = _serial()
         try:
             self.port.write(line.encode("ascii") + b"\r")
-        except (serial.SerialException, OSError) as exc:
+        except self.errors as exc:
             raise ControllerLost(line, f"cannot write: {exc}") from None
         data = self.read_prompt(line, self.timeout + wait_s)
         echo = line.encode("ascii") + b"\r\n"
@@ -268,7 +337,10 @@ class ValConsole:
     """A :class:`~puma_head.rig.Controller` that drives a VAL controller over its terminal line.
 
     Args:
-        port: a pyserial URL: a device (``/dev/ttyUSB0``), a pty, ``socket://host:port``.
+        port: a pyserial URL: a device (``/dev/ttyUSB0``), a pty, ``socket://host:port``; or
+            an :class:`~puma_head.val.Emulator`: on a virtual clock the console speaks to it in
+            memory and every wait, timeout and quiet read runs on that clock (nothing sleeps);
+            on the wall clock, over its pty or port.
         baudrate: [bit/s] the line's speed (VAL's terminal: 9600).
         timeout: [s] how long to wait for VAL's prompt after a command, beyond the motion's own
             time at its SPEED.
@@ -286,7 +358,7 @@ class ValConsole:
 
     def __init__(
         self,
-        port: str,
+        port: Any,
         *,
         baudrate: int = 9600,
         timeout: float = 5.0,
@@ -294,7 +366,11 @@ class ValConsole:
         path_tol_deg: float = 0.5,
     ) -> None:
         self.path_tol_deg = float(path_tol_deg)
+        if not isinstance(port, str) and not port.clock.virtual:
+            port = port.port  # a wall-clock Emulator: its pty or TCP URL
         self._line = _Line(port, baudrate, timeout)
+        #: the console's clock (the emulator's, on a virtual line)
+        self.clock = self._line.clock
         self.head = head if head is not None else HeadLink()
         self.sent: list[str] = []
         self._speed: float | None = None

@@ -3,6 +3,11 @@
 :class:`Emulator` answers with :class:`~puma_head.val.monitor.Monitor` on a simulated rig,
 speaking the wire that :class:`~puma_head.val.console.ValConsole` expects, with the faults a
 real line has, each seeded or counted so that a test of it cannot fail at random.
+
+On a virtual clock (``Emulator(clock="virtual")``) there is no pty, no port and no thread:
+``ValConsole(emu)`` writes to it in memory, it answers at once, and each byte of its answer
+is stamped with the virtual time it arrives at (the baud rate's ten bits a byte, a stall, a
+motion's own duration), so that the console's waits and timeouts run on that clock.
 """
 
 from __future__ import annotations
@@ -15,8 +20,10 @@ import socket
 import threading
 import time
 import tty
+from collections import deque
 
 from .. import motion
+from ..clock import VirtualClock, WallClock, make_clock
 from ..exceptions import BadInput
 from ..rig import Rig
 from .console import MOTION_COMMANDS, PROMPT
@@ -48,9 +55,14 @@ class Emulator:
         power_off_after: the n-th motion command stops half-way with ``*ARM POWER OFF*``.
         where_offset_deg: [deg] WHERE reports every joint this much off what the arm did.
         tcp_port: serve on 127.0.0.1:tcp_port (0: any free one) instead of a pty.
+        clock: ``"wall"`` (a pty or a port, and a thread) or ``"virtual"`` (in memory, for
+            ``ValConsole(emu)``; a motion then takes its duration in virtual time, whatever
+            ``realtime`` says, and the baud rate, a stall and every wait are virtual too).
 
     Attributes:
-        port: the client's URL: the pty's device path, or ``socket://127.0.0.1:N``.
+        port: the client's URL: the pty's device path, or ``socket://127.0.0.1:N``; None on
+            the virtual clock.
+        clock: its clock.
         received: every line the client sent, in order.
         rig: the emulated arm (a :class:`~puma_head.rig.Rig`).
     """
@@ -70,6 +82,7 @@ class Emulator:
         power_off_after: int | None = None,
         where_offset_deg: float | None = None,
         tcp_port: int | None = None,
+        clock: str = "wall",
     ) -> None:
         for name, rate in (("drop_rate", drop_rate), ("garble_rate", garble_rate)):
             if not 0.0 <= rate < 1.0:
@@ -88,10 +101,23 @@ class Emulator:
         self.where_offset_deg = where_offset_deg
         self.received: list[str] = []
         self.motions = 0
+        self.clock: WallClock | VirtualClock = make_clock(clock)
         self._stop = threading.Event()
         self._server: socket.socket | None = None
         self._conn: socket.socket | None = None
         self._master = self._slave = -1
+        self._pending = b""
+        # the virtual line: (arrival time [s], byte) of what the controller sent, and when the
+        # controller is done with what it was told (its answers queue behind each other)
+        self._outbox: deque[tuple[float, int]] = deque()
+        self._busy_until = 0.0
+        self._hung_up = False
+        self.port: str | None = None
+        if isinstance(self.clock, VirtualClock):
+            if tcp_port is not None:
+                raise BadInput("a virtual-clock emulator has no TCP port: give it to ValConsole")
+            self._send(b"VAL EMULATOR (puma-head)" + PROMPT)
+            return
         if tcp_port is None:
             self._master, self._slave = os.openpty()
             tty.setraw(self._slave)
@@ -132,6 +158,18 @@ class Emulator:
         except OSError:
             return None
 
+    @property
+    def virtual(self) -> bool:
+        """Whether it runs in memory on a virtual clock."""
+        return isinstance(self.clock, VirtualClock)
+
+    def _pause(self, seconds: float) -> None:
+        """The controller takes ``seconds`` [s] before it goes on (a stall, a motion)."""
+        if self.virtual:
+            self._busy_until = max(self._busy_until, self.clock.now()) + seconds
+        else:
+            time.sleep(seconds)
+
     def _send(self, data: bytes) -> None:
         out = bytearray()
         for b in data:  # the faults of a real line, seeded
@@ -140,6 +178,14 @@ class Emulator:
             if self.garble_rate and self._rng.random() < self.garble_rate:
                 b = self._rng.randrange(32, 127)
             out.append(b)
+        if self.virtual:
+            t = max(self._busy_until, self.clock.now())
+            per_byte = 10.0 / self.baudrate if self.baudrate else 0.0
+            for b in out:
+                t += per_byte
+                self._outbox.append((t, b))
+            self._busy_until = t
+            return
         if self.baudrate:
             time.sleep(10.0 * len(out) / self.baudrate)
         try:
@@ -152,7 +198,9 @@ class Emulator:
             pass
 
     def _hang_up(self) -> None:
-        if self._server is not None and self._conn is not None:
+        if self.virtual:
+            self._hung_up = True
+        elif self._server is not None and self._conn is not None:
             self._conn.close()
             self._conn = None
         elif self._master >= 0:
@@ -162,27 +210,68 @@ class Emulator:
     def _serve(self) -> None:
         if self._server is None:
             self._send(b"VAL EMULATOR (puma-head)" + PROMPT)
-        pending = b""
         while not self._stop.is_set():
             if self._server is None and self._master < 0:
                 return  # hung up
             data = self._recv()
-            if data is None:
+            if data is None or not self._feed(data):
                 return
-            for ch in data:
-                c = bytes([ch])
-                if c in (b"\r", b"\n"):
-                    if c == b"\n" and not pending:
-                        continue  # the LF of a CR LF
-                    line = pending.decode("ascii", "replace")
-                    pending = b""
-                    self._send(b"\r\n")
-                    self._answer(line)
-                    if self._server is None and self._master < 0:
-                        return
-                else:
-                    pending += c
-                    self._send(c)  # VAL echoes as it receives
+
+    def _feed(self, data: bytes) -> bool:
+        """Take what the client sent, byte by byte; False once the line has hung up."""
+        for ch in data:
+            c = bytes([ch])
+            if c in (b"\r", b"\n"):
+                if c == b"\n" and not self._pending:
+                    continue  # the LF of a CR LF
+                line = self._pending.decode("ascii", "replace")
+                self._pending = b""
+                self._send(b"\r\n")
+                self._answer(line)
+                if self._hung_up or (not self.virtual and self._server is None
+                                     and self._master < 0):  # fmt: skip
+                    return False
+            else:
+                self._pending += c
+                self._send(c)  # VAL echoes as it receives
+        return True
+
+    # -- the virtual line, for ValConsole(emu)
+    def write(self, data: bytes) -> None:
+        """The client's bytes, in memory, now on the virtual clock (the answer is queued).
+
+        Raises:
+            BadInput: not a virtual-clock emulator, or closed.
+            OSError: the line has hung up.
+        """
+        if not self.virtual or self._stop.is_set():
+            raise BadInput("write() is the virtual line's: this emulator is not on one")
+        if self._hung_up:
+            raise OSError("the line has hung up")
+        self._feed(data)
+
+    def read(self, n: int) -> bytes:
+        """Up to ``n`` bytes that have arrived by now on the virtual clock (b"" if none).
+
+        Raises:
+            OSError: nothing is left to read and the line has hung up.
+        """
+        now = self.clock.now()
+        out = bytearray()
+        while self._outbox and len(out) < n and self._outbox[0][0] <= now + 1e-12:
+            out.append(self._outbox.popleft()[1])
+        if not out and not self._outbox and self._hung_up:
+            raise OSError("the line has hung up")
+        return bytes(out)
+
+    def waiting(self) -> int:
+        """How many bytes have arrived by now on the virtual clock."""
+        now = self.clock.now()
+        return sum(1 for t, _ in self._outbox if t <= now + 1e-12)
+
+    def next_arrival(self) -> float | None:
+        """[s] when the next byte not yet read arrives, or None."""
+        return self._outbox[0][0] if self._outbox else None
 
     def _answer(self, line: str) -> None:
         self.received.append(line)
@@ -193,7 +282,7 @@ class Emulator:
             self.motions += 1
             n = self.motions
             if self.stall_s:
-                time.sleep(self.stall_s)
+                self._pause(self.stall_s)
             if n == self.hangup_after:
                 self._half_move(text)
                 self._hang_up()
@@ -206,8 +295,8 @@ class Emulator:
             else:
                 before = self.rig.history.total
                 reply = self.monitor.execute(text)
-                if self.realtime and self.rig.history.total > before:
-                    time.sleep(self.rig.history[-1].duration)
+                if (self.realtime or self.virtual) and self.rig.history.total > before:
+                    self._pause(self.rig.history[-1].duration)
         elif upper == "WHERE" and self.where_offset_deg:
             # as if the arm stood that far off: VAL prints the Loc of the joints it prints
             q = JntAng(*(v + self.where_offset_deg for v in self.rig.jntang))
@@ -235,6 +324,8 @@ class Emulator:
     def close(self) -> None:
         """Stop the thread and close the line (no units)."""
         self._stop.set()
+        if self.virtual:
+            return
         self._thread.join(timeout=5.0)
         for fd in (self._master, self._slave):
             if fd >= 0:
