@@ -244,11 +244,14 @@ class Recorder:
 
     def __init__(self, emu: rccl.ServoEmulator) -> None:
         self.sent: list[bytes] = []
+        self.at: list[float] = []  # [s] when each came, on the emulator's clock
+        self.clock = emu.clock
         self._receive = emu.receive
         emu.receive = self  # type: ignore[method-assign]
 
     def __call__(self, data: bytes) -> None:
         self.sent.append(data)
+        self.at.append(self.clock.now())
         self._receive(data)
 
 
@@ -472,18 +475,22 @@ def stops_where_the_arm_says(emu, link, rig) -> None:
 def test_an_arm_fault_part_way_stops_it_and_leaves_the_rig_untrusted(
     fault: str, words: str
 ) -> None:
-    emu, link, rig = virtual(**{fault: 0.3})
+    emu = rccl.ServoEmulator(ARM, clock="virtual", **{fault: 0.3})
+    rec = Recorder(emu)
+    link = rccl.Link(emu)
+    rig = ph.Rig(ARM, controller=link)
     start = rig.q
     with pytest.raises(ControllerOutOfSync, match=f"{words}: the arm stopped part way") as e:
         rig.move(JntAng(60, -30, 150, 40, -60, 90))
     assert isinstance(e.value.__cause__, ControllerRefused)
     assert np.abs(emu.q - start).max() > 0.01 and not emu.powered
     assert str(emu.fault) == words and emu.fault == packets.Fault[words.replace(" ", "_")]
-    # timed in virtual seconds from the first setpoint that moved the arm (its state is the
-    # next sample's): the brakes hold at the first sample 0.3 s or more after it
+    # timed in virtual seconds from the first setpoint that moved the arm: the brakes hold
+    # (the rates exactly zero) from the first sample 0.3 s or more after it
     P = link.period_s
-    moved_at = min(t for _, t, q, _ in emu.log if np.any(q != start)) - P
-    t_off = min(t for _, t, q, qd in emu.log if t > moved_at + P and np.all(qd == 0.0))
+    sps = [(t, packets.decode_setpoint(d)) for t, d in zip(rec.at, rec.sent)]
+    moved_at = min(t for t, sp in sps if sp.command == packets.SETPOINT and np.any(sp.q != start))
+    t_off = min(t for _, t, _, qd in emu.log if t > moved_at and np.all(qd == 0.0))
     assert 0.3 - 1e-9 <= t_off - moved_at < 0.3 + P
     stops_where_the_arm_says(emu, link, rig)
     with pytest.raises(ControllerRefused, match=words):
@@ -875,3 +882,101 @@ def test_with_a_failing_move_then_outside_limits_names_the_joint(arm) -> None:
     with pytest.raises((OutsideLimits, Unreachable), match="J6"):
         m.wait(r, timeout_s=10)
     m.close()
+
+
+# ------------------------------------------------------------------------ the channel's process
+def conveyor_x(t: float) -> np.ndarray:
+    """A frame moving along x at 20 mm/s: a module-level function, so it pickles."""
+    return trans(20.0 * t, 0.0, 0.0)
+
+
+def test_terms_and_errors_cross_to_another_process_as_they_were() -> None:
+    import pickle
+
+    v = rccl.varb(trans(1, 2, 3), "V")
+    f = rccl.func(conveyor_x, "CONVEYOR")
+    eq = rccl.Position([rccl.T6, rccl.const(trans(0, 0, 5))], [f, v], "grasp")
+    got = pickle.loads(pickle.dumps(eq))
+    assert got.lhs[0] is rccl.T6  # T6 is the module's own, not a copy
+    assert [t.key for t in got.terms] == [t.key for t in eq.terms] and got.rhs[1] is not v
+    np.testing.assert_allclose(got.t6(2.0), eq.t6(2.0), atol=1e-12)
+    heard = []
+    v.listen(lambda term, T: heard.append((term.key, T[0, 3])))
+    v.set(trans(7, 0, 0))
+    assert heard == [(v.key, 7.0)]
+    with pytest.raises(Exception, match="lambda"):
+        pickle.dumps(rccl.func(lambda t: np.eye(4), "L"))
+    refused = ControllerRefused("move", "ARM POWER OFF")
+    out = ControllerOutOfSync("ARM POWER OFF: the arm stopped part way")
+    out.__cause__ = refused
+    back = pickle.loads(pickle.dumps(out))
+    assert type(back) is ControllerOutOfSync and str(back) == str(out)
+    assert (
+        isinstance(back.__cause__, ControllerRefused) and back.__cause__.message == refused.message
+    )
+    un = pickle.loads(pickle.dumps(Unreachable("T6", "too fast", "J6 would turn")))
+    assert (un.reason, str(un)) == ("too fast", str(Unreachable("T6", "too fast", "J6 would turn")))
+    with pytest.raises(BadInput, match="lockstep"):
+        rccl.ProcessLink(rccl.ServoEmulator(ARM, clock="virtual"))
+
+
+def channel_processes() -> list[psutil.Process]:
+    return [p for p in psutil.Process().children(recursive=True)
+            if "puma_head.rccl.process" in " ".join(p.cmdline())]  # fmt: skip
+
+
+@pytest.mark.realtime
+def test_a_process_link_streams_and_runs_the_generator_in_its_own_process(nothing_left) -> None:
+    with rccl.ServoEmulator(ARM) as emu:
+        link = rccl.ProcessLink(emu, timeout_s=2.0, preload=(conveyor_x.__module__,))
+        try:
+            assert [p.pid for p in channel_processes()] == [link.pid]
+            rig = ph.Rig(ARM, controller=link)
+            rig.speed = 30
+            rig.move(JntAng(15, -60, 175, 10, -40, 20))
+            np.testing.assert_allclose(np.degrees(emu.q), [15, -60, 175, 10, -40, 20], atol=0.011)
+            np.testing.assert_allclose(np.degrees(rig.q - emu.q), 0.0, atol=0.011)  # settled
+            m = rccl.Manipulator(rig)
+            assert isinstance(m, rccl.ProcessManipulator)
+            with pytest.raises(BadInput, match="'LOCAL' runs in the channel's process"):
+                m.move(rccl.Position([rccl.T6], [rccl.func(lambda t: np.eye(4), "LOCAL")]))
+            T0 = emu.t6()
+            offset = rccl.varb(T0, "OFFSET")
+            eq = rccl.Position([rccl.T6], [rccl.func(conveyor_x, "CONVEYOR"), offset])
+            req = m.move(eq, mode="cartesian", velocity=50.0)
+            assert m.wait(req, timeout_s=20) and req.status == "done"
+            lower = trans(0, 0, -1.0) @ T0  # a millimetre down: within a sample's rates
+            goal_z = lower[2, 3]
+            assert abs(emu.t6()[2, 3] - goal_z) > 0.8
+            offset.set(lower)  # reaches the process: the arm follows it
+            assert link.run_until(lambda: abs(emu.t6()[2, 3] - goal_z) < 0.2, 10.0), m.error
+            far_T = T0.copy()
+            far_T[0, 3] += 5000.0  # out of reach
+            far = rccl.Position([rccl.T6], [rccl.const(far_T)])
+            req = m.move(far, mode="cartesian", velocity=200.0)
+            with pytest.raises(Unreachable):  # raised there, as it was
+                m.wait(req, timeout_s=60)
+            assert m.stats.samples > 10 and emu.fault == 0
+            m.close()
+            assert rig.trusted
+            lat = list(link.stats.lateness_s)
+            print(
+                f"\n  the process link: {link.stats!r}",
+                [(i, round(x * 1e3, 1)) for i, x in enumerate(lat) if x > 1e-3],
+            )
+        finally:
+            link.close()
+    assert not channel_processes()
+
+
+@pytest.mark.realtime
+def test_a_channel_process_that_dies_is_a_lost_link(nothing_left) -> None:
+    with rccl.ServoEmulator(ARM) as emu:
+        link = rccl.ProcessLink(emu, timeout_s=2.0)
+        rig = ph.Rig(ARM, controller=link)
+        psutil.Process(link.pid).kill()
+        with pytest.raises(ControllerLost, match="the channel's process"):
+            rig.move(JntAng(12, -68, 185, 3, -35, 4))
+        assert not rig.trusted
+        link.close()
+    assert not channel_processes()

@@ -15,17 +15,32 @@ clock moves, and does what the world did up to then.
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import math
+import os
 import time
 from collections.abc import Callable
 from typing import Protocol
 
 from .exceptions import BadInput
 
-__all__ = ["EARLY_S", "Clock", "VirtualClock", "WallClock", "make_clock"]
+__all__ = [
+    "EARLY_S",
+    "REALTIME_PRIORITY",
+    "Clock",
+    "VirtualClock",
+    "WallClock",
+    "make_clock",
+    "take_realtime",
+]
 
 #: [s] how long before a deadline :class:`WallClock` stops sleeping and waits awake.
 EARLY_S = 0.002
+#: The SCHED_FIFO priority a real-time process takes (1-99; ros2_control's default is 50,
+#: a PREEMPT_RT kernel's interrupt threads run at 50: ours is above them).
+REALTIME_PRIORITY = 80
+_MCL_CURRENT, _MCL_FUTURE = 1, 2
 
 
 class Clock(Protocol):
@@ -123,3 +138,26 @@ def make_clock(clock: str) -> WallClock | VirtualClock:
     if clock == "virtual":
         return VirtualClock()
     raise BadInput(f"clock is 'wall' or 'virtual', got {clock!r}")
+
+
+def take_realtime(priority: int = REALTIME_PRIORITY) -> list[str]:
+    """Real-time scheduling for this process, where the OS allows it.
+
+    SCHED_FIFO at ``priority`` (1-99) for the calling thread and the threads it starts after,
+    and every page of the process locked in memory (``mlockall``), as ros2_control's
+    controller manager takes them. Returns what was refused, one line each (empty: both
+    taken); nothing is raised, since a process runs, only less punctually, without them.
+    """
+    refused = []
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(int(priority)))
+    except (OSError, AttributeError, ValueError) as exc:
+        refused.append(f"SCHED_FIFO at priority {priority} refused ({exc})")
+    name = ctypes.util.find_library("c")
+    libc = ctypes.CDLL(name, use_errno=True) if name else None
+    if libc is None or libc.mlockall(_MCL_CURRENT | _MCL_FUTURE) != 0:
+        err = ctypes.get_errno() if libc is not None else 0
+        refused.append(
+            f"locking memory (mlockall) refused ({os.strerror(err) if err else 'no libc'})"
+        )
+    return refused

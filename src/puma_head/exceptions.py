@@ -32,8 +32,27 @@ __all__ = [
 ]
 
 
+def _rebuilt(
+    cls: type, message: str, fields: dict[str, Any], cause: BaseException | None = None
+) -> PumaHeadError:
+    """An error of ``cls`` with this message, these attributes and cause (unpickling)."""
+    err: PumaHeadError = Exception.__new__(cls)
+    Exception.__init__(err, message)
+    err.__dict__.update(fields)
+    err.__cause__ = cause
+    return err
+
+
 class PumaHeadError(Exception):
-    """Base class of every error raised on purpose by puma-head."""
+    """Base class of every error raised on purpose by puma-head.
+
+    Every one pickles with its message and its attributes (an error raised in the real-time
+    channel's process reaches the user's as it was), whatever its constructor takes.
+    """
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        cause = self.__cause__ if isinstance(self.__cause__, PumaHeadError) else None
+        return (_rebuilt, (type(self), str(self), dict(self.__dict__), cause))
 
 
 class BadInput(PumaHeadError, ValueError):

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from typing import Any
 
 from .common import CliError, Registry, serving
@@ -26,6 +27,11 @@ def _cmd_rccl_emulator(a: argparse.Namespace) -> Any:
         value = getattr(a, name)
         if not (math.isfinite(value) and 0.0 <= value <= 1.0):
             raise CliError(f"--{name.replace('_', '-')} is a share in [0, 1], got {value}")
+    refused: list[str] = []
+    if a.realtime:  # the emulator stands for the arm's controller, a machine of its own
+        from ..clock import take_realtime
+
+        refused = take_realtime()
     emu = ServoEmulator(
         a.arm,
         period_s=a.period,
@@ -38,6 +44,8 @@ def _cmd_rccl_emulator(a: argparse.Namespace) -> Any:
         hang_after_s=a.hang_after,
         port=a.port or 0,
     )
+    if refused:
+        print(f"puma-head: the emulator runs without {'; '.join(refused)}", file=sys.stderr)
     serving(emu, f"RCCL servo emulator ({a.arm}) on {emu.address}  (Ctrl-C to stop)", a.seconds)
     return None
 
@@ -66,3 +74,6 @@ def register(reg: Registry) -> None:
     sp.add_argument("--hang-after", type=float, metavar="S",
                     help="[s] stop answering this long after the arm first moves")  # fmt: skip
     sp.add_argument("--seconds", type=float, default=0.0, help="serve this long (0: until Ctrl-C)")
+    sp.add_argument("--realtime", action="store_true",
+                    help="take SCHED_FIFO and lock memory, as the arm's own controller (another "
+                    "machine) would run: one line on stderr says what the OS refused")  # fmt: skip

@@ -23,6 +23,8 @@ base frame (the ``Alvin`` frame of TR 259 §15), as RCCL's is.
 
 from __future__ import annotations
 
+import itertools
+import os
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -36,6 +38,14 @@ from ..exceptions import BadInput, NotRigid
 __all__ = ["T6", "Position", "Sample", "Term", "const", "func", "hold", "varb"]
 
 KINDS = ("t6", "const", "varb", "hold", "func")
+_keys = itertools.count(1)
+
+
+def _term_from_state(state: dict[str, Any]) -> Term:
+    """A term unpickled: its state, and a lock of its own."""
+    term = Term.__new__(Term)
+    term.__dict__.update(state, _lock=threading.Lock())
+    return term
 
 
 def _rigid(T: Any, name: str) -> np.ndarray:
@@ -63,6 +73,10 @@ class Term:
         budget_s: [s] the time a ``func`` term's function may take within one sample; None
             until a manipulator sets it (a quarter of its period).
         last_s: [s] how long the last call took.
+        key: the term's identity across processes: a copy pickled into the real-time
+            channel's process has the same key, and :meth:`set` reaches it there.
+
+    A term pickles (a ``func`` term if its function does), and :data:`T6` pickles as itself.
     """
 
     def __init__(self, kind: str, value: Any = None, fn: Any = None, name: str = "") -> None:
@@ -75,6 +89,19 @@ class Term:
         self.overruns = 0
         self.budget_s: float | None = None
         self.last_s = 0.0
+        self.key = f"{os.getpid()}:{next(_keys)}"
+        self._listeners: list[Callable[[Term, np.ndarray], None]] = []
+
+    def __reduce__(self) -> Any:
+        if self.kind == "t6":
+            return "T6"  # the module's own T6, not a copy
+        state = {k: v for k, v in self.__dict__.items() if k not in ("_lock", "_listeners")}
+        state["_listeners"] = []
+        return (_term_from_state, (state,))
+
+    def listen(self, fn: Callable[[Term, np.ndarray], None]) -> None:
+        """Call ``fn(term, T (4, 4) [mm])`` after each :meth:`set` (a channel's process)."""
+        self._listeners.append(fn)
 
     def __repr__(self) -> str:
         return f"rccl.{self.kind}({self.name!r})" if self.kind != "t6" else "rccl.T6"
@@ -104,6 +131,8 @@ class Term:
         m = _rigid(T, self.name)
         with self._lock:
             self._value = m
+        for fn in self._listeners:
+            fn(self, m)
 
     def call(self, t: float) -> np.ndarray:
         """Evaluate a ``func`` term at time ``t`` [s]: its (4, 4) [mm], checked.

@@ -72,6 +72,7 @@ __all__ = [
     "START_DEG",
     "Link",
     "LinkStats",
+    "sample_rows",
 ]
 
 #: [deg] a rig motion ends when every joint of the arm is this close to the motion's end.
@@ -120,6 +121,12 @@ def _address(address: str) -> tuple[str, int]:
     if not host or not 0 < number < 65536:
         raise BadInput(f"a link's address is udp://HOST:PORT, got {address!r}")
     return host, number
+
+
+def sample_rows(traj: motion.Trajectory, period_s: float) -> np.ndarray:
+    """(n, 6) [rad] a rig motion's setpoints, one a period [s] from its start, its end last."""
+    t = np.arange(1, math.ceil(traj.duration / period_s - 1e-9) + 1) * period_s
+    return traj.at(np.minimum(t, traj.duration))[0] if len(t) else traj.q[-1:]
 
 
 class LinkStats:
@@ -243,6 +250,7 @@ class Link:
         self._failure: BaseException | None = None  # a source's error, for its caller
         self._closed = False
         self._delays: deque[float] = deque()  # [s] how late the next samples go (delay())
+        self._observers: list[Callable[[], None]] = []
         self.head = np.zeros(3)
         self.tool: Loc | None = None
         self.hand: Hand | None = None
@@ -272,6 +280,19 @@ class Link:
     def virtual(self) -> bool:
         """Whether the link runs in lockstep on a virtual clock (no thread, no socket)."""
         return self.clock.virtual
+
+    @property
+    def lost(self) -> str | None:
+        """Why the link was lost, or None while it holds."""
+        return self._lost
+
+    def observe(self, fn: Callable[[], None]) -> None:
+        """Call ``fn()`` in the channel after every sample (and once when the link is lost).
+
+        It runs within the sample's time: it must be quick (a channel's process publishes
+        the sample with it).
+        """
+        self._observers.append(fn)
 
     def _hello_reply(self) -> State:
         deadline = self.clock.now() + self.timeout_s
@@ -316,13 +337,14 @@ class Link:
         assert self.robot is not None
         p = self.robot.ik_params
         T = matrix_from_loc(Loc(*loc.tolist()))
-        raw, ok, _ = ik.branches(T[None], *p.lengths, p.sense)
-        cand = ref + np.remainder(raw[0] - ref + math.pi, 2.0 * math.pi) - math.pi
-        err = np.where(ok[0], np.abs(cand - ref).max(axis=1), np.inf)
-        b = int(np.argmin(err))
-        if not np.isfinite(err[b]):
+        # every branch (no limits: the arm is where it is), one pose in scalar floats, J4
+        # at the wrist singularity where it was heading
+        sols, _, _ = ik.solve(T.tolist(), *p.lengths, q4_ref=float(ref[3]), sense=p.sense)
+        if not sols:
             raise ControllerLost("", f"the arm's Loc {loc.tolist()} has no joints")
-        return cand[b]
+        raw = np.array([q for q, _ in sols])
+        cand = ref + np.remainder(raw - ref + math.pi, 2.0 * math.pi) - math.pi
+        return cand[int(np.argmin(np.abs(cand - ref).max(axis=1)))]
 
     def _check(self, command: str) -> None:
         if self._closed:
@@ -396,9 +418,15 @@ class Link:
             ControllerLost: the link was lost.
         """
         command = f"{traj.kind} motion of {traj.duration:.3f} s"
-        t = np.arange(1, math.ceil(traj.duration / self.period_s - 1e-9) + 1) * self.period_s
-        rows = traj.at(np.minimum(t, traj.duration))[0] if len(t) else traj.q[-1:]
-        end = traj.q[-1]
+        self.stream(command, sample_rows(traj, self.period_s), traj.q[0], traj.duration)
+
+    def stream(self, command: str, rows: np.ndarray, q0: np.ndarray, duration: float) -> None:
+        """Stream setpoints ``rows`` (n, 6) [rad], one a sample, from ``q0`` (6,) [rad]; wait.
+
+        :meth:`move_trajectory`'s body, for a motion already sampled at the period
+        (:func:`sample_rows`) that lasts ``duration`` [s]; its exceptions are the same.
+        """
+        end = rows[-1]
         with self._cv:
             self._check(command)
             if self._source is not None:
@@ -407,14 +435,14 @@ class Link:
             if self.state.fault or not self.state.powered:
                 raise ControllerRefused(command, FAULTS[self.state.fault] or "ARM POWER OFF")
             start = self._q_arm.copy()
-            off = np.degrees(np.abs(traj.q[0] - start)).max()
+            off = np.degrees(np.abs(q0 - start)).max()
             if off > START_DEG:
                 raise ControllerOutOfSync(
                     f"the arm is at {np.degrees(start).round(3).tolist()} deg, {off:.3f} deg "
                     "from where the motion starts: Rig.sync() reads it back"
                 )
             self._queue.extend(rows)
-            give_up = self.clock.now() + traj.duration * 2.0 + SETTLE_S + self.timeout_s
+            give_up = self.clock.now() + duration * 2.0 + SETTLE_S + self.timeout_s
             while True:
                 if self._lost is not None:
                     raise ControllerLost(command, self._lost)
@@ -573,6 +601,12 @@ class Link:
 
         Returns False once the channel has ended (the link lost).
         """
+        going = self._one_sample()
+        for fn in self._observers:
+            fn()
+        return going
+
+    def _one_sample(self) -> bool:
         P = self.period_s
         self._k += 1
         deadline = self._t0 + self._k * P

@@ -212,6 +212,17 @@ class Manipulator:
         ControllerRefused: something else drives the link.
     """
 
+    def __new__(cls, rig: Rig, *, period_s: float | None = None) -> Manipulator:
+        """A Manipulator, or the kind its rig's link asks for (its ``manipulator_class``).
+
+        A link whose channel runs in a process of its own (:class:`~puma_head.rccl.ProcessLink`)
+        has its own kind, whose generator runs there.
+        """
+        kind = getattr(rig.controller, "manipulator_class", None)
+        if cls is Manipulator and isinstance(kind, type) and issubclass(kind, Manipulator):
+            return super().__new__(kind)
+        return super().__new__(cls)
+
     def __init__(self, rig: Rig, *, period_s: float | None = None) -> None:
         link = rig.controller
         if not isinstance(link, Link):
@@ -282,6 +293,14 @@ class Manipulator:
             BadInput: not a Position, an unknown mode, a bad time or velocity, or the
                 manipulator is closed.
         """
+        req = self._request(position, mode, tseg_s, velocity, ta_s, config)
+        with self._lock:
+            self._queue.append(req)
+        return req
+
+    def _request(self, position: Position, mode: str, tseg_s: float | None, velocity: Any,
+                 ta_s: float, config: str | None) -> Request:  # fmt: skip
+        """The request :meth:`move` queues, its arguments checked."""
         if self._closed:
             raise BadInput("the manipulator is closed")
         if not isinstance(position, Position):
@@ -323,8 +342,6 @@ class Manipulator:
         for term in position.terms:
             if term.kind == "func":  # on a virtual clock a call takes no time: no budget
                 term.budget_s = None if self.link.virtual else FUNC_SHARE * self.period_s
-        with self._lock:
-            self._queue.append(req)
         return req
 
     def wait(self, request: Request, timeout_s: float | None = None) -> bool:

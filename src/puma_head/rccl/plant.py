@@ -9,11 +9,14 @@ sends setpoints (the controller's LSI-11 gathered data and passed them on). Betw
 setpoints the servos follow the straight joint line from the last one to the newest, over the
 time between them.
 
-The arm is the preset's URDF dynamics with the head on it, locked (Pinocchio's CRBA and RNEA
-of the whole model, the arm's 6 x 6 block), motors' armature and friction included. Each
-joint has a PD servo with gravity, friction, velocity and acceleration feed-forward; the gains
-are the joint's inertia times a 10 Hz natural frequency, critically damped. It is integrated
-by semi-implicit Euler at :data:`SERVO_DT_S` (1 kHz) or finer.
+The arm is the preset's URDF dynamics with the head on it, locked at the head's zero (a
+reduced Pinocchio model, ``buildReducedModel``: the arm's six joints, the head's links rigid on
+the last), motors' armature and friction included. Each joint has a PD servo with gravity,
+friction, velocity and acceleration feed-forward; the gains are the joint's inertia times a
+10 Hz natural frequency, critically damped. The gains and the inertia of the acceleration
+feed-forward are taken once a sample, at the segment's start, as a servo card's table would
+be loaded once a sample; gravity once a step. The arm's acceleration is Pinocchio's ABA of the
+torques, integrated by semi-implicit Euler at :data:`SERVO_DT_S` (1 kHz) or finer.
 """
 
 from __future__ import annotations
@@ -65,10 +68,14 @@ class ServoPlant:
         self.tmax = np.array(m.effortLimit[:6])
         visc, pos, neg = robot.motors.friction_terms
         self._visc = np.array(visc[:6])
-        self._coul = (np.array(pos[:6]), np.array(neg[:6]))
+        # Coulomb friction c+ s for s > 0 and c- s below: s (mid + half sign(s))
+        c_pos, c_neg = np.array(pos[:6]), np.array(neg[:6])
+        self._coul_mid, self._coul_half = (c_pos - c_neg) / 2.0, (c_pos + c_neg) / 2.0
         self.q, self.qd = np.array(q0, dtype=float), np.zeros(6)
-        self._x = robot.config_vector(self.q)
-        self._v = np.zeros(m.nv)
+        # the head locked where it reads zero: the arm's six joints, in the arm's own order
+        head = [m.getJointId(n) for n in m.names[1:] if m.idx_vs[m.getJointId(n)] >= 6]
+        self._model = pin.buildReducedModel(m, head, robot.config_vector(np.zeros(6)))
+        self._data = self._model.createData()
         self.tau = np.zeros(6)
         self.powered = True
         self.fault = Fault.NONE
@@ -129,7 +136,7 @@ class ServoPlant:
 
     def _friction(self, qd: np.ndarray) -> np.ndarray:
         s = np.tanh(qd / STICTION_RAD_S)
-        return self._visc * qd + np.where(s > 0.0, self._coul[0], -self._coul[1]) * s
+        return self._visc * qd + s * (self._coul_mid + self._coul_half * np.sign(s))
 
     def integrate(self, span: float) -> None:
         """Servo the arm for ``span`` [s] along the segment from the last setpoint to the new.
@@ -143,30 +150,31 @@ class ServoPlant:
             return
         n = max(1, math.ceil(span / SERVO_DT_S - 1e-9))
         dt = span / n
-        m, d = self.robot.model, self.robot.data
+        m, d = self._model, self._data
         vel = (self._sp - self._sp_prev) / span  # the segment's rate: velocity feed-forward
         acc_ff = (vel - self._vel_prev) / span
         self._vel_prev = vel
         w = 2.0 * math.pi * SERVO_HZ
-        zero = np.zeros(m.nv)
-        for i in range(n):
-            f = (i + 1) / n
-            q_d = self._sp_prev + f * (self._sp - self._sp_prev)
-            self._x[:6] = self.q
-            self._v[:6] = self.qd
-            M = pin.crba(m, d, self._x)[:6, :6]
-            h = pin.rnea(m, d, self._x, self._v, zero)[:6]  # gravity, Coriolis
-            g = pin.computeGeneralizedGravity(m, d, self._x)[:6]
-            k = np.diag(M)
-            pd = k * (w * w * (q_d - self.q) + 2.0 * SERVO_ZETA * w * (vel - self.qd))
-            tau = g + self._friction(vel) + M @ acc_ff + pd
-            tau = np.clip(tau, -self.tmax, self.tmax)  # the amplifiers saturate
+        M = pin.crba(m, d, self.q)  # the whole symmetric matrix (Pinocchio 3)
+        k = np.diag(M)
+        kp, kd = k * (w * w), k * (2.0 * SERVO_ZETA * w)
+        ff = self._friction(vel) + M @ acc_ff
+        step = (self._sp - self._sp_prev) / n
+        q_d = self._sp_prev.copy()
+        lo, hi = -self.tmax, self.tmax
+        for _ in range(n):
+            q_d += step
+            g = pin.computeGeneralizedGravity(m, d, self.q)
+            tau = np.minimum(np.maximum(g + ff + kp * (q_d - self.q) + kd * (vel - self.qd),
+                                        lo), hi)  # fmt: skip
             self.tau = tau
-            saturated = bool(np.any(np.abs(tau) >= self.tmax))
-            self._saturated_s = self._saturated_s + dt if saturated else 0.0
-            if self._saturated_s >= STALL_S:
-                self.power_off(Fault.MOTOR_CURRENT_LIMIT)
-                return
-            acc = np.linalg.solve(M, tau - h - self._friction(self.qd))
+            if (np.abs(tau) >= self.tmax).any():  # the amplifiers saturate
+                self._saturated_s += dt
+                if self._saturated_s >= STALL_S:
+                    self.power_off(Fault.MOTOR_CURRENT_LIMIT)
+                    return
+            else:
+                self._saturated_s = 0.0
+            acc = pin.aba(m, d, self.q, self.qd, tau - self._friction(self.qd))
             self.qd = self.qd + dt * acc
             self.q = self.q + dt * self.qd
