@@ -103,6 +103,7 @@ def lateness_row(period: float, load_name: str, channel: str) -> dict:
                 two_motions(rig)
             except ph.PumaHeadError as exc:  # a fault that lateness caused: the row says so
                 error = f"{type(exc).__name__}: {exc}"
+                print(f"  ({period * 1e3:g} ms, {load_name}, {channel}) {error}", file=sys.stderr)
             st = link.stats
             lat = np.array(st.lateness_s[n0 - st.lateness_s.total :], dtype=float)
             sent, late, missed = st.sent - sent0, st.late - late0, st.missed

@@ -271,10 +271,15 @@ class Link:
         self._thread = threading.Thread(target=self._channel, name="rccl-channel", daemon=True)
         self._stop = threading.Event()
         self._attached = False
-        self._t0 = 0.0  # [s] the channel's start on the clock: setpoint k is for t0 + k P
+        self._t0 = self.clock.now()  # [s] the channel's start: setpoint k is for t0 + k P
         self._k = 0  # the newest sample's number
         self._sp = self._q_cmd.copy()  # the setpoint the next sample sends
         self._sent_seq = 0  # the newest setpoint's sequence number
+        # the channel runs from HELLO on, as RCCL's control() starts it: the arm holds (and
+        # counts no late sample) while the rig that takes the link is being made
+        if not self.virtual:
+            _fast_switch(self.period_s)
+            self._thread.start()
 
     @property
     def virtual(self) -> bool:
@@ -319,18 +324,13 @@ class Link:
     def attach(self, robot: Robot) -> None:
         """Take the rig's :class:`Robot` (for the IK that recovers joints) and start the channel.
 
-        :class:`~puma_head.rig.Rig` calls it when it is made, then reads the joints back. On
-        the wall clock the channel is a thread; on the virtual clock it runs when time passes.
+        :class:`~puma_head.rig.Rig` calls it when it is made, then reads the joints back. The
+        channel has run since HELLO, holding the arm (on the wall clock a thread; on the
+        virtual clock when time passes); from now on it recovers the joints of each Loc.
         """
         with self._cv:
             self.robot = robot
-            if self._attached or self._closed:
-                return
             self._attached = True
-            self._t0 = self.clock.now()
-        if not self.virtual:
-            _fast_switch(self.period_s)
-            self._thread.start()
 
     def _recover(self, loc: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """(6,) [rad] the joints of the arm's Loc (T6 [mm, deg]): the branch nearest ``ref``."""
@@ -498,7 +498,7 @@ class Link:
         moves on a period); on the wall clock the channel's thread runs while this waits.
         """
         if self.virtual:
-            if self._attached and self._lost is None and not self._closed:
+            if self._lost is None and not self._closed:
                 self._cycle()
             else:
                 self.clock.sleep_until(min(until, self.clock.now() + self.period_s))
@@ -538,7 +538,7 @@ class Link:
         with self._cv:
             P = self.period_s
             while self._t0 + (self._k + 1) * P <= end + 1e-12:
-                if not (self._attached and self._lost is None and not self._closed):
+                if not (self._lost is None and not self._closed):
                     break
                 self._cycle()
             self.clock.sleep_until(end)
@@ -666,6 +666,8 @@ class Link:
                 )
             elif state.joints:
                 self._q_before, self._q_arm = self._q_arm, state.feedback.copy()
+            elif self.robot is None:
+                pass  # no robot yet to recover joints with: the arm holds where HELLO had it
             else:
                 # the arm moves on as it moved: the branch nearest that, by whole turns (a
                 # branch that meets another at a singularity is told from it by its motion)
