@@ -1,9 +1,13 @@
 """The arm follows what the eyes see: RCCL's purdue mode closing the loop through vision.
 
-The lab's 761 is the emulated arm (``rccl.ServoEmulator``), driven over the real-time link at
-RCCL's 28 ms. The gaze controller (30 Hz video, two frames late) tracks a moving target with
-the head, and its estimate of the target feeds a functionally defined transform, TARGET, of
-the position equation
+The lab's 761 is the emulated arm (``rccl.ServoEmulator``), driven over the real-time link
+every 28 ms. By default the link and the arm run in lockstep on a virtual clock, so that every
+run prints the same table; with ``--real-time`` the arm is ``puma-head rccl-emulator`` in a
+process of its own and the link streams to it over UDP on the wall clock.
+
+The gaze controller (30 Hz video, two frames late) tracks a moving target with the head, and
+its estimate of the target feeds a functionally defined transform, TARGET, of the position
+equation
 
     T6 · D = TARGET(t),
 
@@ -11,18 +15,22 @@ D holding the target where it was at the start in front of the head (in T6's axe
 arm carries the head after the target while the head pursues it; the VOR feeds the arm's
 actual motion (the joints the link recovers from the arm's Locs) forward to the head.
 
-Three of the gaze benchmark's motions (``control.scenarios()``' names) are run in real time.
-Each prints its retinal error against the gaze benchmark's rule (1.4 times the predictor's
-limit for the motion, ``control.limit_px``, plus 0.5 px) and the arm's distance error.
-Writes arm_follows_the_eyes.png: each eye's retinal error and the arm's distance error.
+Three of the gaze benchmark's motions (``control.scenarios()``' names) are run. Each prints
+its retinal error against the gaze benchmark's rule (1.4 times the predictor's limit for the
+motion, ``control.limit_px``, plus 0.5 px) and the arm's distance error. The true pixels are
+projected every 5 ms from where the arm is (the emulator integrates its servos as time
+passes). Writes arm_follows_the_eyes.png: each eye's retinal error and the arm's distance
+error.
 
-Run: python examples/16_arm_follows_the_eyes.py [out] [seconds]
+Run: python examples/16_arm_follows_the_eyes.py [out] [seconds] [--real-time]
 """
 
 from __future__ import annotations
 
+import contextlib
+import subprocess
 import sys
-import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import matplotlib
@@ -53,10 +61,37 @@ def arm_now(link: rccl.Link) -> np.ndarray:
     return link.q_arm + link.qd_arm * link.state_age_s
 
 
-def follow(name: str, seconds: float) -> dict[str, np.ndarray]:
+@contextlib.contextmanager
+def the_arm(real_time: bool) -> Iterator[tuple[rccl.Link, Callable[[], np.ndarray]]]:
+    """The link to the arm, and where the arm really is (6,) [rad].
+
+    On the virtual clock the emulator is in memory and its own state is the truth. With
+    ``real_time`` it is ``puma-head rccl-emulator`` in a process of its own: the truth is then
+    what the arm reports, moved on to now at its rate.
+    """
+    if not real_time:
+        with rccl.ServoEmulator("puma761", clock="virtual", start_deg=START_DEG) as emu:
+            link = rccl.Link(emu)
+            yield link, lambda: emu.q
+        return
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "puma_head.cli", "rccl-emulator", "--port", "0", "--realtime",
+         "--start-deg", *(f"{v:g}" for v in START_DEG)],
+        stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        assert proc.stdout is not None
+        address = proc.stdout.readline().split(" on ")[1].split()[0]
+        link = rccl.Link(address)
+        yield link, lambda: arm_now(link)
+    finally:
+        proc.terminate()
+        proc.wait()
+
+
+def follow(name: str, seconds: float, real_time: bool) -> dict[str, np.ndarray]:
     """Run one motion; the retinal error [px] and the arm's distance error [mm] each tick."""
-    with rccl.ServoEmulator("puma761", start_deg=START_DEG) as emu:
-        link = rccl.Link(emu.address)
+    with the_arm(real_time) as (link, arm_q):
         rig = ph.Rig("puma761", controller=link)
         robot = rig.robot
         q0 = rig.q
@@ -72,7 +107,7 @@ def follow(name: str, seconds: float) -> dict[str, np.ndarray]:
         # after the new one came, so that a new estimate is no jump in the setpoints
         still = (0.0, truth(0.0), np.zeros(3), 0.0)
         belief = (still, still)
-        clock0 = time.monotonic()
+        clock0 = link.time_s  # the link's clock: virtual, or the wall's
         dt = 1.0 / ctl.rate_hz
 
         smooth = {"x": truth(0.0).copy(), "v": np.zeros(3)}  # the arm's own pursuit of it
@@ -80,7 +115,7 @@ def follow(name: str, seconds: float) -> dict[str, np.ndarray]:
         def target(_t: float) -> np.ndarray:
             # where the head believes the target will be when the arm gets there (two periods on)
             (t_new, p_new, v_new, came), (t_old, p_old, v_old, _) = belief
-            wall = time.monotonic() - clock0
+            wall = link.time_s - clock0
             now = wall + 2 * link.period_s
             w = min(1.0, max(0.0, (wall - came) / dt))
             goal = w * (p_new + v_new * (now - t_new)) + (1 - w) * (p_old + v_old * (now - t_old))
@@ -109,7 +144,7 @@ def follow(name: str, seconds: float) -> dict[str, np.ndarray]:
         rng = np.random.default_rng(0)
         for k in range(ticks):
             t = k * dt
-            q_true = emu.q  # where the arm really is (the emulator's own state)
+            q_true = arm_q()  # where the arm really is
             p = truth(t)
             px = np.array([robot.project(p, q_true, head, e) for e in EYES])  # the true pixels
             err = np.linalg.norm(px - centre, axis=1)
@@ -123,7 +158,7 @@ def follow(name: str, seconds: float) -> dict[str, np.ndarray]:
             ctl.step(k, t, arm_now(link), link.qd_arm, head, seen)
             if ctl.estimate is not None:
                 ahead = ctl.filter.predict(t + dt) if ctl.filter.x is not None else ctl.estimate
-                came = time.monotonic() - clock0
+                came = link.time_s - clock0
                 belief = ((t, ctl.estimate.copy(), (ahead - ctl.estimate) / dt, came), belief[0])
             for s in range(SERVO_HZ // int(ctl.rate_hz)):
                 ts = t + s / SERVO_HZ
@@ -131,9 +166,9 @@ def follow(name: str, seconds: float) -> dict[str, np.ndarray]:
                 rates = np.clip(ctl.head_rates(ts, arm_now(link), qdot, head), -ctl.velocity,
                                 ctl.velocity)  # fmt: skip
                 head = np.clip(head + rates / SERVO_HZ, ctl.lower, ctl.upper)
-                wait = clock0 + ts + 1.0 / SERVO_HZ - time.monotonic()
+                wait = clock0 + ts + 1.0 / SERVO_HZ - link.time_s
                 if wait > 0:
-                    time.sleep(wait)
+                    link.sleep(wait)  # on the virtual clock, the samples of that time run
         stopped = m.error
         m.close()
         late, missed = link.stats.late, link.stats.missed
@@ -154,12 +189,15 @@ def follow(name: str, seconds: float) -> dict[str, np.ndarray]:
 
 
 def main() -> None:
-    out = Path(sys.argv[1] if len(sys.argv) > 1 else "out")
-    seconds = float(sys.argv[2]) if len(sys.argv) > 2 else 8.0
+    real_time = "--real-time" in sys.argv
+    args = [a for a in sys.argv[1:] if a != "--real-time"]
+    out = Path(args[0] if args else "out")
+    seconds = float(args[1]) if len(args) > 1 else 8.0
     out.mkdir(parents=True, exist_ok=True)
     fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    print("the wall clock, the emulator in its own process" if real_time else "a virtual clock")
     for name in MOTIONS:
-        rec = follow(name, seconds)
+        rec = follow(name, seconds, real_time)
         after = rec["t"] >= 2.0  # after the head has caught it and the arm has joined it
         print(f"  after 2 s: the arm {np.sqrt(np.mean(rec['arm_mm'][after] ** 2)):.1f} mm RMS, "
               f"{rec['arm_mm'][after].max():.1f} mm at most from holding it")  # fmt: skip

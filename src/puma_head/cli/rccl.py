@@ -29,9 +29,9 @@ def _cmd_rccl_emulator(a: argparse.Namespace) -> Any:
             raise CliError(f"--{name.replace('_', '-')} is a share in [0, 1], got {value}")
     refused: list[str] = []
     if a.realtime:  # the emulator stands for the arm's controller, a machine of its own
-        from ..clock import take_realtime
+        from ..clock import REALTIME_PRIORITY, take_realtime
 
-        refused = take_realtime()
+        refused = take_realtime(REALTIME_PRIORITY - 10)  # below a host's channel on this one
     emu = ServoEmulator(
         a.arm,
         period_s=a.period,
@@ -43,6 +43,7 @@ def _cmd_rccl_emulator(a: argparse.Namespace) -> Any:
         servo_fault_after_s=a.servo_fault_after,
         hang_after_s=a.hang_after,
         port=a.port or 0,
+        **({} if a.start_deg is None else {"start_deg": a.start_deg}),
     )
     if refused:
         print(f"puma-head: the emulator runs without {'; '.join(refused)}", file=sys.stderr)
@@ -74,6 +75,8 @@ def register(reg: Registry) -> None:
     sp.add_argument("--hang-after", type=float, metavar="S",
                     help="[s] stop answering this long after the arm first moves")  # fmt: skip
     sp.add_argument("--seconds", type=float, default=0.0, help="serve this long (0: until Ctrl-C)")
+    sp.add_argument("--start-deg", type=float, nargs=6, metavar="J",
+                    help="[deg] the joints it starts at (default 10 -70 190 0 -30 0)")  # fmt: skip
     sp.add_argument("--realtime", action="store_true",
                     help="take SCHED_FIFO and lock memory, as the arm's own controller (another "
                     "machine) would run: one line on stderr says what the OS refused")  # fmt: skip

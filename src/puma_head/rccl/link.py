@@ -67,6 +67,7 @@ __all__ = [
     "DEFAULT_TIMEOUT_S",
     "EARLY_S",
     "KEEP_SAMPLES",
+    "REPLY_SHARE",
     "SETTLE_DEG",
     "SETTLE_S",
     "START_DEG",
@@ -85,6 +86,8 @@ START_DEG = 0.05
 KEEP_SAMPLES = 60_000
 #: [s] without a usable reply for this long the link is lost (at least four periods).
 DEFAULT_TIMEOUT_S = 0.25
+#: The share of the period within which the arm's answer to a setpoint counts as on time.
+REPLY_SHARE = 0.6
 
 
 #: The interpreter's thread switch interval while a link runs: a fiftieth of its period, so
@@ -235,7 +238,7 @@ class Link:
             text = address.address if isinstance(address, ServoEmulator) else address
             self.host, self.port = _address(str(text))
             self.address = f"udp://{self.host}:{self.port}"
-            self.clock = WallClock(early_s=min(EARLY_S, period / 4.0))
+            self.clock = WallClock(early_s=self._early_for(period))
             try:
                 self._line = UdpLine(self.host, self.port, self.clock)
             except OSError as exc:
@@ -285,6 +288,15 @@ class Link:
     def virtual(self) -> bool:
         """Whether the link runs in lockstep on a virtual clock (no thread, no socket)."""
         return self.clock.virtual
+
+    @staticmethod
+    def _early_for(period: float) -> float:
+        """[s] how early the channel wakes before each sample (at most a quarter period)."""
+        return min(EARLY_S, period / 4.0)
+
+    @property
+    def _early(self) -> float:
+        return 0.0 if self.virtual else self._early_for(self.period_s)
 
     @property
     def lost(self) -> str | None:
@@ -631,7 +643,12 @@ class Link:
         self.stats.lateness_s.append(lateness)
         if lateness > 0.1 * P:
             self.stats.late += 1
-        if not self._read_replies(k, deadline + 0.6 * P):
+        # the arm's answer is awaited until REPLY_SHARE of the period, less the time the
+        # channel wakes early: so that after a missed answer the rest of the sample's work
+        # and the wake-up for the next still fit (at 1 ms, 0.35 ms); a later answer is read
+        # at the next sample
+        wait = max(0.1 * P, REPLY_SHARE * P - self._early)
+        if not self._read_replies(k, deadline + wait):
             self.stats.missed += 1
         if self.clock.now() - self._last_good > self.timeout_s:
             self._lose(f"no reply from the arm for {self.timeout_s:.3f} s")

@@ -86,6 +86,8 @@ class ServoPlant:
         """The servos hold where the arm stands: the segment is empty, its rate zero."""
         self._sp_prev, self._sp = self.q.copy(), self.q.copy()
         self._span, self._vel_prev, self._saturated_s = 0.0, np.zeros(6), 0.0
+        self._n = self._i = 0  # the segment's integration steps, and those done
+        self._dt = SERVO_DT_S
 
     @property
     def setpoint(self) -> np.ndarray:
@@ -126,49 +128,73 @@ class ServoPlant:
 
     def follow(self, q: np.ndarray, span: float) -> None:
         """Finish the segment under way, then take the next: to ``q`` (6,) [rad] in ``span`` [s]."""
-        self.integrate(self._span)
+        self.finish()
         self._sp_prev, self._sp, self._span = self._sp.copy(), np.array(q, float), span
+        self._begin()
 
     def hold(self, span: float) -> None:
         """No new setpoint: finish the segment under way, then hold its end for ``span`` [s]."""
-        self.integrate(self._span)
+        self.finish()
         self._sp_prev, self._span = self._sp.copy(), span
+        self._begin()
+
+    def advance(self, elapsed_s: float) -> None:
+        """Integrate the segment under way up to ``elapsed_s`` [s] after its start.
+
+        The steps are the ones :meth:`finish` would take, in the same order, so the arm is
+        the same however time was cut: only where it is between two samples is now known.
+        """
+        if self._n:
+            self._run_to(min(self._n, int(elapsed_s / self._dt + 1e-9)))
+
+    def finish(self) -> None:
+        """Integrate what is left of the segment under way."""
+        self._run_to(self._n)
 
     def _friction(self, qd: np.ndarray) -> np.ndarray:
         s = np.tanh(qd / STICTION_RAD_S)
         return self._visc * qd + s * (self._coul_mid + self._coul_half * np.sign(s))
 
-    def integrate(self, span: float) -> None:
-        """Servo the arm for ``span`` [s] along the segment from the last setpoint to the new.
+    def _begin(self) -> None:
+        """Set the new segment up: its steps, its rate, and the servo's gains at its start.
 
         The servo's torque is gravity and friction at the segment's rate, the inertia times
         the change of rate from the segment before (spread over this one), and PD on the
         error; the amplifier saturates at the URDF's effort limit, and a saturation that
         lasts :data:`STALL_S` is a motor current fault.
         """
+        span = self._span
         if not self.powered or span <= 0.0:
+            self._n = self._i = 0
             return
-        n = max(1, math.ceil(span / SERVO_DT_S - 1e-9))
-        dt = span / n
-        m, d = self._model, self._data
+        self._n, self._i = max(1, math.ceil(span / SERVO_DT_S - 1e-9)), 0
+        self._dt = span / self._n
         vel = (self._sp - self._sp_prev) / span  # the segment's rate: velocity feed-forward
         acc_ff = (vel - self._vel_prev) / span
         self._vel_prev = vel
         w = 2.0 * math.pi * SERVO_HZ
-        M = pin.crba(m, d, self.q)  # the whole symmetric matrix (Pinocchio 3)
+        M = pin.crba(self._model, self._data, self.q)  # the whole symmetric matrix (Pinocchio 3)
         k = np.diag(M)
-        kp, kd = k * (w * w), k * (2.0 * SERVO_ZETA * w)
-        ff = self._friction(vel) + M @ acc_ff
-        step = (self._sp - self._sp_prev) / n
-        q_d = self._sp_prev.copy()
+        self._kp, self._kd = k * (w * w), k * (2.0 * SERVO_ZETA * w)
+        self._ff = self._friction(vel) + M @ acc_ff
+        self._vel = vel
+        self._step = (self._sp - self._sp_prev) / self._n
+
+    def _run_to(self, i_end: int) -> None:
+        """Integrate steps ``_i`` up to ``i_end`` of the segment (semi-implicit Euler)."""
+        m, d, dt = self._model, self._data, self._dt
         lo, hi = -self.tmax, self.tmax
-        for _ in range(n):
-            q_d += step
+        while self._i < i_end:
+            if not self.powered:
+                self._n = self._i = 0
+                return
+            self._i += 1
+            q_d = self._sp_prev + self._i * self._step
             g = pin.computeGeneralizedGravity(m, d, self.q)
-            tau = np.minimum(np.maximum(g + ff + kp * (q_d - self.q) + kd * (vel - self.qd),
-                                        lo), hi)  # fmt: skip
+            err = self._kp * (q_d - self.q) + self._kd * (self._vel - self.qd)
+            tau = np.minimum(np.maximum(g + self._ff + err, lo), hi)  # the amplifiers saturate
             self.tau = tau
-            if (np.abs(tau) >= self.tmax).any():  # the amplifiers saturate
+            if (np.abs(tau) >= self.tmax).any():
                 self._saturated_s += dt
                 if self._saturated_s >= STALL_S:
                     self.power_off(Fault.MOTOR_CURRENT_LIMIT)

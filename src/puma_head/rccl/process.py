@@ -61,10 +61,16 @@ from .link import DEFAULT_TIMEOUT_S, KEEP_SAMPLES, Link, LinkStats
 from .manipulator import DEFAULT_TRANSITION_S, Manipulator, ManipulatorStats, Request
 from .servo import DEFAULT_PERIOD_S, ServoEmulator
 
-__all__ = ["START_S", "ProcessLink", "ProcessManipulator", "main"]
+__all__ = ["BELOW_CHANNEL", "PUBLISH_S", "START_S", "ProcessLink", "ProcessManipulator", "main"]
 
 #: [s] how long the channel's process may take to start and hear the arm's HELLO.
 START_S = 60.0
+#: [s] the channel's process publishes what it saw at most this often (every sample at 28 ms;
+#: several samples in one message at 1 ms), so that publishing costs the channel little.
+PUBLISH_S = 0.005
+#: how far below the channel's priority the process's other threads run (its publisher and
+#: the thread that takes the user's calls), so that the channel preempts them
+BELOW_CHANNEL = 5
 _FD_ENV = "PUMA_HEAD_CHANNEL_FD"
 
 
@@ -143,9 +149,13 @@ class ProcessLink(Link):
         self.pid = self._proc.pid
         try:
             self._conn.send(("open", cfg))
-            if not self._conn.poll(START_S):
-                raise ControllerLost("HELLO", f"the channel's process did not start in {START_S} s")
-            msg = self._conn.recv()
+            msg: tuple[Any, ...] = ("sample",)
+            while msg[0] == "sample":  # nothing but "ready" or "failed" comes first; still
+                if not self._conn.poll(START_S):
+                    raise ControllerLost(
+                        "HELLO", f"the channel's process did not start in {START_S} s"
+                    )
+                msg = self._conn.recv()
         except (EOFError, OSError):
             self._end_process()
             raise ControllerLost("HELLO", "the channel's process ended on starting") from None
@@ -472,8 +482,8 @@ class _Channel:
         self.told: dict[int, str] = {}
         self.log_total = link.log.total
         self.lat_total = link.stats.lateness_s.total
-        self.news: deque[dict[str, Any]] = deque()
         self.wake = threading.Event()
+        self.idle = threading.Event()  # the newest news has gone
         link.observe(self.sampled)
         self.publisher = threading.Thread(target=self.publish, name="rccl-publish", daemon=True)
         self.publisher.start()
@@ -483,12 +493,16 @@ class _Channel:
             self.conn.send(msg)
 
     def sampled(self) -> None:
-        """After each sample, in the channel's thread: what the user's side must hear."""
+        """After each sample, in the channel's thread: wake the publisher, nothing more."""
+        self.wake.set()
+
+    def news(self) -> dict[str, Any]:
+        """What the user's side must hear since the last news (the publisher's thread)."""
         link = self.link
-        n_log = link.log.total - self.log_total
-        n_lat = link.stats.lateness_s.total - self.lat_total
-        self.log_total, self.lat_total = link.log.total, link.stats.lateness_s.total
         st = link.stats
+        n_log = link.log.total - self.log_total
+        n_lat = st.lateness_s.total - self.lat_total
+        self.log_total, self.lat_total = link.log.total, st.lateness_s.total
         snap: dict[str, Any] = {
             "state": link.state,
             "q": (link.q_arm, link.q_arm - link.qd_arm * link.period_s, link.q_command),
@@ -501,7 +515,7 @@ class _Channel:
         m = self.manip
         if m is not None:
             changed = {}
-            for rid, req in self.requests.items():
+            for rid, req in list(self.requests.items()):
                 if self.told.get(rid) != req.status:
                     self.told[rid] = req.status
                     err = None if req.error is None else _safe(req.error, "move")
@@ -512,22 +526,24 @@ class _Channel:
                 "t0_s": m.t0_s, "requests": changed,
                 "error": None if m.error is None else _safe(m.error, "move"),
             }  # fmt: skip
-        self.news.append(snap)
-        self.wake.set()
+        return snap
 
     def publish(self) -> None:
-        """Send the news, oldest first, in a thread of its own.
+        """Send the news, in a thread of its own, at most every :data:`PUBLISH_S`.
 
-        A slow reader on the user's side holds up this thread, never the channel.
+        The channel's thread only wakes it; a slow reader on the user's side holds up this
+        thread, never the channel.
         """
         while True:
             self.wake.wait(1.0)
             self.wake.clear()
-            while self.news:
-                try:
-                    self.send(("sample", self.news.popleft()))
-                except (OSError, ValueError):
-                    return
+            self.idle.clear()
+            try:
+                self.send(("sample", self.news()))
+            except (OSError, ValueError):
+                return
+            self.idle.set()
+            time.sleep(PUBLISH_S)
 
     # -- the user's calls
     def op_attach(self, arm: str, head_config: str, base: np.ndarray) -> None:
@@ -568,7 +584,9 @@ class _Channel:
     def op_close_manipulator(self) -> None:
         if self.manip is not None:
             self.manip.close()
-            self.link.run_until(lambda: not self.news, 1.0)  # its last news goes first
+            self.wake.set()  # its last news goes before the answer
+            self.idle.clear()
+            self.idle.wait(1.0)
 
     def serve(self) -> None:
         while True:
@@ -610,6 +628,9 @@ def main() -> None:
     except BaseException as exc:
         conn.send(("failed", _safe(exc, "HELLO")))
         return
-    channel = _Channel(conn, link)
-    channel.send(("ready", link.state, refused, (link.feedback, link.period_s, link.timeout_s)))
-    channel.serve()
+    if cfg["priority"] and not refused:  # the channel's thread keeps the priority; the rest
+        lower = max(1, int(cfg["priority"]) - BELOW_CHANNEL)  # (started from here) run below
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(lower))
+    # "ready" goes before the first sample's news (the channel has run since HELLO)
+    conn.send(("ready", link.state, refused, (link.feedback, link.period_s, link.timeout_s)))
+    _Channel(conn, link).serve()

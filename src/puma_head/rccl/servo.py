@@ -146,6 +146,7 @@ class ServoEmulator:
         robot.check_limits(q0)
         self.plant = ServoPlant(robot, q0)
         self._sp_t: float | None = None  # [s] the host's time of the newest setpoint
+        self._seg_t0 = 0.0  # [s] when the servos' segment under way started, on the clock
         self._lock = threading.RLock()
         self.late = 0
         self._late_run = 0
@@ -259,6 +260,7 @@ class ServoEmulator:
                 self._timed_faults(due)
                 self._late_sample(p, due)
             self._timed_faults(t)
+            self.plant.advance(t - self._seg_t0)  # where the arm is now, between samples
 
     # ------------------------------------------------------------------ on UDP
     def _serve(self) -> None:
@@ -278,6 +280,7 @@ class ServoEmulator:
                     self._take(data, peer, now)
                 elif self._controlled and self.plant.powered and self._period() is not None:
                     self._maybe_late(now)
+                    self.plant.advance(now - self._seg_t0)  # the arm between samples
 
     # ------------------------------------------------------------------ the protocol
     def _timed_faults(self, now: float) -> None:
@@ -336,6 +339,7 @@ class ServoEmulator:
         self._late_run += 1
         self._last_at += p
         self.plant.hold(p)
+        self._seg_t0 = now
         if self._late_run >= MAX_LATE:
             self.plant.power_off(Fault.TOO_MANY_LATE_SAMPLES)
         self._reply(now)
@@ -385,6 +389,7 @@ class ServoEmulator:
         if self._moved_at is None and np.any(sp.q != plant.setpoint):
             self._moved_at = now
         plant.follow(sp.q, span)
+        self._seg_t0 = now
         self._sp_t = sp.t
         self._late_run = 0
         self._last_at = now
