@@ -116,3 +116,40 @@ def test_drake_plant_without_drake_names_its_extra(plain_venv: Path) -> None:
     assert res.returncode == 0, res.stderr[-2000:]
     assert "drake_plant needs pydrake, in puma-head's [drake] extra" in res.stdout
     assert "in this venv, pip install 'drake>=1.30'" in res.stdout
+
+
+GAZE_AFTER_NUMBA = """
+import numba  # loaded first: the package's compiled kernels are then used
+import numpy as np
+import puma_head as ph
+from puma_head import control
+robot = ph.Robot("puma761")
+q = np.radians([10, -35, 75, 0, 35, 0])
+rec = control.run(robot, control.GazeController(robot), control.target(robot, q, "sine"), 1.0,
+                  q=q, noise_px=0.3, seed=1)
+print("ran", len(rec.t))
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(900)
+def test_the_fast_extra_alone_runs_a_gaze_scenario_after_import_numba(tmp_path: Path) -> None:
+    """``pip install 'puma-head[fast]'`` in a venv of its own, at the lock's versions: a gaze
+    run after ``import numba`` (numba's linear algebra needs scipy, which [fast] now brings)."""
+    wheel = build("wheel", tmp_path)
+    env_dir = tmp_path / "venv"
+    venv.EnvBuilder(with_pip=True).create(env_dir)
+    py = env_dir / "bin" / "python"
+    lock = REPO / "requirements" / "test.txt"
+    res = subprocess.run(
+        [str(py), "-m", "pip", "install", "-q", "-c", str(lock), f"{wheel}[fast]"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr[-3000:]
+    for module, there in (("numba", True), ("scipy", True), ("matplotlib", False)):
+        got = subprocess.run([str(py), "-c", f"import {module}"], capture_output=True)
+        assert (got.returncode == 0) is there, module
+    res = subprocess.run([str(py), "-c", GAZE_AFTER_NUMBA], capture_output=True, text=True,
+                         cwd=tmp_path, timeout=600)  # fmt: skip
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert res.stdout.startswith("ran "), res.stdout
