@@ -493,8 +493,12 @@ def test_the_limit_grows_with_the_motions_speed_and_bounds_the_controller(robot)
     sc = control.scenarios(robot)
     limits = [control.limit_px(sc[f"sine_x_{hz}"], robot)[0] for hz in ("0.2", "0.5", "1")]
     assert 0.3 < limits[0] < limits[1] < limits[2], limits
-    lim, jerk = control.limit_px(sc["sine_y_0.5"], robot)
+    got = control.limit_px(sc["sine_y_0.5"], robot)
+    assert isinstance(got, control.Limit) and (got.px, got.jerk_mm_s3) == tuple(got)
+    lim, jerk = got
     assert 100.0 < jerk < 1e6
+    # the jerk it names is the one that gives its px: asked for that jerk alone, the same px
+    assert control.limit_px(sc["sine_y_0.5"], robot, jerks_mm_s3=[jerk]).px == pytest.approx(lim)
     ours = sc["sine_y_0.5"].run(robot, control.GazeController(robot, pixel_sigma=0.3),
                                 noise_px=0.3, seed=1).rms_servo_px(1.5)  # fmt: skip
     assert lim < ours

@@ -33,6 +33,7 @@ def test_example_runs(script: Path, tmp_path: Path) -> None:
         "12_motions_and_workspace.py": [str(tmp_path)],
         "13_gaze_control.py": [str(tmp_path)],
         "15_gaze_benchmark.py": [str(tmp_path)],
+        "16_arm_follows_the_eyes.py": [str(tmp_path)],
     }.get(script.name, [])
     res = subprocess.run(
         [sys.executable, str(script), *args],
@@ -157,3 +158,23 @@ def test_the_readmes_speed_figures_are_those_of_results_md() -> None:
     assert len(figures) >= 8, figures
     for f in figures:
         assert f in results, f"README's Speed quotes {f!r}, which benchmarks/RESULTS.md has not"
+
+
+@pytest.mark.slow
+def test_the_arm_that_follows_the_eyes_prints_one_table_and_meets_every_goal(
+    tmp_path: Path,
+) -> None:
+    """Example 16 on the virtual clock: two runs print the same table to the character, and
+    each motion meets the gaze benchmark's rule (sine_x_0.2 missed it while the true pixels
+    came from the arm's joints of the last sample, up to a period old)."""
+    script = Path(__file__).resolve().parents[1] / "examples" / "16_arm_follows_the_eyes.py"
+    outs = []
+    for k in range(2):
+        res = subprocess.run([sys.executable, str(script), str(tmp_path / str(k)), "4"],
+                             capture_output=True, text=True, timeout=300, cwd=tmp_path)  # fmt: skip
+        assert res.returncode == 0, res.stderr[-2000:]
+        outs.append(res.stdout.replace(str(tmp_path / str(k)), "OUT"))
+    assert outs[0] == outs[1]
+    verdicts = [ln for ln in outs[0].splitlines() if "against the rule" in ln]
+    assert len(verdicts) == 3 and all(ln.endswith(": met") for ln in verdicts), verdicts
+    assert outs[0].count("0 late setpoints, 0 missed replies") == 3

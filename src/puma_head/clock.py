@@ -1,6 +1,6 @@
 """Clocks for code that runs against time: the wall clock for the arm, a virtual one for tests.
 
-A setpoint stream (:mod:`puma_head.rccl`), a serial line (:mod:`puma_head.val.console`) and a
+A setpoint stream (``puma_head.rccl``), a serial line (``puma_head.val.console``) and a
 servo take their clock as a parameter, with two members: ``now()`` [s] and
 ``sleep_until(t)`` [s]. :class:`WallClock` is the machine's monotonic clock; it sleeps to a
 little before ``t`` and waits the rest out awake, so that a busy machine's wake-up delay is
@@ -44,7 +44,7 @@ _MCL_CURRENT, _MCL_FUTURE = 1, 2
 
 
 class Clock(Protocol):
-    """What code that runs against time needs of its clock."""
+    """What code that runs against time needs of its clock: its time [s], and a wait."""
 
     virtual: bool
 
@@ -128,7 +128,7 @@ class VirtualClock:
 
 
 def make_clock(clock: str) -> WallClock | VirtualClock:
-    """A new clock by name: ``"wall"`` or ``"virtual"``.
+    """A new clock by name: ``"wall"`` or ``"virtual"`` (its times in [s]).
 
     Raises:
         BadInput: another name.
@@ -143,8 +143,8 @@ def make_clock(clock: str) -> WallClock | VirtualClock:
 def take_realtime(priority: int = REALTIME_PRIORITY) -> list[str]:
     """Real-time scheduling for this process, where the OS allows it.
 
-    SCHED_FIFO at ``priority`` (1-99) for the calling thread and the threads it starts after,
-    and every page of the process locked in memory (``mlockall``), as ros2_control's
+    SCHED_FIFO at ``priority`` (1-99, no units) for the calling thread and the threads it
+    starts after, and every page of the process locked in memory (``mlockall``), as ros2_control's
     controller manager takes them. Returns what was refused, one line each (empty: both
     taken); nothing is raised, since a process runs, only less punctually, without them.
     """

@@ -39,7 +39,7 @@ One concept a module: :mod:`~puma_head.control.tracker` (the filter bank),
 from __future__ import annotations
 
 from .controller import Event, GazeController
-from .limit import limit_px
+from .limit import Limit, limit_px
 from .loop import Recording, run
 from .scenarios import MOVES, SCENARIOS, TARGETS, Scenario, scenarios, target
 from .servo import HeadServo
@@ -54,6 +54,7 @@ __all__ = [
     "GazeController",
     "HeadServo",
     "KalmanModel",
+    "Limit",
     "Recording",
     "Scenario",
     "Tracker",

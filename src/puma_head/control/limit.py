@@ -6,7 +6,7 @@ In pixels [px], 2.5 ticks ahead, as the controller must.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -20,8 +20,23 @@ from .tracker import Tracker, ray_midpoint
 from .video import Video
 
 __all__ = [
+    "Limit",
     "limit_px",
 ]
+
+
+class Limit(NamedTuple):
+    """The gaze benchmark's anchor for one motion (:func:`limit_px`).
+
+    Attributes:
+        px: [px] the best linear predictor's RMS retinal error over both eyes: the bound a
+            controller's ``Recording.rms_servo_px`` is scored against.
+        jerk_mm_s3: [mm/s^3] the white-jerk noise of the constant-acceleration filter that
+            gave it (the best of those tried, for this motion alone).
+    """
+
+    px: float
+    jerk_mm_s3: float
 
 
 def limit_px(
@@ -36,7 +51,7 @@ def limit_px(
     jerks_mm_s3: Any = None,
     until_s: float = math.inf,
     video: Video | None = None,
-) -> tuple[float, float]:
+) -> Limit:
     """The best a linear predictor does on one motion alone: the anchor of the gaze benchmark.
 
     Each tick (``rate_hz``) both eyes, aimed exactly at the target, see it with Gaussian pixel
@@ -65,7 +80,8 @@ def limit_px(
             frame, ``delay_frames`` late.
 
     Returns:
-        (RMS error [px] over both eyes, the best jerk noise [mm/s^3]).
+        a :class:`Limit`: ``px``, the RMS error [px] over both eyes, and ``jerk_mm_s3``, the
+        best jerk noise [mm/s^3]; it unpacks as the pair ``(px, jerk_mm_s3)``.
     """
     robot = robot if robot is not None else Robot("puma761")
     jerks = np.atleast_1d(
@@ -124,4 +140,4 @@ def limit_px(
             sq += np.sum(err * err, axis=-1)
     rms = np.sqrt(sq / (2 * keep.sum()))
     i = int(np.argmin(rms))
-    return float(rms[i]), float(jerks[i])
+    return Limit(float(rms[i]), float(jerks[i]))

@@ -81,7 +81,7 @@ POWERED, HELD, JOINTS = 1, 2, 4
 class Fault(IntEnum):
     """The arm's fault codes (the state's ``fault`` field), after RCCL's checks.
 
-    ``str(fault)`` is the arm's words for it (:data:`FAULTS`).
+    ``str(fault)`` is the arm's words for it (:data:`FAULTS`); no units.
     """
 
     NONE = 0

@@ -95,7 +95,9 @@ class ProcessLink(Link):
     Args:
         address: the arm's ``udp://HOST:PORT``, or a wall-clock
             :class:`~puma_head.rccl.ServoEmulator` (its address).
-        feedback, timeout_s, period_s: as :class:`~puma_head.rccl.Link`'s.
+        feedback: ``"loc"`` or ``"joints"``, as :class:`~puma_head.rccl.Link`'s.
+        timeout_s: [s] how long without a usable reply before the link is lost.
+        period_s: [s] the sample period (default 28 ms).
         priority: the channel process's SCHED_FIFO priority (1-99), or None for none.
         preload: modules the channel's process imports before its channel starts: those
             that hold ``func`` terms' functions and that the user's main module does not
@@ -351,7 +353,7 @@ class ProcessManipulator(Manipulator):
     """A :class:`~puma_head.rccl.Manipulator` whose generator runs in a ProcessLink's process.
 
     ``rccl.Manipulator(rig)`` on a rig whose controller is a :class:`ProcessLink` makes one;
-    its members and their meaning are the Manipulator's.
+    its members and their meaning (times [s], transforms [mm]) are the Manipulator's.
     """
 
     def __init__(self, rig: Rig, *, period_s: float | None = None) -> None:
@@ -608,7 +610,7 @@ class _Channel:
 
 
 def main() -> None:
-    """The channel's process (``ProcessLink`` starts it): open the link, then serve the pipe."""
+    """The channel's process, which ``ProcessLink`` starts: the link, then the pipe (no units)."""
     conn = Connection(int(os.environ[_FD_ENV]))
     try:
         _, cfg = conn.recv()

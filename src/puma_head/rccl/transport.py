@@ -25,7 +25,7 @@ __all__ = ["MemoryLine", "Transport", "UdpLine"]
 
 
 class Transport(Protocol):
-    """A packet line to the arm."""
+    """A packet line to the arm: packets of bytes, waits until a time [s] on its clock."""
 
     def send(self, data: bytes) -> None:
         """Send one packet (raises OSError if the line failed)."""
@@ -41,7 +41,7 @@ class Transport(Protocol):
 
 
 class UdpLine:
-    """A UDP socket connected to ``(host, port)``, on the wall clock ``clock``."""
+    """A UDP socket connected to ``(host, port)``, on the wall clock ``clock`` (times [s])."""
 
     def __init__(self, host: str, port: int, clock: WallClock) -> None:
         self.clock = clock
@@ -76,7 +76,7 @@ class UdpLine:
 
 
 class MemoryLine:
-    """The channel in memory, to a virtual-clock :class:`~puma_head.rccl.ServoEmulator`."""
+    """The channel in memory, to a virtual-clock :class:`~puma_head.rccl.ServoEmulator` [s]."""
 
     def __init__(self, emu: ServoEmulator) -> None:
         assert isinstance(emu.clock, VirtualClock)

@@ -46,9 +46,11 @@ from .records import NULLTOOL, JntAng, Loc
 
 __all__ = [
     "MOTION_COMMANDS",
+    "READ_S",
     "WHERE_TOL_DEG",
     "HeadLink",
     "ValConsole",
+    "VirtualLine",
     "parse_where",
     "path_rows",
 ]
@@ -137,7 +139,7 @@ READ_S = 0.05
 
 
 class VirtualLine(Protocol):
-    """A VAL controller's terminal in memory, on a virtual clock (a virtual-clock Emulator)."""
+    """A VAL controller's terminal in memory, on a virtual clock [s] (a virtual Emulator)."""
 
     clock: VirtualClock
 
