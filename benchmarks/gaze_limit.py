@@ -16,10 +16,12 @@ video. Writes a Markdown table (``--out``, default out/bench/gaze.md).
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import time
 from pathlib import Path
 
 from puma_head import Robot, control
+from puma_head.exceptions import MissingExtra
 
 RENDERED = ("sine_x_0.5", "lissajous", "random", "circle")
 NOISE_PX = 0.3
@@ -70,6 +72,8 @@ def main() -> None:
     ap.add_argument("--render", action="store_true", help="rendered eyes for four motions")
     ap.add_argument("--out", default="out/bench/gaze.md")
     a = ap.parse_args()
+    if a.render and importlib.util.find_spec("mujoco") is None:  # before any row is run
+        raise SystemExit(f"gaze_limit.py: {MissingExtra('--render', 'mujoco', 'sim')}")
     robot = Robot("puma761")
     rows = [
         "| motion | limit [px] | ours [px] | ratio | goal | no prediction [px] |"
