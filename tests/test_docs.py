@@ -508,6 +508,7 @@ SOURCES: dict[str, dict[str, str]] = {
         "100 %": "given: VAL's SPEED cap",
         **dict.fromkeys(["75 %", "98.301 %"], "tests/test_program.py"),  # the SPEED test
         "10 ms": "given: the input's sampling period",
+        "16 ms": "given: the V+ User's Guide's major cycle, as the sources' notes quote it",
         "0.01 mm": "given: LISTL's printed precision",
     },
     "docs/quickstart/drake.md": {

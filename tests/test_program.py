@@ -657,6 +657,72 @@ def test_react_fires_once_and_with_always_on_every_change() -> None:
     assert ignored.output == ["end"]
 
 
+def calls_after(run: val.Run, program: str = "ALARM") -> list[str]:
+    """The instruction each call of ``program`` came after, in order (the step before it)."""
+    out = []
+    for k, step in enumerate(run.steps):
+        if step.did.startswith("signal ") and step.did.endswith(f"call {program}"):
+            out.append(run.steps[k - 1].instruction)
+    return out
+
+
+WATCH = (
+    ".PROGRAM MAIN\n{watch}\nDRIVE 1, 30\nDRIVE 1, -30\nTYPE end\n.END\n"
+    ".PROGRAM ALARM\nTYPE alarm\nRETURN\n.END\n"
+)
+
+
+def test_a_pulse_inside_a_motion_is_latched_and_answered_after_it() -> None:
+    """On at 0.1 s and off at 0.3 s, inside the first DRIVE 1, 30, then on again at 0.9 s:
+    VAL watches the line continuously, so the pulse is seen though the level between the
+    instructions is off each time."""
+    d = ok("DRIVE 1, 30").trajectories[0].duration
+    assert 0.3 < d < 0.9 < 2 * d  # the pulse inside the first DRIVE, 0.9 s inside the second
+    pulse = [(0.1, 1001, True), (0.3, 1001, False), (0.9, 1001, True)]
+    always = ok(WATCH.format(watch="REACT 1001, ALARM, ALWAYS"), inputs=pulse)
+    assert always.output == ["alarm", "alarm", "end"]
+    assert calls_after(always) == ["DRIVE 1, 30", "DRIVE 1, -30"]
+    once = ok(WATCH.format(watch="REACT 1001, ALARM"), inputs=pulse)
+    assert once.output == ["alarm", "end"] and calls_after(once) == ["DRIVE 1, 30"]
+    # two pulses within one motion are one latch: one call
+    two = [(0.05, 1001, True), (0.1, 1001, False), (0.2, 1001, True), (0.25, 1001, False)]
+    latched = ok(WATCH.format(watch="REACT 1001, ALARM, ALWAYS"), inputs=two)
+    assert latched.output == ["alarm", "end"] and calls_after(latched) == ["DRIVE 1, 30"]
+    # a negative channel answers the signal going off: the pulse's end, inside the motion
+    off = ok(WATCH.format(watch="REACT -1001, ALARM"), inputs=pulse[:2])
+    assert calls_after(off) == ["DRIVE 1, 30"]
+    # IGNORE disarms: the pulse after it calls nothing
+    ign = ok(WATCH.format(watch="REACT 1001, ALARM, ALWAYS\nIGNORE 1001"), inputs=pulse)
+    assert ign.output == ["end"] and calls_after(ign) == []
+
+
+def test_a_pulse_inside_a_delay_and_one_at_a_boundary() -> None:
+    text = (
+        ".PROGRAM MAIN\nREACT 1001, ALARM, ALWAYS\nDELAY 1\nTYPE between\nDELAY 1\n"
+        "TYPE end\n.END\n.PROGRAM ALARM\nTYPE alarm\nRETURN\n.END\n"
+    )
+    inside = ok(text, inputs=[(0.4, 1001, True), (0.6, 1001, False)])
+    assert inside.output == ["alarm", "between", "end"]
+    assert calls_after(inside) == ["DELAY 1"]
+    # exactly at the end of the first DELAY: the change came during it, answered after it
+    edge = ok(text, inputs=[(1.0, 1001, True)])
+    assert calls_after(edge) == ["DELAY 1"] and edge.output == ["alarm", "between", "end"]
+    # and just after it: answered after the instruction during which it came (the TYPE)
+    later = ok(text, inputs=[(1.0 + 1e-9, 1001, True), (1.5, 1001, False)])
+    assert calls_after(later) == ["DELAY 1"] and later.output == ["between", "alarm", "end"]
+
+
+def test_a_change_during_the_reactions_own_program_is_answered_after_it_returns() -> None:
+    text = (
+        ".PROGRAM MAIN\nREACT 1001, ALARM, ALWAYS\nDELAY 1\nTYPE main\nDELAY 1\nTYPE end\n"
+        ".END\n.PROGRAM ALARM\nTYPE alarm\nDELAY 1\nTYPE back\nRETURN\n.END\n"
+    )
+    # on at 0.5 (during the first DELAY), off and on again at 1.2 and 1.5 (during ALARM's DELAY)
+    r = ok(text, inputs=[(0.5, 1001, True), (1.2, 1001, False), (1.5, 1001, True)])
+    assert r.output == ["alarm", "back", "alarm", "back", "main", "end"]
+    assert calls_after(r) == ["DELAY 1", "RETURN"]  # the second after the first returned
+
+
 # ============================================================================ errors
 @pytest.mark.parametrize(
     ("text", "message", "line"),

@@ -174,9 +174,12 @@ class _Reaction:
     chan: int
     program: str
     immediate: bool
-    last: bool
+    last: bool  # the signal's level when it was last looked at
     line: int
     always: bool = False  # REACT ..., ALWAYS: fire on every change, not once
+    since: float = 0.0  # [s] the machine's time it was last looked at
+    latched: bool = False  # a change it answers came, not answered yet
+    frame: list[Any] | None = None  # the call of its program under way, if any
 
 
 class _Stop(Exception):
@@ -632,14 +635,41 @@ class Machine:
         s = self.inputs.state(chan, self.t)
         return self.outputs.get(chan, False) if s is None else s
 
+    def _latch(self, chan: int, r: _Reaction) -> None:
+        """Watch the signal from ``r.since`` to now, and latch a change the reaction answers.
+
+        The level it answers is on for a positive channel, off for a negative one; the change
+        is latched wherever it came (inside a motion, a DELAY, between instructions), and
+        several are one latch.
+        """
+        level = chan > 0
+        last = r.last
+        for t in self.inputs.times(abs(chan), r.since, self.t):
+            s = self.inputs.state(abs(chan), t)
+            now = self.outputs.get(abs(chan), False) if s is None else s
+            if now != last:
+                last = now
+                r.latched = r.latched or now == level
+        now = self._signal(abs(chan))
+        if now != last:  # an output the program set (SIGNAL): its level now
+            r.latched = r.latched or now == level
+        r.last, r.since = now, self.t
+
     def _react(self) -> None:
+        """After each instruction: answer the latched changes (VAL's reading, docs/val.md).
+
+        One call per reaction for the changes latched during the instruction; a reaction
+        whose program is still running keeps its latch until that program returns.
+        """
         for chan, r in list(self.reactions.items()):
-            now = self._signal(abs(chan))
-            if now != r.last:
-                r.last = now
-                if now == (chan > 0):
-                    self._trigger(chan, r)
-                    return
+            self._latch(chan, r)
+            if r.frame is not None and any(f is r.frame for f in self.stack):
+                continue  # its own program runs: answered after it returns
+            r.frame = None
+            if r.latched:
+                r.latched = False
+                self._trigger(chan, r)
+                return
 
     def _trigger(self, chan: int, r: _Reaction) -> None:
         if not r.always:
@@ -647,6 +677,7 @@ class Machine:
         what = f"{'REACTI' if r.immediate else 'REACT'} {chan}, {r.program}"
         self.steps.append(Step(r.program, r.line, what, f"signal {chan}: call {r.program}", self.t))
         self._gosub(r.program)
+        r.frame = self.stack[-1]
 
     def _gosub(self, name: str) -> None:
         if name not in self.routines:
@@ -904,7 +935,7 @@ class Machine:
                 raise ValError(MESSAGES["program"], detail=f"no program {a[1]} is loaded")
             always = n == "REACT" and bool(a[2])
             self.reactions[a[0]] = _Reaction(
-                a[0], a[1], n == "REACTI", self._signal(abs(a[0])), s.line, always
+                a[0], a[1], n == "REACTI", self._signal(abs(a[0])), s.line, always, self.t
             )
             did = f"watching {a[0]}" + (" always" if always else "")
         elif n == "IGNORE":
