@@ -1384,6 +1384,42 @@ def test_exit_names_what_was_not_stored_and_ex_is_still_execute(tmp_path: Path) 
     assert fresh.ended
 
 
+def test_format_and_erase_ask_first_and_touch_only_vals_files(tmp_path: Path) -> None:
+    disk = tmp_path / "disk"
+    m = Monitor(rig_at(), directory=disk)
+    assert m.execute("LISTF") == "*FILE NOT FOUND*"  # no disk yet: FORMAT first
+    assert m.execute("ERASE") == "*FILE NOT FOUND*"
+    assert m.execute("FORMAT") == f"FORMAT {disk} (0 VAL FILES ARE LOST): ARE YOU SURE (Y/N)?"
+    assert m.execute("") == "NOTHING FORMATTED" and not disk.exists()  # a bare return: no
+    m.execute("FORMAT")
+    assert m.execute("Y").startswith("FORMATTED") and m.execute("LISTF") == "NO FILES"
+    m.execute("HERE A")
+    for line in ("EDIT P", "TYPE p", "E"):
+        m.execute(line)
+    m.execute("STORE F")
+    m.execute("STORE G")
+    (disk / "notes.txt").write_text("not VAL's")
+    (disk / "H.pg.bak").write_text("not VAL's either")
+    assert m.execute("ERASE") == f"ERASE EVERY VAL FILE (4) IN {disk}: ARE YOU SURE (Y/N)?"
+    assert m.execute("YES") == "NOTHING ERASED"  # anything but Y is no
+    assert len(list(disk.iterdir())) == 6
+    m.execute("ERASE")
+    assert m.execute("y") == "ERASED 4 FILES" and m.execute("LISTF") == "NO FILES"
+    assert sorted(p.name for p in disk.iterdir()) == ["H.pg.bak", "notes.txt"]
+    m.execute("STORE F")
+    assert m.execute("FORMAT").endswith("(2 VAL FILES ARE LOST): ARE YOU SURE (Y/N)?")
+    assert m.execute("N") == "NOTHING FORMATTED" and (disk / "F.PG").exists()
+    m.execute("FORMAT")
+    assert m.execute("Y") == f"FORMATTED: {disk} HOLDS NO VAL FILE (2 REMOVED)"
+    assert sorted(p.name for p in disk.iterdir()) == ["H.pg.bak", "notes.txt"]
+    assert m.execute("DELETE F").startswith("*FILE NOT FOUND*")
+    m.execute("STORE F")
+    m.execute("DELETE F")
+    assert m.execute("YES") == "NOTHING DELETED" and (disk / "F.PG").exists()
+    assert m.execute("FORMAT NOW").startswith("*INVALID ARGUMENT*")
+    assert m.execute("ERASE ALL").startswith("*INVALID ARGUMENT*")
+
+
 def test_the_storage_words_load_list_and_delete_files(tmp_path: Path) -> None:
     m = Monitor(rig_at(), directory=tmp_path)
     m.execute("HERE A")

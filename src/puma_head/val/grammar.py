@@ -161,7 +161,9 @@ LOADP | LOADP file | storage | read file.PG only | UG80
 LOADL | LOADL file | storage | read file.LC only | UG80
 LISTF | LISTF | storage | list the directory's .PG and .LC files | UG80
 DIRECTORY | DIRECTORY | storage | the same, VAL II's word | VAL II
-DELETE | DELETE file | storage | delete file.PG and file.LC (after ARE YOU SURE (Y/N)?) | SAIL79
+DELETE | DELETE file | storage | delete file.PG and file.LC (after ARE YOU SURE (Y/N)?; only Y is yes) | SAIL79
+FORMAT | FORMAT | storage | prepare the disk, here the monitor's folder: make it, and remove every VAL file (.PG, .LC) in it, never another file (after ARE YOU SURE (Y/N)?) | SAIL79
+ERASE | ERASE | storage | wipe the disk: remove every VAL file (.PG, .LC) of the folder, never another file (after ARE YOU SURE (Y/N)?); VAL I's ERASE, not VAL II's | SAIL79
 COMPRESS | COMPRESS | storage | reclaim a floppy's free space; a folder has none to reclaim: nothing changes | SAIL79, ours
 FREE | FREE | status | what memory holds: programs, steps, locations, variables (no fixed size here) | UG80, ours
 ENABL | ENABL switch | status | turn a system switch on: MESSAGES (TYPE prints); CP is not available | UG80

@@ -476,6 +476,8 @@ class Monitor:
         return self._load_(rest, False, True)
 
     def _files(self) -> list[Path]:
+        if not self.directory.is_dir():
+            raise ValError(MESSAGES["file"], detail=f"no disk: {self.directory} (FORMAT first)")
         return sorted(
             f for f in self.directory.iterdir()
             if f.is_file() and f.suffix.upper() in (".PG", ".LC")
@@ -495,6 +497,50 @@ class Monitor:
     def _directory(self, rest: str) -> str:
         return self._listf(rest)
 
+    @staticmethod
+    def _sure(line: str) -> bool:
+        """Whether the answer to ARE YOU SURE (Y/N)? is yes: Y alone.
+
+        A bare return, or anything else, is no (SAIL79: a carriage return aborts a disk
+        command).
+        """
+        return line.strip().upper() == "Y"
+
+    def _format(self, rest: str) -> str:
+        if rest.strip():
+            raise ValError(MESSAGES["argument"], detail="FORMAT takes nothing after it")
+        folder = self.directory
+
+        def confirm(line: str) -> str:
+            if not self._sure(line):
+                return "NOTHING FORMATTED"
+            folder.mkdir(parents=True, exist_ok=True)
+            gone = self._files()
+            for f in gone:
+                f.unlink()
+            return f"FORMATTED: {folder} HOLDS NO VAL FILE ({len(gone)} REMOVED)"
+
+        self._pending = confirm
+        there = len(self._files()) if folder.is_dir() else 0
+        return f"FORMAT {folder} ({there} VAL FILES ARE LOST): ARE YOU SURE (Y/N)?"
+
+    def _erase(self, rest: str) -> str:
+        if rest.strip():
+            raise ValError(MESSAGES["argument"], detail="ERASE takes nothing after it")
+        if not self.directory.is_dir():
+            raise ValError(MESSAGES["file"], detail=f"no disk: {self.directory} (FORMAT first)")
+        there = self._files()
+
+        def confirm(line: str) -> str:
+            if not self._sure(line):
+                return "NOTHING ERASED"
+            for f in there:
+                f.unlink(missing_ok=True)
+            return f"ERASED {len(there)} FILES"
+
+        self._pending = confirm
+        return f"ERASE EVERY VAL FILE ({len(there)}) IN {self.directory}: ARE YOU SURE (Y/N)?"
+
     def _delete(self, rest: str) -> str:
         stem, names = self._file(rest)
         if names:
@@ -504,7 +550,7 @@ class Monitor:
             raise ValError(MESSAGES["file"], detail=f"no {stem}.PG or {stem}.LC")
 
         def confirm(line: str) -> str:
-            if not line.strip().upper().startswith("Y"):
+            if not self._sure(line):
                 return "NOTHING DELETED"
             for f in there:
                 f.unlink()
@@ -548,7 +594,7 @@ class Monitor:
 
     def _calib(self, rest: str) -> str:
         def confirm(line: str) -> str:
-            if not line.strip().upper().startswith("Y"):
+            if not self._sure(line):
                 return ""
             calibrate = getattr(self.rig.controller, "calibrate", None)
             if not callable(calibrate):
@@ -615,7 +661,7 @@ class Monitor:
 
     def _zero(self, rest: str) -> str:
         def confirm(line: str) -> str:
-            if line.strip().upper().startswith("Y"):
+            if self._sure(line):
                 self.locations.clear()
                 self.values.clear()
                 self.programs.clear()
