@@ -1384,6 +1384,59 @@ def test_exit_names_what_was_not_stored_and_ex_is_still_execute(tmp_path: Path) 
     assert fresh.ended
 
 
+def test_teach_records_a_series_each_record_and_the_pendant_jogs_in_three_modes() -> None:
+    rig = ph.Rig("puma761")
+    m = Monitor(rig)
+    m.execute("DO MOVE #PPOINT(10, -70, 190, 0, -30, 0)")
+    assert m.pendant.record().startswith("NOTHING RECORDED")  # no TEACH under way
+    assert m.execute("TEACH P").startswith("TEACH P: RECORD (R) stores P1, P2, ...")
+    first = m.execute("R")
+    assert first.splitlines()[1].split()[0] == "P1" and m.locations["P1"] == rig.loc
+    T0 = ph.matrix_from_loc(rig.loc)
+    assert m.execute("WORLD X 20") == ""  # along LAB's X: a straight line by 20 mm
+    T1 = ph.matrix_from_loc(rig.loc)
+    np.testing.assert_allclose(T1[:3, 3] - T0[:3, 3], [20, 0, 0], atol=0.01)
+    np.testing.assert_allclose(T1[:3, :3], T0[:3, :3], atol=1e-4)
+    assert m.execute("TOOL Z 15") == ""  # along the TOOL's own Z
+    T2 = ph.matrix_from_loc(rig.loc)
+    np.testing.assert_allclose(T2[:3, 3] - T1[:3, 3], 15 * T1[:3, 2], atol=0.01)
+    assert m.execute("TOOL RZ 10") == ""  # about the TOOL's Z, at the TOOL point
+    T3 = ph.matrix_from_loc(rig.loc)
+    c, s_ = math.cos(math.radians(10)), math.sin(math.radians(10))
+    np.testing.assert_allclose(T3[:3, :3], T2[:3, :3] @ [[c, -s_, 0], [s_, c, 0], [0, 0, 1]],
+                               atol=1e-4)  # fmt: skip
+    np.testing.assert_allclose(T3[:3, 3], T2[:3, 3], atol=0.01)
+    assert m.execute("WORLD RZ -10") == ""  # about LAB's Z, at the TOOL point
+    T4 = ph.matrix_from_loc(rig.loc)
+    np.testing.assert_allclose(T4[:3, :3], [[c, s_, 0], [-s_, c, 0], [0, 0, 1]] @ T3[:3, :3],
+                               atol=1e-4)  # fmt: skip
+    np.testing.assert_allclose(T4[:3, 3], T3[:3, 3], atol=0.01)
+    before = np.array(rig.jntang)
+    assert m.execute("SPEED 30") == "" and m.pendant.speed == 30.0
+    assert m.execute("JOINT 3 -5") == ""
+    np.testing.assert_allclose(np.array(rig.jntang) - before, [0, 0, -5, 0, 0, 0], atol=1e-6)
+    assert rig.history[-1].speed == 30.0  # the jog went at the pendant's speed
+    assert m.execute("WORLD X 5000") == "*LOCATION OUT OF RANGE*"  # checked: nothing moved
+    np.testing.assert_allclose(np.array(rig.jntang) - before, [0, 0, -5, 0, 0, 0], atol=1e-6)
+    for bad in ("JIGGLE", "WORLD W 5", "JOINT 7 5", "TOOL X far", "WORLDX 5", "WOR X 5"):
+        assert m.execute(bad).startswith("*INVALID ARGUMENT* (while teaching")  # nothing moves
+    np.testing.assert_allclose(np.array(rig.jntang) - before, [0, 0, -5, 0, 0, 0], atol=1e-6)
+    assert m.pendant.record().splitlines()[1].split()[0] == "P2"
+    assert m.execute("") == "TAUGHT P1, P2"
+    assert m.locations["P2"] == rig.loc and "P3" not in m.locations
+    here = rig.q
+    assert m.execute("R").startswith("*")  # TEACH is over: R is no key, nor READY (not in full)
+    np.testing.assert_array_equal(rig.q, here)
+    assert "P3" not in m.locations
+    assert m.execute("TEACH P") and m.execute("") == "NOTHING TAUGHT"
+    assert m.execute("TEACH 9P").startswith("*INVALID ARGUMENT*")
+    with pytest.raises(BadInput, match="modes are WORLD, TOOL, JOINT"):
+        m.pendant.jog("CYLINDER", "X", 1.0)
+    with pytest.raises(BadInput, match="finite number"):
+        m.pendant.jog("WORLD", "X", math.nan)
+    assert m.pendant.jog("JOINT", 1, 2.0, speed=20) == ""  # the API's jog, as the key's
+
+
 def test_format_and_erase_ask_first_and_touch_only_vals_files(tmp_path: Path) -> None:
     disk = tmp_path / "disk"
     m = Monitor(rig_at(), directory=disk)

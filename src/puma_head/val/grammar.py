@@ -138,6 +138,7 @@ EXECUTE | EXECUTE [program] [, cycles] | program control | run a program cycles 
 PROCEED | PROCEED | program control | go on after PAUSE | UG80, SAIL79
 HERE | HERE name | locations | name = where the arm is; prints it | UG80, SAIL79
 WHERE | WHERE | locations | print the TOOL location, the hand and the joints | UG80, SAIL79
+TEACH | TEACH name | locations | record a series of locations name1, name2, ...: each RECORD of the pendant (R, or monitor.pendant.record()) stores where the arm is; the pendant jogs it meanwhile (WORLD, TOOL, JOINT); an empty line ends | UG80, ours
 POINT | POINT name [= loc] | locations | set name (from loc), print it and ask CHANGE?; a line of values changes it, an empty line ends | UG80
 LISTL | LISTL [name, ...] | listing | list locations as X/JT1 ... T/JT6 | UG80, SAIL79
 LISTP | LISTP [program, ...] | listing | list programs | UG80, SAIL79

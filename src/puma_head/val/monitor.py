@@ -33,6 +33,7 @@ from .parser import (
     resolve,
     strip_comment,
 )
+from .pendant import AXES, MODES, Pendant
 from .programs import Program, load
 from .records import JntAng, Loc
 
@@ -146,6 +147,9 @@ class Monitor:
         self._stored: dict[str, dict[str, object]] = {"programs": {}, "locations": {}}
         self._pending: Callable[[str], str] | None = None
         self._machine: Machine | None = None
+        #: the simulated pendant: its jogs and RECORD (``TEACH``)
+        self.pendant = Pendant(self)
+        self._teaching: tuple[str, list[str]] | None = None  # TEACH's name, and what it recorded
 
     def execute(self, line: str) -> str:
         """Run one monitor line; return the terminal's text for it ('' when VAL prints nothing).
@@ -160,8 +164,12 @@ class Monitor:
         text = strip_comment(line).strip()
         if not text:
             return ""
+        return self._printed(lambda: self._command(text))
+
+    def _printed(self, action: Callable[[], str]) -> str:
+        """What the terminal prints for ``action``: its text, or its error as VAL prints it."""
         try:
-            return self._command(text)
+            return action()
         except ValError as exc:
             return printed(exc)
         except LineError as exc:
@@ -170,6 +178,80 @@ class Monitor:
             return message_of(exc)[0]
         except OSError as exc:  # STORE or LOAD: a file that cannot be written or read
             return f"{MESSAGES['file error']} ({exc.strerror}: {exc.filename})"
+
+    def do(self, instruction: str, speed: float | None = None) -> str:
+        """``DO instruction`` at ``speed`` [percent] (default the monitor's); what VAL prints.
+
+        The pendant's jogs run so: planned, checked and sent as every motion is.
+        """
+        saved = self.speed
+        try:
+            if speed is not None:
+                self.speed = speed_percent(speed)
+            return self._printed(lambda: self._do(instruction))
+        finally:
+            self.speed = saved
+
+    def taught(self, loc: Loc) -> str:
+        """RECORD during ``TEACH name``: ``loc`` [mm, deg] is the next of name1, name2, ...
+
+        Returns the location as LISTL prints it, or why nothing was recorded.
+        """
+        if self._teaching is None:
+            return "NOTHING RECORDED (RECORD records during TEACH name)"
+        name, done = self._teaching
+        key = f"{name}{len(done) + 1}"
+        self.values.pop(key, None)
+        self.locations[key] = loc
+        done.append(key)
+        return self._listl(key)
+
+    def _teach_key(self, line: str) -> str:
+        """A line during TEACH: a pendant key (RECORD, a jog, its speed), or an empty one."""
+        assert self._teaching is not None
+        words = line.strip().upper().split()
+        if not words:  # the end of the TEACH
+            done = self._teaching[1]
+            self._teaching = None
+            return f"TAUGHT {', '.join(done)}" if done else "NOTHING TAUGHT"
+        self._pending = self._teach_key  # the next line is a key too
+        if words in (["R"], ["RECORD"]):
+            return self.pendant.record()
+        if len(words) == 2 and words[0] == "SPEED":
+            return self._printed(lambda: self._pendant_speed(words[1]))
+        axes = ("1", "2", "3", "4", "5", "6") if words[0] == "JOINT" else AXES
+        if len(words) == 3 and words[0] in MODES and words[1] in axes:
+            try:
+                amount = float(words[2])
+            except ValueError:
+                amount = math.nan
+            if math.isfinite(amount):
+                return self._printed(lambda: self.pendant.jog(words[0], words[1], amount))
+        return (
+            f"{MESSAGES['argument']} (while teaching: R records; WORLD or TOOL "
+            f"{'|'.join(AXES)} mm|deg; JOINT 1..6 deg; SPEED percent; an empty line ends)"
+        )
+
+    def _pendant_speed(self, word: str) -> str:
+        try:
+            value = float(word)
+        except ValueError:
+            detail = f"SPEED takes a number, got {word}"
+            raise ValError(MESSAGES["argument"], detail=detail) from None
+        self.pendant.speed = speed_percent(value)
+        return ""
+
+    def _teach(self, rest: str) -> str:
+        name = rest.strip().upper()
+        if not re.fullmatch(r"[A-Z][A-Z0-9._]*", name):
+            raise ValError(MESSAGES["argument"], detail="TEACH takes a location name")
+        self._teaching = (name, [])
+        self._pending = self._teach_key
+        return (
+            f"TEACH {name}: RECORD (R) stores {name}1, {name}2, ...; jog with WORLD or TOOL "
+            f"X|Y|Z mm or RX|RY|RZ deg, JOINT n deg, at SPEED {self.pendant.speed:g}; "
+            "an empty line ends"
+        )
 
     def _command(self, text: str) -> str:
         word = text.partition(" ")[0].upper()
