@@ -696,6 +696,32 @@ def test_a_pulse_inside_a_motion_is_latched_and_answered_after_it() -> None:
     assert ign.output == ["end"] and calls_after(ign) == []
 
 
+def test_the_monitor_and_the_console_watch_signals_on_the_sessions_clock() -> None:
+    """REACT in a program run by the monitor's EXECUTE, and over the console emulator's line:
+    the inputs' schedule is on the session's clock, which goes on from command to command."""
+    d = ok("DRIVE 1, 30").trajectories[0].duration
+    text = ["EDIT W", "REACT 1001, ALARM", "DRIVE 1, 30", "TYPE after", "E",
+            "EDIT ALARM", "TYPE alarm", "E"]  # fmt: skip
+    # the pulse comes during the second EXECUTE's DRIVE, from 2 d to 3 d on the session's clock
+    # (the first EXECUTE's DRIVE and a DO's came before it)
+    pulse = [(2.5 * d, 1001, True), (2.6 * d, 1001, False)]
+    m = Monitor(rig_at(), inputs=pulse)
+    for line in text:
+        m.execute(line)
+    assert m.execute("EXECUTE W") == "after\nPROGRAM COMPLETED"
+    assert m.clock_s == pytest.approx(d, abs=1e-6)
+    assert m.execute("DO DRIVE 1, -30") == ""  # the session's clock goes on with DO too
+    assert m.execute("EXECUTE W") == "alarm\nafter\nPROGRAM COMPLETED"  # during its DRIVE
+    assert calls_after(m.last_run) == ["DRIVE 1, 30"]
+    with pytest.raises(BadInput, match="inputs must be"):
+        Monitor(rig_at(), inputs=42)
+    emu = val.Emulator("puma761", clock="virtual", inputs=[(0.1, 1001, True)])
+    with emu, val.ValConsole(emu, timeout=5.0) as con:
+        for line in text:
+            emu.monitor.execute(line)
+        assert con.command("EXECUTE W") == "alarm\nafter\nPROGRAM COMPLETED"  # over the line
+
+
 def test_a_pulse_inside_a_delay_and_one_at_a_boundary() -> None:
     text = (
         ".PROGRAM MAIN\nREACT 1001, ALARM, ALWAYS\nDELAY 1\nTYPE between\nDELAY 1\n"

@@ -58,6 +58,8 @@ class Emulator:
         clock: ``"wall"`` (a pty or a port, and a thread) or ``"virtual"`` (in memory, for
             ``ValConsole(emu)``; a motion then takes its duration in virtual time, whatever
             ``realtime`` says, and the baud rate, a stall and every wait are virtual too).
+        inputs: the controller's input signals, on its monitor's session clock [s]
+            (:class:`~puma_head.val.Monitor`'s ``inputs``).
 
     Attributes:
         port: the client's URL: the pty's device path, or ``socket://127.0.0.1:N``; None on
@@ -83,12 +85,13 @@ class Emulator:
         where_offset_deg: float | None = None,
         tcp_port: int | None = None,
         clock: str = "wall",
+        inputs: object = None,
     ) -> None:
         for name, rate in (("drop_rate", drop_rate), ("garble_rate", garble_rate)):
             if not 0.0 <= rate < 1.0:
                 raise BadInput(f"{name} is a fraction in [0, 1), got {rate!r}")
         self.rig = Rig(arm)
-        self.monitor = Monitor(self.rig)
+        self.monitor = Monitor(self.rig, inputs=inputs)
         self.realtime, self.baudrate = realtime, baudrate
         self.refuse = dict(refuse or {})
         self.drop_rate, self.garble_rate = drop_rate, garble_rate

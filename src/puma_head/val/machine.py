@@ -56,6 +56,7 @@ __all__ = [
     "Run",
     "Step",
     "Store",
+    "check_inputs",
     "message_of",
 ]
 
@@ -167,6 +168,16 @@ class _Inputs:
             n = max(1, math.ceil((t1 - t0) / INPUT_SAMPLE_S - 1e-9))
             return [t0 + (t1 - t0) * (k + 1) / n for k in range(n)]
         return [t for t, c, _ in self.events if c == chan and t0 < t <= t1]
+
+
+def check_inputs(inputs: Any) -> None:
+    """Check input signals: a callable of time [s], ``(t [s], channel, on)`` events, or None.
+
+    Raises:
+        BadInput: anything else, or an event with a time that is not finite or a channel
+            that is not positive.
+    """
+    _Inputs(inputs)
 
 
 @dataclass

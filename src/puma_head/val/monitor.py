@@ -10,6 +10,7 @@ import math
 import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import Any
 
 from ..exceptions import BadInput, PumaHeadError, ValError, ValSyntaxError
 from ..rig import Rig
@@ -23,7 +24,7 @@ from .grammar import (
     MOVES_THE_ARM,
     speed_percent,
 )
-from .machine import Machine, Run, Store, message_of
+from .machine import Machine, Run, Store, check_inputs, message_of
 from .parser import (
     LineError,
     Routine,
@@ -117,6 +118,10 @@ class Monitor:
         rig: the :class:`~puma_head.rig.Rig` the monitor drives.
         directory: where STORE writes and LOAD reads files (default the current folder).
         max_steps: each EXECUTE's limit on statements.
+        inputs: the input signals, as :meth:`Program.run` takes them (a callable of time [s],
+            or ``(t [s], channel, on)`` events), on the session's clock: it starts at 0 and
+            goes on with every command's motions and delays, so that a REACT of a program
+            run by EXECUTE or DO watches them as a program run alone does.
 
     Attributes:
         locations: {name: :class:`Loc` [mm, deg] or :class:`JntAng` [deg]}.
@@ -125,14 +130,25 @@ class Monitor:
         last_run: the :class:`Run` of the last EXECUTE or DO, or None.
         speed: [percent] the monitor's SPEED, 0.01 to 327.67 (default 100); a motion runs at
             this x the program's SPEED / 100, at most 100 (the arm's rated speeds).
+        clock_s: [s] the session's clock (the inputs' time).
     """
 
     prompt = "."
 
-    def __init__(self, rig: Rig, *, directory: str | Path = ".", max_steps: int = 100_000) -> None:
+    def __init__(
+        self,
+        rig: Rig,
+        *,
+        directory: str | Path = ".",
+        max_steps: int = 100_000,
+        inputs: Any = None,
+    ) -> None:
         if not isinstance(rig, Rig):
             raise BadInput(f"Monitor drives a Rig, got {type(rig).__name__}")
         self.rig = rig
+        self.inputs = inputs
+        check_inputs(inputs)  # now, not at the first EXECUTE
+        self.clock_s = 0.0
         self.directory = Path(directory)
         self.max_steps = max_steps
         self._mem = Store()
@@ -274,7 +290,8 @@ class Monitor:
         return self._go(m.result, m.run)
 
     def _new_machine(self, routines: Mapping[str, Routine]) -> Machine:
-        m = Machine(routines, self.rig, self._mem, None, None, self.max_steps)
+        m = Machine(routines, self.rig, self._mem, self.inputs, None, self.max_steps)
+        m.t = self.clock_s  # the session's clock goes on
         m.monitor_speed = self.speed
         m.messages = self.switches["MESSAGES"]
         if self._machine is not None:  # SPEED ALWAYS and the hand's next action carry over
@@ -294,6 +311,8 @@ class Monitor:
             action()
         finally:
             self._running = None
+            if self._machine is not None:
+                self.clock_s = max(self.clock_s, self._machine.t)
         return self._finish(run, since)
 
     def abort(self) -> None:
