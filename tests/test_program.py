@@ -954,6 +954,32 @@ def test_an_error_names_the_same_step_typed_loaded_and_stored_and_reloaded(tmp_p
     assert (r.error.step, r.error.line, r.error.program) == (2, 3, "P")
 
 
+def test_every_instruction_has_its_handler_beside_the_grammars_table() -> None:
+    """The machine is a table of handlers (val.machine.HANDLERS) beside the grammar's: each
+    instruction runs through one, or is a motion, or is a remark that does nothing."""
+    from puma_head.val import machine
+
+    motions = {n for n, i in val.INSTRUCTIONS.items() if i.group == "motion"}
+    remarks = {"COMMENT", "REMARK", "END"}
+    assert set(val.INSTRUCTIONS) == set(machine.HANDLERS) | motions | remarks
+    assert not set(machine.HANDLERS) & (motions | remarks)
+    assert motions == machine._MOTIONS  # each motion is planned and sent, none falls through
+    assert set(machine.HANDLERS) <= set(val.INSTRUCTIONS)  # no handler for a word VAL lacks
+
+
+def test_no_function_of_the_val_package_is_over_80_lines() -> None:
+    import ast
+
+    long = []
+    for path in sorted((ROOT / "src" / "puma_head" / "val").glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                n = node.end_lineno - node.lineno + 1
+                if n > 80:
+                    long.append(f"{path.name}:{node.name} ({n} lines)")
+    assert not long, long
+
+
 def test_the_instruction_table_is_the_one_docs_val_prints() -> None:
     text = (ROOT / "docs" / "val.md").read_text(encoding="utf-8")
     start, end = "<!-- instruction-table -->\n", "<!-- /instruction-table -->"

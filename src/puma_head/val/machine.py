@@ -14,7 +14,7 @@ import re
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -817,157 +817,197 @@ class Machine:
                                             speed=self._speed()))  # fmt: skip
         raise AssertionError(n)  # pragma: no cover
 
-    # -- one statement
+    # -- one statement: a handler for each kind or family (HANDLERS, beside the grammar's)
     def _execute(self, s: Statement, routine: Routine, frame: list[Any]) -> tuple[str, Any, float]:
-        t0, n, a = self.t, s.name, s.args
-        store = self.store
-        if n in _MOTIONS:
+        t0 = self.t
+        if s.name in _MOTIONS:
             did, traj = self._motion(s)
             return did, traj, t0
-        did = ""
+        handler = self.HANDLERS.get(s.name)
+        return (handler(self, s, routine, frame) if handler else ""), None, t0
+
+    def _x_hand(self, s: Statement, routine: Routine, frame: list[Any]) -> str:
+        """OPEN, CLOSE (at the next motion); OPENI, CLOSEI, RELAX (now); GRASP [mm]."""
+        n, a = s.name, s.args
         if n in ("OPEN", "CLOSE"):
             mm = None if a[0] is None else self._number(a[0])
             self.hand_next = ("open" if n == "OPEN" else "closed", mm)
-            did = f"hand {self.hand_next[0]} at the next motion"
-        elif n in ("OPENI", "CLOSEI", "RELAX"):
+            return f"hand {self.hand_next[0]} at the next motion"
+        if n in ("OPENI", "CLOSEI", "RELAX"):
             mm = None if not a or a[0] is None else self._number(a[0])
             self._hand({"OPENI": "open", "CLOSEI": "closed", "RELAX": "relaxed"}[n], mm)
-            did = f"hand {self.rig.hand.state}"
-        elif n == "GRASP":
-            least = self._number(a[0])
-            self._hand("closed", 0.0)  # nothing is held: the fingers close fully
-            if a[1] is not None and 0.0 < least:
-                frame[1] = routine.labels[a[1]]
-                did = f"closed to 0 mm < {least:g} mm: to {a[1]}"
-            else:
-                did = "closed"
-        elif n in _CONFIG_PAIRS:
-            kind = {"LEFTY": "arm", "RIGHTY": "arm", "ABOVE": "elbow", "BELOW": "elbow"}.get(
-                n, "wrist"
-            )
-            self.config_words[kind] = n
-            did = f"{n} at the next joint motion"
-        elif n == "SET":
+            return f"hand {self.rig.hand.state}"
+        least = self._number(a[0])  # GRASP
+        self._hand("closed", 0.0)  # nothing is held: the fingers close fully
+        if a[1] is not None and 0.0 < least:
+            frame[1] = routine.labels[a[1]]
+            return f"closed to 0 mm < {least:g} mm: to {a[1]}"
+        return "closed"
+
+    def _x_config(self, s: Statement, routine: Routine, frame: list[Any]) -> str:
+        """LEFTY, RIGHTY, ABOVE, BELOW, FLIP, NOFLIP: at the next joint motion."""
+        kind = {"LEFTY": "arm", "RIGHTY": "arm", "ABOVE": "elbow", "BELOW": "elbow"}.get(
+            s.name, "wrist"
+        )
+        self.config_words[kind] = s.name
+        return f"{s.name} at the next joint motion"
+
+    def _x_variable(self, s: Statement, routine: Routine, frame: list[Any]) -> str:
+        """SET, SETI (VAL's integers), TYPEI."""
+        n, a = s.name, s.args
+        if n == "SET":
             self.assign(a[0], self.value(a[1]))
-            did = f"{a[0]} set"
-        elif n == "SETI":
-            v = self._number(a[1])
-            iv = math.trunc(v)
-            if not INT_RANGE[0] <= iv <= INT_RANGE[1]:
-                raise ValError(
-                    MESSAGES["value"], detail=f"{iv} is outside VAL's integers {INT_RANGE}"
-                )
-            if a[0].startswith("#"):
-                raise ValError(MESSAGES["value"], detail="an integer's name has no #")
-            store.locations.pop(a[0], None)
-            store.values[a[0]] = float(iv)
-            did = f"{a[0]} = {iv}"
-        elif n == "TYPEI":
+            return f"{a[0]} set"
+        if n == "TYPEI":
             v = self._number(("var", a[0]))
             self.output.append(f"{a[0]} = {math.trunc(v)}")
-            did = "typed"
-        elif n == "HERE":
+            return "typed"
+        iv = math.trunc(self._number(a[1]))  # SETI
+        if not INT_RANGE[0] <= iv <= INT_RANGE[1]:
+            raise ValError(MESSAGES["value"], detail=f"{iv} is outside VAL's integers {INT_RANGE}")
+        if a[0].startswith("#"):
+            raise ValError(MESSAGES["value"], detail="an integer's name has no #")
+        self.store.locations.pop(a[0], None)
+        self.store.values[a[0]] = float(iv)
+        return f"{a[0]} = {iv}"
+
+    def _x_location(self, s: Statement, routine: Routine, frame: list[Any]) -> str:
+        """HERE, SHIFT [mm], INVERSE, FRAME."""
+        n, a, store = s.name, s.args, self.store
+        if n == "HERE":
             self.here(a[0])
-            did = f"{a[0]} = here"
-        elif n == "SHIFT":
+            return f"{a[0]} = here"
+        if n == "SHIFT":
             T = self._transform(("var", a[0])).copy()
             T[:3, 3] += [self._number(x, 0.0) for x in a[1:4]]
             store.locations[a[0]] = loc_from_matrix(T)
-            did = f"{a[0]} shifted"
-        elif n == "INVERSE":
+            return f"{a[0]} shifted"
+        if n == "INVERSE":
             if a[0].startswith("#"):
                 raise ValError(MESSAGES["value"], detail="a precision point has no inverse")
             store.locations[a[0]] = loc_from_matrix(invert(self._transform(a[1])))
-            store.values.pop(a[0], None)
-            did = f"{a[0]} set"
-        elif n == "FRAME":
+        else:  # FRAME
             store.locations[a[0]] = loc_from_matrix(_frame_of(*(self._transform(x) for x in a[1:])))
-            store.values.pop(a[0], None)
-            did = f"{a[0]} set"
-        elif n == "TOOL":
+        store.values.pop(a[0], None)
+        return f"{a[0]} set"
+
+    def _x_frames(self, s: Statement, routine: Routine, frame: list[Any]) -> str:
+        """TOOL [loc]; BASE [dx], [dy], [dz] [mm], [rz] [deg]."""
+        a = s.args
+        if s.name == "TOOL":
             tool = NULLTOOL if a[0] is None else loc_from_matrix(self._transform(a[0]))
             self.rig.set_tool(tool)
-            did = f"TOOL = {tool}"
-        elif n == "BASE":
-            vals = [self._number(x, 0.0) for x in a]
-            self.rig.set_base(*vals)
-            did = "BASE set"
-        elif n == "GOTO":
+            return f"TOOL = {tool}"
+        self.rig.set_base(*(self._number(x, 0.0) for x in a))
+        return "BASE set"
+
+    def _x_flow(self, s: Statement, routine: Routine, frame: list[Any]) -> str:
+        """GOTO, IF (a jump, or a block), ELSE, GOSUB, RETURN, STOP, HALT, PAUSE."""
+        n, a = s.name, s.args
+        if n == "GOTO":
             frame[1] = routine.labels[a[0]]
-            did = f"to {a[0]}"
-        elif n == "IF":
+            return f"to {a[0]}"
+        if n == "IF":
             true = self._number(a[0]) != 0.0
             if a[1] is not None:
                 if true:
                     frame[1] = routine.labels[a[1]]
             elif not true:
                 frame[1] = routine.blocks[frame[1] - 1]
-            did = "true" if true else "false"
-        elif n == "ELSE":
+            return "true" if true else "false"
+        if n == "ELSE":
             frame[1] = routine.blocks[frame[1] - 1]
-        elif n == "GOSUB":
+            return ""
+        if n == "GOSUB":
             self._gosub(a[0])
-            did = f"call {a[0]}"
-        elif n == "RETURN":
+            return f"call {a[0]}"
+        if n == "RETURN":
             self.stack.pop()
             if not self.stack:
                 self.stack.append([routine, len(routine.statements)])  # the main's end
-            did = "return"
-        elif n in ("STOP", "HALT"):
-            if n == "HALT":
-                self.cycles = 1
-            self.stack = [[self.routines[self.main], len(self.routines[self.main].statements)]]
-            did = n.lower()
-        elif n == "PAUSE":
+            return "return"
+        if n == "PAUSE":
             text = _free_text(s)
             if text:
                 self.output.append(text)
-            self.steps.append(Step(routine.name, s.line, s.text, "paused", t0))
+            self.steps.append(Step(routine.name, s.line, s.text, "paused", self.t))
             raise _Stop("paused")
-        elif n == "DELAY":
-            d = self._number(a[0])
-            if d < 0:
-                raise ValError(MESSAGES["value"], detail=f"DELAY takes seconds >= 0, got {d:g}")
-            self.t += d
-            did = f"waited {d:g} s"
-        elif n == "SIGNAL":
+        if n == "HALT":  # and STOP: the cycle ends; HALT ends the run too
+            self.cycles = 1
+        self.stack = [[self.routines[self.main], len(self.routines[self.main].statements)]]
+        return n.lower()
+
+    def _x_delay(self, s: Statement, routine: Routine, frame: list[Any]) -> str:
+        """DELAY seconds [s]: the run's clock moves on."""
+        d = self._number(s.args[0])
+        if d < 0:
+            raise ValError(MESSAGES["value"], detail=f"DELAY takes seconds >= 0, got {d:g}")
+        self.t += d
+        return f"waited {d:g} s"
+
+    def _x_signal(self, s: Statement, routine: Routine, frame: list[Any]) -> str:
+        """SIGNAL, IFSIG, WAIT, REACT, REACTI, IGNORE."""
+        n, a = s.name, s.args
+        if n == "SIGNAL":
             for c in a:
                 self.outputs[abs(c)] = c > 0
                 self.signal_log.append((self.t, abs(c), c > 0))
-            did = "signals set"
-        elif n == "IFSIG":
+            return "signals set"
+        if n == "IFSIG":
             if all(self._signal(abs(c)) == (c > 0) for c in a[0]):
                 frame[1] = routine.labels[a[1]]
-                did = f"to {a[1]}"
-        elif n == "WAIT":
-            did = self._wait(a[0])
-        elif n in ("REACT", "REACTI"):
-            if a[1] not in self.routines:
-                raise ValError(MESSAGES["program"], detail=f"no program {a[1]} is loaded")
-            always = n == "REACT" and bool(a[2])
-            self.reactions[a[0]] = _Reaction(
-                a[0], a[1], n == "REACTI", self._signal(abs(a[0])), s.line, always, self.t
-            )
-            did = f"watching {a[0]}" + (" always" if always else "")
-        elif n == "IGNORE":
+                return f"to {a[1]}"
+            return ""
+        if n == "WAIT":
+            return self._wait(a[0])
+        if n == "IGNORE":
             for key in (a[0], -a[0]):
                 self.reactions.pop(key, None)
-            did = f"ignoring {abs(a[0])}"
-        elif n == "SPEED":
-            v = speed_percent(self._number(a[0]))
-            if a[1]:
-                self.speed_always, self.speed_once = v, None
-            else:
-                self.speed_once = v
-            did = f"speed {v:g}" + (" always" if a[1] else "")
-        elif n == "TYPE":
-            typed = self._typed(s)
-            if self.messages:  # DISABL MESSAGES: TYPE prints nothing
-                self.output.append(typed)
-            did = "typed"
-        elif n == "PROMPT":
-            did = self._prompt(s, routine, frame)
-        return did, None, t0
+            return f"ignoring {abs(a[0])}"
+        if a[1] not in self.routines:  # REACT, REACTI
+            raise ValError(MESSAGES["program"], detail=f"no program {a[1]} is loaded")
+        always = n == "REACT" and bool(a[2])
+        self.reactions[a[0]] = _Reaction(
+            a[0], a[1], n == "REACTI", self._signal(abs(a[0])), s.line, always, self.t
+        )
+        return f"watching {a[0]}" + (" always" if always else "")
+
+    def _x_speed(self, s: Statement, routine: Routine, frame: list[Any]) -> str:
+        """SPEED percent [ALWAYS]: the next motion's, or every one's."""
+        a = s.args
+        v = speed_percent(self._number(a[0]))
+        if a[1]:
+            self.speed_always, self.speed_once = v, None
+        else:
+            self.speed_once = v
+        return f"speed {v:g}" + (" always" if a[1] else "")
+
+    def _x_text(self, s: Statement, routine: Routine, frame: list[Any]) -> str:
+        """TYPE (unless DISABL MESSAGES), PROMPT."""
+        if s.name == "PROMPT":
+            return self._prompt(s, routine, frame)
+        typed = self._typed(s)
+        if self.messages:  # DISABL MESSAGES: TYPE prints nothing
+            self.output.append(typed)
+        return "typed"
+
+    #: Each statement kind's handler (its family's method), beside the grammar's table: a statement
+    #: named here runs so; a motion (``_MOTIONS``) is planned and sent; what neither names (a
+    #: remark) does nothing when it runs.
+    HANDLERS: ClassVar[dict[str, Callable[..., str]]] = {
+        **dict.fromkeys(("OPEN", "CLOSE", "OPENI", "CLOSEI", "RELAX", "GRASP"), _x_hand),
+        **dict.fromkeys(_CONFIG_PAIRS, _x_config),
+        **dict.fromkeys(("SET", "SETI", "TYPEI"), _x_variable),
+        **dict.fromkeys(("HERE", "SHIFT", "INVERSE", "FRAME"), _x_location),
+        **dict.fromkeys(("TOOL", "BASE"), _x_frames),
+        **dict.fromkeys(
+            ("GOTO", "IF", "ELSE", "GOSUB", "RETURN", "STOP", "HALT", "PAUSE"), _x_flow
+        ),
+        "DELAY": _x_delay,
+        **dict.fromkeys(("SIGNAL", "IFSIG", "WAIT", "REACT", "REACTI", "IGNORE"), _x_signal),
+        "SPEED": _x_speed,
+        **dict.fromkeys(("TYPE", "PROMPT"), _x_text),
+    }
 
     def here(self, name: str) -> None:
         """HERE: ``name`` (``#name``: the joints [deg]) = where the arm is now."""
@@ -1032,6 +1072,10 @@ class Machine:
 
 _MOTIONS = {"MOVE", "MOVES", "MOVET", "MOVEST", "APPRO", "APPROS", "DEPART", "DEPARTS", "DRAW",
             "DRIVE", "READY", "NEST", "ALIGN"}  # fmt: skip
+
+
+#: Each statement kind's handler (:attr:`Machine.HANDLERS`).
+HANDLERS = Machine.HANDLERS
 
 
 def _steps(t0: float, t1: float) -> Iterator[float]:
