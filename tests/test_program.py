@@ -749,6 +749,81 @@ def test_a_change_during_the_reactions_own_program_is_answered_after_it_returns(
     assert calls_after(r) == ["DELAY 1", "RETURN"]  # the second after the first returned
 
 
+# ============================================================================ the mutants' kinds
+# Tests aimed at the kinds of hand-made mutant of val/ that survived the suite: a range's floor,
+# state that carries over, the editor's pointer at its first step, a printed negative zero.
+def test_the_floors_of_drive_delay_and_the_signal_channels() -> None:
+    m = Monitor(rig_at())
+    assert m.execute("DO DRIVE 0, 5") == "*ILLEGAL VALUE*"  # joints are 1 to 6
+    assert m.execute("DO DRIVE 7, 5") == "*ILLEGAL VALUE*"
+    q0 = np.array(m.rig.jntang)
+    assert m.execute("DO DRIVE 1, 5") == "" and m.execute("DO DRIVE 6, -5") == ""
+    np.testing.assert_allclose(np.array(m.rig.jntang) - q0, [5, 0, 0, 0, 0, -5], atol=1e-6)
+    assert m.execute("DO DELAY 0") == ""  # zero seconds is a DELAY; below it is not
+    assert m.execute("DO DELAY -0.001") == "*ILLEGAL VALUE*"
+    assert m.execute("DO SIGNAL 0") == "*INVALID ARGUMENT*"  # channels from 1
+    assert m.execute("DO SIGNAL 1") == "" and m.execute("DO WAIT 0") == "*INVALID ARGUMENT*"
+
+
+def test_speed_always_and_a_one_motion_speed_carry_over_as_val_keeps_them() -> None:
+    def speeds(text: str) -> list[float]:
+        return [t.speed for t in ok(text).trajectories]
+
+    # a one-motion SPEED is the next motion's alone; SPEED ALWAYS is every later one's
+    assert speeds("SPEED 50 ALWAYS\nSPEED 20\nDRIVE 1, 5\nDRIVE 1, -5") == [20.0, 50.0]
+    # SPEED ALWAYS after a one-motion SPEED replaces it: the pending 20 is dropped
+    assert speeds("SPEED 20\nSPEED 50 ALWAYS\nDRIVE 1, 5\nDRIVE 1, -5") == [50.0, 50.0]
+    # and across the monitor's commands: SPEED ALWAYS of a DO stays for the next DO
+    m = Monitor(rig_at())
+    m.execute("DO SPEED 40 ALWAYS")
+    m.execute("DO DRIVE 1, 5")
+    m.execute("DO DRIVE 1, -5")
+    assert [t.speed for t in m.rig.history][-2:] == [40.0, 40.0]
+
+
+def test_configuration_words_carry_over_between_the_monitor_and_a_program() -> None:
+    m = Monitor(rig_at())
+    m.locations["PART"] = PART
+    m.execute("DO RIGHTY")  # pending for the next joint motion, which a program makes
+    for line in ("EDIT P", "MOVE PART", "E"):
+        m.execute(line)
+    assert m.execute("EXECUTE P") == "PROGRAM COMPLETED"
+    assert ph.ik.config_of(m.rig.q, m.rig.robot).startswith("RIGHTY")
+    for line in ("EDIT Q", "LEFTY", "E"):  # a program's word, pending after it ends
+        m.execute(line)
+    m.execute("EXECUTE Q")
+    m.execute("DO MOVE PART")
+    assert ph.ik.config_of(m.rig.q, m.rig.robot).startswith("LEFTY")
+
+
+def test_the_editors_pointer_at_its_first_step() -> None:
+    m = Monitor(rig_at())
+    for line in ("EDIT P", "TYPE a", "TYPE b", "E"):
+        m.execute(line)
+    assert m.execute("EDIT P, 0") == ".PROGRAM P\n   1. TYPE a"  # step 0 opens at the first
+    assert m.execute("L") == "   1. TYPE a"  # back one, at the first: it stays
+    assert m.execute("S 0").startswith("*INVALID ARGUMENT*")  # steps are numbered from 1
+    assert m.execute("I") == "   1. "  # insert before the first step
+    m.execute("TYPE z")
+    assert m.execute("") == "   2. TYPE a"
+    assert m.execute("S 1") == "   1. TYPE z"
+    assert m.execute("D") == "   1. TYPE a"  # delete the first step
+    m.execute("E")
+    assert m.execute("LISTP P") == ".PROGRAM P\n   1. TYPE a\n   2. TYPE b\n.END"
+
+
+def test_a_joint_or_coordinate_near_zero_prints_as_zero_not_minus_zero() -> None:
+    rig = rig_at()
+    rig.move(JntAng(10.0, -40.0, 170.0, -0.0001, 50.0, -0.0004))
+    m = Monitor(rig)
+    where = m.execute("WHERE")
+    assert "-0.000" not in where and " 0.000" in where.splitlines()[-1]
+    m.execute("HERE #PP")
+    assert "-0.000" not in m.execute("LISTL #PP")
+    m.locations["L0"] = Loc(-0.001, 200.0, 300.0, -0.0004, 90.0, 0.0)
+    assert "-0.00 " not in m.execute("LISTL L0") and "-0.000" not in m.execute("LISTL L0")
+
+
 # ============================================================================ errors
 @pytest.mark.parametrize(
     ("text", "message", "line"),
