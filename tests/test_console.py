@@ -194,6 +194,23 @@ def test_a_where_that_disagrees_is_out_of_sync(no_threads_left) -> None:
         emu.close()
 
 
+@pytest.mark.parametrize(("offset", "fits"), [(0.001, True), (0.002, False)])
+def test_where_fits_within_half_its_last_digit_and_no_further(offset, fits) -> None:
+    """WHERE prints 0.001 deg: a joint a digit off is the print's rounding, two are not."""
+    emu, con, rig = fault_case(where_offset_deg=offset)
+    try:
+        if fits:
+            rig.move(START)
+            assert rig.trusted
+        else:
+            with pytest.raises(ControllerOutOfSync, match=r"\(off by 0\.0020 deg\)"):
+                rig.move(START)
+            assert not rig.trusted
+    finally:
+        con.close()
+        emu.close()
+
+
 @pytest.mark.parametrize(
     ("faults", "says"),
     [
