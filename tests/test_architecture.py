@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+import puma_head as ph
+
 ROOT = Path(__file__).resolve().parent.parent
 SRC = ROOT / "src" / "puma_head"
 
@@ -187,28 +189,54 @@ def test_the_capabilities_never_import_the_facade() -> None:
 
 def test_a_package_module_resolves_as_its_dotted_name(tmp_path: Path) -> None:
     # the graph above is only as good as this resolution: a relative import inside val/ must
-    # land on val.records, a ``..`` import on the top module, a package import on its __init__
+    # land on its module, a ``..`` import on the top module, a package import on its __init__
     modules = all_modules()
-    assert {"val", "val.records", "val.machine", "rig"} <= modules
+    assert {"val", "val.records", "val.machine", "records", "rig"} <= modules
     g = graph()
-    assert "val.records" in g["val.grammar"]
+    assert "records" in g["val.grammar"] and "records" in g["val.records"]
     assert "rig" in g["val.machine"]
-    assert "val" in g["kinematics"] and "val.records" not in g["kinematics"]
-    assert "val.monitor" in g["val.emulator"]
+    assert "records" in g["kinematics"] and "val" not in g["kinematics"]
+    assert "val.monitor" in g["val.emulator"] and "val.monitor" in g["val"]
 
 
-def test_the_val_package_loads_its_upper_half_lazily() -> None:
-    """val/__init__ imports layer 1 only; each name it serves lazily lives where it says."""
-    import importlib
-
+def test_the_val_package_sits_wholly_above_the_rig_and_nothing_below_imports_it() -> None:
+    """VAL's records live at the bottom (``records``); the language, every module of the
+    package and its __init__, runs on a rig and sits above it, loaded as any module is."""
     import puma_head.val as val
+    import puma_head.val.records as old_address
 
-    table = layers()
-    assert all(table[d] <= table["val"] for d in graph()["val"]), graph()["val"]
-    for name, module in val.LAZY.items():
-        assert table[f"val.{module}"] > table["val"], name
-        assert getattr(importlib.import_module(f"puma_head.val.{module}"), name) is getattr(
-            val, name
-        )
-    with pytest.raises(AttributeError, match="no attribute 'Nope'"):
-        val.Nope  # noqa: B018
+    table, g = layers(), graph()
+    package = [m for m in table if m == "val" or m.startswith("val.")]
+    assert all(table[m] > table["rig"] for m in package), package
+    below = [m for m in table if table[m] < table["val"]]
+    assert not [m for m in below if any(d == "val" or d.startswith("val.") for d in g[m])]
+    assert not hasattr(val, "LAZY") and not hasattr(val, "__getattr__")
+    assert val.Loc is ph.Loc and old_address.Loc is ph.records.Loc is ph.Loc
+
+
+def dynamic_imports(path: Path) -> list[str]:
+    """``import_module("...")`` or ``__import__("...")`` of a literal (or f-string) name: a
+    lazy import the import graph cannot see. A name held in a variable (an optional
+    dependency of ``_checks.optional``) is not one of the package's layers."""
+    out = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if not isinstance(node, ast.Call) or not node.args:
+            continue
+        f = node.func
+        name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else ""
+        if name in ("import_module", "__import__") and isinstance(
+            node.args[0], (ast.Constant, ast.JoinedStr)
+        ):
+            out.append(f"{path.name}:{node.lineno}: {ast.unparse(node)}")
+    return out
+
+
+def test_no_module_imports_another_by_a_name_the_graph_cannot_see() -> None:
+    found = [r for p in sorted(SRC.rglob("*.py")) for r in dynamic_imports(p)]
+    assert not found, found
+
+
+def test_the_dynamic_import_check_sees_one(tmp_path: Path) -> None:
+    f = tmp_path / "m.py"
+    f.write_text("import importlib\nimportlib.import_module(f'.{x}', 'p')\nimport_module(name)\n")
+    assert dynamic_imports(f) == ["m.py:2: importlib.import_module(f'.{x}', 'p')"]

@@ -11,9 +11,7 @@ from .description import load, yourdfpy_model
 from .drake import drake_plant
 from .exceptions import PumaHeadError
 from .model import Robot, base_from_val
-from .rig import Rig
-from .stereo import triangulate, triangulate_views
-from .val import (
+from .records import (
     FLANGE_TOOL,
     NULLTOOL,
     JntAng,
@@ -22,6 +20,8 @@ from .val import (
     loc_from_matrix,
     matrix_from_loc,
 )
+from .rig import Rig
+from .stereo import triangulate, triangulate_views
 
 
 def __getattr__(name: str) -> str:

@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from .model import REPORT_FRAMES, Robot, frame_table
+from .records import JntAng
 from .rig import Rig
 from .stereo import METHODS, noise_study
-from .val import JntAng
 
 #: The working pose: the arm raised and reaching forward, the head looking down at a table.
 WORK_POSE = JntAng(10.0, -35.0, 75.0, 0.0, 35.0, 0.0)

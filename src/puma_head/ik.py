@@ -25,7 +25,7 @@ from . import _kernels
 from ._checks import as_array, blocks, check_rigid, invert, raise_if_not_rigid
 from .exceptions import BadInput, Unreachable
 from .kinematics import Kinematics
-from .val import NULLTOOL, loc_from_matrix, matrix_from_loc
+from .records import NULLTOOL, loc_from_matrix, matrix_from_loc
 
 __all__ = [
     "CONFIG_NAMES",

@@ -32,7 +32,7 @@ from ._checks import as_array, check_rigid, choice, invert
 from .camera import Camera
 from .exceptions import BadInput, FrameNotFound, OutsideLimits
 from .head import EYES, HEAD_JOINTS, HeadGeometry, read_head
-from .val import NULLTOOL, Loc, loc_from_matrix, matrix_from_loc
+from .records import NULLTOOL, Loc, loc_from_matrix, matrix_from_loc
 
 __all__ = [
     "HEAD_ZERO",

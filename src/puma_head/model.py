@@ -25,7 +25,7 @@ from .exceptions import BadInput
 from .frames import REPORT_FRAMES, frame_table
 from .head import HEAD_JOINTS
 from .kinematics import HEAD_ZERO, Kinematics, base_from_val
-from .val import NULLTOOL
+from .records import NULLTOOL
 
 __all__ = [
     "ARM_JOINTS",

@@ -41,7 +41,7 @@ from . import ik
 from ._checks import as_array, check_rigid, invert, skew
 from .exceptions import BadInput, OutsideLimits, Unreachable
 from .model import Robot
-from .val import JntAng, Loc, loc_from_matrix, matrix_from_loc
+from .records import JntAng, Loc, loc_from_matrix, matrix_from_loc
 
 __all__ = [
     "JUMP_RAD",

@@ -31,8 +31,8 @@ from .exceptions import (
 from .head import EYES
 from .kinematics import base_from_val
 from .model import REPORT_FRAMES, Robot, frame_table
+from .records import NULLTOOL, JntAng, Loc, matrix_from_loc
 from .stereo import triangulate
-from .val import NULLTOOL, JntAng, Loc, matrix_from_loc
 
 __all__ = [
     "HAND_STATES",

@@ -32,7 +32,7 @@ from .exceptions import BadInput, Unreachable
 from .gaze import manipulability
 from .head import aim_from_flange_pose
 from .model import Robot
-from .val import Loc, loc_from_matrix, matrix_from_loc
+from .records import Loc, loc_from_matrix, matrix_from_loc
 
 #: Points per IK batch in :func:`table_map` (its solutions take 768 bytes a point).
 CHUNK = 262_144

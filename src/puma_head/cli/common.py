@@ -32,7 +32,7 @@ def six(values: list[str] | None, name: str) -> list[float] | None:
     if values is None:
         return None
     text = " ".join(values)
-    from ..val import Loc
+    from ..records import Loc
 
     return list(Loc.parse(text)) if "(" in text or len(values) == 1 else floats(values, 6, name)
 
@@ -90,7 +90,7 @@ def read_rows(path: str) -> np.ndarray:
     A first line is a header only if none of its fields is a number; any other line that is
     not a row of finite numbers is an error naming its line. No row is ever dropped.
     """
-    from ..val import Loc
+    from ..records import Loc
 
     text = read_text(path)
     name = "stdin" if path == "-" else path

@@ -44,7 +44,7 @@ EXAMPLES = {
 # ------------------------------------------------------------------------- commands
 def _cmd_fk(a: argparse.Namespace) -> Any:
     from ..model import REPORT_FRAMES, frame_table
-    from ..val import NULLTOOL
+    from ..records import NULLTOOL
 
     robot = robot_of(a)
     tool = six(a.tool, "--tool") or list(NULLTOOL)
@@ -65,7 +65,7 @@ def _cmd_fk(a: argparse.Namespace) -> Any:
 
 
 def _cmd_ik(a: argparse.Namespace) -> Any:
-    from ..val import NULLTOOL, Loc
+    from ..records import NULLTOOL, Loc
 
     robot = robot_of(a)
     loc = Loc(*six(a.loc, "the location"))  # type: ignore[misc]
@@ -96,7 +96,7 @@ def _cmd_ik(a: argparse.Namespace) -> Any:
 
 
 def _cmd_loc(a: argparse.Namespace) -> Any:
-    from ..val import loc_from_matrix, matrix_from_loc
+    from ..records import loc_from_matrix, matrix_from_loc
 
     given = [n for n, v in (("a Loc", a.loc), ("--matrix", a.matrix), ("--input", a.input)) if v]
     if len(given) > 1:

@@ -28,7 +28,7 @@ EXAMPLES = {
 
 def _cmd_workspace(a: argparse.Namespace) -> Any:
     from .. import sim, workspace
-    from ..val import Loc
+    from ..records import Loc
 
     robot = robot_of(a)
     z = (

@@ -56,8 +56,8 @@ from .._window import Window
 from ..clock import EARLY_S, VirtualClock, WallClock
 from ..exceptions import BadInput, ControllerLost, ControllerOutOfSync, ControllerRefused
 from ..model import Robot
+from ..records import JntAng, Loc, matrix_from_loc
 from ..rig import Hand
-from ..val import JntAng, Loc, matrix_from_loc
 from . import packets
 from .packets import FAULTS, HELLO, RELEASE, SETPOINT, State
 from .servo import DEFAULT_PERIOD_S, ServoEmulator

@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..model import Robot
-from ..val import loc_from_matrix
+from ..records import loc_from_matrix
 from .packets import Fault
 
 __all__ = ["SERVO_DT_S", "SERVO_HZ", "STALL_S", "VELOCITY_MARGIN", "ServoPlant"]

@@ -3,7 +3,7 @@
 One concept a module, from the ground up:
 
 - :mod:`~puma_head.val.records`: ``Loc`` [mm, deg], ``JntAng`` [deg], NULLTOOL and the one
-  conversion between a Loc and a (4, 4) transform (TR 259 §7);
+  conversion between a Loc and a (4, 4) transform (TR 259 §7), by their old address;
 - :mod:`~puma_head.val.grammar`: the table of every instruction and monitor command, with its
   source, and VAL's messages;
 - :mod:`~puma_head.val.parser`: a line to a statement, a program to a routine;
@@ -16,18 +16,27 @@ One concept a module, from the ground up:
 - :mod:`~puma_head.val.console` and :mod:`~puma_head.val.emulator`: a VAL controller on a
   serial line, and one as a program.
 
-The records, the grammar, the parser, the files and the editor are imported with the
-package; the modules that need a rig load when one of their names is first asked for (PEP
-562), so that the description layer, which uses ``Loc``, never loads the rig
-(``docs/architecture.md``).
+The records themselves live at the bottom of the house, :mod:`puma_head.records` (the same
+objects: ``puma_head.val.Loc is puma_head.Loc``), so that the kinematic core, which uses
+``Loc``, never imports this package, and the package, which runs on a rig, sits wholly above
+it (``docs/architecture.md``).
 """
 
 from __future__ import annotations
 
-from importlib import import_module
-from typing import Any
-
+from ..records import (
+    FLANGE_TOOL,
+    NULLTOOL,
+    SINGULAR_COS_A,
+    JntAng,
+    Loc,
+    flange_from_loc,
+    loc_from_matrix,
+    matrix_from_loc,
+)
+from .console import MOTION_COMMANDS, WHERE_TOL_DEG, HeadLink, ValConsole, parse_where, path_rows
 from .editor import Editor
+from .emulator import Emulator
 from .files import format_where, read_locations, write_locations
 from .grammar import (
     EDITOR_COMMANDS,
@@ -46,50 +55,10 @@ from .grammar import (
     instruction_table,
     speed_percent,
 )
+from .machine import KEEP_STEPS, Run, Step
+from .monitor import Monitor, parse_command
 from .parser import Statement
-from .records import (
-    FLANGE_TOOL,
-    NULLTOOL,
-    SINGULAR_COS_A,
-    JntAng,
-    Loc,
-    flange_from_loc,
-    loc_from_matrix,
-    matrix_from_loc,
-)
-
-#: The names of the modules above the rig, and the module each comes from.
-LAZY = {
-    "Program": "programs",
-    "load": "programs",
-    "Run": "machine",
-    "Step": "machine",
-    "KEEP_STEPS": "machine",
-    "Monitor": "monitor",
-    "parse_command": "monitor",
-    "ValConsole": "console",
-    "HeadLink": "console",
-    "MOTION_COMMANDS": "console",
-    "WHERE_TOL_DEG": "console",
-    "parse_where": "console",
-    "path_rows": "console",
-    "Emulator": "emulator",
-}
-
-
-def __getattr__(name: str) -> Any:
-    """A name of the upper modules (``Program``, ``Monitor``, ``ValConsole``, …), on first use."""
-    module = LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'puma_head.val' has no attribute {name!r}")
-    value = getattr(import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(LAZY))
-
+from .programs import Program, load
 
 __all__ = [
     "EDITOR_COMMANDS",
@@ -97,28 +66,41 @@ __all__ = [
     "INPUT_SAMPLE_S",
     "INSTRUCTIONS",
     "INT_RANGE",
+    "KEEP_STEPS",
     "MAX_DEPTH",
     "MESSAGES",
     "MONITOR_COMMANDS",
+    "MOTION_COMMANDS",
     "MOVES_THE_ARM",
     "NEST",
     "NULLTOOL",
     "READY",
+    "SINGULAR_COS_A",
     "SOURCES",
     "WAIT_LIMIT_S",
-    "SINGULAR_COS_A",
+    "WHERE_TOL_DEG",
+    "Editor",
+    "Emulator",
+    "HeadLink",
     "Instruction",
     "JntAng",
     "Loc",
-    "Editor",
+    "Monitor",
+    "Program",
+    "Run",
     "Statement",
+    "Step",
+    "ValConsole",
     "flange_from_loc",
     "format_where",
     "instruction_table",
+    "load",
     "loc_from_matrix",
     "matrix_from_loc",
+    "parse_command",
+    "parse_where",
+    "path_rows",
     "read_locations",
     "speed_percent",
     "write_locations",
-    *LAZY,
 ]

@@ -41,8 +41,8 @@ from ..exceptions import (
     ControllerRefused,
     MissingExtra,
 )
+from ..records import NULLTOOL, JntAng, Loc
 from ..rig import Hand
-from .records import NULLTOOL, JntAng, Loc
 
 __all__ = [
     "MOTION_COMMANDS",

@@ -25,11 +25,11 @@ from collections import deque
 from .. import motion
 from ..clock import VirtualClock, WallClock, make_clock
 from ..exceptions import BadInput
+from ..records import JntAng
 from ..rig import Rig
 from .console import MOTION_COMMANDS, PROMPT
 from .files import format_where
 from .monitor import Monitor
-from .records import JntAng
 
 __all__ = ["Emulator"]
 

@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import BadInput, ValError, ValSyntaxError
+from ..records import JntAng, Loc
 from .grammar import MESSAGES
-from .records import JntAng, Loc
 
 __all__ = [
     "as_printed",

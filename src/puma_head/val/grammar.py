@@ -16,7 +16,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from ..exceptions import ValError
-from .records import JntAng
+from ..records import JntAng
 
 __all__ = [
     "EDITOR_COMMANDS",

@@ -32,6 +32,7 @@ from ..exceptions import (
     Unreachable,
     ValError,
 )
+from ..records import NULLTOOL, JntAng, Loc, loc_from_matrix, matrix_from_loc
 from ..rig import KEEP_MOTIONS, Rig
 from .files import read_locations
 from .grammar import (
@@ -47,7 +48,6 @@ from .grammar import (
     speed_percent,
 )
 from .parser import Expr, Routine, Statement
-from .records import NULLTOOL, JntAng, Loc, loc_from_matrix, matrix_from_loc
 
 __all__ = [
     "KEEP_MOTIONS",

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import BadInput, PumaHeadError, ValError, ValSyntaxError
+from ..records import JntAng, Loc
 from ..rig import Rig
 from .editor import Editor
 from .files import as_printed, format_where, printed, read_locations, write_locations
@@ -36,7 +37,6 @@ from .parser import (
 )
 from .pendant import AXES, MODES, Pendant
 from .programs import Program, load
-from .records import JntAng, Loc
 
 __all__ = [
     "Monitor",

@@ -23,8 +23,8 @@ from typing import Protocol
 import numpy as np
 
 from ..exceptions import BadInput
+from ..records import Loc, loc_from_matrix, matrix_from_loc
 from ..rig import Rig
-from .records import Loc, loc_from_matrix, matrix_from_loc
 
 __all__ = ["AXES", "MODES", "Pendant"]
 
