@@ -24,10 +24,10 @@ from .val.grammar import (
     Instruction,
     instruction_table,
 )
-from .val.machine import Run, Step
 from .val.monitor import Monitor, parse_command
 from .val.parser import Statement
 from .val.programs import Program, load
+from .val.run import Run, Step
 
 warnings.warn(
     "puma_head.program is deprecated: use puma_head.val (the same names)",

@@ -55,10 +55,10 @@ from .grammar import (
     instruction_table,
     speed_percent,
 )
-from .machine import KEEP_STEPS, Run, Step
 from .monitor import Monitor, parse_command
 from .parser import Statement
 from .programs import Program, load
+from .run import KEEP_STEPS, Run, Step
 
 __all__ = [
     "EDITOR_COMMANDS",

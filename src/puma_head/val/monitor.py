@@ -25,7 +25,7 @@ from .grammar import (
     MOVES_THE_ARM,
     speed_percent,
 )
-from .machine import Machine, Run, Store, check_inputs, message_of
+from .machine import Machine
 from .parser import (
     LineError,
     Routine,
@@ -37,6 +37,8 @@ from .parser import (
 )
 from .pendant import AXES, MODES, Pendant
 from .programs import Program, load
+from .run import Run, Store, message_of
+from .signals import check_inputs
 
 __all__ = [
     "Monitor",

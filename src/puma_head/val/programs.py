@@ -17,8 +17,9 @@ from ..exceptions import BadInput, ValSyntaxError
 from ..rig import Rig
 from .files import text_of
 from .grammar import MESSAGES
-from .machine import Machine, Run, Store
+from .machine import Machine
 from .parser import Routine, Statement, compile_routine, parse_line, strip_comment
+from .run import Run, Store
 
 __all__ = [
     "Program",
