@@ -752,6 +752,26 @@ def test_a_change_during_the_reactions_own_program_is_answered_after_it_returns(
 # ============================================================================ the mutants' kinds
 # Tests aimed at the kinds of hand-made mutant of val/ that survived the suite: a range's floor,
 # state that carries over, the editor's pointer at its first step, a printed negative zero.
+def test_the_joint_of_a_limit_stop_travels_with_the_error_not_in_its_text() -> None:
+    from puma_head.exceptions import OutsideLimits, Unreachable
+    from puma_head.val.run import message_of
+
+    robot = ph.Robot("puma560")
+    with pytest.raises(OutsideLimits) as info:
+        robot.check_limits(np.radians([0, 0, 300, 0, 0, 0]))
+    assert info.value.joint == 3 and info.value.joints == ["j3"]
+    assert message_of(OutsideLimits("no joint in these words", joint=4))[0] == (
+        "*JOINT 4 LIMIT STOP*"
+    )
+    assert message_of(OutsideLimits("J5 is in these words, J2 is not", joint=2))[0] == (
+        "*JOINT 2 LIMIT STOP*"  # the field, not the text
+    )
+    assert message_of(OutsideLimits("a head angle", ["altitude"]))[0] == "*JOINT LIMIT STOP*"
+    far = Unreachable("T", "outside joint limits", "J6 leaves its limits", joint=1)
+    assert message_of(far)[0] == "*JOINT 1 LIMIT STOP*"
+    assert run("DRIVE 3, 400").error.message == "*JOINT 3 LIMIT STOP*"
+
+
 def test_the_floors_of_drive_delay_and_the_signal_channels() -> None:
     m = Monitor(rig_at())
     assert m.execute("DO DRIVE 0, 5") == "*ILLEGAL VALUE*"  # joints are 1 to 6

@@ -131,11 +131,16 @@ class OutsideLimits(BadInput):
 
     Attributes:
         joints: The names of the offending joints.
+        joint: The first offending arm joint, 1..6 (VAL's ``*JOINT n LIMIT STOP*``), or
+            None when none of the arm's is (a head angle) or it is not known.
     """
 
-    def __init__(self, message: str, joints: Iterable[str] = ()) -> None:
+    def __init__(
+        self, message: str, joints: Iterable[str] = (), *, joint: int | None = None
+    ) -> None:
         super().__init__(message)
         self.joints = list(joints)
+        self.joint = joint
 
 
 class Unreachable(PumaHeadError):
@@ -149,15 +154,24 @@ class Unreachable(PumaHeadError):
         fraction: For a path, the first fraction of it, in [0, 1], that cannot be passed;
             else None.
         detail: What exactly failed, e.g. which joint leaves its limits ("" if nothing more).
+        joint: For ``"outside joint limits"``, the arm joint that leaves them, 1..6, where one
+            is known; else None.
     """
 
     def __init__(
-        self, loc: object, reason: str, detail: str = "", *, fraction: float | None = None
+        self,
+        loc: object,
+        reason: str,
+        detail: str = "",
+        *,
+        fraction: float | None = None,
+        joint: int | None = None,
     ) -> None:
         self.loc = loc
         self.reason = reason
         self.fraction = fraction
         self.detail = detail
+        self.joint = joint
         msg = f"unreachable location {loc}: {reason}"
         super().__init__(msg + (f" ({detail})" if detail else ""))
 

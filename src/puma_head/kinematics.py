@@ -431,9 +431,11 @@ class Kinematics:
                 for n, v, lo, hi, b in zip(self.joint_names, x, self.lower, self.upper, bad)
                 if b
             ]
+            arm = np.flatnonzero(bad[:6])
             raise OutsideLimits(
                 "outside joint limits: " + "; ".join(parts),
                 [n for n, b in zip(self.joint_names, bad) if b],
+                joint=int(arm[0]) + 1 if arm.size else None,
             )
 
     def frame_id(self, frame: str) -> int:

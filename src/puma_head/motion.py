@@ -351,6 +351,7 @@ def drive(
             f"DRIVE {joint}, {change:g} deg: J{joint} would go to "
             f"{math.degrees(q1[joint - 1]):.3f} deg, outside [{lo:.1f}, {hi:.1f}] deg",
             exc.joints,
+            joint=joint,
         ) from None
     return _joint_path(robot, q0, q1, speed, dt, _config_of(robot, q1))
 
@@ -620,7 +621,9 @@ def _outside(robot: Robot, q: np.ndarray) -> np.ndarray:
 def _leaves_limits(T1: np.ndarray, s: float, q: np.ndarray, outside: np.ndarray) -> Unreachable:
     j = int(np.argmax(outside))
     detail = f"J{j + 1} leaves its limits {s:.4f} of the way along, at {math.degrees(q[j]):.2f} deg"
-    return Unreachable(loc_from_matrix(T1), "outside joint limits", detail, fraction=float(s))
+    return Unreachable(
+        loc_from_matrix(T1), "outside joint limits", detail, fraction=float(s), joint=j + 1
+    )
 
 
 def _within_limits(robot: Robot, T1: np.ndarray, s: np.ndarray, q: np.ndarray) -> np.ndarray:

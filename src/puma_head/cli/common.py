@@ -182,7 +182,9 @@ def state_of(a: argparse.Namespace, robot: Any) -> tuple[np.ndarray, np.ndarray]
         try:
             robot.check_limits(q, head)
         except OutsideLimits as exc:
-            raise OutsideLimits(f"{exc} (VAL refuses it; --no-limits allows it)") from None
+            raise OutsideLimits(
+                f"{exc} (VAL refuses it; --no-limits allows it)", exc.joints, joint=exc.joint
+            ) from None
     return q, head
 
 

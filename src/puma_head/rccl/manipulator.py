@@ -579,7 +579,8 @@ class Manipulator:
             j = int(np.argmax((q < self._lo) | (q > self._hi)))
             raise OutsideLimits(
                 f"{what}: J{j + 1} would go to {math.degrees(q[j]):.3f} deg, outside "
-                f"[{math.degrees(self._lo[j]):.1f}, {math.degrees(self._hi[j]):.1f}]"
+                f"[{math.degrees(self._lo[j]):.1f}, {math.degrees(self._hi[j]):.1f}]",
+                joint=j + 1,
             )
         checks = (
             ("too fast", "turn at", "deg/s", np.abs(q - q_last) / P, self._vmax),

@@ -9,7 +9,6 @@ rig or the controller. Units are VAL's (mm, deg, s).
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -272,13 +271,11 @@ def message_of(exc: Exception) -> tuple[str, str]:
         return MESSAGES["sync"], str(exc)
     if isinstance(exc, SelfCollision):
         return MESSAGES["collision"], str(exc)
-    if isinstance(exc, OutsideLimits):
-        joints = [j for j in exc.joints if re.fullmatch(r"j\d", j)]
-        return _limit_stop(joints[0][1:] if joints else ""), str(exc)
+    if isinstance(exc, OutsideLimits):  # the joint travels with the error, not in its text
+        return _limit_stop("" if exc.joint is None else str(exc.joint)), str(exc)
     if isinstance(exc, Unreachable):
         if exc.reason == "outside joint limits":
-            m = re.search(r"J(\d)", exc.detail)
-            return _limit_stop(m.group(1) if m else ""), str(exc)
+            return _limit_stop("" if exc.joint is None else str(exc.joint)), str(exc)
         key = {"configuration not available": "configuration",
                "configuration change": "straight",
                "self-collision": "collision"}.get(exc.reason, "reach")  # fmt: skip
