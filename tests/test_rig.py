@@ -7,7 +7,7 @@ import pytest
 
 from puma_head import FLANGE_TOOL, JntAng, Loc, Rig
 from puma_head.exceptions import BadInput, CannotAim, OutsideLimits, Unreachable
-from puma_head.rig import Hand, SimulatedController
+from puma_head.rig import Hand, SetsTool, SimulatedController
 
 
 class RefusingController:
@@ -22,15 +22,14 @@ class RefusingController:
         raise Unreachable("head", "controller refused")
 
 
-class RefusesTheNth:
-    """Refuses the n-th call of any kind (and, with ``after``, every call after it)."""
+class RefusesTheNthNoTool:
+    """Refuses the n-th call of any kind (and, with ``after``, every call after it); it has no
+    TOOL command (no ``set_tool``: not a ``rig.SetsTool``)."""
 
     mode = "refusing later"
 
-    def __init__(self, n: int, *, tool: bool = True, after: bool = False) -> None:
+    def __init__(self, n: int, *, after: bool = False) -> None:
         self.n, self.calls, self.log, self.after = n, 0, [], after
-        if not tool:
-            self.set_tool = None  # a controller that has no TOOL command
 
     def _call(self, kind, value):
         self.calls += 1
@@ -44,7 +43,11 @@ class RefusesTheNth:
     def move_head(self, head):
         self._call("head", np.array(head))
 
-    def set_tool(self, tool):  # shadowed per instance when tool=False
+
+class RefusesTheNth(RefusesTheNthNoTool):
+    """The same, with a TOOL command (a ``rig.SetsTool``)."""
+
+    def set_tool(self, tool):
         self._call("tool", tool)
 
 
@@ -183,7 +186,8 @@ def test_orbit_is_all_or_nothing_when_the_controller_refuses_midway(refuse_at: i
 
 
 def test_orbit_without_a_tool_command_steps_back_along_its_path() -> None:
-    ctl = RefusesTheNth(10**9, tool=False)
+    ctl = RefusesTheNthNoTool(10**9)
+    assert not isinstance(ctl, SetsTool) and isinstance(RefusesTheNth(1), SetsTool)
     rig = Rig("puma761", controller=ctl)
     rig.move(JntAng(0, -40, 80, 0, 30, 0))
     p, angles = _orbit_args(rig)
@@ -203,7 +207,7 @@ def test_orbit_without_a_tool_command_steps_back_along_its_path() -> None:
 def test_a_controller_that_also_refuses_the_way_back() -> None:
     from puma_head.exceptions import ControllerOutOfSync
 
-    ctl = RefusesTheNth(10**9, tool=False, after=True)
+    ctl = RefusesTheNthNoTool(10**9, after=True)
     rig = Rig("puma761", controller=ctl)
     rig.move(JntAng(0, -40, 80, 0, 30, 0))
     p, angles = _orbit_args(rig)

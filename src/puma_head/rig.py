@@ -1,9 +1,14 @@
 """The lab's robot as users drive it: TR 259 §15's Rob_Config, Head_Config and Camera.
 
 :class:`Rig` holds the state (joints, TOOL, head angles) and derives every transform from it,
-so nothing is ever stale. Motion goes through a :class:`Controller`; the only one here is
-:class:`SimulatedController` (the report's "simulated" mode). A real VAL link would be a second
-implementation of the same interface; none exists in this package.
+so nothing is ever stale. Motion goes through a :class:`Controller`, one for each of the
+report's three modes: :class:`SimulatedController` here ("simulated"),
+:class:`~puma_head.val.ValConsole` (VAL's terminal line, "console") and
+:class:`~puma_head.rccl.Link` (RCCL's real-time stream, "purdue"). What a controller can do
+beyond the two moves every one has is said by the small protocols below it may also follow
+(:class:`SetsTool`, :class:`SetsHand`, :class:`MovesPath`, :class:`MovesTrajectory`,
+:class:`ReportsWhere`, :class:`Attaches`, :class:`ConnectedWhere`), each checked with
+``isinstance``.
 """
 
 from __future__ import annotations
@@ -12,7 +17,7 @@ import contextlib
 import math
 import time
 from collections.abc import Iterator
-from typing import Any, NamedTuple, Protocol
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -38,9 +43,16 @@ __all__ = [
     "HAND_STATES",
     "KEEP_LOG",
     "KEEP_MOTIONS",
+    "Attaches",
+    "ConnectedWhere",
     "Controller",
     "Hand",
+    "MovesPath",
+    "MovesTrajectory",
+    "ReportsWhere",
     "Rig",
+    "SetsHand",
+    "SetsTool",
     "SimulatedController",
 ]
 
@@ -71,20 +83,10 @@ class Hand(NamedTuple):
 
 
 class Controller(Protocol):
-    """What the rig needs from a robot controller (the report's purdue/console/simulated).
+    """What the rig needs from every robot controller (the report's purdue/console/simulated).
 
-    Two more methods are optional, and used when present:
-
-    - ``set_tool(tool: Loc)``: VAL's TOOL command; raise to refuse.
-    - ``set_hand(hand: Hand)``: VAL's OPEN, CLOSE, RELAX (and the I forms); raise to refuse.
-    - ``move_trajectory(traj: motion.Trajectory)``: one whole motion, which the controller
-      interpolates itself (a VAL console's ``DO MOVE``); used by :meth:`Rig.follow` in place of
-      ``move_path``. Raise to refuse; raise :class:`ControllerOutOfSync` when the arm is not
-      where the controller was told to put it.
-    - ``where() -> JntAng``: the joints the controller reports [deg] (:meth:`Rig.sync`).
-    - ``move_path(qs: (K, 6) [rad])``: move through every row, or refuse the whole path
-      before moving (all-or-nothing). Without it the rig sends the rows one by one, and if
-      the controller refuses row k it sends the arm back through rows k-1 ... 0 to the start.
+    Its moves take joints [rad]; what else a controller can do is one of the protocols
+    below, used where it follows it.
     """
 
     mode: str
@@ -94,6 +96,82 @@ class Controller(Protocol):
 
     def move_head(self, head: np.ndarray) -> None:
         """Move the head to (phi, theta_L, theta_R) (3,) [rad]; raise to refuse."""
+
+
+@runtime_checkable
+class SetsTool(Protocol):
+    """A controller that takes VAL's TOOL command [mm, deg] (it holds the TOOL itself)."""
+
+    def set_tool(self, tool: Loc) -> None:
+        """TOOL [mm, deg]; raise to refuse."""
+
+
+@runtime_checkable
+class SetsHand(Protocol):
+    """A controller that drives the hand [mm]: VAL's OPEN, CLOSE, RELAX (and the I forms)."""
+
+    def set_hand(self, hand: Hand) -> None:
+        """The hand's new state (a servo hand's opening [mm]); raise to refuse."""
+
+
+@runtime_checkable
+class MovesPath(Protocol):
+    """A controller that takes a whole path [rad] at once, all or nothing.
+
+    Without it the rig sends the rows one by one, and if the controller refuses row k it
+    sends the arm back through rows k-1 ... 0 to the start.
+    """
+
+    def move_path(self, qs: np.ndarray) -> None:
+        """Move through every row of ``qs`` (K, 6) [rad], or refuse the path before moving."""
+
+
+@runtime_checkable
+class MovesTrajectory(Protocol):
+    """A controller that takes one whole motion [rad, s] and interpolates it itself.
+
+    A VAL console's ``DO MOVE``, RCCL's stream: :meth:`Rig.follow` uses it in place of
+    ``move_path``.
+    """
+
+    def move_trajectory(self, traj: motion.Trajectory) -> None:
+        """The motion [rad, s]; raise to refuse.
+
+        Raise :class:`ControllerOutOfSync` when the arm is not where it was told to go.
+        """
+
+
+@runtime_checkable
+class ReportsWhere(Protocol):
+    """A controller that reports where the arm is, its joints [deg] (:meth:`Rig.sync`)."""
+
+    def where(self) -> JntAng:
+        """The joints the controller reports [deg]."""
+        ...
+
+
+@runtime_checkable
+class Attaches(Protocol):
+    """A controller that computes with the arm, given the rig's robot when the rig is made.
+
+    No units of its own.
+
+    The rig then reads the joints back (RCCL's link recovers joints from the arm's Locs).
+    """
+
+    def attach(self, robot: Robot) -> None:
+        """Take the rig's :class:`~puma_head.model.Robot` (no units)."""
+
+
+@runtime_checkable
+class ConnectedWhere(Protocol):
+    """A controller that read WHERE on connecting.
+
+    ``connected_where`` is (Loc [mm, deg], JntAng [deg]), which the rig checks its arm and TOOL
+    against before it sends anything.
+    """
+
+    connected_where: tuple[Loc, JntAng]
 
 
 class SimulatedController:
@@ -195,12 +273,10 @@ class Rig:
         self._hand = Hand("open")
         self._trusted = True
         self.history: Window[motion.Trajectory] = Window(KEEP_MOTIONS)
-        connected = getattr(self.controller, "connected_where", None)
-        if connected is not None:  # before anything is sent
-            self._check_controller(*connected)
-        attach = getattr(self.controller, "attach", None)
-        if attach is not None:  # a controller that computes with the arm: then where it is
-            attach(self.robot)
+        if isinstance(self.controller, ConnectedWhere):  # before anything is sent
+            self._check_controller(*self.controller.connected_where)
+        if isinstance(self.controller, Attaches):  # it computes with the arm: then where it is
+            self.controller.attach(self.robot)
             self.sync()
 
     @property
@@ -260,9 +336,8 @@ class Rig:
             if mm < 0.0:
                 raise BadInput(f"a hand opening is >= 0 mm, got {opening_mm!r}")
         hand = Hand(st, mm)
-        send = getattr(self.controller, "set_hand", None)
-        if send is not None:
-            send(hand)
+        if isinstance(self.controller, SetsHand):
+            self.controller.set_hand(hand)
         self._hand = hand
         self.modified["hand"] = time.time()
         return hand
@@ -353,9 +428,8 @@ class Rig:
             raise SelfCollision(pairs, where)
 
     def _send_tool(self, tool: Loc) -> None:
-        send = getattr(self.controller, "set_tool", None)
-        if send is not None:
-            send(tool)
+        if isinstance(self.controller, SetsTool):
+            self.controller.set_tool(tool)
 
     def _check_controller(self, loc: Loc, joints: JntAng) -> None:
         """Refuse a controller whose WHERE this rig's arm and TOOL do not explain.
@@ -412,9 +486,8 @@ class Rig:
             self._send_steps(qs)
 
     def _send_steps(self, qs: np.ndarray) -> None:
-        whole = getattr(self.controller, "move_path", None)
-        if whole is not None:
-            whole(qs.copy())
+        if isinstance(self.controller, MovesPath):
+            self.controller.move_path(qs.copy())
             return
         done = 0
         try:
@@ -530,10 +603,10 @@ class Rig:
             where = f"at sample {hit} of {len(traj)} ({traj.t[hit]:.3f} s) of the path"
             self._refuse_collision(traj.q[hit], self._head, where)
         self._check_trusted()
-        whole = getattr(self.controller, "move_trajectory", None)
+        controller = self.controller
         with self._arm_command():  # lost or out of sync: untrusted until sync()
-            if whole is not None:
-                whole(traj)
+            if isinstance(controller, MovesTrajectory):
+                controller.move_trajectory(traj)
             else:
                 self._send_path(traj.q[1:] if len(traj) > 1 else traj.q)
         self._q = traj.q[-1].copy()
@@ -568,8 +641,7 @@ class Rig:
             OutsideLimits: the controller reports joints outside the limits; nothing changes.
             Exception: whatever the controller raises (e.g. ``ControllerLost``).
         """
-        read = getattr(self.controller, "where", None)
-        got = self.jntang if read is None else read()
+        got = self.controller.where() if isinstance(self.controller, ReportsWhere) else self.jntang
         q = got.radians
         self.robot.check_limits(q, self._head)
         self._q = q
