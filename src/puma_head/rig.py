@@ -43,7 +43,9 @@ __all__ = [
     "HAND_STATES",
     "KEEP_LOG",
     "KEEP_MOTIONS",
+    "Aborts",
     "Attaches",
+    "Calibrates",
     "ConnectedWhere",
     "Controller",
     "Hand",
@@ -161,6 +163,27 @@ class Attaches(Protocol):
 
     def attach(self, robot: Robot) -> None:
         """Take the rig's :class:`~puma_head.model.Robot` (no units)."""
+
+
+@runtime_checkable
+class Aborts(Protocol):
+    """A controller that runs programs itself and takes VAL's ABORT (a console); no units."""
+
+    def abort(self) -> str:
+        """ABORT: the controller's program stops after its motion; what VAL prints."""
+        ...
+
+
+@runtime_checkable
+class Calibrates(Protocol):
+    """A controller whose arm must find its encoders' index pulses (VAL's CALIB).
+
+    The arm moves: the rig reads WHERE again before it trusts its state. No units.
+    """
+
+    def calibrate(self) -> str:
+        """CALIB, answered Y; what VAL prints."""
+        ...
 
 
 @runtime_checkable

@@ -14,7 +14,7 @@ from typing import Any
 
 from ..exceptions import BadInput, PumaHeadError, ValError, ValSyntaxError
 from ..records import JntAng, Loc
-from ..rig import Rig
+from ..rig import Aborts, Calibrates, Rig
 from .editor import Editor
 from .files import as_printed, format_where, printed, read_locations, write_locations
 from .grammar import (
@@ -341,9 +341,8 @@ class Monitor:
             step = run.steps[-1] if run.steps else None
             at = f" AFTER {step.program} STEP {step.step}" if step is not None else ""
             out.append(f"ABORTED{at} (PROCEED, RETRY or NEXT to go on)")
-            sent = getattr(self.rig.controller, "abort", None)
-            if callable(sent):  # a console: VAL's own ABORT, and its prompt
-                sent()
+            if isinstance(self.rig.controller, Aborts):  # a console: VAL's own ABORT, its prompt
+                self.rig.controller.abort()
         return "\n".join(out)
 
     def _answer(self, line: str) -> str:
@@ -699,10 +698,10 @@ class Monitor:
         def confirm(line: str) -> str:
             if not self._sure(line):
                 return ""
-            calibrate = getattr(self.rig.controller, "calibrate", None)
-            if not callable(calibrate):
+            controller = self.rig.controller
+            if not isinstance(controller, Calibrates):
                 return "CALIBRATED (the simulated arm's encoders need none: nothing moved)"
-            calibrate()  # the arm moves: the rig trusts nothing until it reads WHERE again
+            controller.calibrate()  # the arm moves: the rig trusts nothing until WHERE again
             self.rig.sync()
             return "CALIBRATED"
 
