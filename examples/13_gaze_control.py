@@ -54,9 +54,9 @@ def main() -> None:
             tgt = kw.pop("target")
             rec = control.run(robot, c, tgt, seconds, noise_px=0.3, seed=1, **kw)
             after = {"pursuit": 1.5, "a 12 degree jump": 1.25}.get(title, 0.0)
-            rms = rec.rms_px(after)
-            print(f"{title}, {label}: RMS {rms:.2f} px (after {after:g} s), "
-                  f"{len(rec.saccades())} saccade(s)")  # fmt: skip
+            rms = rec.rms_servo_px(after)  # the gaze benchmark's measure: every servo step
+            print(f"{title}, {label}: RMS retinal error {rms:.2f} px at every servo step "
+                  f"(after {after:g} s), {len(rec.saccades())} saccade(s)")  # fmt: skip
             (line,) = ax.plot(
                 rec.t, np.linalg.norm(rec.error_px[:, 0], axis=-1), label=f"{label}: {rms:.2f} px"
             )

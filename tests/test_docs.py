@@ -436,9 +436,10 @@ SOURCES: dict[str, dict[str, str]] = {
         "240.1 mm": "examples/11_calibrate_head.py",
         "6.27 mm": "examples/11_calibrate_head.py",
         "250 mm": "given: the target's motion",
-        "26.54 px": "examples/13_gaze_control.py",
-        "0.53 px": "examples/13_gaze_control.py",
-        "34.84 px": "examples/13_gaze_control.py",
+        "1.59 px": "examples/13_gaze_control.py",
+        "24.08 px": "examples/13_gaze_control.py",
+        "0.45 px": "examples/13_gaze_control.py",
+        "23.58 px": "examples/13_gaze_control.py",
         "56.25 mm": "given: the preset's length",
         "975 mm": "given: TR 259's INIT",
     },
@@ -464,7 +465,8 @@ SOURCES: dict[str, dict[str, str]] = {
             "given: the motions' amplitudes",
         ),
         "83 ms": "given: the horizon, 2.5 ticks at 30 Hz",
-        "0.53 px": "examples/13_gaze_control.py",
+        "1.59 px": "examples/13_gaze_control.py",
+        "0.45 px": "examples/13_gaze_control.py",
         **dict.fromkeys(
             ["22 px", "2.97 px", "45 mm", "3.4 mm", "3.8 mm", "0.84 px"], "tests/test_control.py"
         ),

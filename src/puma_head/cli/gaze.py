@@ -58,7 +58,8 @@ def _cmd_track(a: argparse.Namespace) -> Any:
     sacc = rec.saccades()
     if a.json:
         return {
-            "rms_px": rec.rms_px(after),
+            "rms_servo_px": rec.rms_servo_px(after),  # the gaze benchmark's measure
+            "rms_px": rec.rms_px(after),  # at the video ticks only
             "after_s": after,
             "saccades": [[e.t, e.amplitude_deg] for e in sacc],
             "events": [[e.t, e.kind, e.detail] for e in rec.events],
@@ -67,8 +68,9 @@ def _cmd_track(a: argparse.Namespace) -> Any:
         }
     return "\n".join(
         [
-            f"{a.target}: RMS retinal error {rec.rms_px(after):.2f} px after {after:g} s, "
-            f"{len(sacc)} saccade(s), {len(rec.events)} event(s)",
+            f"{a.target}: RMS retinal error {rec.rms_servo_px(after):.2f} px at every servo step "
+            f"(the gaze benchmark's measure) after {after:g} s, {len(sacc)} saccade(s), "
+            f"{len(rec.events)} event(s)",
             *(f"  {e.t:7.3f} s  {e.kind}  {e.detail}" for e in rec.events[:10]),
             f"{rec.realtime:.2f}x real time",
             "wrote " + ", ".join(written),
