@@ -35,6 +35,8 @@ from puma_head.exceptions import (
 from puma_head.rccl import packets
 from puma_head.val import JntAng, Loc, matrix_from_loc
 
+from .conftest import signal_own
+
 pytestmark = pytest.mark.timeout(180)
 
 ARM = "puma761"
@@ -974,7 +976,7 @@ def test_a_channel_process_that_dies_is_a_lost_link(nothing_left) -> None:
     with rccl.ServoEmulator(ARM) as emu:
         link = rccl.ProcessLink(emu, timeout_s=2.0)
         rig = ph.Rig(ARM, controller=link)
-        psutil.Process(link.pid).kill()
+        assert signal_own([link.pid]) == {link.pid}  # the link's own child, and only it
         with pytest.raises(ControllerLost, match="the channel's process"):
             rig.move(JntAng(12, -68, 185, 3, -35, 4))
         assert not rig.trusted
