@@ -473,15 +473,20 @@ class Kinematics:
         Returns:
             T_lab_frame, rotation and translation [mm].
         """
-        try:
-            fid = self._fid[frame]
-        except (KeyError, TypeError):
-            raise FrameNotFound(str(frame), self.frames) from None
+        fid = self.frame_id(frame)
+        return pin.updateFramePlacement(self.mm_model, self._fk(q, head), fid)
+
+    def _fk(self, q: Any, head: Any, frames: bool = False) -> pin.Data:
+        """This thread's mm data after forward kinematics at ``q`` and ``head``.
+
+        ``q`` (6,) [rad], ``head`` (3,) [rad]: the joints' placements, and with ``frames``
+        every frame's too.
+        """
         d = self._datas
         x = self._config(q, head, d)
-        data = d.mm
-        pin.forwardKinematics(self.mm_model, data, x)
-        return pin.updateFramePlacement(self.mm_model, data, fid)
+        fk = pin.framesForwardKinematics if frames else pin.forwardKinematics
+        fk(self.mm_model, d.mm, x)
+        return d.mm
 
     def placements(self, q: Any, head: Any = HEAD_ZERO) -> dict[str, np.ndarray]:
         """Every frame's pose in LAB, from one forward-kinematics call.
@@ -493,20 +498,13 @@ class Kinematics:
         Returns:
             ``{name: (4, 4) [mm]}`` for every name in :attr:`frames`.
         """
-        d = self._datas
-        x = self._config(q, head, d)
-        data = d.mm
-        pin.framesForwardKinematics(self.mm_model, data, x)
-        oMf = data.oMf
+        oMf = self._fk(q, head, frames=True).oMf
         return {n: oMf[i].homogeneous for n, i in self._fid.items()}
 
     def relative(self, frame: str, to: str, q: Any, head: Any = HEAD_ZERO) -> np.ndarray:
         """(4, 4) [mm] T_to_frame: ``frame``'s pose expressed in frame ``to``."""
         a, b = self.frame_id(frame), self.frame_id(to)
-        d = self._datas
-        x = self._config(q, head, d)
-        data = d.mm
-        pin.forwardKinematics(self.mm_model, data, x)
+        data = self._fk(q, head)
         Ma = pin.updateFramePlacement(self.mm_model, data, a)
         Mb = pin.updateFramePlacement(self.mm_model, data, b)
         return Mb.actInv(Ma).homogeneous
