@@ -166,12 +166,36 @@ def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> di
             what: str, arm: Trajectory | None = None, **more: Any) -> None:  # fmt: skip
         out[name] = Scenario(name, f, seconds, band, what, arm, q0.copy(), **more)
 
-    def along(k: int, amp: float, hz: float) -> Callable[[float], np.ndarray]:
-        return lambda t: centre + axes[k] * amp * math.sin(2 * math.pi * hz * t)
+    _periodic(add, centre, axes)
+    _random(add, centre, axes, seed)
+    _steps_and_swings(add, centre, axes, o)
+    bases = list(out.values())  # each motion also while the arm makes a VAL MOVE, from 2 s
+    words = {"move": "a VAL MOVE", "wrist_move": "a VAL MOVE that rolls the wrist"}
+    for m, deg in MOVES.items():
+        move = motion.move(robot, q0, q0 + np.radians(deg), speed=50.0)
+        for base in bases:
+            add(f"{base.name}_during_{m}", base.target, base.seconds, base.band_hz,
+                f"{base.description}, while the arm makes {words[m]} at SPEED 50 from 2 s",
+                move, arm_start_s=2.0)  # fmt: skip
+    _lost_and_found(add, centre, axes, o)
+    return out
 
+
+#: ``add(name, target, seconds, band_hz, description, arm=None, **more)``: a scenario's maker.
+_Add = Callable[..., None]
+
+
+def _along(centre: np.ndarray, axes: np.ndarray, k: int, amp: float,
+           hz: float) -> Callable[[float], np.ndarray]:  # fmt: skip
+    """A sinusoid of ``amp`` [mm] at ``hz`` [Hz] along FLANGE axis ``k`` about ``centre``."""
+    return lambda t: centre + axes[k] * amp * math.sin(2 * math.pi * hz * t)
+
+
+def _periodic(add: _Add, centre: np.ndarray, axes: np.ndarray) -> None:
+    """The sinusoids along each FLANGE axis [mm, Hz], and the two Lissajous figures."""
     for name, k, amp in _SINE_AXES:
         for hz in _SINE_HZ:
-            add(f"sine_{name}_{hz:g}", along(k, amp, hz), max(6.0, 3.0 / hz), hz,
+            add(f"sine_{name}_{hz:g}", _along(centre, axes, k, amp, hz), max(6.0, 3.0 / hz), hz,
                 f"±{amp:g} mm along FLANGE {name} at {hz:g} Hz")  # fmt: skip
     add("lissajous", lambda t: centre + axes[0] * 260.0 * math.sin(2 * math.pi * 0.4 * t)
         + axes[1] * 90.0 * math.sin(2 * math.pi * 0.8 * t), 6.0, 0.8,
@@ -179,6 +203,10 @@ def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> di
     add("lissajous_depth", lambda t: centre + axes[0] * 200.0 * math.sin(2 * math.pi * 0.3 * t)
         + axes[2] * 250.0 * math.sin(2 * math.pi * 0.5 * t + 0.7), 8.0, 0.5,
         "x 200 mm at 0.3 Hz with depth 250 mm at 0.5 Hz")  # fmt: skip
+
+
+def _random(add: _Add, centre: np.ndarray, axes: np.ndarray, seed: int) -> None:
+    """Band-limited random motion: 20 sinusoids, 0.05-1 Hz, random phases from ``seed``."""
     rng = np.random.default_rng(seed)
     freq = np.linspace(0.05, 1.0, 20)  # [Hz]
     phase = rng.uniform(0.0, 2 * math.pi, (3, freq.size))
@@ -197,6 +225,10 @@ def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> di
         1.0,
         f"band-limited random (seed {seed}): 20 sinusoids, 0.05-1 Hz, RMS 150, 60, 150 mm",
     )
+
+
+def _steps_and_swings(add: _Add, centre: np.ndarray, axes: np.ndarray, o: np.ndarray) -> None:
+    """A ramp, stop-and-go, a pendulum, a circle, and approach and recession [mm, s]."""
     add("ramp", lambda t: centre + axes[0] * (-300.0 + 200.0 * min(max(t - 0.5, 0.0), 3.0)),
         4.5, None, "sideways at a constant 200 mm/s for 3 s, from -300 mm")  # fmt: skip
 
@@ -226,23 +258,17 @@ def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> di
     near, far = o + axes[2] * 900.0 - axes[1] * 120.0, o + axes[2] * 3000.0 - axes[1] * 120.0
     add("approach_recede", lambda t: far + (near - far) * 0.5 * (1 - math.cos(2 * math.pi * t / 6)),
         6.0, 1 / 6, "from 3 m to 0.9 m and back, in 6 s (a cosine)")  # fmt: skip
-    # each motion also while the arm makes a VAL MOVE (pursuit and the VOR at once), from 2 s
-    bases = list(out.values())
-    words = {"move": "a VAL MOVE", "wrist_move": "a VAL MOVE that rolls the wrist"}
-    for m, deg in MOVES.items():
-        what = words[m]
-        move = motion.move(robot, q0, q0 + np.radians(deg), speed=50.0)
-        for base in bases:
-            add(f"{base.name}_during_{m}", base.target, base.seconds, base.band_hz,
-                f"{base.description}, while the arm makes {what} at SPEED 50 from 2 s",
-                move, arm_start_s=2.0)  # fmt: skip
+
+
+def _lost_and_found(add: _Add, centre: np.ndarray, axes: np.ndarray, o: np.ndarray) -> None:
+    """A sinusoid with one eye, then both, occluded; a target that leaves the head's range."""
 
     def occluder(t: float) -> tuple[bool, bool]:
         return (not 2.0 <= t < 2.3 and not 3.5 <= t < 3.8), not 3.5 <= t < 3.8
 
     add(
         "occlusion",
-        along(0, 250.0, 0.5),
+        _along(centre, axes, 0, 250.0, 0.5),
         6.0,
         0.5,
         "the 0.5 Hz sideways sinusoid; the left eye loses it for 0.3 s at 2 s, both at 3.5 s",
@@ -267,4 +293,3 @@ def scenarios(robot: Robot | None = None, q: Any = None, *, seed: int = 0) -> di
         "1.6 m from the head, swung sideways to 85 deg (the eyes turn to 60) and back",
         reappear_s=(back,),
     )
-    return out
