@@ -116,12 +116,7 @@ def triangulate(
         BehindCamera: a point that triangulates behind either camera.
         BadInput: shapes that do not match, NaN or inf, an unknown method.
     """
-    choice(method, "method", METHODS)
-    choice(on_degenerate, "on_degenerate", ("raise", "nan"))
-    if not (isinstance(min_angle, int | float) and 0.0 <= min_angle < np.pi / 2):
-        raise BadInput(f"min_angle must be in [0, pi/2) [rad], got {min_angle!r}")
-    if not (isinstance(sigma, int | float) and math.isfinite(sigma) and sigma >= 0.0):
-        raise BadInput(f"sigma must be a finite, non-negative number [px], got {sigma!r}")
+    _check_options(method, on_degenerate, min_angle, sigma)
     single = np.ndim(px_left) == 1 and np.ndim(px_right) == 1
     # NaN and inf are found by the compiled kernel in its own pass, where it is taken (a
     # numpy check of both arrays costs 2.7 ms of a million pairs' 19 ms); else here
@@ -136,23 +131,14 @@ def triangulate(
     cam_r = cam_l if camera_right is None else camera_right
     if not isinstance(cam_l, Camera) or not isinstance(cam_r, Camera):
         raise BadInput("camera and camera_right must be Camera objects")
-    two = cam_r is not cam_l
     # a lens with distortion, or two eyes: undistort each eye by its own lens, carry the right
     # eye's pixels onto the left's pinhole, then the pinhole equations of §11 and §12
-    undistorted = cam_l.has_distortion or cam_r.has_distortion or two
+    undistorted = cam_l.has_distortion or cam_r.has_distortion or cam_r is not cam_l
     if undistorted or not compiled:
         check_finite(pl, "px_left")
         check_finite(pr, "px_right")
-    cam = cam_l
-    if undistorted:
-        pl_seen, pr_seen = pl, pr
-        if cam_l.has_distortion:
-            pl = cam_l.undistort(pl)
-        if cam_r.has_distortion:
-            pr = cam_r.undistort(pr)
-        cam = cam_l.pinhole()
-        if two:
-            pr = cam.project(cam_r.pinhole().rays(pr))
+    pl_seen, pr_seen = pl, pr
+    cam, pl, pr = _onto_left_pinhole(pl, pr, cam_l, cam_r) if undistorted else (cam_l, pl, pr)
     CL, CR = _pose(campos_left, "campos_left"), _pose(campos_right, "campos_right")
     T_lr = invert(CL) @ CR  # the right camera in the left camera's frame
     sin2 = np.sin(min_angle) ** 2
@@ -176,17 +162,7 @@ def triangulate(
                 X_out[s] = _transform(CL, X[s])
 
     if on_degenerate == "raise":
-        if parallel.any():
-            raise ParallelRays(
-                f"rays (nearly) parallel, closer than {min_angle:g} rad: pair index "
-                f"{indices_text(parallel)}",
-                np.flatnonzero(parallel),
-            )
-        if behind.any():
-            raise BehindCamera(
-                f"point(s) triangulate behind a camera: pair index {indices_text(behind)}",
-                np.flatnonzero(behind),
-            )
+        _refuse_degenerate(parallel, behind, min_angle)
     valid = ~(parallel | behind)
     out: list[Any] = []
     if on_degenerate == "nan":
@@ -195,22 +171,10 @@ def triangulate(
     if return_cov:
         if X is None:
             X = _transform(invert(CL), X_out)
-        xl, yl = _normalised(pl, cam)
-        xr0, yr0 = _normalised(pr, cam)
-        J = _jacobian(method, X, xl, yl, xr0, yr0, T_lr, cam)  # (N, 3, 4) in the left frame
+        J = _jacobian(method, X, *_normalised(pl, cam), *_normalised(pr, cam), T_lr, cam)
         if undistorted:  # chain through d(pixel used)/d(pixel seen) of each eye
-            D = np.zeros((len(pl), 4, 4))
-            D[:, :2, :2] = (
-                _undistort_jacobian(cam_l, pl_seen) if cam_l.has_distortion else np.eye(2)
-            )
-            D[:, 2:, 2:] = (
-                _undistort_jacobian(cam_r, pr_seen) if cam_r.has_distortion else np.eye(2)
-            )
-            if two:  # the right eye's pinhole onto the left's: a scaling of each axis
-                D[:, 2:, 2:] = np.diag([cam.f / cam_r.f, cam.fy / cam_r.fy]) @ D[:, 2:, 2:]
-            J = J @ D
-        Rl = CL[:3, :3]
-        J = np.einsum("ij,njk->nik", Rl, J)
+            J = J @ _seen_jacobian(pl_seen, pr_seen, cam, cam_l, cam_r)
+        J = np.einsum("ij,njk->nik", CL[:3, :3], J)  # (N, 3, 4): in frame F
         cov = sigma**2 * np.einsum("nik,njk->nij", J, J)
         if on_degenerate == "nan":
             cov[~valid] = np.nan
@@ -218,6 +182,61 @@ def triangulate(
     if on_degenerate == "nan":
         out.append(valid[0] if single else valid)
     return out[0] if len(out) == 1 else tuple(out)
+
+
+def _check_options(method: str, on_degenerate: str, min_angle: Any, sigma: Any) -> None:
+    """:func:`triangulate`'s options, checked: ``min_angle`` [rad], ``sigma`` [px]."""
+    choice(method, "method", METHODS)
+    choice(on_degenerate, "on_degenerate", ("raise", "nan"))
+    if not (isinstance(min_angle, int | float) and 0.0 <= min_angle < np.pi / 2):
+        raise BadInput(f"min_angle must be in [0, pi/2) [rad], got {min_angle!r}")
+    if not (isinstance(sigma, int | float) and math.isfinite(sigma) and sigma >= 0.0):
+        raise BadInput(f"sigma must be a finite, non-negative number [px], got {sigma!r}")
+
+
+def _refuse_degenerate(parallel: np.ndarray, behind: np.ndarray, min_angle: float) -> None:
+    """Raise for the pairs (N,) with parallel rays (within ``min_angle`` [rad]) or behind a camera.
+
+    The exception names them.
+    """
+    if parallel.any():
+        raise ParallelRays(
+            f"rays (nearly) parallel, closer than {min_angle:g} rad: pair index "
+            f"{indices_text(parallel)}",
+            np.flatnonzero(parallel),
+        )
+    if behind.any():
+        raise BehindCamera(
+            f"point(s) triangulate behind a camera: pair index {indices_text(behind)}",
+            np.flatnonzero(behind),
+        )
+
+
+def _onto_left_pinhole(pl: np.ndarray, pr: np.ndarray, cam_l: Camera,
+                       cam_r: Camera) -> tuple[Camera, np.ndarray, np.ndarray]:  # fmt: skip
+    """Both eyes' pixels (N, 2) [px] on the left eye's pinhole, and that pinhole camera.
+
+    Each eye's are undistorted by its own lens; the right eye's are carried through its rays.
+    """
+    if cam_l.has_distortion:
+        pl = cam_l.undistort(pl)
+    if cam_r.has_distortion:
+        pr = cam_r.undistort(pr)
+    cam = cam_l.pinhole()
+    if cam_r is not cam_l:
+        pr = cam.project(cam_r.pinhole().rays(pr))
+    return cam, pl, pr
+
+
+def _seen_jacobian(pl_seen: np.ndarray, pr_seen: np.ndarray, cam: Camera, cam_l: Camera,
+                   cam_r: Camera) -> np.ndarray:  # fmt: skip
+    """(N, 4, 4) d(pixels used)/d(pixels seen) of both eyes [px/px], for the covariance."""
+    D = np.zeros((len(pl_seen), 4, 4))
+    D[:, :2, :2] = _undistort_jacobian(cam_l, pl_seen) if cam_l.has_distortion else np.eye(2)
+    D[:, 2:, 2:] = _undistort_jacobian(cam_r, pr_seen) if cam_r.has_distortion else np.eye(2)
+    if cam_r is not cam_l:  # the right eye's pinhole onto the left's: a scaling of each axis
+        D[:, 2:, 2:] = np.diag([cam.f / cam_r.f, cam.fy / cam_r.fy]) @ D[:, 2:, 2:]
+    return D
 
 
 def _undistort_jacobian(cam: Camera, seen: np.ndarray) -> np.ndarray:
