@@ -382,7 +382,7 @@ def test_sleep_runs_samples_for_that_long_and_the_arm_holds(arm) -> None:
     sent, t = link.stats.sent, link.time_s
     link.sleep(1.0)
     assert link.time_s == pytest.approx(t + 1.0, abs=1e-12)
-    assert link.stats.sent - sent == math.floor(1.0 / link.period_s + 1e-9) - 0  # 35 samples
+    assert link.stats.sent - sent == 35  # the samples of a second at 28 ms
     np.testing.assert_allclose(np.degrees(emu.q), [12, -68, 185, 3, -35, 4], atol=0.011)
     with pytest.raises(BadInput, match="time >= 0"):
         link.sleep(-1.0)

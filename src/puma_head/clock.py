@@ -47,6 +47,7 @@ class Clock(Protocol):
     """What code that runs against time needs of its clock: its time [s], and a wait."""
 
     virtual: bool
+    early_s: float  # [s] how long before a deadline it stops sleeping (0 on a virtual clock)
 
     def now(self) -> float:
         """[s] the clock's time."""
@@ -96,6 +97,7 @@ class VirtualClock:
     """
 
     virtual = True
+    early_s = 0.0  # it never sleeps
 
     def __init__(self) -> None:
         self._t = 0.0

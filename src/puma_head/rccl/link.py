@@ -238,7 +238,7 @@ class Link:
             text = address.address if isinstance(address, ServoEmulator) else address
             self.host, self.port = _address(str(text))
             self.address = f"udp://{self.host}:{self.port}"
-            self.clock = WallClock(early_s=self._early_for(period))
+            self.clock = WallClock(early_s=min(EARLY_S, period / 4.0))  # a quarter, at most
             try:
                 self._line = UdpLine(self.host, self.port, self.clock)
             except OSError as exc:
@@ -288,15 +288,6 @@ class Link:
     def virtual(self) -> bool:
         """Whether the link runs in lockstep on a virtual clock (no thread, no socket)."""
         return self.clock.virtual
-
-    @staticmethod
-    def _early_for(period: float) -> float:
-        """[s] how early the channel wakes before each sample (at most a quarter period)."""
-        return min(EARLY_S, period / 4.0)
-
-    @property
-    def _early(self) -> float:
-        return 0.0 if self.virtual else self._early_for(self.period_s)
 
     @property
     def lost(self) -> str | None:
@@ -647,7 +638,7 @@ class Link:
         # channel wakes early: so that after a missed answer the rest of the sample's work
         # and the wake-up for the next still fit (at 1 ms, 0.35 ms); a later answer is read
         # at the next sample
-        wait = max(0.1 * P, REPLY_SHARE * P - self._early)
+        wait = max(0.1 * P, REPLY_SHARE * P - self.clock.early_s)
         if not self._read_replies(k, deadline + wait):
             self.stats.missed += 1
         if self.clock.now() - self._last_good > self.timeout_s:

@@ -150,10 +150,6 @@ class Request:
             self.status, self.ended_s, self.error = status, t, error
             self._done.set()
 
-    def over_within(self, timeout_s: float) -> bool:
-        """Wait up to ``timeout_s`` [s] for it to be over; whether it is (no units)."""
-        return self._done.wait(timeout_s)
-
     def __repr__(self) -> str:
         return f"Request({self.position!r}, mode={self.mode!r}, status={self.status!r})"
 
