@@ -297,6 +297,18 @@ def test_the_head_link_speaks_its_own_protocol(no_threads_left) -> None:
 def test_the_emulator_refuses_bad_rates() -> None:
     with pytest.raises(BadInput, match=r"drop_rate is a fraction in \[0, 1\)"):
         Emulator(drop_rate=1.5)
+    with pytest.raises(BadInput, match="virtual-clock emulator has no TCP port"):
+        Emulator(clock="virtual", tcp_port=0)
+
+
+def test_the_virtual_line_is_the_virtual_emulators_alone(no_threads_left) -> None:
+    with Emulator("puma761") as emu:  # on a pty: its line is the pty, not memory
+        with pytest.raises(BadInput, match="virtual line's"):
+            emu.write(b"WHERE\r")
+    emu = Emulator("puma761", clock="virtual")
+    emu.close()
+    with pytest.raises(BadInput, match="virtual line's"):
+        emu.write(b"WHERE\r")  # closed
 
 
 def test_a_path_that_is_not_one_val_motion_goes_as_rows_within_its_tolerance(

@@ -1581,6 +1581,14 @@ def test_teach_records_a_series_each_record_and_the_pendant_jogs_in_three_modes(
         m.pendant.jog("CYLINDER", "X", 1.0)
     with pytest.raises(BadInput, match="finite number"):
         m.pendant.jog("WORLD", "X", math.nan)
+    with pytest.raises(BadInput, match="JOINT jog's axis is a joint 1..6"):
+        m.pendant.jog("JOINT", 7, 1.0)
+    with pytest.raises(BadInput, match="TOOL jog's axis is one of X, Y, Z, RX, RY, RZ"):
+        m.pendant.jog("TOOL", "W", 1.0)
+    m.execute("TEACH Q")
+    assert m.execute("SPEED fast").startswith("*INVALID ARGUMENT*")  # the pendant's, a number
+    assert m.execute("SPEED 500") == "*ILLEGAL VALUE*" and m.pendant.speed == 30.0
+    assert m.execute("") == "NOTHING TAUGHT"
     assert m.pendant.jog("JOINT", 1, 2.0, speed=20) == ""  # the API's jog, as the key's
 
 

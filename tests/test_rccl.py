@@ -938,6 +938,10 @@ def test_a_process_link_streams_and_runs_the_generator_in_its_own_process(nothin
             rig.move(JntAng(15, -60, 175, 10, -40, 20))
             np.testing.assert_allclose(np.degrees(emu.q), [15, -60, 175, 10, -40, 20], atol=0.011)
             np.testing.assert_allclose(np.degrees(rig.q - emu.q), 0.0, atol=0.011)  # settled
+            with pytest.raises(BadInput, match="generator is an rccl.Manipulator"):
+                link.drive(lambda t, q: None)
+            with pytest.raises(BadInput, match="samples are in its process"):
+                link.observe(lambda: None)
             m = rccl.Manipulator(rig)
             assert isinstance(m, rccl.ProcessManipulator)
             with pytest.raises(BadInput, match="'LOCAL' runs in the channel's process"):
