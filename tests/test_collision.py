@@ -510,8 +510,21 @@ def _brute_first(robot, Q, head) -> int | None:
     return next((k for k in range(len(Q)) if robot.in_collision(Q[k], head)), None)
 
 
+@pytest.mark.parametrize("kernels", ["compiled", "numpy"])
 @pytest.mark.parametrize("arm", ["puma560", "puma761"])
-def test_a_paths_first_collision_is_the_one_row_by_row_checks_find(arm: str, bots, rng) -> None:
+def test_a_paths_first_collision_is_the_one_row_by_row_checks_find(
+    arm: str, kernels: str, bots, rng, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With the compiled advancement (once numba is loaded) and with numpy's alone."""
+    from puma_head import _kernels
+
+    if kernels == "numpy":
+        monkeypatch.setattr(_kernels, "path_travel", lambda: None)
+        monkeypatch.setattr(_kernels, "first_unproved", lambda: None)
+    else:
+        pytest.importorskip("numba")
+        if _kernels.first_unproved() is None:
+            pytest.skip("PUMA_HEAD_NUMBA=0 turns the compiled kernels off")
     robot = bots[(arm, True)]
     lo, hi = robot.lower[:6], robot.upper[:6]
     found = 0

@@ -222,6 +222,41 @@ def test_check_limits(robot: Robot) -> None:
         robot.check_limits(np.zeros(6), (2.0, 0, 0))
 
 
+def test_the_limits_checks_fast_path_decides_as_numpy_does(
+    robot: Robot, rng: np.random.Generator
+) -> None:
+    """Float arrays take a path in Python floats: at, just inside and just past every limit
+    (1e-12 rad, the check's tolerance), with NaN and inf, the head's true angles (reading +
+    zero) against its limits, it passes or refuses exactly where the numpy path does."""
+    lo, hi = robot.lower, robot.upper
+    zeros = robot.head_zeros
+    edge = np.concatenate([lo, hi])
+    seen = {True: 0, False: 0}
+    for _ in range(600):
+        x = rng.uniform(lo, hi)
+        j = int(rng.integers(0, 9))
+        pick = int(rng.integers(0, 6))
+        x[j] = [edge[j], edge[9 + j], lo[j] - 1e-12, hi[j] + 1e-12, lo[j] - 3e-12,
+                hi[j] + 3e-12][pick]  # fmt: skip
+        if rng.uniform() < 0.05:
+            x[j] = rng.choice([np.nan, np.inf, -np.inf])
+        q, head = x[:6].copy(), x[6:] - zeros
+        try:
+            robot.check_limits(q, head)
+            ok = True
+        except (OutsideLimits, BadInput):
+            ok = False
+        want = bool(np.isfinite(x).all()) and bool(
+            ((q >= lo[:6] - 1e-12) & (q <= hi[:6] + 1e-12)).all()
+            and ((head + zeros >= lo[6:] - 1e-12) & (head + zeros <= hi[6:] + 1e-12)).all()
+        )
+        assert ok == want, (j, pick, x[j])
+        seen[ok] += 1
+    assert min(seen.values()) > 100
+    with pytest.raises(BadInput, match="q must be finite"):
+        robot.check_limits(np.array([np.nan, 0, 0, 0, 0, 0]))
+
+
 @pytest.mark.parametrize("slot", [0, 1, 2])
 def test_the_bare_arm_refuses_any_head_angle_in_its_limits_check(slot: int) -> None:
     """A bare arm has no head: a non-zero reading in any of the three slots is refused."""
@@ -641,8 +676,10 @@ def test_one_branch_compiled_is_numpys_branches_on_every_edge_family(
         np.testing.assert_array_equal(ok, ref_ok[:, b], err_msg=f"branch {b}")
         d = (q - ref_q[:, b] + np.pi) % (2 * np.pi) - np.pi
         assert np.abs(d[ok]).max() < 1e-12, b
-    _q_all, ok_all = ik.one_branch(T6, *args, -1)
+    q_all, ok_all = ik.one_branch(T6, *args, -1)
     np.testing.assert_array_equal(ok_all, ref_ok)
+    d = (q_all - ref_q + np.pi) % (2 * np.pi) - np.pi  # every branch in its own slot
+    assert q_all.shape == ref_q.shape and np.abs(d[ok_all]).max() < 1e-12
     with monkeypatch.context() as m:  # numpy alone: the same arrays as branches' own
         m.setattr(_kernels, "branch", lambda: None)
         for b in (0, 5):

@@ -254,3 +254,66 @@ def test_the_bank_kernel_is_the_trackers_numpy_step(rng: np.random.Generator) ->
         np.testing.assert_allclose(compiled.w, plain.w, rtol=1e-7, atol=1e-15)
     assert compiled.scored == plain.scored > 250
     assert 0.05 < compiled.w.max() < 1.0  # the weights chose, and are not one filter's alone
+
+
+def test_the_path_kernels_are_their_numpy_mirrors(rng: np.random.Generator) -> None:
+    """Conservative advancement's travel and bisection, compiled, against collision's numpy
+    path: the same travel to rounding and the same next sample, over random monotone paths and
+    distances (an off-by-one in either bisection, or a travel that skipped a joint, differs)."""
+    import numba  # noqa: F401  (the path kernels are used once numba is loaded)
+
+    from puma_head import collision
+
+    travel_k, next_k = _kernels.path_travel(), _kernels.first_unproved()
+    assert travel_k is not None and next_k is not None
+    checked = 0
+    for _ in range(200):
+        M, n, pairs = int(rng.integers(2, 400)), 9, int(rng.integers(1, 60))
+        X = np.cumsum(rng.normal(0.0, 0.01, (M, n)), axis=0)
+        W = rng.uniform(0.0, 1.0, (pairs, n)) * (rng.uniform(size=(pairs, n)) < 0.7)
+        want = np.empty((M, n))
+        collision.path_travel(X, want)
+        got = np.empty((M, n))
+        travel_k(X, got)
+        np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-15)
+        closing = want @ W.T
+        for _ in range(5):
+            k = int(rng.integers(0, M))
+            dist = rng.uniform(1e-4, 0.05, pairs) * rng.choice([0.01, 1.0, 100.0])
+            j = next_k(want, W, dist, collision.PATH_MARGIN_M, k)
+            assert j == collision.first_unproved(closing, dist, collision.PATH_MARGIN_M, k)
+            room = closing[k] + dist - collision.PATH_MARGIN_M
+            assert (closing[k + 1 : j] < room).all()  # what it proves free is free
+            assert j == M or not (closing[j] < room).all()  # and it stops at the first not
+            checked += k + 1 < j < M
+    assert checked > 100  # most bisections ended inside the path, not at its ends
+
+
+def test_the_profile_kernel_is_motions_numpy_timing_to_the_bit(
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A time-scaling's s, ds/dt and d2s/dt2, compiled, are numpy's own bits: on the 1 kHz
+    samples, at the knots (appended out of order, as MOVES asks for them), before 0 and past
+    the end (exactly 1, at rest)."""
+    import numba  # noqa: F401
+
+    from puma_head import motion
+
+    assert _kernels.profile_samples() is not None
+    for _ in range(100):
+        V, A, J = rng.uniform(0.2, 5.0, 3)
+        prof = motion._profiles(
+            np.zeros(1), np.ones(1), np.array([V]), np.array([A]), np.array([J])
+        )
+        end = prof[0][0][-1]
+        t = np.concatenate(
+            [np.arange(0.0, end, 1e-3), prof[0][0], rng.uniform(-0.1, end + 0.1, 40), [end]]
+        )
+        got = motion._timing(prof, t)
+        with monkeypatch.context() as m:
+            m.setattr(_kernels, "profile_samples", lambda: None)
+            want = motion._timing(prof, t)
+        for g, w in zip(got, want):
+            np.testing.assert_array_equal(g, w)
+        assert got[0][-1] == 1.0 and got[1][-1] == got[2][-1] == 0.0
+        assert 0.0 < got[0][len(t) // 3] < 1.0

@@ -22,6 +22,15 @@ def blocks(n: int, size: int = BLOCK) -> list[slice]:
     return [slice(i, min(i + size, n)) for i in range(0, n, size)]
 
 
+def column_max(a: np.ndarray) -> np.ndarray:
+    """(n,) the largest of each column of ``a`` (K, n), in its units.
+
+    numpy's ``max(axis=0)`` over a few columns reduces across rows: 36 us for (1001, 6),
+    against 6.5 us for a row-wise reduction of the transposed copy. The same numbers.
+    """
+    return a.T.copy().max(axis=1)
+
+
 def _first_bad(a: np.ndarray) -> str:
     idx = np.argwhere(~np.isfinite(a))[0]
     return f"{a[tuple(idx)]} at index {tuple(int(i) for i in idx)}"

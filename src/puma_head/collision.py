@@ -12,6 +12,7 @@ configurations. :func:`srdf_string` writes it, :class:`SelfCollisionChecker` rea
 from __future__ import annotations
 
 import functools
+import operator
 import threading
 import warnings
 from collections.abc import Iterable
@@ -19,7 +20,7 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
-from . import description
+from . import _kernels, description
 from .exceptions import BadInput
 from .kinematics import Kinematics
 
@@ -28,9 +29,11 @@ __all__ = [
     "SRDF_SAMPLES",
     "SRDF_SEED",
     "SelfCollisionChecker",
+    "first_unproved",
     "model_name",
     "named_state",
     "named_states",
+    "path_travel",
     "srdf_path",
     "srdf_string",
 ]
@@ -43,6 +46,7 @@ SRDF_SEED = 259
 #: pair's distance, less what the joints' motion since the last query could have closed,
 #: stays above this.
 PATH_MARGIN_M = 1e-4
+_MIN_DISTANCE = operator.attrgetter("min_distance")  # coal's results, half a listcomp's cost
 
 
 def model_name(arm: str | None, head: bool = True) -> str:
@@ -289,33 +293,61 @@ class SelfCollisionChecker:
         W = self.pair_weights
         d = self._datas
         M = len(X)
-        # each joint's travel from sample 0, (M, nq), non-decreasing in the sample: so is how
-        # far each pair may have closed by sample j, travel[j] @ W.T (the weights are >= 0),
-        # and whether sample j is proved free by the query at k is True up to some j, then False
-        travel = np.zeros((M, X.shape[1]))
-        if M > 1:
-            np.cumsum(np.abs(np.diff(X, axis=0)), axis=0, out=travel[1:])
         results = d.geometry.distanceResults
+        fast_travel, fast_next = _kernels.path_travel(), _kernels.first_unproved()
+        travel = np.empty((M, X.shape[1]))
+        if fast_travel is not None:
+            fast_travel(np.ascontiguousarray(X, dtype=np.float64), travel)
+        else:
+            path_travel(X, travel)
+        # numpy's bisection compares rows of how far each pair may have closed by each sample
+        closing = travel @ W.T if fast_next is None else travel
         k = 0
         while k < M:
             x = X[k]
             pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
-            dist = np.array([r.min_distance for r in results])
+            dist = np.fromiter(map(_MIN_DISTANCE, results), np.float64, len(self.pairs))
             if dist.min() <= PATH_MARGIN_M:
                 if self.in_collision(x):
                     return k
                 k += 1
                 continue
-            room = W @ travel[k] + (dist - PATH_MARGIN_M)  # (pairs,) what each may close
-            lo, hi = k + 1, M  # the first sample not proved free, by bisection: it is in [lo, hi]
-            while lo < hi:
-                mid = (lo + hi) // 2
-                if (W @ travel[mid] < room).all():
-                    lo = mid + 1
-                else:
-                    hi = mid
-            k = lo
+            if fast_next is None:
+                k = first_unproved(closing, dist, PATH_MARGIN_M, k)
+            else:
+                k = fast_next(travel, W, dist, PATH_MARGIN_M, k)
         return None
+
+
+def path_travel(X: np.ndarray, out: np.ndarray) -> None:
+    """Each joint's travel along a path ``X`` (M, n) [rad], into ``out`` (M, n) [rad].
+
+    From sample 0, summed sample to sample: non-decreasing down each column.
+    """
+    out[0] = 0.0
+    if len(X) > 1:
+        np.cumsum(np.abs(np.diff(X, axis=0)), axis=0, out=out[1:])
+
+
+def first_unproved(closing: np.ndarray, dist: np.ndarray, margin: float, k: int) -> int:
+    """The first sample after ``k`` that a distance query at ``k`` does not prove free.
+
+    ``closing`` (M, pairs) [m] is how far each pair may have closed by each sample
+    (``travel @ W.T``, non-decreasing down each column), ``dist`` (pairs,) [m] the pairs'
+    distances at sample ``k`` and ``margin`` [m] :data:`PATH_MARGIN_M`. Sample ``j`` is proved
+    free while every pair's ``closing[j] - closing[k]`` stays below its ``dist - margin``;
+    the answer is ``M`` if every later sample is. By bisection, as the proof holds up to some
+    sample and then fails.
+    """
+    room = closing[k] + (dist - margin)
+    lo, hi = k + 1, len(closing)  # the first sample not proved free is in [lo, hi]
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if (closing[mid] < room).all():
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
 
 
 def srdf_path(robot: Kinematics) -> str:

@@ -181,21 +181,21 @@ def one_branch(
     """
     n = T.shape[0]
     kernel = _kernels.branch()
-    if b == -1:  # every branch, (N, 8, 6) and (N, 8): a path's start picks its own
-        if kernel is None:
-            raw, ok, _ = branches(T, a2, a3, d3, d4, flange, sense)
-            return raw, ok
-        each = [one_branch(T, a2, a3, d3, d4, flange, sense, k) for k in range(8)]
-        return np.stack([e[0] for e in each], axis=1), np.stack([e[1] for e in each], axis=1)
+    if b == -1 and kernel is None:  # every branch, (N, 8, 6) and (N, 8): a path's start
+        raw, ok, _ = branches(T, a2, a3, d3, d4, flange, sense)
+        return raw, ok
     if kernel is not None:
-        q = np.empty((n, 6))
-        exists = np.empty(n, dtype=bool)
+        Tc = np.ascontiguousarray(T, dtype=np.float64)
         geo = np.array([a2, a3, d3, d4, flange], dtype=np.float64)
-        kernel(
-            np.ascontiguousarray(T, dtype=np.float64), geo, _SNAPS_ARRAY,
-            np.asarray(sense, dtype=np.float64), int(b), q, exists,
-        )  # fmt: skip
-        return q, exists
+        sn = np.asarray(sense, dtype=np.float64)
+        each = range(8) if b == -1 else (int(b),)
+        qk = np.empty((len(each), n, 6))
+        ok_k = np.empty((len(each), n), dtype=bool)
+        for k, bk in enumerate(each):
+            kernel(Tc, geo, _SNAPS_ARRAY, sn, bk, qk[k], ok_k[k])
+        if b == -1:
+            return qk.transpose(1, 0, 2), ok_k.T
+        return qk[0], ok_k[0]
     q = np.empty((n, 6))
     exists = np.empty(n, dtype=bool)
     for blk in blocks(n):  # a long path's 200 000 poses took 0.85 s whole, 0.56 s in blocks

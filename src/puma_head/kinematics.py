@@ -34,6 +34,8 @@ from .exceptions import BadInput, FrameNotFound, OutsideLimits
 from .head import EYES, HEAD_JOINTS, HeadGeometry, read_head
 from .records import NULLTOOL, Loc, loc_from_matrix, matrix_from_loc
 
+_F64 = np.dtype(np.float64)
+
 __all__ = [
     "HEAD_ZERO",
     "IKParams",
@@ -414,6 +416,8 @@ class Kinematics:
 
         ``head`` is a reading: its limits are on the true angles (reading + zero).
         """
+        if type(q) is np.ndarray and type(head) is np.ndarray and self._within(q, head):
+            return  # the common case, in floats: 2 us against numpy's 15
         x = np.concatenate([as_array(q, "q", (6,)).ravel(), as_array(head, "head", (3,)).ravel()])
         if x.shape != (9,):
             raise BadInput(f"q must be (6,) and head (3,), got {np.shape(q)} and {np.shape(head)}")
@@ -437,6 +441,18 @@ class Kinematics:
                 [n for n, b in zip(self.joint_names, bad) if b],
                 joint=int(arm[0]) + 1 if arm.size else None,
             )
+
+    def _within(self, q: np.ndarray, head: np.ndarray) -> bool:
+        """Whether (6,) ``q`` and (3,) ``head`` [rad] are finite and in limits (else False)."""
+        if q.shape != (6,) or head.shape != (3,) or q.dtype != _F64 or head.dtype != _F64:
+            return False
+        x = q.tolist()
+        if self.has_head:
+            x += (head + self._head_zeros).tolist()
+        elif head.any():
+            return False
+        lo, hi = (self.lower - 1e-12).tolist(), (self.upper + 1e-12).tolist()
+        return all(a <= v <= b for v, a, b in zip(x, lo, hi))  # NaN is in no range
 
     def frame_id(self, frame: str) -> int:
         """Pinocchio's id of a frame. Raises :class:`FrameNotFound` (never ``nframes``)."""

@@ -310,8 +310,8 @@ class Robot(Kinematics):
         Q = as_array(qs, "qs", (6,))
         if Q.ndim != 2:
             raise BadInput(f"qs must have shape (M, 6) [rad], got {Q.shape}")
-        X = np.tile(self.config_vector(Q[0], head), (len(Q), 1))
-        X[:, :6] = Q
+        rest = self.config_vector(Q[0], head)[6:]  # the head's, the same at every row
+        X = np.hstack((Q, np.broadcast_to(rest, (len(Q), len(rest)))))
         return self._checker().first_collision(X)
 
     @property

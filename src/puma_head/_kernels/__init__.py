@@ -2,15 +2,16 @@
 
 One family a module: VAL's records (:mod:`.records`), the camera and the two eyes
 (:mod:`.stereo`), the closed-form IK (:mod:`.ik`), the gaze tracker's filter bank
-(:mod:`.bank`) and the friction of the dynamics (:mod:`.dynamics`); numba itself, its import
-and how a kernel is compiled, in :mod:`.jit` alone. Each kernel is a plain Python function
+(:mod:`.bank`), the friction of the dynamics (:mod:`.dynamics`) and a path's checks and
+samples (:mod:`.path`); numba itself, its import and how a kernel is compiled, in :mod:`.jit`
+alone. Each kernel is a plain Python function
 (the twin that runs without numba) and mirrors a numpy path in ``records``, ``camera``,
 ``stereo``, ``ik`` or ``control`` that it must agree with to rounding (tests/test_kernels.py).
 The batch kernels are used only for batches of at least :data:`MIN_BATCH` when numba is
 installed (``pip install -e '.[fast]'`` in a checkout) and ``PUMA_HEAD_NUMBA`` is not ``0``,
 each in a serial and a parallel twin (:data:`PARALLEL_MIN`); the per-call kernels
-(:data:`friction`, :data:`ik_one`, :data:`branch`, :data:`bank`) once numba is already
-imported. ``import puma_head`` never pays for numba.
+(:data:`friction`, :data:`ik_one`, :data:`branch`, :data:`bank` and the path's) once numba is
+already imported. ``import puma_head`` never pays for numba.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from .jit import (
     have_numba,
     twins_of,
 )
+from .path import first_unproved, path_travel, profile_samples
 from .records import loc_from_matrix, matrix_from_loc, oat_rows
 from .stereo import project, triangulate
 
@@ -39,6 +41,7 @@ __all__ = [
     "branch",
     "compiled",
     "enabled",
+    "first_unproved",
     "friction",
     "have_numba",
     "ik",
@@ -46,6 +49,8 @@ __all__ = [
     "loc_from_matrix",
     "matrix_from_loc",
     "oat_rows",
+    "path_travel",
+    "profile_samples",
     "project",
     "triangulate",
     "twins_of",
