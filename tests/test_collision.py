@@ -539,6 +539,8 @@ def test_a_paths_first_collision_is_the_one_row_by_row_checks_find(
         Q = a + np.linspace(0.0, 1.0, 400)[:, None] * (b - a)
         want = _brute_first(robot, Q, head)
         assert robot.first_collision(Q, head) == want
+        X = np.array([robot.config_vector(q, head) for q in Q])  # the checker's whole rows
+        assert robot._checker().first_collision(X) == want
         found += want is not None
     assert 30 <= found <= 58, found  # both kinds of path were tried
     with pytest.raises(BadInput, match=r"qs must have shape \(M, 6\)"):

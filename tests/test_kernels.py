@@ -317,3 +317,64 @@ def test_the_profile_kernel_is_motions_numpy_timing_to_the_bit(
             np.testing.assert_array_equal(g, w)
         assert got[0][-1] == 1.0 and got[1][-1] == got[2][-1] == 0.0
         assert 0.0 < got[0][len(t) // 3] < 1.0
+
+
+def test_the_grid_ratios_kernel_is_moves_numpy_prescale_to_the_bit(
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """MOVES' first speed bound, from the grid's derivatives interpolated at each sample,
+    compiled, against numpy's: the same two ratios, bit for bit, on straight lines of the
+    Puma (at the grid's points, between them and at s = 1)."""
+    import numba  # noqa: F401
+
+    import puma_head as ph
+    from puma_head import motion, straight
+
+    assert _kernels.grid_ratios() is not None
+    robot = ph.Robot("puma560")
+    vmax, amax, _ = motion.limits(robot, 70.0)
+    for _ in range(20):
+        q0 = np.radians([10, -150, 160, 20, 40, 30]) + rng.uniform(-0.2, 0.2, 6)
+        T0 = robot.placement("tool", q0)
+        T1 = T0.copy()
+        T1[:3, 3] += rng.uniform(-80, 80, 3)
+        branch = straight.Branch(robot, straight.Line(T0, T1), q0)
+        d1 = np.gradient(branch.q, branch.step, axis=0, edge_order=2)
+        d2 = np.gradient(d1, branch.step, axis=0, edge_order=2)
+        s = np.concatenate([np.sort(rng.uniform(0, 1, 700)), branch.s[::50], [1.0]])
+        sd, sdd = rng.uniform(0, 2, len(s)), rng.uniform(-5, 5, len(s))
+        got = motion._grid_ratios(branch, s, sd, sdd, d1, d2, vmax, amax)
+        with monkeypatch.context() as m:
+            m.setattr(_kernels, "grid_ratios", lambda: None)
+            want = motion._grid_ratios(branch, s, sd, sdd, d1, d2, vmax, amax)
+        assert got == want and min(got) > 0.0
+
+
+def test_the_joint_line_kernel_is_a_joint_moves_numpy_to_the_bit(
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A joint move's samples (MOVE, DRIVE, APPRO, DEPART), compiled, are numpy's bits: q on
+    the line and exactly the goal from s = 1, qd and qdd; and at() between the samples."""
+    import numba  # noqa: F401
+
+    import puma_head as ph
+    from puma_head import motion
+
+    assert _kernels.joint_line() is not None
+    robot = ph.Robot("puma560")
+    lo, hi = robot.lower[:6] * 0.8, robot.upper[:6] * 0.8
+    for _ in range(30):
+        q0, q1 = rng.uniform(lo, hi), rng.uniform(lo, hi)
+        speed = float(rng.uniform(5, 100))
+        got = motion.move(robot, q0, q1, speed=speed)
+        t = np.sort(rng.uniform(0, got.duration, 50))
+        with monkeypatch.context() as m:
+            m.setattr(_kernels, "joint_line", lambda: None)
+            m.setattr(_kernels, "profile_samples", lambda: None)
+            want = motion.move(robot, q0, q1, speed=speed)
+            want_at = want.at(t)
+        for g, w in zip((got.q, got.qd, got.qdd), (want.q, want.qd, want.qdd)):
+            np.testing.assert_array_equal(g, w)
+        for g, w in zip(got.at(t), want_at):
+            np.testing.assert_array_equal(g, w)
+        np.testing.assert_array_equal(got.q[-1], q1)

@@ -280,8 +280,11 @@ class SelfCollisionChecker:
                 W[p, model.joints[j].idx_v] = a.get(j, b.get(j, 0.0))
         return W
 
-    def first_collision(self, X: np.ndarray) -> int | None:
+    def first_collision(self, X: np.ndarray, rest: np.ndarray | None = None) -> int | None:
         """The first sample of a path (M, nq) [rad] in collision, or None: each sample decided.
+
+        With ``rest`` (nq - n,) [rad], ``X`` (M, n) holds the first ``n`` joints and ``rest``
+        the others, the same at every sample (a path of the arm with the head held still).
 
         Conservative advancement: one distance query at a sample proves every later sample
         free until the joints' travel since then (summed sample to sample) could have closed
@@ -291,6 +294,8 @@ class SelfCollisionChecker:
         sample, with a query every few samples instead of at every one.
         """
         W = self.pair_weights
+        if rest is not None:  # only X's joints travel: the weights of the others do not count
+            W = np.ascontiguousarray(W[:, : X.shape[1]])
         d = self._datas
         M = len(X)
         results = d.geometry.distanceResults
@@ -304,7 +309,7 @@ class SelfCollisionChecker:
         closing = travel @ W.T if fast_next is None else travel
         k = 0
         while k < M:
-            x = X[k]
+            x = X[k] if rest is None else np.concatenate((X[k], rest))
             pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
             dist = np.fromiter(map(_MIN_DISTANCE, results), np.float64, len(self.pairs))
             if dist.min() <= PATH_MARGIN_M:

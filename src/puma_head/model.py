@@ -311,8 +311,7 @@ class Robot(Kinematics):
         if Q.ndim != 2:
             raise BadInput(f"qs must have shape (M, 6) [rad], got {Q.shape}")
         rest = self.config_vector(Q[0], head)[6:]  # the head's, the same at every row
-        X = np.hstack((Q, np.broadcast_to(rest, (len(Q), len(rest)))))
-        return self._checker().first_collision(X)
+        return self._checker().first_collision(Q, rest)
 
     @property
     def named_states(self) -> tuple[str, ...]:

@@ -241,6 +241,12 @@ def _joint_path(
     knots = prof[0][0]
 
     def at(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        kernel = _kernels.joint_line()
+        if kernel is not None:  # one pass, no (K, 6) temporaries: the same bits
+            q, qd, qdd = np.empty((len(t), 6)), np.empty((len(t), 6)), np.empty((len(t), 6))
+            tc = np.ascontiguousarray(t, dtype=np.float64)
+            kernel(prof[0][0], prof[0][1], tc, q0, delta, q1, q, qd, qdd)
+            return q, qd, qdd
         s, sd, sdd = _timing(prof, t)
         q = q0 + s[:, None] * delta
         q[s >= 1.0] = q1  # exactly at the goal
@@ -423,9 +429,7 @@ def moves(
     prof = _profiles(np.zeros(1), np.ones(1), np.array([V]), np.array([A]), np.array([J]))
     t = np.concatenate([_times(float(prof[0][0][-1]), dt), prof[0][0]])
     s, sd, sdd = _timing(prof, t)
-    e = branch.on_grid(s, np.concatenate([d1, d2], axis=1))  # one lookup for both
-    e1, e2 = e[:, :6], e[:, 6:]
-    c = _scale(vmax, amax, e1 * sd[:, None], e1 * sdd[:, None] + e2 * (sd * sd)[:, None])
+    c = _scale_of(*_grid_ratios(branch, s, sd, sdd, d1, d2, vmax, amax))
     c *= 1.0 - _PRESCALE_MARGIN
     V, A, J = V * c, A * c * c, J * c**3
     for k in range(8):
@@ -473,9 +477,38 @@ def _timing(prof: Any, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 def _scale(vmax: np.ndarray, amax: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> float:
     """The time-scaling factor that brings the tightest velocity or acceleration to its limit."""
-    ratio_v = float(np.max(np.abs(qd) / vmax))
-    ratio_a = float(np.max(np.abs(qdd) / amax))
+    return _scale_of(float(np.max(np.abs(qd) / vmax)), float(np.max(np.abs(qdd) / amax)))
+
+
+def _scale_of(ratio_v: float, ratio_a: float) -> float:
+    """:func:`_scale` from the largest ``|qd| / vmax`` and ``|qdd| / amax``."""
     return min(1.0 / max(ratio_v, 1e-300), 1.0 / math.sqrt(max(ratio_a, 1e-300))) * (1.0 - 1e-9)
+
+
+def _grid_ratios(
+    branch: Branch,
+    s: np.ndarray,
+    sd: np.ndarray,
+    sdd: np.ndarray,
+    d1: np.ndarray,
+    d2: np.ndarray,
+    vmax: np.ndarray,
+    amax: np.ndarray,
+) -> tuple[float, float]:
+    """The largest ``|qd| / vmax`` and ``|qdd| / amax`` [1] of a straight path from its grid.
+
+    ``s``, ``sd``, ``sdd`` (K,) [1, 1/s, 1/s^2] the path parameter at the samples, ``d1``,
+    ``d2`` (grid, 6) [rad] the branch's dq/ds and d2q/ds2 on its grid, interpolated at each
+    s; the limits (6,) [rad/s, rad/s^2]. Compiled once numba is loaded (the same bits).
+    """
+    kernel = _kernels.grid_ratios()
+    if kernel is not None:
+        rv, ra = kernel(s, sd, sdd, d1, d2, vmax, amax)
+        return float(rv), float(ra)
+    e = branch.on_grid(s, np.concatenate([d1, d2], axis=1))  # one lookup for both
+    e1, e2 = e[:, :6], e[:, 6:]
+    qd, qdd = e1 * sd[:, None], e1 * sdd[:, None] + e2 * (sd * sd)[:, None]
+    return float(np.max(np.abs(qd) / vmax)), float(np.max(np.abs(qdd) / amax))
 
 
 def _outside(robot: Robot, q: np.ndarray) -> np.ndarray:

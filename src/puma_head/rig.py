@@ -457,9 +457,9 @@ class Rig:
                 f"({np.degrees(self._q).round(3).tolist()} deg)"
             )
         lo, hi = self.robot.lower[:6], self.robot.upper[:6]
-        outside = (traj.q < lo) | (traj.q > hi)
-        if outside.any():  # the whole first: numpy's any along rows of six is 2x slower
-            k = int(np.argmax(outside.any(axis=1)))
+        qt = traj.q.T.copy()  # each joint's samples in a row: 2x faster to reduce than columns
+        if (qt.min(axis=1) < lo).any() or (qt.max(axis=1) > hi).any():
+            k = int(np.argmax(((traj.q < lo) | (traj.q > hi)).any(axis=1)))
             self.robot.check_limits(traj.q[k], self._head)  # raises OutsideLimits, naming it
         hit = self.robot.first_collision(traj.q, self._head)  # every sample, before sending
         if hit is not None:

@@ -28,7 +28,7 @@ from .jit import (
     have_numba,
     twins_of,
 )
-from .path import first_unproved, path_travel, profile_samples
+from .path import first_unproved, grid_ratios, joint_line, path_travel, profile_samples
 from .records import loc_from_matrix, matrix_from_loc, oat_rows
 from .stereo import project, triangulate
 
@@ -43,9 +43,11 @@ __all__ = [
     "enabled",
     "first_unproved",
     "friction",
+    "grid_ratios",
     "have_numba",
     "ik",
     "ik_one",
+    "joint_line",
     "loc_from_matrix",
     "matrix_from_loc",
     "oat_rows",

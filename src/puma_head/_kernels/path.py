@@ -7,11 +7,13 @@ holds it to.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from .jit import PerCall
+from .jit import PerCall, inline
 
-__all__ = ["first_unproved", "path_travel", "profile_samples"]
+__all__ = ["first_unproved", "grid_ratios", "joint_line", "path_travel", "profile_samples"]
 
 
 def travel_kernel(X: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - jit
@@ -103,3 +105,83 @@ def profile_samples_kernel(
 #: ``t`` (K,) [s]: exactly 1 and at rest from the profile's end, ``s`` clipped into [0, 1]
 #: (``motion._timing`` is its mirror). Times in increasing order walk the phases once.
 profile_samples = PerCall(profile_samples_kernel, cache=True, fastmath=False, nogil=True)
+
+
+def grid_ratios_kernel(
+    s: np.ndarray,
+    sd: np.ndarray,
+    sdd: np.ndarray,
+    d1: np.ndarray,
+    d2: np.ndarray,
+    vmax: np.ndarray,
+    amax: np.ndarray,
+) -> tuple[float, float]:  # pragma: no cover - jit
+    n, dof = d1.shape
+    rv, ra = 0.0, 0.0
+    for i in range(s.shape[0]):
+        x = s[i] * (n - 1)
+        g = min(max(int(x), 0), n - 2)
+        f = x - g
+        v, a, a2 = sd[i], sdd[i], sd[i] * sd[i]
+        for j in range(dof):
+            e1 = d1[g, j] + f * (d1[g + 1, j] - d1[g, j])
+            e2 = d2[g, j] + f * (d2[g + 1, j] - d2[g, j])
+            rv = max(rv, abs(e1 * v) / vmax[j])
+            ra = max(ra, abs(e1 * a + e2 * a2) / amax[j])
+    return rv, ra
+
+
+#: The compiled speed bound of a straight path from its grid, once numba is imported; else
+#: None.
+#:
+#: ``kernel(s, sd, sdd, d1, d2, vmax, amax) -> (ratio_v, ratio_a)``: the path parameter and
+#: its first two time derivatives at K samples (K,) [1, 1/s, 1/s^2], ``dq/ds`` and
+#: ``d2q/ds2`` on the branch's grid (n, 6) [rad], linearly interpolated at each ``s``, and the
+#: joints' limits (6,) [rad/s, rad/s^2]; the largest ``|qd| / vmax`` and ``|qdd| / amax``
+#: over the samples, with no (K, 6) array made (``motion._grid_ratios`` is its mirror, to the
+#: bit).
+grid_ratios = PerCall(grid_ratios_kernel, cache=True, fastmath=False, nogil=True)
+
+
+# the profile's samples, inlined into the joint move's kernel: a module global that _prepare
+# compiles (as the IK family's helpers, so that numba's cache key stays the same)
+_PROFILE: Any = None
+
+
+def _prepare() -> None:
+    """Compile the helper the joint move's kernel inlines, once."""
+    global _PROFILE
+    if _PROFILE is None:
+        _PROFILE = inline(profile_samples_kernel)
+
+
+def joint_line_kernel(
+    ends: np.ndarray,
+    coef: np.ndarray,
+    t: np.ndarray,
+    q0: np.ndarray,
+    delta: np.ndarray,
+    q1: np.ndarray,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+) -> None:  # pragma: no cover - jit
+    K, dof = t.shape[0], q0.shape[0]
+    sv = np.empty((3, K))
+    _PROFILE(ends, coef, t, sv)
+    for i in range(K):
+        s, sd, sdd = sv[0, i], sv[1, i], sv[2, i]
+        for j in range(dof):
+            q[i, j] = q1[j] if s >= 1.0 else q0[j] + s * delta[j]
+            qd[i, j] = sd * delta[j]
+            qdd[i, j] = sdd * delta[j]
+    return None
+
+
+#: The compiled samples of a joint move, once numba is imported; else None.
+#:
+#: ``kernel(ends, coef, t, q0, delta, q1, q, qd, qdd)``: the joint line ``q0 + s delta`` (6,)
+#: [rad] timed by the profile of :data:`profile_samples` at the times ``t`` (K,) [s], into
+#: ``q``, ``qd`` and ``qdd`` (K, 6) [rad, rad/s, rad/s^2], exactly ``q1`` from s = 1 on
+#: (``motion._joint_path``'s numpy is its mirror, to the bit).
+joint_line = PerCall(joint_line_kernel, _prepare, cache=True, fastmath=False, nogil=True)
