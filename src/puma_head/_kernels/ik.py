@@ -431,7 +431,7 @@ def branch_kernel(
         X = np.sqrt(max(delta, 0.0)) if delta > snap else 0.0
         base = _ATAN2(py, px)
         u = arm * X
-        rho = np.hypot(u, pz)
+        rho = np.sqrt(u * u + pz * pz)  # not libm's hypot: 20 ns a call, the same to an ulp
         K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
         ok = (not inside) and rho >= 1e-12 and abs(K) <= rho + reach_tol
         q1 = base - _ATAN2(d3, u)
@@ -439,16 +439,32 @@ def branch_kernel(
         c = min(max(K / (rho if rho > 0.0 else 1.0), -1.0), 1.0)
         stretched, folded = c >= 1.0 - elbow_snap, c <= elbow_snap - 1.0
         acos_k = 0.0 if stretched else (np.pi if folded else np.arccos(c))
-        c1, s1 = np.cos(q1), np.sin(q1)
+        # the cosines and sines of q1, q2 and beta from the sides their atan2 took, not from
+        # libm's cos and sin of the angles (the same to rounding; 40 % of a pose's time)
+        r, rho1 = np.sqrt(px * px + py * py), np.sqrt(d3 * d3 + u * u)
+        if r * rho1 > 0.0:  # q1 = atan2(py, px) - atan2(d3, u)
+            c1, s1 = (px * u + py * d3) / (r * rho1), (py * u - px * d3) / (r * rho1)
+        else:
+            c1, s1 = np.cos(q1), np.sin(q1)
         m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
         m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
         q2 = -gamma + elbow * acos_k
-        c2, s2 = np.cos(q2), np.sin(q2)
+        if rho > 0.0:  # q2 = -atan2(pz, u) + elbow acos(c)
+            ca = 1.0 if stretched else (-1.0 if folded else c)
+            sa = 0.0 if stretched or folded else elbow * np.sqrt((1.0 - c) * (1.0 + c))
+            c2, s2 = (u * ca + pz * sa) / rho, (u * sa - pz * ca) / rho
+        else:
+            c2, s2 = np.cos(q2), np.sin(q2)
         du, dw = u - a2 * c2, pz + a2 * s2
-        beta = _ATAN2(d4 * du + a3 * dw, d4 * dw - a3 * du)
-        cb, sb = np.cos(beta), np.sin(beta)
+        yb, xb = d4 * du + a3 * dw, d4 * dw - a3 * du
+        beta = _ATAN2(yb, xb)
+        hb = np.sqrt(xb * xb + yb * yb)
+        if hb > 0.0:
+            cb, sb = xb / hb, yb / hb
+        else:
+            cb, sb = np.cos(beta), np.sin(beta)
         w02, w12, w22 = cb * m02 - sb * r22, m12, sb * m02 + cb * r22
-        s5 = np.hypot(w02, w12)
+        s5 = np.sqrt(w02 * w02 + w12 * w12)
         singular = s5 < wrist_sin
         w00, w10 = cb * m00 - sb * r20, m10
         w20, w21 = sb * m00 + cb * r20, sb * m01 + cb * r21
@@ -475,7 +491,8 @@ def branch_kernel(
 #: tolerances, ``sense`` (6,); branch ``b`` (0..7) of every pose into ``q`` (N, 6) [rad] and
 #: ``exists`` (N,). The arithmetic is ``ik.branches``' line by line (the same to rounding:
 #: tests/test_kernels.py), for a straight path's IK at every sample (a few thousand poses,
-#: serial: 0.1 us a pose against numpy's 0.6-0.9). As :func:`ik_one`, it never imports numba.
+#: serial: 0.13 us a pose against numpy's 0.93; the sides' cosines and sines, and square
+#: roots for libm's hypot, took it from 0.22). As :func:`ik_one`, it never imports numba.
 #:
 branch = PerCall(
     branch_kernel, _prepare, cache=True, fastmath=False, nogil=True, error_model="numpy"
