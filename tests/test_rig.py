@@ -521,7 +521,7 @@ def test_a_lost_line_leaves_the_rig_untrusted_until_sync(via: str) -> None:
 
     ctl = Hangs()
     if via == "path":
-        ctl.move_path = ctl._go  # type: ignore[attr-defined]
+        ctl.move_path = ctl._go
     rig = Rig("puma560", controller=ctl)
     rig.move(JntAng(10, -30, 60, 5, 20, 0))
     assert rig.trusted
@@ -540,3 +540,34 @@ def test_a_lost_line_leaves_the_rig_untrusted_until_sync(via: str) -> None:
     assert rig.sync() == ctl.at and rig.trusted
     rig.move(JntAng(0, -20, 40, 0, 10, 0))  # planned from where the arm really is
     assert ctl.sent > 0
+
+
+def test_supports_answers_as_isinstance_for_every_capability() -> None:
+    """controllers.supports is isinstance's verdict on each capability protocol: methods on
+    the class or set on the instance, missing, or set to None (a member that is None is not
+    there), for the simulated controller, the console's emulator and plain objects."""
+    from puma_head import controllers
+    from puma_head.val.console import ValConsole
+    from puma_head.val.emulator import Emulator
+
+    caps = [getattr(controllers, n) for n in ("SetsTool", "SetsHand", "MovesPath",
+            "MovesTrajectory", "ReportsWhere", "Attaches", "Aborts", "Calibrates")]  # fmt: skip
+
+    class Bare:
+        def move_joints(self, q: np.ndarray) -> None: ...
+
+    with_path, none_path, where = Bare(), Bare(), Bare()
+    with_path.move_path = lambda qs: None
+    none_path.move_path = None
+    where.connected_where = (Loc(0, 0, 0, 0, 0, 0), JntAng(0, 0, 0, 0, 0, 0))
+    console = ValConsole(Emulator("puma761", clock="virtual"), timeout=5.0)
+    objects = [SimulatedController(), console, Bare(), with_path, none_path, where]
+    yes = 0
+    for obj in objects:
+        for cap in caps:
+            assert controllers.supports(obj, cap) == isinstance(obj, cap), (obj, cap)
+            yes += isinstance(obj, cap)
+    assert controllers.supports(where, controllers.ConnectedWhere)
+    assert not controllers.supports(Bare(), controllers.ConnectedWhere)
+    assert 5 < yes < len(objects) * len(caps)  # both answers were given
+    console.close()

@@ -4,13 +4,14 @@ A controller has the two moves (:class:`Controller`); what else it can do is sai
 small runtime-checkable protocols it may also follow (:class:`SetsTool`, :class:`SetsHand`,
 :class:`MovesPath`, :class:`MovesTrajectory`, :class:`ReportsWhere`, :class:`Attaches`,
 :class:`Aborts`, :class:`Calibrates`, :class:`ConnectedWhere`), which :class:`~puma_head.Rig`
-checks with ``isinstance``. :class:`SimulatedController` is the "simulated" mode's. Joints
-in rad, lengths in mm, angles of VAL's records in degrees.
+checks with :func:`supports` (``isinstance``'s answer, without its cost).
+:class:`SimulatedController` is the "simulated" mode's. Joints in rad, lengths in mm, angles of
+VAL's records in degrees.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, NamedTuple, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, NamedTuple, Protocol, TypeGuard, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -36,6 +37,7 @@ __all__ = [
     "SetsHand",
     "SetsTool",
     "SimulatedController",
+    "supports",
 ]
 
 #: VAL's hand states: OPEN/OPENI, CLOSE/CLOSEI (and GRASP), RELAX (the valves off).
@@ -168,6 +170,31 @@ class ConnectedWhere(Protocol):
     """
 
     connected_where: tuple[Loc, JntAng]
+
+
+_C = TypeVar("_C")
+
+
+_MEMBERS: dict[type, tuple[str, ...]] = {}
+
+
+def _members(capability: type) -> tuple[str, ...]:
+    """A capability protocol's public members: its methods and its annotated attributes."""
+    if capability not in _MEMBERS:
+        names = set(vars(capability).get("__annotations__", {}))
+        names |= {n for n, v in vars(capability).items() if callable(v)}
+        _MEMBERS[capability] = tuple(sorted(n for n in names if not n.startswith("_")))
+    return _MEMBERS[capability]
+
+
+def supports(controller: object, capability: type[_C]) -> TypeGuard[_C]:
+    """Whether ``controller`` follows the capability protocol ``capability`` (no units).
+
+    ``isinstance(controller, capability)``'s answer for these protocols (each member there
+    and not None), with their members read once: Python 3.11's protocol check costs 5-10 us
+    a call, which a motion paid twice.
+    """
+    return all(getattr(controller, m, None) is not None for m in _members(capability))
 
 
 class SimulatedController:

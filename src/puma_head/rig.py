@@ -43,6 +43,7 @@ from .controllers import (  # noqa: F401
     SetsHand,
     SetsTool,
     SimulatedController,
+    supports,
 )
 from .description import ARMS
 from .exceptions import (
@@ -136,9 +137,9 @@ class Rig:
         self._hand = Hand("open")
         self._trusted = True
         self.history: Window[motion.Trajectory] = Window(KEEP_MOTIONS)
-        if isinstance(self.controller, ConnectedWhere):  # before anything is sent
+        if supports(self.controller, ConnectedWhere):  # before anything is sent
             self._check_controller(*self.controller.connected_where)
-        if isinstance(self.controller, Attaches):  # it computes with the arm: then where it is
+        if supports(self.controller, Attaches):  # it computes with the arm: then where it is
             self.controller.attach(self.robot)
             self.sync()
 
@@ -199,7 +200,7 @@ class Rig:
             if mm < 0.0:
                 raise BadInput(f"a hand opening is >= 0 mm, got {opening_mm!r}")
         hand = Hand(st, mm)
-        if isinstance(self.controller, SetsHand):
+        if supports(self.controller, SetsHand):
             self.controller.set_hand(hand)
         self._hand = hand
         self.modified["hand"] = time.time()
@@ -291,7 +292,7 @@ class Rig:
             raise SelfCollision(pairs, where)
 
     def _send_tool(self, tool: Loc) -> None:
-        if isinstance(self.controller, SetsTool):
+        if supports(self.controller, SetsTool):
             self.controller.set_tool(tool)
 
     def _check_controller(self, loc: Loc, joints: JntAng) -> None:
@@ -349,7 +350,7 @@ class Rig:
             self._send_steps(qs)
 
     def _send_steps(self, qs: np.ndarray) -> None:
-        if isinstance(self.controller, MovesPath):
+        if supports(self.controller, MovesPath):
             self.controller.move_path(qs.copy())
             return
         done = 0
@@ -468,7 +469,7 @@ class Rig:
         self._check_trusted()
         controller = self.controller
         with self._arm_command():  # lost or out of sync: untrusted until sync()
-            if isinstance(controller, MovesTrajectory):
+            if supports(controller, MovesTrajectory):
                 controller.move_trajectory(traj)
             else:
                 self._send_path(traj.q[1:] if len(traj) > 1 else traj.q)
@@ -504,7 +505,7 @@ class Rig:
             OutsideLimits: the controller reports joints outside the limits; nothing changes.
             Exception: whatever the controller raises (e.g. ``ControllerLost``).
         """
-        got = self.controller.where() if isinstance(self.controller, ReportsWhere) else self.jntang
+        got = self.controller.where() if supports(self.controller, ReportsWhere) else self.jntang
         q = got.radians
         self.robot.check_limits(q, self._head)
         self._q = q

@@ -489,7 +489,7 @@ def branch_kernel(
 #: ``kernel(T, geo, snaps, sense, b, q, exists)``: ``T`` (N, 3 or 4, 4) T6 in the arm's base
 #: frame [mm], ``geo`` (5,) the lengths [mm] of ``ik.branches``, ``snaps`` (6,) ``ik``'s
 #: tolerances, ``sense`` (6,); branch ``b`` (0..7) of every pose into ``q`` (N, 6) [rad] and
-#: ``exists`` (N,). The arithmetic is ``ik.branches``' line by line (the same to rounding:
+#: ``exists`` (N,). The arithmetic is ``ik.branches``' (the same to rounding:
 #: tests/test_kernels.py), for a straight path's IK at every sample (a few thousand poses,
 #: serial: 0.13 us a pose against numpy's 0.93; the sides' cosines and sines, and square
 #: roots for libm's hypot, took it from 0.22). As :func:`ik_one`, it never imports numba.

@@ -14,7 +14,7 @@ from typing import Any
 
 from ..exceptions import BadInput, PumaHeadError, ValError, ValSyntaxError
 from ..records import JntAng, Loc
-from ..rig import Aborts, Calibrates, Rig
+from ..rig import Aborts, Calibrates, Rig, supports
 from .editor import Editor
 from .files import as_printed, format_where, printed, read_locations, write_locations
 from .grammar import (
@@ -341,7 +341,7 @@ class Monitor:
             step = run.steps[-1] if run.steps else None
             at = f" AFTER {step.program} STEP {step.step}" if step is not None else ""
             out.append(f"ABORTED{at} (PROCEED, RETRY or NEXT to go on)")
-            if isinstance(self.rig.controller, Aborts):  # a console: VAL's own ABORT, its prompt
+            if supports(self.rig.controller, Aborts):  # a console: VAL's own ABORT, its prompt
                 self.rig.controller.abort()
         return "\n".join(out)
 
@@ -699,7 +699,7 @@ class Monitor:
             if not self._sure(line):
                 return ""
             controller = self.rig.controller
-            if not isinstance(controller, Calibrates):
+            if not supports(controller, Calibrates):
                 return "CALIBRATED (the simulated arm's encoders need none: nothing moved)"
             controller.calibrate()  # the arm moves: the rig trusts nothing until WHERE again
             self.rig.sync()
