@@ -154,18 +154,21 @@ def median_time(fn: Callable[[], object], rounds: int) -> float:
 
 
 def numba_off(on: bool) -> None:
-    """Turn puma-head's compiled paths off (the core install) or back on, in this process."""
-    from puma_head import _kernels
+    """Turn puma-head's compiled paths off (the core install) or back on, in this process.
+
+    On is the ``[fast]`` install with numba imported, as in a program that has used a batch
+    kernel or imported numba itself: the per-call kernels (a motion's IK, its samples, its
+    collision advancement) compile only then.
+    """
+    from puma_head._kernels import jit
 
     if on:
         os.environ.pop("PUMA_HEAD_NUMBA", None)
+        import numba  # noqa: F401
     else:
         os.environ["PUMA_HEAD_NUMBA"] = "0"
-    _kernels.have_numba.cache_clear()
-    _kernels.friction.clear()
-    _kernels.ik_one.clear()
-    _kernels.branch.clear()
-    _kernels.bank.clear()
+    jit.have_numba.cache_clear()
+    jit.clear_per_call()
 
 
 #: The seeded records :class:`Data` draws from one generator, all together when one is asked for

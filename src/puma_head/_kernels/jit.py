@@ -157,6 +157,16 @@ def _twins(
     return nb.njit(parallel=False, **opts)(twin), nb.njit(parallel=True, **opts)(fn)
 
 
+#: Every :class:`PerCall` kernel made, in the order their modules made them.
+PER_CALL: list[PerCall] = []
+
+
+def clear_per_call() -> None:
+    """Forget every per-call kernel's compilation (a benchmark turning numba off and on)."""
+    for kernel in PER_CALL:
+        kernel.clear()
+
+
 class PerCall:
     """A per-call kernel: compiled once numba is imported in the process, else None.
 
@@ -171,6 +181,7 @@ class PerCall:
     ) -> None:
         self.fn, self.prepare, self.options = fn, prepare, options
         self.kernel: Callable[..., Any] | None = None
+        PER_CALL.append(self)
 
     def __call__(self) -> Callable[..., Any] | None:
         if self.kernel is None:
