@@ -555,3 +555,16 @@ def test_a_move_of_rounding_only_is_a_still_path_not_a_ruckig_error() -> None:
     assert path.duration == 0.0 and len(path) == 1
     np.testing.assert_array_equal(path.q[0], q)
     assert motion.move(robot, q, q + 1e-9).duration > 0.0
+
+
+def test_the_grids_derivatives_are_numpys_gradient_to_the_bit(rng) -> None:
+    """MOVES' speed bounds start from the branch's differences on its grid: motion's own
+    second-order differences are np.gradient's (edge_order=2), at the two ends too."""
+    from puma_head import motion
+
+    for n in (3, 4, 1001):
+        f = np.cumsum(rng.normal(size=(n, 6)), axis=0)
+        h = float(rng.uniform(1e-4, 1.0))
+        np.testing.assert_array_equal(
+            motion._gradient(f, h), np.gradient(f, h, axis=0, edge_order=2)
+        )

@@ -923,8 +923,18 @@ def test_terms_and_errors_cross_to_another_process_as_they_were() -> None:
 
 
 def channel_processes() -> list[psutil.Process]:
-    return [p for p in psutil.Process().children(recursive=True)
-            if "puma_head.rccl.process" in " ".join(p.cmdline())]  # fmt: skip
+    """This process's live channel children. A child that has ended but is not yet reaped
+    (a zombie: an earlier test's, in a busy worker) has no command line to read, and is
+    not a live channel: psutil's ZombieProcess on it failed the test at random."""
+    found = []
+    for p in psutil.Process().children(recursive=True):
+        try:
+            cmd = " ".join(p.cmdline())
+        except (psutil.ZombieProcess, psutil.NoSuchProcess):
+            continue
+        if "puma_head.rccl.process" in cmd:
+            found.append(p)
+    return found
 
 
 @pytest.mark.realtime

@@ -9,6 +9,7 @@ import numpy as np
 
 from .exceptions import BadInput, MissingExtra, NotRigid
 
+_F64 = np.dtype(np.float64)
 #: Tolerance on the orthonormality of a rotation, max |R^T R - I| and |det R - 1|.
 RIGID_TOL = 1e-6
 #: Rows per block in the numpy batch paths. Their element-wise formulas are bound by memory
@@ -52,10 +53,13 @@ def as_array(
     Raises:
         BadInput: wrong shape, not numeric, or NaN/inf.
     """
-    try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise BadInput(f"{name} must be numeric, got {type(x).__name__}: {exc}") from None
+    if type(x) is np.ndarray and x.dtype == _F64:
+        a = x  # already what np.asarray would give back: 1 us a call saved
+    else:
+        try:
+            a = np.asarray(x, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise BadInput(f"{name} must be numeric, got {type(x).__name__}: {exc}") from None
     n = len(tail)
     if a.ndim < n + min_batch_dims or a.shape[a.ndim - n :] != tail:
         dims = ", ".join(map(str, tail))
@@ -69,8 +73,14 @@ def as_array(
 
 
 def check_finite(a: np.ndarray, name: str) -> None:
-    """Raise :class:`BadInput` naming the first NaN or inf in ``a``, if there is one."""
-    if not np.all(np.isfinite(a)):
+    """Raise :class:`BadInput` naming the first NaN or inf in ``a``, if there is one.
+
+    The sum first: it is finite when every element is (no temporary array); only a sum that
+    is not (NaN, inf, or finite values that overflow) looks at each element.
+    """
+    if math.isfinite(a.sum()):
+        return
+    if not np.isfinite(a).all():
         raise BadInput(f"{name} must be finite, got {_first_bad(a)}")
 
 

@@ -420,6 +420,13 @@ def config_of(q: Any, robot: Kinematics | None = None) -> Any:
     s23, c23 = np.sin(q2 + q3), np.cos(q2 + q3)
     u = p.a2 * c2 - p.a3 * c23 + p.d4 * s23  # X1: the wrist centre along link 1's x
     pz = -p.a2 * s2 + p.a3 * s23 + p.d4 * c23  # Z1
+    if a.ndim == 1:  # one set of joints: the same tests in scalars (8 us, against 25)
+        arm1 = 1.0 if u >= 0.0 else -1.0
+        side1 = abs(u) * (-p.a2 * s2) - pz * (arm1 * p.a2 * c2)
+        flip = FLIP_BIT if a[4] < 0 else 0
+        return CONFIG_NAMES[
+            (RIGHTY_BIT if arm1 < 0 else 0) + (0 if side1 > ABOVE_TIE_MM2 else BELOW_BIT) + flip
+        ]
     arm = np.where(u >= 0.0, 1.0, -1.0)
     side = np.abs(u) * (-p.a2 * s2) - pz * (arm * p.a2 * c2)  # as solve() decides ABOVE
     code = (

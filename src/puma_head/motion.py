@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import threading
 import weakref
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -153,6 +154,16 @@ def _ruckig() -> Any:
     return ruckig
 
 
+class _Ruckigs(threading.local):
+    """One thread's ruckig planners and trajectories, by the number of DoF."""
+
+    def __init__(self) -> None:
+        self.made: dict[int, tuple[Any, Any]] = {}
+
+
+_RUCKIG = _Ruckigs()
+
+
 def _profiles(
     start: np.ndarray, goal: np.ndarray, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray
 ) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -170,8 +181,10 @@ def _profiles(
         jmax.tolist(),
     )
     inp.synchronization = rk.Synchronization.Phase
-    traj = rk.Trajectory(n)
-    result = rk.Ruckig(n).calculate(inp, traj)
+    if n not in _RUCKIG.made:  # a thread's own, made once: each is 4 us to make
+        _RUCKIG.made[n] = (rk.Ruckig(n), rk.Trajectory(n))
+    otg, traj = _RUCKIG.made[n]
+    result = otg.calculate(inp, traj)
     if result not in (rk.Result.Working, rk.Result.Finished):  # pragma: no cover - ruckig
         raise BadInput(f"ruckig could not time the path: {result}")
     out = []
@@ -411,8 +424,8 @@ def moves(
     _refuse(robot, T1, branch)
     # the grid's own differences (0.001 apart) for the speed bounds: they only start the
     # scaling below, which then checks every sample with the branch's exact derivatives
-    d1 = np.gradient(branch.q, branch.step, axis=0, edge_order=2)
-    d2 = np.gradient(d1, branch.step, axis=0, edge_order=2)
+    d1 = _gradient(branch.q, branch.step)
+    d2 = _gradient(d1, branch.step)
     # |q' sdd + q'' sd^2| <= |q'| A + |q''| V^2: half of each joint's acceleration to each
     m1 = np.maximum(column_max(np.abs(d1)), 1e-12)
     m2 = np.maximum(column_max(np.abs(d2)), 1e-12)
@@ -458,6 +471,19 @@ def moves(
     raise Unreachable(  # pragma: no cover - the scaling converges in one or two passes
         loc_from_matrix(T1), "cannot time the path", "its speed bounds did not converge"
     )
+
+
+def _gradient(f: np.ndarray, h: float) -> np.ndarray:
+    """``np.gradient(f, h, axis=0, edge_order=2)`` of rows ``h`` apart, its bits in half the time.
+
+    Central differences inside, second-order one-sided ones at the two ends: f (n >= 3, ...)
+    in any units, the result in those units per unit of ``h``.
+    """
+    out = np.empty_like(f)
+    out[1:-1] = (f[2:] - f[:-2]) / (2.0 * h)
+    out[0] = (-1.5 / h) * f[0] + (2.0 / h) * f[1] + (-0.5 / h) * f[2]
+    out[-1] = (0.5 / h) * f[-3] + (-2.0 / h) * f[-2] + (1.5 / h) * f[-1]
+    return out
 
 
 def _timing(prof: Any, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

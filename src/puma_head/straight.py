@@ -79,7 +79,8 @@ class Line:
     def poses(self, s: np.ndarray, terms: np.ndarray) -> np.ndarray:
         """(K, 3, 4) ``left @ T(s) @ right`` at s (K,), from :meth:`terms`."""
         a = s * self.angle
-        c = np.stack([np.ones_like(s), s, np.sin(a), 1.0 - np.cos(a)], axis=1)  # (K, 4)
+        c = np.empty((len(s), 4))  # filled by column: np.stack(axis=1) took 4x as long
+        c[:, 0], c[:, 1], c[:, 2], c[:, 3] = 1.0, s, np.sin(a), 1.0 - np.cos(a)
         return (c @ terms.reshape(4, 12)).reshape(len(s), 3, 4)
 
 
