@@ -547,6 +547,37 @@ def test_a_paths_first_collision_is_the_one_row_by_row_checks_find(
         robot.first_collision(np.zeros(6))
 
 
+@pytest.mark.parametrize("kernels", ["compiled", "numpy"])
+def test_a_lone_colliding_sample_inside_a_long_free_stretch_is_found(
+    kernels: str, bots, rng, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A query made past the first sample not yet proved must prove the ones behind it: one
+    colliding sample (the path jumps into a collision and back) inside a slow free stretch,
+    where each query proves a long way ahead, is the answer, not a sample after it."""
+    from puma_head import _kernels
+
+    if kernels == "numpy":
+        monkeypatch.setattr(_kernels, "path_travel", lambda: None)
+        monkeypatch.setattr(_kernels, "first_unproved", lambda: None)
+    else:
+        pytest.importorskip("numba")
+    robot = bots[("puma560", True)]
+    lo, hi, head = robot.lower[:6], robot.upper[:6], np.zeros(3)
+    hit = rng.uniform(lo, hi)
+    while not robot.in_collision(hit, head):
+        hit = rng.uniform(lo, hi)
+    checked = 0
+    while checked < 12:
+        a = rng.uniform(lo, hi) * 0.6
+        Q = a + np.linspace(0.0, 0.05, 600)[:, None] * rng.normal(size=6)  # slow and short
+        if np.any((Q < lo) | (Q > hi)) or _brute_first(robot, Q, head) is not None:
+            continue
+        i = int(rng.integers(50, 550))
+        Q[i] = hit
+        assert robot.first_collision(Q, head) == i
+        checked += 1
+
+
 def test_the_pair_weights_bound_how_fast_each_pair_can_close(bots, rng) -> None:
     """d(q + dq) >= d(q) - W |dq| for every checked pair: the bound conservative advancement
     rests on (a weight that left out a link's length or its shape's radius fails it)."""

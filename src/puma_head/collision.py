@@ -26,6 +26,7 @@ from .kinematics import Kinematics
 
 __all__ = [
     "PATH_MARGIN_M",
+    "QUERY_AHEAD",
     "SRDF_SAMPLES",
     "SRDF_SEED",
     "SelfCollisionChecker",
@@ -46,6 +47,11 @@ SRDF_SEED = 259
 #: pair's distance, less what the joints' motion since the last query could have closed,
 #: stays above this.
 PATH_MARGIN_M = 1e-4
+#: How far past the first sample a query did not prove free the next query is made, as a
+#: share of that query's step: a query there proves the samples behind it too, or the next is
+#: made at that first sample after all. 0.3 made 3.78 queries a path over the mixed 1000-line
+#: benchmark's motions, against 4.69 at 0 (4.15 at 0.5, 4.03 at 0.7).
+QUERY_AHEAD = 0.3
 _MIN_DISTANCE = operator.attrgetter("min_distance")  # coal's results, half a listcomp's cost
 
 
@@ -288,10 +294,13 @@ class SelfCollisionChecker:
 
         Conservative advancement: one distance query at a sample proves every later sample
         free until the joints' travel since then (summed sample to sample) could have closed
-        some pair's distance (:attr:`pair_weights`) to within :data:`PATH_MARGIN_M`. The next
-        query is at that sample. Where a pair is closer than the margin, the collision query
-        decides that sample. The answer is the one :meth:`in_collision` gives sample by
-        sample, with a query every few samples instead of at every one.
+        some pair's distance (:attr:`pair_weights`) to within :data:`PATH_MARGIN_M`. The bound
+        holds looking back as well: the next query is :data:`QUERY_AHEAD` of the last step past
+        the first sample not proved, and it must prove the samples before it too; if it does
+        not, the next is at that first sample after all (a fifth fewer queries over a VAL
+        program's motions). Where a pair is closer than the margin, the collision query decides
+        that sample. The answer is the one :meth:`in_collision` gives sample by sample, with a
+        query every few samples instead of at every one.
         """
         W = self.pair_weights
         if rest is not None:  # only X's joints travel: the weights of the others do not count
@@ -307,20 +316,26 @@ class SelfCollisionChecker:
             path_travel(X, travel)
         # numpy's bisection compares rows of how far each pair may have closed by each sample
         closing = travel @ W.T if fast_next is None else travel
-        k = 0
-        while k < M:
+        u = k = 0  # every sample before u is proved free; the next query is at k >= u
+        while u < M:
             x = X[k] if rest is None else np.concatenate((X[k], rest))
             pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
             dist = np.fromiter(map(_MIN_DISTANCE, results), np.float64, len(self.pairs))
-            if dist.min() <= PATH_MARGIN_M:
+            if k > u:  # ahead of the proof: it must prove u .. k - 1 free, looking back
+                back = closing[k] - closing[u] if fast_next is None else W @ (travel[k] - travel[u])
+                if not (back < dist - PATH_MARGIN_M).all():
+                    k = u
+                    continue
+            elif dist.min() <= PATH_MARGIN_M:
                 if self.in_collision(x):
                     return k
-                k += 1
+                u = k = k + 1
                 continue
             if fast_next is None:
-                k = first_unproved(closing, dist, PATH_MARGIN_M, k)
+                j = first_unproved(closing, dist, PATH_MARGIN_M, k)
             else:
-                k = fast_next(travel, W, dist, PATH_MARGIN_M, k)
+                j = fast_next(travel, W, dist, PATH_MARGIN_M, k)
+            u, k = j, min(j + int(QUERY_AHEAD * (j - k)), M - 1)
         return None
 
 
