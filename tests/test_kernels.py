@@ -378,3 +378,56 @@ def test_the_joint_line_kernel_is_a_joint_moves_numpy_to_the_bit(
         for g, w in zip(got.at(t), want_at):
             np.testing.assert_array_equal(g, w)
         np.testing.assert_array_equal(got.q[-1], q1)
+
+
+def test_the_branch_samples_kernel_is_a_straight_paths_numpy_to_the_bit(
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A MOVES' timed samples (unwrapped onto the grid, clipped into the limits, qd and qdd
+    from the differences), compiled, are numpy's bits, MOVES' whole trajectory too; a sample
+    past a limit gives None, and MOVES then refuses as numpy does."""
+    import numba  # noqa: F401
+
+    import puma_head as ph
+    from puma_head import motion, straight
+    from puma_head.exceptions import Unreachable
+
+    assert _kernels.branch_samples() is not None
+    robot = ph.Robot("puma560")
+    for _ in range(12):
+        q0 = np.radians([10, -150, 160, 20, 40, 30]) + rng.uniform(-0.2, 0.2, 6)
+        T0 = robot.placement("tool", q0)
+        T1 = T0.copy()
+        T1[:3, 3] += rng.uniform(-80, 80, 3)
+        branch = straight.Branch(robot, straight.Line(T0, T1), q0)
+        s = np.concatenate([np.sort(rng.uniform(0, 1, 500)), [0.0, 1.0, 1e-6]])
+        sd, sdd = rng.uniform(0, 2, len(s)), rng.uniform(-5, 5, len(s))
+        got = branch.timed(s, sd, sdd)
+        q_s, d1, d2 = branch.with_derivatives(s)
+        want = (
+            motion._within_limits(robot, T1, s, q_s),
+            d1 * sd[:, None],
+            d1 * sdd[:, None] + d2 * (sd * sd)[:, None],
+        )
+        assert got is not None
+        for g, w in zip(got, want):
+            np.testing.assert_array_equal(g, w)
+        fast = motion.moves(robot, q0, T1, speed=70.0)
+        with monkeypatch.context() as m:
+            m.setattr(_kernels, "branch_samples", lambda: None)
+            plain = motion.moves(robot, q0, T1, speed=70.0)
+        for g, w in zip(
+            (fast.t, fast.q, fast.qd, fast.qdd), (plain.t, plain.q, plain.qd, plain.qdd)
+        ):
+            np.testing.assert_array_equal(g, w)
+    # J1 turned 6 deg on its way: its upper limit just past the start leaves the line outside
+    q0 = np.radians([10, -150, 160, 20, 40, 30])
+    T0 = robot.placement("tool", q0)
+    T1 = robot.placement("tool", q0 + np.radians([6, 0, 0, 0, 0, 0]))
+    branch = straight.Branch(robot, straight.Line(T0, T1), q0)
+    monkeypatch.setattr(robot, "upper", robot.upper.copy())
+    robot.upper[0] = q0[0] + np.radians(3)
+    s = np.linspace(0, 1, 50)
+    assert branch.timed(s, np.ones(50), np.zeros(50)) is None
+    with pytest.raises(Unreachable, match="J1 leaves its limits"):
+        motion._within_limits(robot, T1, s, branch.with_derivatives(s)[0])

@@ -450,6 +450,9 @@ def moves(
 
         def at(t: np.ndarray, prof: Any = prof) -> Any:
             s, sd, sdd = _timing(prof, t)
+            fast = branch.timed(s, sd, sdd)  # compiled, the same bits; else numpy's below
+            if fast is not None:
+                return fast
             q_s, d1, d2 = branch.with_derivatives(s)
             q = _within_limits(robot, T1, s, q_s)
             return q, d1 * sd[:, None], d1 * sdd[:, None] + d2 * (sd * sd)[:, None]

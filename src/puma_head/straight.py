@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from . import ik
+from . import _kernels, ik
 from ._checks import invert, skew
 from .exceptions import BadInput, Unreachable
 from .model import Robot
@@ -178,6 +178,33 @@ class Branch:
         d2 = (ba + bc) / (h * h)
         d1 = (bc - ba) / (2 * h) + (s - mid)[:, None] * d2
         return self._unwrapped(s, qs), d1, d2
+
+    def timed(
+        self, s: np.ndarray, sd: np.ndarray, sdd: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """``(q, qd, qdd)`` (K, 6) [rad, rad/s, rad/s^2] at s (K,), timed by sd, sdd (K,).
+
+        :meth:`with_derivatives` clipped into the joint limits (``motion._within_limits``)
+        and times the time-scaling, its bits, with the samples' arithmetic in one compiled
+        pass once numba is loaded. None without numba, or where a sample leaves a limit by
+        more than ``ik.LIMIT_TOL`` (the numpy path then raises, saying where).
+        """
+        kernel = _kernels.branch_samples()
+        if kernel is None:
+            return None
+        h, k = _H, len(s)
+        lo = np.clip(s - h, 0.0, 1.0 - 2 * h)
+        mid = lo + h
+        off = np.flatnonzero(mid != s)
+        raw = self._solve(np.concatenate([lo, mid, mid + h, s[off]]))[0]
+        at_s = np.arange(k, 2 * k)
+        at_s[off] = np.arange(3 * k, 3 * k + len(off))
+        limits = np.zeros((3, 6))
+        robot = self.robot
+        limits[0], limits[1], limits[2, 0] = robot.lower[:6], robot.upper[:6], ik.LIMIT_TOL
+        q, qd, qdd = np.empty((k, 6)), np.empty((k, 6)), np.empty((k, 6))
+        bad = kernel(raw, s, mid, at_s, sd, sdd, self.q, limits, h, q, qd, qdd)
+        return None if bad >= 0 else (q, qd, qdd)
 
 
 def _wrap(a: np.ndarray) -> np.ndarray:

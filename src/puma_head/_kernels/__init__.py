@@ -28,7 +28,14 @@ from .jit import (
     have_numba,
     twins_of,
 )
-from .path import first_unproved, grid_ratios, joint_line, path_travel, profile_samples
+from .path import (
+    branch_samples,
+    first_unproved,
+    grid_ratios,
+    joint_line,
+    path_travel,
+    profile_samples,
+)
 from .records import loc_from_matrix, matrix_from_loc, oat_rows
 from .stereo import project, triangulate
 
@@ -39,6 +46,7 @@ __all__ = [
     "PARALLEL_MIN",
     "bank",
     "branch",
+    "branch_samples",
     "compiled",
     "enabled",
     "first_unproved",

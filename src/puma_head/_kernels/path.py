@@ -13,7 +13,14 @@ import numpy as np
 
 from .jit import PerCall, inline
 
-__all__ = ["first_unproved", "grid_ratios", "joint_line", "path_travel", "profile_samples"]
+__all__ = [
+    "branch_samples",
+    "first_unproved",
+    "grid_ratios",
+    "joint_line",
+    "path_travel",
+    "profile_samples",
+]
 
 
 def travel_kernel(X: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover - jit
@@ -185,3 +192,59 @@ def joint_line_kernel(
 #: ``q``, ``qd`` and ``qdd`` (K, 6) [rad, rad/s, rad/s^2], exactly ``q1`` from s = 1 on
 #: (``motion._joint_path``'s numpy is its mirror, to the bit).
 joint_line = PerCall(joint_line_kernel, _prepare, cache=True, fastmath=False, nogil=True)
+
+
+_TAU = 2.0 * np.pi
+
+
+def branch_samples_kernel(
+    raw: np.ndarray,
+    s: np.ndarray,
+    mid: np.ndarray,
+    at_s: np.ndarray,
+    sd: np.ndarray,
+    sdd: np.ndarray,
+    grid: np.ndarray,
+    limits: np.ndarray,
+    h: float,
+    q: np.ndarray,
+    qd: np.ndarray,
+    qdd: np.ndarray,
+) -> int:  # pragma: no cover - jit
+    K, n = s.shape[0], grid.shape[0]
+    for i in range(K):
+        x = s[i] * (n - 1)
+        g = min(max(int(x), 0), n - 2)
+        f = x - g
+        v, a, v2 = sd[i], sdd[i], sd[i] * sd[i]
+        for j in range(6):
+            ba = raw[i, j] - raw[K + i, j]
+            ba = ba - _TAU * np.rint(ba * (1.0 / _TAU))
+            bc = raw[2 * K + i, j] - raw[K + i, j]
+            bc = bc - _TAU * np.rint(bc * (1.0 / _TAU))
+            d2 = (ba + bc) / (h * h)
+            d1 = (bc - ba) / (2 * h) + (s[i] - mid[i]) * d2
+            ref = grid[g, j] + f * (grid[g + 1, j] - grid[g, j])
+            w = raw[at_s[i], j] - ref
+            qj = ref + (w - _TAU * np.rint(w * (1.0 / _TAU)))
+            if qj < limits[0, j] - limits[2, 0] or qj > limits[1, j] + limits[2, 0]:
+                return i
+            q[i, j] = min(max(qj, limits[0, j]), limits[1, j])
+            qd[i, j] = d1 * v
+            qdd[i, j] = d1 * a + d2 * v2
+    return -1
+
+
+#: A straight path's timed samples from its branch's solves, once numba is imported; else None.
+#:
+#: ``kernel(raw, s, mid, at_s, sd, sdd, grid, limits, h, q, qd, qdd) -> i``: ``raw``
+#: (3K + m, 6) [rad] the branch solved at ``mid - h``, ``mid`` and ``mid + h`` for the K
+#: samples (then at s where rounding put ``mid`` (K,) off s (K,)), ``at_s`` (K,) the row of
+#: each sample's own solve, the time-scaling ``sd``, ``sdd`` (K,) [1/s, 1/s^2], the branch on
+#: its grid (n, 6) [rad], ``limits`` (3, 6) lower and upper [rad] with the tolerance past them
+#: at ``[2, 0]``, the step ``h``. Into ``q``, ``qd``, ``qdd`` (K, 6) [rad, rad/s, rad/s^2]:
+#: the samples unwrapped onto the grid and clipped into the limits, their time derivatives
+#: from the differences. -1, or the first sample more than the tolerance outside a limit
+#: (``straight.Branch.with_derivatives`` and ``motion._within_limits`` are its mirror, to
+#: the bit; the caller's numpy path then says where).
+branch_samples = PerCall(branch_samples_kernel, cache=True, fastmath=False, nogil=True)
