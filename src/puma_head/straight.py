@@ -66,15 +66,13 @@ class Line:
         R(s) = R0 (I + sin(s a) K + (1 - cos(s a)) K^2)), ``left`` and ``right`` (4, 4)
         rigid; so a batch of poses on the line is four scaled sums, no matrix products.
         """
-        R0, p0 = self.T0[:3, :3], self.T0[:3, 3]
-        out = np.zeros((4, 4, 4))
-        for i, rot in enumerate((np.eye(3), self.K, self.K @ self.K)):
-            M = np.zeros((4, 4))
-            M[:3, :3] = R0 @ rot
-            out[(0, 2, 3)[i]] = left @ M @ right
-        out[0, :3, 3] += left[:3, :3] @ p0 + left[:3, 3]
-        out[1, :3, 3] = left[:3, :3] @ self.dp
-        return out[:, :3, :]
+        L, r3 = left[:3, :3], right[:3, :]  # rigid: the bottom rows are (0, 0, 0, 1)
+        LR0 = L @ self.T0[:3, :3]
+        out = np.zeros((4, 3, 4))
+        out[0], out[2], out[3] = LR0 @ r3, (LR0 @ self.K) @ r3, (LR0 @ (self.K @ self.K)) @ r3
+        out[0, :, 3] += L @ self.T0[:3, 3] + left[:3, 3]
+        out[1, :, 3] = L @ self.dp
+        return out
 
     def poses(self, s: np.ndarray, terms: np.ndarray) -> np.ndarray:
         """(K, 3, 4) ``left @ T(s) @ right`` at s (K,), from :meth:`terms`."""
