@@ -52,7 +52,7 @@ PATH_MARGIN_M = 1e-4
 #: made at that first sample after all. 0.3 made 3.78 queries a path over the mixed 1000-line
 #: benchmark's motions, against 4.69 at 0 (4.15 at 0.5, 4.03 at 0.7).
 QUERY_AHEAD = 0.3
-_MIN_DISTANCE = operator.attrgetter("min_distance")  # coal's results, half a listcomp's cost
+_MIN_DISTANCE = operator.attrgetter("min_distance")  # a result's distance, faster than a listcomp
 
 
 def model_name(arm: str | None, head: bool = True) -> str:
@@ -194,6 +194,10 @@ class _Datas(threading.local):
     def __init__(self, model: pin.Model, template: pin.GeometryData) -> None:
         self.data = model.createData()
         self.geometry = template.copy()
+        # coal's results, one per pair, taken once: each is a view of its slot in the geometry
+        # data, which every query writes again, and reading them costs a third of taking them
+        # from the vector each time (14 against 44 us for 50 pairs)
+        self.results = list(self.geometry.distanceResults)
 
 
 class SelfCollisionChecker:
@@ -242,7 +246,7 @@ class SelfCollisionChecker:
         """[mm] The least distance between checked pairs at ``x`` (0 or less when touching)."""
         d = self._datas
         pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
-        return float(min(r.min_distance for r in d.geometry.distanceResults)) * 1000.0
+        return float(min(map(_MIN_DISTANCE, d.results))) * 1000.0
 
     @functools.cached_property
     def pair_weights(self) -> np.ndarray:
@@ -307,7 +311,7 @@ class SelfCollisionChecker:
             W = np.ascontiguousarray(W[:, : X.shape[1]])
         d = self._datas
         M = len(X)
-        results = d.geometry.distanceResults
+        results = d.results
         fast_travel, fast_next = _kernels.path_travel(), _kernels.first_unproved()
         travel = np.empty((M, X.shape[1]))
         if fast_travel is not None:
