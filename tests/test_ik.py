@@ -651,6 +651,47 @@ def test_the_compiled_one_pose_solver_is_solve_on_every_edge_family(
     assert checked > 1000
 
 
+def test_a_tool_pose_with_a_tool_and_a_base_is_solved_compiled_as_in_python(
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A MOVE's target as VAL plans it, a (4, 4) TOOL pose with a TOOL and a BASE in force:
+    the compiled solver (on T6's rows) gives solve's solutions and words, to 1e-12 rad, and
+    the same refusal reasons where there are none."""
+    pytest.importorskip("numba")
+    from puma_head import _kernels
+
+    if not _kernels.have_numba():
+        pytest.skip("PUMA_HEAD_NUMBA=0 turns the compiled kernels off")
+    robot = Robot("puma560")
+    robot.set_tool(Loc(5, -10, 120, 20, 80, 30))
+    c, s_ = np.cos(0.3), np.sin(0.3)
+    robot.set_base(np.array([[c, -s_, 0, 100], [s_, c, 0, -50], [0, 0, 1, 20], [0, 0, 0, 1.0]]))
+    assert _kernels.ik_one() is not None
+    from puma_head import ik
+
+    python_solves = []
+    solve = ik.solve
+    monkeypatch.setattr(ik, "solve", lambda *a: python_solves.append(1) or solve(*a))
+    checked = 0
+    for _ in range(300):
+        q = rng.uniform(robot.lower[:6], robot.upper[:6])
+        T = robot.placement("tool", q)
+        if rng.uniform() < 0.1:
+            T[:3, 3] += [3000.0, 0, 0]  # out of reach
+        for config in (None, "RIGHTY BELOW"):
+            before = len(python_solves)
+            got = robot.ik_solutions(T, robot.tool, near=q, config=config)
+            if T[0, 3] < 2000.0:  # reachable: the kernel answered, not the Python solver
+                assert len(python_solves) == before
+            with monkeypatch.context() as m:
+                m.setattr(_kernels, "ik_one", lambda: None)
+                want = robot.ik_solutions(T, robot.tool, near=q, config=config)
+            _same_but_for_ties(got, want, q)
+            assert (got.reason, got.detail) == (want.reason, want.detail)
+            checked += bool(got)
+    assert checked > 200
+
+
 def test_one_branch_compiled_is_numpys_branches_on_every_edge_family(
     robot: Robot, rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
 ) -> None:

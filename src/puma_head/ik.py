@@ -367,11 +367,16 @@ def robot_solutions(
     a2, a3, d3, d4, flange, sense, lower, upper = kin.ik_params
     q4_ref = 0.0 if q_near is None else float(q_near[3]) * sense[3]
     found = None if one is None else _compiled_one(one[0], one[1], kin.ik_params, q4_ref)
+    kernel = _kernels.ik_one() if one is None else None
+    T = None
+    if kernel is not None:  # a matrix, a TOOL or a BASE: the kernel solves T6's rows
+        T = _t6_target(kin, loc, tool)
+        found = _compiled_one(kernel, np.array(T[:3]).ravel(), kin.ik_params, q4_ref)
     if found is not None:  # the compiled solver's, as solve's (its reasons are solve's)
         sols = [(tuple(q), CONFIG_NAMES[c]) for q, c in zip(*(a.tolist() for a in found))]
         reachable = True
     else:
-        T = _t6_target(kin, loc, tool)
+        T = _t6_target(kin, loc, tool) if T is None else T
         sols, reachable, why = solve(T, a2, a3, d3, d4, flange, q4_ref, sense, lower, upper)
     out = Solutions()
     out.loc = loc
