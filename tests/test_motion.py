@@ -296,6 +296,10 @@ def test_at_evaluates_the_same_path(robot: Robot, rng) -> None:
         (lambda r, q: motion.move(r, q, q, speed=0), BadInput, r"speed is a percentage"),
         (lambda r, q: motion.move(r, q, q, speed=101), BadInput, r"speed is a percentage"),
         (lambda r, q: motion.move(r, q, q, dt=0), BadInput, r"dt is a sample period"),
+        (lambda r, q: motion.move(r, q, q, speed=float("nan")), BadInput, r"speed must be finite"),
+        (lambda r, q: motion.move(r, q, q, speed=10**400), BadInput, r"speed must be numeric"),
+        (lambda r, q: motion.move(r, q, q, speed="fast"), BadInput, r"speed must be numeric"),
+        (lambda r, q: motion.move(r, q, q, dt=np.inf), BadInput, r"dt must be finite"),
         (
             lambda r, q: motion.move(r, q, q + 0.5, speed=1e-4, dt=1e-6),
             BadInput,

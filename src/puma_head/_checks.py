@@ -58,7 +58,7 @@ def as_array(
     else:
         try:
             a = np.asarray(x, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, OverflowError) as exc:  # an int past float's range too
             raise BadInput(f"{name} must be numeric, got {type(x).__name__}: {exc}") from None
     n = len(tail)
     if a.ndim < n + min_batch_dims or a.shape[a.ndim - n :] != tail:
@@ -70,6 +70,21 @@ def as_array(
     if finite:
         check_finite(a, name)
     return a
+
+
+def as_float(x: Any, name: str) -> float:
+    """One finite number as a float, in its units: ``as_array([x], name, (1,))[0]``'s answer.
+
+    A Python float or int takes a path without numpy (0.2 us against 4).
+
+    Raises:
+        BadInput: not a number, NaN or inf.
+    """
+    if type(x) is float and math.isfinite(x):
+        return x
+    if type(x) is int and abs(x) < 2**53:  # exactly a float; a bigger one numpy's way
+        return float(x)
+    return float(as_array([x], name, (1,))[0])
 
 
 def check_finite(a: np.ndarray, name: str) -> None:

@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from . import _kernels, ik
-from ._checks import as_array, check_rigid, column_max, skew
+from ._checks import as_array, as_float, check_rigid, column_max, skew
 from .exceptions import BadInput, OutsideLimits, Unreachable
 from .model import Robot
 from .records import JntAng, Loc, loc_from_matrix, matrix_from_loc
@@ -129,7 +129,7 @@ def limits(robot: Robot, speed: float = 100.0) -> tuple[np.ndarray, np.ndarray, 
     Returns:
         (6,) [rad/s], (6,) [rad/s^2], (6,) [rad/s^3]; times p, p^2 and p^3 with p = speed/100.
     """
-    v = as_array([speed], "speed", (1,))[0]
+    v = as_float(speed, "speed")
     if not 0.0 < v <= 100.0:
         raise BadInput(f"speed is a percentage in (0, 100], got {speed!r}")
     p = v / 100.0
@@ -223,7 +223,7 @@ def _times(duration: float, dt: float) -> np.ndarray:
 
 
 def _check_dt(dt: float) -> float:
-    v = as_array([dt], "dt", (1,))[0]
+    v = as_float(dt, "dt")
     if not 0.0 < v <= 1.0:
         raise BadInput(f"dt is a sample period in (0, 1] s, got {dt!r}")
     return float(v)
@@ -354,7 +354,7 @@ def drive(
     """
     if isinstance(joint, bool) or not isinstance(joint, (int, np.integer)) or not 1 <= joint <= 6:
         raise BadInput(f"joint is VAL's joint number 1 to 6, got {joint!r}")
-    change = as_array([change_deg], "change_deg", (1,))[0]
+    change = as_float(change_deg, "change_deg")
     q0 = _start(robot, q_from)
     q1 = q0.copy()
     q1[joint - 1] += math.radians(change)
@@ -595,7 +595,7 @@ def _refuse(robot: Robot, T1: np.ndarray, branch: Branch) -> None:
 
 def _along_tool_z(T: np.ndarray, dist_mm: float) -> np.ndarray:
     """T moved by -dist_mm along its own z (VAL: a positive distance backs away)."""
-    d = as_array([dist_mm], "dist_mm", (1,))[0]
+    d = as_float(dist_mm, "dist_mm")
     out = T.copy()
     out[:3, 3] = T[:3, 3] - d * T[:3, 2]
     return out

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from . import motion
-from ._checks import as_array, choice, invert
+from ._checks import as_array, as_float, choice, invert
 from ._window import Window
 from .camera import Camera
 
@@ -166,7 +166,7 @@ class Rig:
 
     @speed.setter
     def speed(self, percent: float) -> None:
-        v = as_array([percent], "speed", (1,))[0]
+        v = as_float(percent, "speed")
         if not 0.0 < v <= 100.0:
             raise BadInput(f"speed is a percentage in (0, 100], got {percent!r}")
         if round(v, 2) < 0.01:
