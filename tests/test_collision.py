@@ -14,7 +14,7 @@ import pytest
 
 import puma_head as ph
 from puma_head import JntAng, Rig, Robot, description
-from puma_head.collision import model_name, srdf_string
+from puma_head.collision import PATH_MARGIN_M, model_name, srdf_string
 from puma_head.exceptions import BadInput, SelfCollision
 
 from .conftest import random_head, random_q
@@ -576,6 +576,91 @@ def test_a_lone_colliding_sample_inside_a_long_free_stretch_is_found(
         Q[i] = hit
         assert robot.first_collision(Q, head) == i
         checked += 1
+
+
+@pytest.mark.parametrize("kernels", ["compiled", "numpy"])
+def test_a_path_from_where_the_last_ended_starts_from_its_proof(
+    kernels: str, bots, rng, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The rig's motions follow one another: a path that starts where the last one proved
+    free ended takes the distances proved there instead of a query, and still finds what
+    row-by-row checks find, also into a collision; with the head moved in between, or the
+    last path's array changed after its check, the start is queried again."""
+    from puma_head import _kernels, collision
+
+    if kernels == "numpy":
+        monkeypatch.setattr(_kernels, "path_travel", lambda: None)
+        monkeypatch.setattr(_kernels, "first_unproved", lambda: None)
+    else:
+        pytest.importorskip("numba")
+    robot = bots[("puma560", True)]
+    lo, hi, head = robot.lower[:6], robot.upper[:6], np.zeros(3)
+    queries = []
+    real = collision.pin.computeDistances
+    monkeypatch.setattr(
+        collision.pin, "computeDistances", lambda *a: queries.append(a[4][:6].copy()) or real(*a)
+    )
+    a = rng.uniform(lo, hi)
+    while robot.in_collision(a, head):
+        a = rng.uniform(lo, hi)
+    skipped = found = 0
+    for k in range(40):
+        b = rng.uniform(lo, hi)
+        while k % 2 and not robot.in_collision(b, head):
+            b = rng.uniform(lo, hi)
+        Q = a + np.linspace(0.0, 1.0, 300)[:, None] * (b - a)
+        want = _brute_first(robot, Q, head)
+        before = len(queries)
+        assert robot.first_collision(Q, head) == want
+        asked = queries[before:]
+        skipped += not asked or not np.array_equal(asked[0], Q[0])  # no query at its start
+        found += want is not None
+        if want is None:
+            a = Q[-1]  # the next path starts where this one, proved free, ended
+        else:
+            a = Q[0]  # start again from a free state no proof ended at
+    assert found >= 15 and skipped >= 5
+    # the head moved between two paths: the arm's joints match, the configuration does not
+    q = rng.uniform(lo, hi)
+    h2 = rng.uniform(robot.lower[6:], robot.upper[6:])
+    while robot.in_collision(q, head) or not robot.in_collision(q, h2):
+        q, h2 = rng.uniform(lo, hi), rng.uniform(robot.lower[6:], robot.upper[6:])
+    assert robot.first_collision(np.array([q - 0.01, q]), head) is None
+    assert robot.first_collision(np.array([q, q]), h2) == 0
+    # an array changed after its check: its end is the one the check saw (the checker's own
+    # rows, which it does not copy otherwise)
+    checker = robot._checker()
+    P = np.array([robot.config_vector(q - 0.01, head), robot.config_vector(q, head)])
+    assert checker.first_collision(P) is None
+    c = rng.uniform(lo, hi)
+    while not robot.in_collision(c, head):
+        c = rng.uniform(lo, hi)
+    P[-1] = robot.config_vector(c, head)
+    assert checker.first_collision(P[-1:].copy()) == 0
+
+
+def test_what_a_free_path_leaves_at_its_end_is_at_most_each_pairs_distance_there(bots, rng) -> None:
+    """The distances a proved path hands to the next one, at its last sample, are lower bounds
+    of the pairs' true distances there (the last query's, less what the travel since could
+    close): a bound that kept the last query's distances overstates pairs that closed since."""
+    robot = bots[("puma560", True)]
+    checker = robot._checker()
+    lo, hi, head = robot.lower[:6], robot.upper[:6], np.zeros(3)
+    checked = closer = 0
+    while checked < 30:
+        a, b = rng.uniform(lo, hi), rng.uniform(lo, hi)
+        Q = a + np.linspace(0.0, 1.0, 400)[:, None] * (b - a)
+        if robot.first_collision(Q, head) is not None:
+            continue
+        end, bound = checker._datas.end
+        np.testing.assert_array_equal(end, robot.config_vector(Q[-1], head))
+        d = checker._datas
+        pin.computeDistances(checker.model, d.data, checker.geometry, d.geometry, end)
+        true = np.array([r.min_distance for r in d.geometry.distanceResults])
+        assert (bound <= true + 1e-12).all() and (bound > PATH_MARGIN_M).all()
+        closer += bool((bound < true - 1e-6).any())
+        checked += 1
+    assert closer > 20  # the bounds are below the truth, not equal to it
 
 
 def test_the_pair_weights_bound_how_fast_each_pair_can_close(bots, rng) -> None:

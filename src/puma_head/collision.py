@@ -198,6 +198,9 @@ class _Datas(threading.local):
         # data, which every query writes again, and reading them costs a third of taking them
         # from the vector each time (14 against 44 us for 50 pairs)
         self.results = list(self.geometry.distanceResults)
+        # where the last path this thread proved free ended, (nq,) [rad], and its pairs'
+        # distances there at least, (pairs,) [m]; or None
+        self.end: tuple[np.ndarray, np.ndarray] | None = None
 
 
 class SelfCollisionChecker:
@@ -302,9 +305,11 @@ class SelfCollisionChecker:
         holds looking back as well: the next query is :data:`QUERY_AHEAD` of the last step past
         the first sample not proved, and it must prove the samples before it too; if it does
         not, the next is at that first sample after all (a fifth fewer queries over a VAL
-        program's motions). Where a pair is closer than the margin, the collision query decides
-        that sample. The answer is the one :meth:`in_collision` gives sample by sample, with a
-        query every few samples instead of at every one.
+        program's motions). A path that starts where the last one this thread proved free
+        ended (the rig's next motion) starts from what that proof left there, each pair's
+        distance at least, without a query. Where a pair is closer than the margin, the
+        collision query decides that sample. The answer is the one :meth:`in_collision` gives
+        sample by sample, with a query every few samples instead of at every one.
         """
         W = self.pair_weights
         if rest is not None:  # only X's joints travel: the weights of the others do not count
@@ -320,11 +325,20 @@ class SelfCollisionChecker:
             path_travel(X, travel)
         # numpy's bisection compares rows of how far each pair may have closed by each sample
         closing = travel @ W.T if fast_next is None else travel
+        # a path that starts where the last one proved free ended (the rig's next motion)
+        # starts from the lower bounds proved there, without a query
+        end, d.end = d.end, None
+        x = X[0] if rest is None else np.concatenate((X[0], rest))
+        known = end[1] if end is not None and np.array_equal(end[0], x) else None
         u = k = 0  # every sample before u is proved free; the next query is at k >= u
+        last: tuple[int, np.ndarray] | None = None  # the last query that proved samples free
         while u < M:
-            x = X[k] if rest is None else np.concatenate((X[k], rest))
-            pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
-            dist = np.fromiter(map(_MIN_DISTANCE, results), np.float64, len(self.pairs))
+            if k == 0 and known is not None:
+                dist = known
+            else:
+                x = X[k] if rest is None else np.concatenate((X[k], rest))
+                pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
+                dist = np.fromiter(map(_MIN_DISTANCE, results), np.float64, len(self.pairs))
             if k > u:  # ahead of the proof: it must prove u .. k - 1 free, looking back
                 back = closing[k] - closing[u] if fast_next is None else W @ (travel[k] - travel[u])
                 if not (back < dist - PATH_MARGIN_M).all():
@@ -339,7 +353,12 @@ class SelfCollisionChecker:
                 j = first_unproved(closing, dist, PATH_MARGIN_M, k)
             else:
                 j = fast_next(travel, W, dist, PATH_MARGIN_M, k)
+            last = (k, dist)
             u, k = j, min(j + int(QUERY_AHEAD * (j - k)), M - 1)
+        if last is not None:  # the end's distances are at least the last query's, less travel
+            kq, dq = last
+            fall = closing[-1] - closing[kq] if fast_next is None else W @ (travel[-1] - travel[kq])
+            d.end = (np.array(X[-1]) if rest is None else np.concatenate((X[-1], rest)), dq - fall)
         return None
 
 
