@@ -510,21 +510,26 @@ def _brute_first(robot, Q, head) -> int | None:
     return next((k for k in range(len(Q)) if robot.in_collision(Q[k], head)), None)
 
 
-@pytest.mark.parametrize("kernels", ["compiled", "numpy"])
-@pytest.mark.parametrize("arm", ["puma560", "puma761"])
-def test_a_paths_first_collision_is_the_one_row_by_row_checks_find(
-    arm: str, kernels: str, bots, rng, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    """With the compiled advancement (once numba is loaded) and with numpy's alone."""
+@pytest.fixture(params=["compiled", "numpy"])
+def advancement(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Conservative advancement with its compiled kernels (numba loaded) and with numpy's."""
     from puma_head import _kernels
 
-    if kernels == "numpy":
+    if request.param == "numpy":
         monkeypatch.setattr(_kernels, "path_travel", lambda: None)
         monkeypatch.setattr(_kernels, "first_unproved", lambda: None)
     else:
         pytest.importorskip("numba")
         if _kernels.first_unproved() is None:
             pytest.skip("PUMA_HEAD_NUMBA=0 turns the compiled kernels off")
+    return str(request.param)
+
+
+@pytest.mark.parametrize("arm", ["puma560", "puma761"])
+def test_a_paths_first_collision_is_the_one_row_by_row_checks_find(
+    arm: str, advancement: str, bots, rng
+) -> None:
+    """With the compiled advancement (once numba is loaded) and with numpy's alone."""
     robot = bots[(arm, True)]
     lo, hi = robot.lower[:6], robot.upper[:6]
     found = 0
@@ -547,20 +552,12 @@ def test_a_paths_first_collision_is_the_one_row_by_row_checks_find(
         robot.first_collision(np.zeros(6))
 
 
-@pytest.mark.parametrize("kernels", ["compiled", "numpy"])
 def test_a_lone_colliding_sample_inside_a_long_free_stretch_is_found(
-    kernels: str, bots, rng, monkeypatch: pytest.MonkeyPatch
+    advancement: str, bots, rng, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """A query made past the first sample not yet proved must prove the ones behind it: one
     colliding sample (the path jumps into a collision and back) inside a slow free stretch,
     where each query proves a long way ahead, is the answer, not a sample after it."""
-    from puma_head import _kernels
-
-    if kernels == "numpy":
-        monkeypatch.setattr(_kernels, "path_travel", lambda: None)
-        monkeypatch.setattr(_kernels, "first_unproved", lambda: None)
-    else:
-        pytest.importorskip("numba")
     robot = bots[("puma560", True)]
     lo, hi, head = robot.lower[:6], robot.upper[:6], np.zeros(3)
     hit = rng.uniform(lo, hi)
@@ -578,21 +575,15 @@ def test_a_lone_colliding_sample_inside_a_long_free_stretch_is_found(
         checked += 1
 
 
-@pytest.mark.parametrize("kernels", ["compiled", "numpy"])
 def test_a_path_from_where_the_last_ended_starts_from_its_proof(
-    kernels: str, bots, rng, monkeypatch: pytest.MonkeyPatch
+    advancement: str, bots, rng, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """The rig's motions follow one another: a path that starts where the last one proved
     free ended takes the distances proved there instead of a query, and still finds what
     row-by-row checks find, also into a collision; with the head moved in between, or the
     last path's array changed after its check, the start is queried again."""
-    from puma_head import _kernels, collision
+    from puma_head import collision
 
-    if kernels == "numpy":
-        monkeypatch.setattr(_kernels, "path_travel", lambda: None)
-        monkeypatch.setattr(_kernels, "first_unproved", lambda: None)
-    else:
-        pytest.importorskip("numba")
     robot = bots[("puma560", True)]
     lo, hi, head = robot.lower[:6], robot.upper[:6], np.zeros(3)
     queries = []
