@@ -34,6 +34,7 @@ def rows(row: Row, data: Data) -> None:
     """Motions and VAL programs: MOVES against TOPP-RA, programs planned, checked and sent."""
     import puma_head as ph
 
+    numba_off(True)  # the [fast] install, numba loaded, as after the other families
     robot = data.robot
     # MOVES: a straight line of about a second, sampled at 1 kHz
     from puma_head import motion, straight
