@@ -543,9 +543,10 @@ def test_a_lost_line_leaves_the_rig_untrusted_until_sync(via: str) -> None:
 
 
 def test_supports_answers_as_isinstance_for_every_capability() -> None:
-    """controllers.supports is isinstance's verdict on each capability protocol: methods on
-    the class or set on the instance, missing, or set to None (a member that is None is not
-    there), for the simulated controller, the console's emulator and plain objects."""
+    """controllers.supports is isinstance's verdict on each capability protocol of methods:
+    on the class (then None on an instance does not hide it), set on the instance only,
+    missing, or None there; for the simulated controller, a console and plain objects. A
+    data member that is None is not there."""
     from puma_head import controllers
     from puma_head.val.console import ValConsole
     from puma_head.val.emulator import Emulator
@@ -559,15 +560,22 @@ def test_supports_answers_as_isinstance_for_every_capability() -> None:
     with_path, none_path, where = Bare(), Bare(), Bare()
     with_path.move_path = lambda qs: None
     none_path.move_path = None
+    hidden = SimulatedController()
+    hidden.move_path = None  # the class's method is still there: the rig uses the class's
     where.connected_where = (Loc(0, 0, 0, 0, 0, 0), JntAng(0, 0, 0, 0, 0, 0))
     console = ValConsole(Emulator("puma761", clock="virtual"), timeout=5.0)
-    objects = [SimulatedController(), console, Bare(), with_path, none_path, where]
+    objects = [SimulatedController(), console, Bare(), with_path, none_path, where, hidden]
     yes = 0
     for obj in objects:
         for cap in caps:
             assert controllers.supports(obj, cap) == isinstance(obj, cap), (obj, cap)
             yes += isinstance(obj, cap)
+    assert controllers.supports(hidden, controllers.MovesPath)
+    assert controllers.supports(with_path, controllers.MovesPath)
+    assert not controllers.supports(none_path, controllers.MovesPath)
     assert controllers.supports(where, controllers.ConnectedWhere)
     assert not controllers.supports(Bare(), controllers.ConnectedWhere)
+    where.connected_where = None  # a data member that is None is not there
+    assert not controllers.supports(where, controllers.ConnectedWhere)
     assert 5 < yes < len(objects) * len(caps)  # both answers were given
     console.close()

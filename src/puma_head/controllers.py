@@ -190,11 +190,24 @@ def _members(capability: type) -> tuple[str, ...]:
 def supports(controller: object, capability: type[_C]) -> TypeGuard[_C]:
     """Whether ``controller`` follows the capability protocol ``capability`` (no units).
 
-    ``isinstance(controller, capability)``'s answer for these protocols (each member there
-    and not None), with their members read once: Python 3.11's protocol check costs 5-10 us
-    a call, which a motion paid twice.
+    The rig uses what a controller's class has: a member defined on the class (anywhere in
+    its MRO) counts unless it is None there, and a method set to None on an instance does not
+    hide the class's. A member the class does not define counts if the instance has it, not
+    None. For the method protocols this is ``isinstance``'s answer (Python 3.11's check of a
+    protocol of methods looks at the class first), at a tenth of its cost, which a motion paid
+    twice; a data member (``connected_where``) that is None does not count.
     """
-    return all(getattr(controller, m, None) is not None for m in _members(capability))
+    mro = type(controller).__mro__
+    for name in _members(capability):
+        for klass in mro:
+            if name in klass.__dict__:
+                found = klass.__dict__[name]
+                break
+        else:
+            found = getattr(controller, name, None)
+        if found is None:
+            return False
+    return True
 
 
 class SimulatedController:
