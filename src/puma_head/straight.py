@@ -156,6 +156,18 @@ class Branch:
         ref = self.on_grid(s, self.q)
         return ref + _wrap(raw - ref)
 
+    def _solves(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The branch's solves for :meth:`with_derivatives`: ``(mid, off, raw)``.
+
+        ``raw`` (3K + len(off), 6) [rad] is the branch ``_H`` before ``mid`` (K,), at it and
+        after it (mid is s, where that fits in [0, 1]), then at s where rounding put mid off
+        it (the indices ``off``).
+        """
+        lo = np.clip(s - _H, 0.0, 1.0 - 2 * _H)
+        mid = lo + _H
+        off = np.flatnonzero(mid != s)
+        return mid, off, self._solve(np.concatenate([lo, mid, mid + _H, s[off]]))[0]
+
     def with_derivatives(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The branch, dq/ds and d2q/ds2 (K, 6) at s, from one solve of three poses each.
 
@@ -164,10 +176,7 @@ class Branch:
         off s (and at the ends) s is solved too.
         """
         h = _H
-        lo = np.clip(s - h, 0.0, 1.0 - 2 * h)
-        mid = lo + h
-        off = np.flatnonzero(mid != s)
-        raw = self._solve(np.concatenate([lo, mid, mid + h, s[off]]))[0]
+        mid, off, raw = self._solves(s)
         k = len(s)
         qa, qb, qc = raw[:k], raw[k : 2 * k], raw[2 * k : 3 * k]
         qs = qb.copy()
@@ -191,10 +200,7 @@ class Branch:
         if kernel is None:
             return None
         h, k = _H, len(s)
-        lo = np.clip(s - h, 0.0, 1.0 - 2 * h)
-        mid = lo + h
-        off = np.flatnonzero(mid != s)
-        raw = self._solve(np.concatenate([lo, mid, mid + h, s[off]]))[0]
+        mid, off, raw = self._solves(s)
         at_s = np.arange(k, 2 * k)
         at_s[off] = np.arange(3 * k, 3 * k + len(off))
         limits = np.zeros((3, 6))
