@@ -431,3 +431,30 @@ def test_the_branch_samples_kernel_is_a_straight_paths_numpy_to_the_bit(
     assert branch.timed(s, np.ones(50), np.zeros(50)) is None
     with pytest.raises(Unreachable, match="J1 leaves its limits"):
         motion._within_limits(robot, T1, s, branch.with_derivatives(s)[0])
+
+
+def test_warming_compiles_what_a_rigs_motions_call_and_nothing_is_left_to_compile() -> None:
+    """A real-time link warms the per-call kernels before it streams: each example call has
+    the types its callers pass, so after the warm a joint MOVE, a MOVE to a Loc with a TOOL, a
+    MOVES, DRIVE and their self-collision checks compile nothing more (one signature each),
+    and a first motion's plan holds the interpreter no longer than a later one's."""
+    import numba  # noqa: F401
+
+    import puma_head as ph
+    from puma_head._kernels import jit
+
+    jit.warm_per_call()
+    warmed = {k.fn.__name__: k for k in jit.PER_CALL if k.example is not None}
+    assert {"branch_kernel", "branch_samples_kernel", "first_unproved_kernel", "travel_kernel",
+            "joint_line_kernel", "profile_samples_kernel", "grid_ratios_kernel",
+            "ik_one_kernel"} <= set(warmed)  # fmt: skip
+    assert all(k.warmed and len(k.kernel.signatures) == 1 for k in warmed.values())
+    rig = ph.Rig("puma560")
+    rig.set_tool(ph.Loc(0, 0, 120, 0, 0, 0))
+    rig.move(ph.JntAng(10, -40, 170, 0, 50, 0))
+    loc = rig.loc
+    rig.move(ph.Loc(loc.x + 30, loc.y - 20, loc.z, loc.o, loc.a, loc.t), path="straight")
+    rig.move(ph.Loc(loc.x, loc.y + 40, loc.z - 10, loc.o, loc.a, loc.t))
+    rig.drive(3, -10.0)
+    grown = {n: k.kernel.signatures for n, k in warmed.items() if len(k.kernel.signatures) != 1}
+    assert not grown, grown

@@ -27,6 +27,7 @@ from .jit import (
     enabled,
     have_numba,
     twins_of,
+    warm_per_call,
 )
 from .path import (
     branch_samples,
@@ -64,4 +65,5 @@ __all__ = [
     "project",
     "triangulate",
     "twins_of",
+    "warm_per_call",
 ]

@@ -32,4 +32,7 @@ def friction_kernel(
 #: to the bit. Serial, three arguments: a call costs 0.3 us. It is not what imports numba:
 #: that costs 1-2 s (``puma-head dynamics`` took 3.5 s instead of 1.2 s), far more than a
 #: one-call user saves; a batch call or the user's own import brings numba in.
-friction = PerCall(friction_kernel, cache=True, fastmath=False, nogil=True)
+friction = PerCall(
+    friction_kernel, example=lambda: (np.zeros(6), np.zeros(6), np.zeros((3, 6))),
+    cache=True, fastmath=False, nogil=True,
+)  # fmt: skip

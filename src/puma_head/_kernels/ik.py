@@ -401,8 +401,10 @@ def ik_one_kernel(
 #: As :func:`friction`, it never imports numba itself (1-2 s, for a saving of 15 us a call).
 #:
 ik_one = PerCall(
-    ik_one_kernel, _prepare, cache=True, fastmath=False, nogil=True, error_model="numpy"
-)
+    ik_one_kernel, _prepare,
+    example=lambda: (np.zeros(6), np.zeros(30), 0.0, np.empty((16, 6)), np.empty(16, np.uint8)),
+    cache=True, fastmath=False, nogil=True, error_model="numpy",
+)  # fmt: skip
 
 
 def branch_kernel(
@@ -495,8 +497,13 @@ def branch_kernel(
 #: roots for libm's hypot, took it from 0.22). As :func:`ik_one`, it never imports numba.
 #:
 branch = PerCall(
-    branch_kernel, _prepare, cache=True, fastmath=False, nogil=True, error_model="numpy"
-)
+    branch_kernel, _prepare,
+    example=lambda: (
+        np.zeros((1, 3, 4)), np.ones(5), np.zeros(6), np.ones(6), 0, np.empty((1, 6)),
+        np.empty(1, dtype=np.bool_),
+    ),
+    cache=True, fastmath=False, nogil=True, error_model="numpy",
+)  # fmt: skip
 
 
 def ik(

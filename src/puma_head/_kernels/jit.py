@@ -167,6 +167,20 @@ def clear_per_call() -> None:
         kernel.clear()
 
 
+def warm_per_call() -> None:
+    """Compile, or load from numba's cache, every per-call kernel that has an example, now.
+
+    Only once numba is loaded, and each kernel once a process. A kernel's first call takes
+    about 0.1 s even from the cache (a MOVE's first plan and check took 0.48 s against
+    0.014), holding the interpreter: a real-time channel in this process calls this before it
+    streams, so that no motion's first plan makes its samples late.
+    """
+    if loaded() is None:
+        return
+    for kernel in PER_CALL:
+        kernel.warm()
+
+
 class PerCall:
     """A per-call kernel: compiled once numba is imported in the process, else None.
 
@@ -177,11 +191,23 @@ class PerCall:
     """
 
     def __init__(
-        self, fn: Callable[..., Any], prepare: Callable[[], object] | None = None, **options: Any
+        self,
+        fn: Callable[..., Any],
+        prepare: Callable[[], object] | None = None,
+        example: Callable[[], tuple[Any, ...]] | None = None,
+        **options: Any,
     ) -> None:
-        self.fn, self.prepare, self.options = fn, prepare, options
+        self.fn, self.prepare, self.example, self.options = fn, prepare, example, options
         self.kernel: Callable[..., Any] | None = None
+        self.warmed = False
         PER_CALL.append(self)
+
+    def warm(self) -> None:
+        """Call the kernel once on its ``example``'s arguments, the types its callers pass."""
+        kernel = self()
+        if kernel is not None and self.example is not None and not self.warmed:
+            kernel(*self.example())
+            self.warmed = True
 
     def __call__(self) -> Callable[..., Any] | None:
         if self.kernel is None:
@@ -195,7 +221,7 @@ class PerCall:
 
     def clear(self) -> None:
         """Forget the compiled kernel."""
-        self.kernel = None
+        self.kernel, self.warmed = None, False
 
 
 def inline(fn: Callable[..., Any], **options: Any) -> Any:

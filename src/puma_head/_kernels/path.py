@@ -13,6 +13,10 @@ import numpy as np
 
 from .jit import PerCall, inline
 
+# a profile at rest from 0 to 1 in 7 phases of 0.1 s, for the kernels' example calls
+_ENDS = np.linspace(0.0, 0.7, 8)
+_COEF = np.zeros((7, 4))
+
 __all__ = [
     "branch_samples",
     "first_unproved",
@@ -36,7 +40,10 @@ def travel_kernel(X: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover -
 #:
 #: ``kernel(X, out)``: ``X`` (M, n) [rad] a path's samples; ``out`` (M, n) gets each joint's
 #: travel from sample 0, summed sample to sample (``collision.path_travel`` is its mirror).
-path_travel = PerCall(travel_kernel, cache=True, fastmath=False, nogil=True)
+path_travel = PerCall(
+    travel_kernel, example=lambda: (np.zeros((2, 9)), np.empty((2, 9))),
+    cache=True, fastmath=False, nogil=True,
+)  # fmt: skip
 
 
 def first_unproved_kernel(
@@ -76,7 +83,10 @@ def first_unproved_kernel(
 #: query at ``k`` does not prove free (``M`` if it proves them all), where some pair's
 #: ``W @ (travel[j] - travel[k])`` reaches its ``dist - margin`` (``collision.first_unproved``
 #: is its mirror). A call costs about a microsecond, against ~30 for numpy's bisection.
-first_unproved = PerCall(first_unproved_kernel, cache=True, fastmath=False, nogil=True)
+first_unproved = PerCall(
+    first_unproved_kernel, example=lambda: (np.zeros((2, 6)), np.ones((3, 6)), np.ones(3), 1e-4, 0),
+    cache=True, fastmath=False, nogil=True,
+)  # fmt: skip
 
 
 def profile_samples_kernel(
@@ -111,7 +121,10 @@ def profile_samples_kernel(
 #: ``[s, ds/dt, d2s/dt2, jerk]``; ``out`` (3, K) gets ``s, ds/dt, d2s/dt2`` at the times
 #: ``t`` (K,) [s]: exactly 1 and at rest from the profile's end, ``s`` clipped into [0, 1]
 #: (``motion._timing`` is its mirror). Times in increasing order walk the phases once.
-profile_samples = PerCall(profile_samples_kernel, cache=True, fastmath=False, nogil=True)
+profile_samples = PerCall(
+    profile_samples_kernel, example=lambda: (_ENDS, _COEF, np.zeros(2), np.empty((3, 2))),
+    cache=True, fastmath=False, nogil=True,
+)  # fmt: skip
 
 
 def grid_ratios_kernel(
@@ -147,7 +160,11 @@ def grid_ratios_kernel(
 #: joints' limits (6,) [rad/s, rad/s^2]; the largest ``|qd| / vmax`` and ``|qdd| / amax``
 #: over the samples, with no (K, 6) array made (``motion._grid_ratios`` is its mirror, to the
 #: bit).
-grid_ratios = PerCall(grid_ratios_kernel, cache=True, fastmath=False, nogil=True)
+grid_ratios = PerCall(
+    grid_ratios_kernel,
+    example=lambda: (*(np.zeros(2),) * 3, *(np.zeros((3, 6)),) * 2, *(np.ones(6),) * 2),
+    cache=True, fastmath=False, nogil=True,
+)  # fmt: skip
 
 
 # the profile's samples, inlined into the joint move's kernel: a module global that _prepare
@@ -191,7 +208,11 @@ def joint_line_kernel(
 #: [rad] timed by the profile of :data:`profile_samples` at the times ``t`` (K,) [s], into
 #: ``q``, ``qd`` and ``qdd`` (K, 6) [rad, rad/s, rad/s^2], exactly ``q1`` from s = 1 on
 #: (``motion._joint_path``'s numpy is its mirror, to the bit).
-joint_line = PerCall(joint_line_kernel, _prepare, cache=True, fastmath=False, nogil=True)
+joint_line = PerCall(
+    joint_line_kernel, _prepare,
+    example=lambda: (_ENDS, _COEF, np.zeros(2), *(np.zeros(6),) * 3, *(np.empty((2, 6)),) * 3),
+    cache=True, fastmath=False, nogil=True,
+)  # fmt: skip
 
 
 _TAU = 2.0 * np.pi
@@ -247,4 +268,11 @@ def branch_samples_kernel(
 #: from the differences. -1, or the first sample more than the tolerance outside a limit
 #: (``straight.Branch.with_derivatives`` and ``motion._within_limits`` are its mirror, to
 #: the bit; the caller's numpy path then says where).
-branch_samples = PerCall(branch_samples_kernel, cache=True, fastmath=False, nogil=True)
+branch_samples = PerCall(
+    branch_samples_kernel,
+    example=lambda: (
+        np.zeros((3, 6)), np.zeros(1), np.zeros(1), np.ones(1, dtype=np.int64), np.zeros(1),
+        np.zeros(1), np.zeros((3, 6)), np.zeros((3, 6)), 1e-5, *(np.empty((1, 6)),) * 3,
+    ),
+    cache=True, fastmath=False, nogil=True,
+)  # fmt: skip

@@ -50,7 +50,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import ik, motion
+from .. import _kernels, ik, motion
 from .._checks import choice
 from .._window import Window
 from ..clock import EARLY_S, VirtualClock, WallClock
@@ -257,6 +257,10 @@ class Link:
         self.head = np.zeros(3)
         self.tool: Loc | None = None
         self.hand: Hand | None = None
+        # the compiled kernels a motion's plan and check call, compiled or loaded now (once
+        # numba is loaded): a first call later holds the interpreter ~0.1 s, and the samples
+        # of the stream that runs from HELLO on would go late
+        _kernels.warm_per_call()
         try:
             self._line.send(packets.encode_setpoint(HELLO, 0, period, np.zeros(6)))
             state = self._hello_reply()
