@@ -443,6 +443,7 @@ def test_warming_compiles_what_a_rigs_motions_call_and_nothing_is_left_to_compil
     import puma_head as ph
     from puma_head._kernels import jit
 
+    jit.clear_per_call()  # fresh compilations: what earlier tests called them with is gone
     jit.warm_per_call()
     warmed = {k.fn.__name__: k for k in jit.PER_CALL if k.example is not None}
     assert {"branch_kernel", "branch_samples_kernel", "first_unproved_kernel", "travel_kernel",
