@@ -323,8 +323,19 @@ class SelfCollisionChecker:
             fast_travel(np.ascontiguousarray(X, dtype=np.float64), travel)
         else:
             path_travel(X, travel)
-        # numpy's bisection compares rows of how far each pair may have closed by each sample
-        closing = travel @ W.T if fast_next is None else travel
+        # how far each pair may have closed between samples k and j, (pairs,) [m]: numpy's
+        # path bisects rows of travel @ W.T, the kernel works from the travel itself
+        if fast_next is None:
+            closing = travel @ W.T
+
+            def closed(j: int, k: int) -> np.ndarray:
+                return closing[j] - closing[k]
+
+        else:
+
+            def closed(j: int, k: int) -> np.ndarray:
+                return W @ (travel[j] - travel[k])
+
         # a path that starts where the last one proved free ended (the rig's next motion)
         # starts from the lower bounds proved there, without a query
         end, d.end = d.end, None
@@ -340,8 +351,7 @@ class SelfCollisionChecker:
                 pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
                 dist = np.fromiter(map(_MIN_DISTANCE, results), np.float64, len(self.pairs))
             if k > u:  # ahead of the proof: it must prove u .. k - 1 free, looking back
-                back = closing[k] - closing[u] if fast_next is None else W @ (travel[k] - travel[u])
-                if not (back < dist - PATH_MARGIN_M).all():
+                if not (closed(k, u) < dist - PATH_MARGIN_M).all():
                     k = u
                     continue
             elif dist.min() <= PATH_MARGIN_M:
@@ -357,8 +367,8 @@ class SelfCollisionChecker:
             u, k = j, min(j + int(QUERY_AHEAD * (j - k)), M - 1)
         if last is not None:  # the end's distances are at least the last query's, less travel
             kq, dq = last
-            fall = closing[-1] - closing[kq] if fast_next is None else W @ (travel[-1] - travel[kq])
-            d.end = (np.array(X[-1]) if rest is None else np.concatenate((X[-1], rest)), dq - fall)
+            end_x = np.array(X[-1]) if rest is None else np.concatenate((X[-1], rest))
+            d.end = (end_x, dq - closed(M - 1, kq))
         return None
 
 
