@@ -1017,3 +1017,35 @@ def test_the_manipulators_rotation_log_and_exp_are_pinocchios() -> None:
         np.testing.assert_allclose(pin.exp3(back), R, atol=1e-7)  # the same rotation
         if np.linalg.norm(w) < np.pi - 1e-6:
             np.testing.assert_allclose(back, w, atol=1e-9)
+
+
+WARM_SCRIPT = """
+import sys
+from puma_head import rccl
+from puma_head._kernels import jit
+
+with rccl.ServoEmulator("puma761") as emu:
+    rccl.Link(emu.address, timeout_s=5.0).close()
+assert "numba" not in sys.modules, "a link imported numba"
+import numba
+rccl.Link(rccl.ServoEmulator("puma761", clock="virtual")).close()
+assert not any(k.warmed for k in jit.PER_CALL), "a lockstep link warmed the kernels"
+with rccl.ServoEmulator("puma761") as emu:
+    rccl.Link(emu.address, timeout_s=5.0).close()
+cold = [k.fn.__name__ for k in jit.PER_CALL if k.example is not None and not k.warmed]
+assert not cold, cold
+print("ok")
+"""
+
+
+def test_a_wall_clock_link_warms_the_kernels_only_once_numba_is_loaded() -> None:
+    """In a fresh process: a UDP link made before numba is imported does not import it (1-2
+    s of a held interpreter); a lockstep link warms nothing; a UDP link made once numba is
+    loaded warms every per-call kernel before its stream starts."""
+    import subprocess
+    import sys
+
+    out = subprocess.run(
+        [sys.executable, "-c", WARM_SCRIPT], capture_output=True, text=True, timeout=300
+    )
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]

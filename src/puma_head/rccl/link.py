@@ -257,10 +257,12 @@ class Link:
         self.head = np.zeros(3)
         self.tool: Loc | None = None
         self.hand: Hand | None = None
-        # the compiled kernels a motion's plan and check call, compiled or loaded now (once
-        # numba is loaded): a first call later holds the interpreter ~0.1 s, and the samples
-        # of the stream that runs from HELLO on would go late
-        _kernels.warm_per_call()
+        # on the wall clock, the compiled kernels a motion's plan and check call, compiled or
+        # loaded now (once numba is loaded): a first call later holds the interpreter ~0.1 s,
+        # and the samples of the stream that runs from HELLO on would go late (in lockstep
+        # nothing is late, and nothing is warmed)
+        if not self.virtual:
+            _kernels.warm_per_call()
         try:
             self._line.send(packets.encode_setpoint(HELLO, 0, period, np.zeros(6)))
             state = self._hello_reply()
