@@ -228,6 +228,8 @@ def test_the_limits_checks_fast_path_decides_as_numpy_does(
     """Float arrays take a path in Python floats: at, just inside and just past every limit
     (1e-12 rad, the check's tolerance), with NaN and inf, the head's true angles (reading +
     zero) against its limits, it passes or refuses exactly where the numpy path does."""
+    robot = Robot(robot.arm)  # a calibrated head: readings are not the true angles
+    robot.head_zeros = [0.02, -0.03, 0.01]
     lo, hi = robot.lower, robot.upper
     zeros = robot.head_zeros
     edge = np.concatenate([lo, hi])
