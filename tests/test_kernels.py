@@ -319,6 +319,18 @@ def test_the_profile_kernel_is_motions_numpy_timing_to_the_bit(
         assert 0.0 < got[0][len(t) // 3] < 1.0
 
 
+def _random_line(robot, rng: np.random.Generator):
+    """A straight line of up to 80 mm a side from joints near a seeded pose: (q0, T1, its
+    branch)."""
+    from puma_head import straight
+
+    q0 = np.radians([10, -150, 160, 20, 40, 30]) + rng.uniform(-0.2, 0.2, 6)
+    T0 = robot.placement("tool", q0)
+    T1 = T0.copy()
+    T1[:3, 3] += rng.uniform(-80, 80, 3)
+    return q0, T1, straight.Branch(robot, straight.Line(T0, T1), q0)
+
+
 def test_the_grid_ratios_kernel_is_moves_numpy_prescale_to_the_bit(
     rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -328,17 +340,13 @@ def test_the_grid_ratios_kernel_is_moves_numpy_prescale_to_the_bit(
     import numba  # noqa: F401
 
     import puma_head as ph
-    from puma_head import motion, straight
+    from puma_head import motion
 
     assert _kernels.grid_ratios() is not None
     robot = ph.Robot("puma560")
     vmax, amax, _ = motion.limits(robot, 70.0)
     for _ in range(20):
-        q0 = np.radians([10, -150, 160, 20, 40, 30]) + rng.uniform(-0.2, 0.2, 6)
-        T0 = robot.placement("tool", q0)
-        T1 = T0.copy()
-        T1[:3, 3] += rng.uniform(-80, 80, 3)
-        branch = straight.Branch(robot, straight.Line(T0, T1), q0)
+        *_, branch = _random_line(robot, rng)
         d1 = np.gradient(branch.q, branch.step, axis=0, edge_order=2)
         d2 = np.gradient(d1, branch.step, axis=0, edge_order=2)
         s = np.concatenate([np.sort(rng.uniform(0, 1, 700)), branch.s[::50], [1.0]])
@@ -395,11 +403,7 @@ def test_the_branch_samples_kernel_is_a_straight_paths_numpy_to_the_bit(
     assert _kernels.branch_samples() is not None
     robot = ph.Robot("puma560")
     for _ in range(12):
-        q0 = np.radians([10, -150, 160, 20, 40, 30]) + rng.uniform(-0.2, 0.2, 6)
-        T0 = robot.placement("tool", q0)
-        T1 = T0.copy()
-        T1[:3, 3] += rng.uniform(-80, 80, 3)
-        branch = straight.Branch(robot, straight.Line(T0, T1), q0)
+        q0, T1, branch = _random_line(robot, rng)
         s = np.concatenate([np.sort(rng.uniform(0, 1, 500)), [0.0, 1.0, 1e-6]])
         sd, sdd = rng.uniform(0, 2, len(s)), rng.uniform(-5, 5, len(s))
         got = branch.timed(s, sd, sdd)
