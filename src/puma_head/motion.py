@@ -506,7 +506,14 @@ def _timing(prof: Any, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
 
 def _scale(vmax: np.ndarray, amax: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> float:
     """The time-scaling factor that brings the tightest velocity or acceleration to its limit."""
-    return _scale_of(float(np.max(np.abs(qd) / vmax)), float(np.max(np.abs(qdd) / amax)))
+    return _scale_of(*_ratios(vmax, amax, qd, qdd))
+
+
+def _ratios(
+    vmax: np.ndarray, amax: np.ndarray, qd: np.ndarray, qdd: np.ndarray
+) -> tuple[float, float]:
+    """The largest ``|qd| / vmax`` and ``|qdd| / amax`` [1] over samples (K, 6)."""
+    return float(np.max(np.abs(qd) / vmax)), float(np.max(np.abs(qdd) / amax))
 
 
 def _scale_of(ratio_v: float, ratio_a: float) -> float:
@@ -536,8 +543,7 @@ def _grid_ratios(
         return float(rv), float(ra)
     e = branch.on_grid(s, np.concatenate([d1, d2], axis=1))  # one lookup for both
     e1, e2 = e[:, :6], e[:, 6:]
-    qd, qdd = e1 * sd[:, None], e1 * sdd[:, None] + e2 * (sd * sd)[:, None]
-    return float(np.max(np.abs(qd) / vmax)), float(np.max(np.abs(qdd) / amax))
+    return _ratios(vmax, amax, e1 * sd[:, None], e1 * sdd[:, None] + e2 * (sd * sd)[:, None])
 
 
 def _outside(robot: Robot, q: np.ndarray) -> np.ndarray:
