@@ -366,10 +366,10 @@ def robot_solutions(
         )
     a2, a3, d3, d4, flange, sense, lower, upper = kin.ik_params
     q4_ref = 0.0 if q_near is None else float(q_near[3]) * sense[3]
-    found = None if one is None else _compiled_one(one[0], one[1], kin.ik_params, q4_ref)
-    kernel = _kernels.ik_one() if one is None else None
-    T = None
-    if kernel is not None:  # a matrix, a TOOL or a BASE: the kernel solves T6's rows
+    found, T = None, None
+    if one is not None:  # a bare Loc: the kernel makes its matrix itself
+        found = _compiled_one(one[0], one[1], kin.ik_params, q4_ref)
+    elif (kernel := _kernels.ik_one()) is not None:  # a matrix, a TOOL or a BASE: T6's rows
         T = _t6_target(kin, loc, tool)
         found = _compiled_one(kernel, np.array(T[:3]).ravel(), kin.ik_params, q4_ref)
     if found is not None:  # the compiled solver's, as solve's (its reasons are solve's)
