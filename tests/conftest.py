@@ -227,11 +227,33 @@ def own_tree(root: int | None = None) -> set[int]:
 
 def signal_own(pids: set[int] | list[int], sig: int = signal.SIGKILL) -> set[int]:
     """Send ``sig`` to each of ``pids`` that is in this process's own tree (:func:`own_tree`),
-    and to nothing else; return those signalled."""
-    mine = set(pids) & own_tree()
-    for pid in mine:
-        os.kill(pid, sig)
-    return mine
+    and to nothing else; return those signalled.
+
+    Each process is held by a pidfd before the tree is read, and signalled through it: a
+    process that ends after the tree is read is not signalled, and its pid, if another
+    process takes it meanwhile, names that process to nothing here.
+    """
+    held = {}
+    for pid in set(pids):
+        try:
+            held[pid] = os.pidfd_open(pid)
+        except ProcessLookupError:  # gone already
+            continue
+    signalled = set()
+    try:
+        mine = own_tree()
+        for pid, fd in held.items():
+            if pid not in mine:
+                continue
+            try:
+                signal.pidfd_send_signal(fd, sig)
+            except ProcessLookupError:  # ended since: the pidfd still names it, not a newcomer
+                continue
+            signalled.add(pid)
+    finally:
+        for fd in held.values():
+            os.close(fd)
+    return signalled
 
 
 def group_members(pgid: int) -> set[int]:

@@ -44,3 +44,13 @@ def test_an_orphan_stays_in_the_tree_and_is_the_only_one_signalled() -> None:
             os.waitpid(orphan, 0)  # reaped here, its subreaper
         except ChildProcessError:
             pass
+
+
+def test_a_child_that_has_ended_is_not_signalled() -> None:
+    """An ended child: a zombie (not yet reaped) is not live, and a reaped one's pid names
+    nothing of this tree; neither is signalled nor raises."""
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    os.waitid(os.P_PID, child.pid, os.WEXITED | os.WNOWAIT)  # ended, left a zombie
+    assert signal_own({child.pid}) == set()
+    child.wait()  # reaped: the pid is free
+    assert signal_own({child.pid}) == set()
