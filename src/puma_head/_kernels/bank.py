@@ -115,4 +115,4 @@ def bank_kernel(
 #: compile, hold the interpreter for seconds, which a real-time link in the same process
 #: (``rccl.Link``) cannot wait out.
 #:
-bank = PerCall(bank_kernel, cache=True, fastmath=False, nogil=True)
+bank = PerCall(bank_kernel)

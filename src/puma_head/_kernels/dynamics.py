@@ -33,6 +33,6 @@ def friction_kernel(
 #: that costs 1-2 s (``puma-head dynamics`` took 3.5 s instead of 1.2 s), far more than a
 #: one-call user saves; a batch call or the user's own import brings numba in.
 friction = PerCall(
-    friction_kernel, example=lambda: (np.zeros(6), np.zeros(6), np.zeros((3, 6))),
-    cache=True, fastmath=False, nogil=True,
-)  # fmt: skip
+    friction_kernel,
+    example=lambda: (np.zeros(6), np.zeros(6), np.zeros((3, 6))),
+)

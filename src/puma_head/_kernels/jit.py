@@ -101,6 +101,10 @@ def _announce(name: str, kernel: Any) -> None:
         print(COMPILE_NOTICE.format(name=name, typical=typical, where=where), file=sys.stderr)
 
 
+#: How every kernel is compiled: cached on disk, IEEE arithmetic (no fastmath: the kernels
+#: are held to numpy's numbers), and without the interpreter's lock (threads run them at once).
+OPTIONS = {"cache": True, "fastmath": False, "nogil": True}
+
 #: every batch kernel: name -> (its plain function, its error model, what it inlines)
 _BATCH: dict[str, tuple[Callable[..., Any], str, Callable[[], object] | None]] = {}
 
@@ -153,7 +157,7 @@ def _twins(
         fn.__code__, fn.__globals__, f"{fn.__name__}_serial", fn.__defaults__, fn.__closure__
     )
     twin.__qualname__ = f"{fn.__qualname__}_serial"
-    opts = {"cache": True, "fastmath": False, "nogil": True, "error_model": error_model}
+    opts = {**OPTIONS, "error_model": error_model}
     return nb.njit(parallel=False, **opts)(twin), nb.njit(parallel=True, **opts)(fn)
 
 
@@ -187,7 +191,7 @@ class PerCall:
     Calling it gives the compiled kernel, or None while numba is not loaded (it never imports
     numba: that holds the interpreter for 1-2 s, which a one-call user, or a real-time link in
     the same process, cannot wait out). :meth:`clear` forgets the compilation (a test, or a
-    benchmark turning numba off).
+    benchmark turning numba off). ``options`` are numba's, over :data:`OPTIONS`.
     """
 
     def __init__(
@@ -197,7 +201,8 @@ class PerCall:
         example: Callable[[], tuple[Any, ...]] | None = None,
         **options: Any,
     ) -> None:
-        self.fn, self.prepare, self.example, self.options = fn, prepare, example, options
+        self.fn, self.prepare, self.example = fn, prepare, example
+        self.options = {**OPTIONS, **options}
         self.kernel: Callable[..., Any] | None = None
         self.warmed = False
         PER_CALL.append(self)
