@@ -196,6 +196,30 @@ def test_mujoco_sees_the_same_collisions(arm, head, bots, rng) -> None:
         assert ("link4", "neck") in names  # MuJoCo sees the head strike the forearm too
 
 
+def test_a_base_set_after_a_query_moves_the_bases_shape_too(rng) -> None:
+    """The base's collision shape hangs from the model's root: a BASE set after the first
+    query (VAL's BASE in a program) moves it with the arm, so every pair keeps the distance
+    it had, as on a robot made with that BASE; the shape left where it was put the arm
+    0.985 m from it, then 1.006 m."""
+
+    def pairs(robot: Robot, q: np.ndarray) -> np.ndarray:
+        checker = robot._checker()
+        d = checker._datas
+        x = robot.config_vector(q)
+        pin.computeDistances(checker.model, d.data, checker.geometry, d.geometry, x)
+        return np.array([r.min_distance for r in d.geometry.distanceResults])
+
+    B = np.eye(4)
+    B[:3, :3], B[:3, 3] = pin.utils.rotate("z", 0.7), (300.0, -120.0, 40.0)
+    late, early = Robot("puma560"), Robot("puma560", base=B)
+    qs = [random_q(late, rng) for _ in range(20)]
+    before = np.array([pairs(late, q) for q in qs])
+    late.set_base(B)
+    after, want = np.array([pairs(late, q) for q in qs]), np.array([pairs(early, q) for q in qs])
+    np.testing.assert_allclose(after, want, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(after, before, rtol=0, atol=1e-12)  # rigid: nothing moved
+
+
 def test_the_rig_refuses_a_self_colliding_target(rng) -> None:
     rig = Rig("puma560")
     before = (rig.q, rig.head, rig.tool)
@@ -550,10 +574,13 @@ def test_a_paths_first_collision_is_the_one_row_by_row_checks_find(
     assert 30 <= found <= 58, found  # both kinds of path were tried
     with pytest.raises(BadInput, match=r"qs must have shape \(M, 6\)"):
         robot.first_collision(np.zeros(6))
+    # a path of no samples has none in collision (its travel's first row does not exist)
+    assert robot.first_collision(np.zeros((0, 6))) is None
+    assert robot._checker().first_collision(np.zeros((0, robot.model.nq))) is None
 
 
 def test_a_lone_colliding_sample_inside_a_long_free_stretch_is_found(
-    advancement: str, bots, rng, monkeypatch: pytest.MonkeyPatch
+    advancement: str, bots, rng
 ) -> None:
     """A query made past the first sample not yet proved must prove the ones behind it: one
     colliding sample (the path jumps into a collision and back) inside a slow free stretch,

@@ -311,6 +311,8 @@ class SelfCollisionChecker:
         collision query decides that sample. The answer is the one :meth:`in_collision` gives
         sample by sample, with a query every few samples instead of at every one.
         """
+        if len(X) == 0:  # no samples, none in collision
+            return None
         W = self.pair_weights
         if rest is not None:  # only X's joints travel: the weights of the others do not count
             W = np.ascontiguousarray(W[:, : X.shape[1]])

@@ -276,6 +276,15 @@ class Robot(Kinematics):
         """(nv,) [N m] viscous plus Coulomb friction at joint rates ``v`` (nv,) [rad/s]."""
         return dynamics.friction(self, v)
 
+    def set_base(self, base: Any) -> None:
+        """Set VAL's BASE, (4, 4) [mm] (:meth:`Kinematics.set_base`); the collision shapes follow.
+
+        The base's own shape hangs from the model's root, where the checker placed it when it
+        was made: it is made again on the next query, with the base's shape where BASE put it.
+        """
+        super().set_base(base)
+        self._collision = None
+
     def set_payload(self, mass_kg: float, com_mm: Any, inertia: Any = None) -> None:
         """Carry a payload at TOOL: [kg], its centre of mass (3,) [mm] and inertia (3, 3)."""
         dynamics.set_payload(self, mass_kg, com_mm, inertia)
@@ -310,6 +319,8 @@ class Robot(Kinematics):
         Q = as_array(qs, "qs", (6,))
         if Q.ndim != 2:
             raise BadInput(f"qs must have shape (M, 6) [rad], got {Q.shape}")
+        if len(Q) == 0:  # a path of no samples: none in collision
+            return None
         rest = self.config_vector(Q[0], head)[6:]  # the head's, the same at every row
         return self._checker().first_collision(Q, rest)
 
