@@ -155,44 +155,42 @@ def _ruckig() -> Any:
 
 
 class _Ruckigs(threading.local):
-    """One thread's ruckig planners and trajectories, by the number of DoF."""
+    """One thread's ruckig planner, trajectory and input, made on its first use.
+
+    For the path parameter's profile from 0 to 1 at rest: the input is set once, but for the
+    limits.
+    """
 
     def __init__(self) -> None:
-        self.made: dict[int, tuple[Any, Any]] = {}
+        self.made: tuple[Any, Any, Any] | None = None
 
 
 _RUCKIG = _Ruckigs()
 
 
-def _profiles(
-    start: np.ndarray, goal: np.ndarray, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray
-) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Ruckig's time-optimal rest-to-rest profile: per DoF (phase ends, [p v a j] per phase)."""
+def _unit_profile(V: float, A: float, J: float) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Ruckig's time-optimal profile of the path parameter s from 0 to 1, at rest at both ends.
+
+    Under ``V``, ``A``, ``J`` [1/s, 1/s^2, 1/s^3]: ``[(phase ends (8,) [s], each phase's
+    start [s, ds/dt, d2s/dt2, jerk] (7, 4))]``.
+    """
     rk = _ruckig()
-    n = len(start)
-    inp = rk.InputParameter(n)
-    inp.current_position = start.tolist()
-    inp.target_position = goal.tolist()
-    inp.current_velocity = inp.current_acceleration = [0.0] * n
-    inp.target_velocity = inp.target_acceleration = [0.0] * n
-    inp.max_velocity, inp.max_acceleration, inp.max_jerk = (
-        vmax.tolist(),
-        amax.tolist(),
-        jmax.tolist(),
-    )
-    inp.synchronization = rk.Synchronization.Phase
-    if n not in _RUCKIG.made:  # a thread's own, made once: each is 4 us to make
-        _RUCKIG.made[n] = (rk.Ruckig(n), rk.Trajectory(n))
-    otg, traj = _RUCKIG.made[n]
+    if _RUCKIG.made is None:  # a few us each to make; setting the input was a third of a call
+        inp = rk.InputParameter(1)
+        inp.current_position, inp.target_position = [0.0], [1.0]
+        inp.current_velocity = inp.current_acceleration = [0.0]
+        inp.target_velocity = inp.target_acceleration = [0.0]
+        inp.synchronization = rk.Synchronization.Phase
+        _RUCKIG.made = (rk.Ruckig(1), rk.Trajectory(1), inp)
+    otg, traj, inp = _RUCKIG.made
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [V], [A], [J]
     result = otg.calculate(inp, traj)
     if result not in (rk.Result.Working, rk.Result.Finished):  # pragma: no cover - ruckig
         raise BadInput(f"ruckig could not time the path: {result}")
-    out = []
-    for prof in traj.profiles[0]:  # lists of floats: summed and stacked in Python, 4x faster
-        ends = np.array([0.0, *itertools.accumulate(prof.t)])
-        coef = np.array([prof.p[:7], prof.v[:7], prof.a[:7], prof.j]).T.copy()
-        out.append((ends, coef))
-    return out
+    prof = traj.profiles[0][0]  # lists of floats: summed and stacked in Python, 4x faster
+    ends = np.array([0.0, *itertools.accumulate(prof.t)])
+    coef = np.array([*prof.p[:7], *prof.v[:7], *prof.a[:7], *prof.j]).reshape(4, 7).T.copy()
+    return [(ends, coef)]
 
 
 def _evaluate(
@@ -218,8 +216,12 @@ def _times(duration: float, dt: float) -> np.ndarray:
             "s; take a larger dt or a higher speed"
         )
     n = math.floor(duration / dt + 1e-9)
-    t = np.arange(n + 1) * dt
-    return t if duration - t[-1] <= 1e-12 else np.append(t, duration)
+    t = np.arange(n + 2, dtype=np.float64)  # room for the end, if it falls between samples
+    t *= dt
+    if duration - t[n] <= 1e-12:
+        return t[: n + 1]
+    t[n + 1] = duration
+    return t
 
 
 def _check_dt(dt: float) -> float:
@@ -249,8 +251,8 @@ def _joint_path(
     # falls back to time synchronisation, off the line, for some moves)
     delta = q1 - q0
     size = np.maximum(np.abs(delta), 1e-300)
-    V, A, J = (float(np.min(lim / size)) for lim in (vmax, amax, jmax))
-    prof = _profiles(np.zeros(1), np.ones(1), np.array([V]), np.array([A]), np.array([J]))
+    V, A, J = np.min(np.stack((vmax, amax, jmax)) / size, axis=1).tolist()
+    prof = _unit_profile(V, A, J)
     knots = prof[0][0]
 
     def at(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -439,14 +441,14 @@ def moves(
     # with IK at every sample and knot. The interpolated derivatives are within a few 1e-6 of
     # the exact ones (3.4e-6 the most over the benchmark's 1000-line program): timed a little
     # slower than they allow, the exact check passes at its first try, one IK of the samples
-    prof = _profiles(np.zeros(1), np.ones(1), np.array([V]), np.array([A]), np.array([J]))
+    prof = _unit_profile(V, A, J)
     t = np.concatenate([_times(float(prof[0][0][-1]), dt), prof[0][0]])
     s, sd, sdd = _timing(prof, t)
     c = _scale_of(*_grid_ratios(branch, s, sd, sdd, d1, d2, vmax, amax))
     c *= 1.0 - _PRESCALE_MARGIN
     V, A, J = V * c, A * c * c, J * c**3
     for k in range(8):
-        prof = _profiles(np.zeros(1), np.ones(1), np.array([V]), np.array([A]), np.array([J]))
+        prof = _unit_profile(V, A, J)
 
         def at(t: np.ndarray, prof: Any = prof) -> Any:
             s, sd, sdd = _timing(prof, t)
