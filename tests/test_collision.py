@@ -534,9 +534,10 @@ def _brute_first(robot, Q, head) -> int | None:
     return next((k for k in range(len(Q)) if robot.in_collision(Q[k], head)), None)
 
 
-@pytest.fixture(params=["compiled", "numpy"])
+@pytest.fixture(params=["capsules", "compiled", "numpy"])
 def advancement(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
-    """Conservative advancement with its compiled kernels (numba loaded) and with numpy's."""
+    """Conservative advancement on the capsules' bounds (numba loaded), with the compiled
+    kernels on coal's queries alone (a description with no capsules), and with numpy's."""
     from puma_head import _kernels
 
     if request.param == "numpy":
@@ -546,7 +547,127 @@ def advancement(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch)
         pytest.importorskip("numba")
         if _kernels.first_unproved() is None:
             pytest.skip("PUMA_HEAD_NUMBA=0 turns the compiled kernels off")
+    if request.param != "capsules":
+        monkeypatch.setattr(_kernels, "capsule_advance", lambda: None)
     return str(request.param)
+
+
+def _coal_capsules(checker) -> tuple[pin.GeometryModel, pin.GeometryData]:
+    """The checker's shapes as coal's own capsules: each cylinder's with its axis and radius,
+    each box's along its longest side with the half-diagonal of the other two."""
+    import coal
+
+    gm = checker.geometry.copy()
+    turn = {0: pin.SE3(pin.utils.rotate("y", np.pi / 2), np.zeros(3)),
+            1: pin.SE3(pin.utils.rotate("x", np.pi / 2), np.zeros(3))}  # fmt: skip
+    for g in gm.geometryObjects:
+        shape = g.geometry
+        if isinstance(shape, coal.Cylinder):
+            g.geometry = coal.Capsule(shape.radius, 2.0 * shape.halfLength)
+        else:
+            sides = np.asarray(shape.halfSide)
+            axis = int(np.argmax(sides))
+            g.placement = g.placement * turn.get(axis, pin.SE3.Identity())
+            g.geometry = coal.Capsule(float(np.hypot(*np.delete(sides, axis))), 2.0 * sides[axis])
+    return gm, pin.GeometryData(gm)
+
+
+@pytest.mark.parametrize("arm, head", ROBOTS)
+def test_the_capsule_bounds_are_coals_capsules_and_below_each_pairs_distance(
+    arm: str, head: bool, bots, rng
+) -> None:
+    """The compiled bound of each checked pair is the distance of coal's own capsules around
+    the two shapes, less the slack (its chain's placements and its segments' closest points,
+    to rounding), and never above the shapes' true distance: what proves a path free."""
+    pytest.importorskip("numba")
+    from puma_head import _kernels
+
+    checker = bots[(arm, head)]._checker()
+    caps, kernel = checker.capsules, _kernels.capsule_bounds()
+    assert caps is not None and kernel is not None
+    gm, gd = _coal_capsules(checker)
+    data, d = checker.model.createData(), checker._datas
+    lo, hi = checker.model.lowerPositionLimit, checker.model.upperPositionLimit
+    out = np.empty(len(checker.pairs))
+    tight = 0
+    for x in rng.uniform(lo, hi, (300, checker.model.nq)):
+        kernel(x, *caps, out)
+        pin.computeDistances(checker.model, data, gm, gd, x)
+        capsule = np.array([r.min_distance for r in gd.distanceResults])
+        apart = capsule > 0.0  # coal's penetration depth of overlapping capsules is not a distance
+        np.testing.assert_allclose(
+            out[apart], capsule[apart] - _kernels.CAPSULE_SLACK_M, atol=1e-12
+        )
+        assert (out[~apart] <= 1e-12 - _kernels.CAPSULE_SLACK_M).all()
+        pin.computeDistances(checker.model, d.data, checker.geometry, d.geometry, x)
+        true = np.array([r.min_distance for r in d.geometry.distanceResults])
+        assert (out <= true).all()
+        tight += bool((true - out < 0.002).any())
+    assert tight > 10  # some bound within 2 mm of its pair: the capsules hug the shapes
+
+
+def test_a_shape_no_capsule_holds_leaves_the_proof_to_coal(
+    bots, rng, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A shape of another kind than a cylinder or a box (a sphere here, a mesh in a user's
+    description) gives no capsules: every proof is then coal's queries, with the same answer."""
+    pytest.importorskip("numba")
+    import coal
+
+    from puma_head import collision
+
+    robot = bots[("puma560", True)]
+    checker = collision.SelfCollisionChecker(robot)
+    checker.geometry.geometryObjects[0].geometry = coal.Sphere(0.09)
+    assert checker.capsules is None
+    queries = []
+    real = collision.pin.computeDistances
+    monkeypatch.setattr(collision.pin, "computeDistances", lambda *a: queries.append(1) or real(*a))
+    lo, hi, head = robot.lower[:6], robot.upper[:6], np.zeros(3)
+    for _ in range(6):
+        a, b = rng.uniform(lo, hi), rng.uniform(lo, hi)
+        X = np.array([robot.config_vector(q, head) for q in np.linspace(a, b, 200)])
+        want = next((k for k, x in enumerate(X) if checker.in_collision(x)), None)
+        assert checker.first_collision(X) == want
+    assert queries
+
+
+def test_a_free_path_the_capsules_clear_asks_coal_nothing(
+    bots, rng, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Where every pair's capsules stay apart, the compiled pass proves the whole path with no
+    coal query; where two capsules touch and the shapes do not, coal decides there, and the
+    answer is still the one row-by-row checks give."""
+    pytest.importorskip("numba")
+    from puma_head import _kernels, collision
+
+    robot = bots[("puma560", True)]
+    checker, head = robot._checker(), np.zeros(3)
+    queries = []
+    real = collision.pin.computeDistances
+    monkeypatch.setattr(collision.pin, "computeDistances", lambda *a: queries.append(1) or real(*a))
+    caps, bounds = checker.capsules, _kernels.capsule_bounds()
+    out = np.empty(len(checker.pairs))
+    lo, hi = robot.lower[:6], robot.upper[:6]
+    clear = close = 0
+    while clear < 10 or close < 5:
+        a = rng.uniform(lo, hi)
+        Q = a + np.linspace(0.0, 1.0, 200)[:, None] * (rng.uniform(lo, hi) * 0.2)
+        if np.any((Q < lo) | (Q > hi)):
+            continue
+        mins = []
+        for q in Q:
+            bounds(robot.config_vector(q, head), *caps, out)
+            mins.append(out.min())
+        want = _brute_first(robot, Q, head)
+        before = len(queries)
+        assert robot.first_collision(Q, head) == want
+        if min(mins) > PATH_MARGIN_M:
+            assert len(queries) == before
+            clear += 1
+        elif want is None:
+            assert len(queries) > before
+            close += 1
 
 
 @pytest.mark.parametrize("arm", ["puma560", "puma761"])

@@ -329,6 +329,45 @@ def _random_line(robot, rng: np.random.Generator):
     return q0, T1, straight.Branch(robot, straight.Line(T0, T1), q0)
 
 
+def test_the_line_ik_kernel_solves_the_poses_line_poses_gives(
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A straight line's IK made and solved pose by pose in one pass, compiled, against
+    Line.poses then the branch kernel, and then numpy's ik.branches: the same angles to
+    rounding and the same existence, for the branch followed and for all eight at once, on
+    lines that turn as well as travel (a term summed with the wrong sine, or a branch's
+    index off by one, differs)."""
+    import numba  # noqa: F401
+
+    import puma_head as ph
+    from puma_head import straight
+
+    assert _kernels.branch_line() is not None
+    robot = ph.Robot("puma560")
+    exists_somewhere = 0
+    for _ in range(20):
+        q0 = np.radians([10, -150, 160, 20, 40, 30]) + rng.uniform(-0.3, 0.3, 6)
+        T0 = robot.placement("tool", q0)
+        T1 = T0.copy()
+        T1[:3, :3] = T0[:3, :3] @ ph.matrix_from_loc((0, 0, 0, *rng.uniform(-30, 30, 3)))[:3, :3]
+        T1[:3, 3] += rng.uniform(-300, 300, 3)  # far enough that some poses leave the reach
+        branch = straight.Branch(robot, straight.Line(T0, T1), q0)
+        s = np.concatenate([rng.uniform(0, 1, 300), [0.0, 1.0]])
+        got = branch._solve(s), branch._raw(s)
+        for off in (["branch_line"], ["branch_line", "branch"]):
+            with monkeypatch.context() as m:
+                for name in off:
+                    m.setattr(_kernels, name, lambda: None)
+                want = branch._solve(s), branch._raw(s)
+            for g, w in zip((*got[0], *got[1]), (*want[0], *want[1])):
+                if g.dtype == bool:
+                    np.testing.assert_array_equal(g, w)
+                else:
+                    np.testing.assert_allclose(g, w, rtol=0, atol=1e-9)
+        exists_somewhere += bool(got[1][1].any()) and not got[1][1].all()
+    assert exists_somewhere > 5  # some poses on a line had branches that others lacked
+
+
 def test_the_grid_ratios_kernel_is_moves_numpy_prescale_to_the_bit(
     rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -354,6 +393,79 @@ def test_the_grid_ratios_kernel_is_moves_numpy_prescale_to_the_bit(
             m.setattr(_kernels, "grid_ratios", lambda: None)
             want = motion._grid_ratios(branch, s, sd, sdd, d1, d2, vmax, amax)
         assert got == want and min(got) > 0.0
+
+
+def test_the_grid_kernels_are_a_straight_paths_numpy_to_the_bit(
+    rng: np.random.Generator, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A straight path's grid unwrapped, checked and differentiated, compiled, against numpy:
+    the same unwrapped branch, dq/ds, d2q/ds2 and bounds, bit for bit; and on grids with a
+    point missing, a jump or a joint past its limit placed at random, the same first point
+    that fails (a check off by one point, or one that read the tolerance the wrong way,
+    differs)."""
+    import numba  # noqa: F401
+
+    import puma_head as ph
+    from puma_head import ik, motion, straight
+    from puma_head.exceptions import Unreachable
+
+    assert _kernels.unwrap() is not None and _kernels.grid_checks() is not None
+    robot = ph.Robot("puma560")
+    for _ in range(10):
+        q0, T1, branch = _random_line(robot, rng)
+        got = motion._grid(robot, T1, branch)
+        with monkeypatch.context() as m:
+            m.setattr(_kernels, "unwrap", lambda: None)
+            m.setattr(_kernels, "grid_checks", lambda: None)
+            plain = straight.Branch(robot, branch.line, q0)
+            want = motion._grid(robot, T1, plain)
+        np.testing.assert_array_equal(branch.q, plain.q)
+        for g, w in zip(got, want):
+            np.testing.assert_array_equal(g, w)
+    refused = 0
+    for _ in range(12):  # lines long enough to leave the reach or the limits: the same refusal
+        q0 = np.radians([10, -150, 160, 20, 40, 30]) + rng.uniform(-0.2, 0.2, 6)
+        T1 = robot.placement("tool", q0)
+        T1[:3, 3] += rng.uniform(-900, 900, 3)
+        answers = []
+        for off in ([], ["unwrap", "grid_checks"]):
+            with monkeypatch.context() as m:
+                for name in off:
+                    m.setattr(_kernels, name, lambda: None)
+                try:
+                    answers.append(motion.moves(robot, q0, T1).q)
+                except Unreachable as exc:
+                    answers.append((str(exc), exc.fraction))
+        if isinstance(answers[0], tuple):
+            assert answers[0] == answers[1]
+            refused += 1
+        else:
+            np.testing.assert_array_equal(answers[0], answers[1])
+    assert 3 <= refused <= 11, refused
+    kernel = _kernels.grid_checks()
+    lo, hi, tol = robot.lower[:6], robot.upper[:6], ik.LIMIT_TOL
+    kinds = set()
+    for _ in range(300):
+        n = int(rng.integers(3, 60))
+        q = np.cumsum(rng.uniform(-0.05, 0.05, (n, 6)), axis=0) * 0.2
+        exists = np.ones(n, dtype=bool)
+        kind, i, j = int(rng.integers(0, 4)), int(rng.integers(1, n)), int(rng.integers(0, 6))
+        if kind == 1:
+            exists[i] = False
+        elif kind == 2:
+            q[i:, j] += motion.JUMP_RAD * rng.choice([1.0001, 0.9999]) * rng.choice([-1, 1])
+        elif kind == 3:
+            past = rng.choice([-1.5, -0.5, 0.5, 1.5]) * tol  # inside, within the tolerance, out
+            edge = hi[j] + past if rng.uniform() < 0.5 else lo[j] - past
+            q[:, j] += edge - q[i, j]  # point i near a limit
+        steps = np.abs(np.diff(q, axis=0)) > motion.JUMP_RAD
+        outside = ((q < lo - tol) | (q > hi + tol)).any(axis=1)
+        bad = ~exists | np.concatenate([[False], steps.any(axis=1)]) | outside
+        d1, d2, m = np.empty((n, 6)), np.empty((n, 6)), np.empty((2, 6))
+        first = kernel(q, exists, lo, hi, tol, motion.JUMP_RAD, 0.01, d1, d2, m)
+        assert first == (int(np.argmax(bad)) if bad.any() else -1)
+        kinds.add((kind, first >= 0))
+    assert {(0, False), (1, True), (2, True), (2, False), (3, True), (3, False)} <= kinds
 
 
 def test_the_joint_line_kernel_is_a_joint_moves_numpy_to_the_bit(
@@ -450,8 +562,12 @@ def test_warming_compiles_what_a_rigs_motions_call_and_nothing_is_left_to_compil
     warmed = {k.fn.__name__: k for k in jit.PER_CALL if k.example is not None}
     assert {"branch_kernel", "branch_samples_kernel", "first_unproved_kernel", "travel_kernel",
             "joint_line_kernel", "profile_samples_kernel", "grid_ratios_kernel",
-            "ik_one_kernel"} <= set(warmed)  # fmt: skip
+            "ik_one_kernel", "capsule_advance_kernel", "branch_line_kernel",
+            "unwrap_kernel", "grid_checks_kernel"} <= set(warmed)  # fmt: skip
     assert all(k.warmed and len(k.kernel.signatures) == 1 for k in warmed.values())
+    for k in jit.PER_CALL:  # jit.OPTIONS under each one's own: threads run them at once, exactly
+        opts = k.kernel.targetoptions
+        assert opts["nogil"] and not opts.get("fastmath", False), (k.fn.__name__, opts)
     rig = ph.Rig("puma560")
     rig.set_tool(ph.Loc(0, 0, 120, 0, 0, 0))
     rig.move(ph.JntAng(10, -40, 170, 0, 50, 0))

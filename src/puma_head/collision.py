@@ -16,6 +16,7 @@ import operator
 import threading
 import warnings
 from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -49,10 +50,12 @@ SRDF_SEED = 259
 PATH_MARGIN_M = 1e-4
 #: How far past the first sample a query did not prove free the next query is made, as a
 #: share of that query's step: a query there proves the samples behind it too, or the next is
-#: made at that first sample after all. 0.3 made 3.78 queries a path over the mixed 1000-line
-#: benchmark's motions, against 4.69 at 0 (4.15 at 0.5, 4.03 at 0.7).
+#: made at that first sample after all. 0.3 made 3.78 of coal's queries a path over the mixed
+#: 1000-line benchmark's motions, against 4.69 at 0 (4.15 at 0.5, 4.03 at 0.7); the capsules'
+#: bounds step the same way.
 QUERY_AHEAD = 0.3
 _MIN_DISTANCE = operator.attrgetter("min_distance")  # a result's distance, faster than a listcomp
+_NO_REST = np.zeros(0)  # a path of every joint: nothing held still
 
 
 def model_name(arm: str | None, head: bool = True) -> str:
@@ -221,6 +224,7 @@ class SelfCollisionChecker:
         self._datas = _Datas(self.model, _exact_geometry_data(self.geometry))
         links = _links(self.model, self.geometry)
         self.pairs = [(links[p.first], links[p.second]) for p in self.geometry.collisionPairs]
+        self._weights_of: dict[int, np.ndarray] = {}  # pair_weights by the joints a path moves
 
     @property
     def data(self) -> pin.Data:
@@ -293,6 +297,50 @@ class SelfCollisionChecker:
                 W[p, model.joints[j].idx_v] = a.get(j, b.get(j, 0.0))
         return W
 
+    @functools.cached_property
+    def capsules(self) -> tuple[np.ndarray, ...] | None:
+        """Capsules that hold the collision shapes, for the compiled bounds; or None.
+
+        ``(joints, place, shape_joint, caps, pairs)``: the chain's joints (nj, 3) (parent,
+        axis 0/1/2 for X/Y/Z, index in the configuration; row 0 the universe) and their
+        placements (nj, 3, 4) [m]; each shape's joint (G,) and capsule (G, 7) [m] (its
+        segment's ends in the joint's frame, then its radius); the checked pairs (P, 2). A
+        cylinder's capsule has its axis and radius, a box's runs along its longest side with the
+        half-diagonal of the other two as radius (the descriptions' shapes are these two kinds).
+        None where a shape is of another kind, or a joint is not a revolute about X, Y or Z:
+        coal's queries then decide every proof.
+        """
+        import coal
+
+        model, gm = self.model, self.geometry
+        axes = {"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}
+        joints = np.zeros((model.njoints, 3), dtype=np.int64)
+        place = np.zeros((model.njoints, 3, 4))
+        for i in range(1, model.njoints):
+            axis = axes.get(model.joints[i].shortname())
+            if axis is None:
+                return None
+            joints[i] = model.parents[i], axis, model.joints[i].idx_q
+            place[i] = model.jointPlacements[i].homogeneous[:3]
+        shape_joint = np.array([g.parentJoint for g in gm.geometryObjects], dtype=np.int64)
+        caps = np.zeros((len(gm.geometryObjects), 7))
+        for k, g in enumerate(gm.geometryObjects):
+            shape = g.geometry
+            if isinstance(shape, coal.Cylinder):
+                axis, half, radius = 2, shape.halfLength, shape.radius
+            elif isinstance(shape, coal.Box):
+                sides = np.asarray(shape.halfSide, dtype=float)
+                axis = int(np.argmax(sides))
+                half, radius = sides[axis], float(np.hypot(*np.delete(sides, axis)))
+            else:  # a mesh, a sphere, ...: coal's queries decide
+                return None
+            tip = np.zeros(3)
+            tip[axis] = half
+            caps[k, :3], caps[k, 3:6] = g.placement.act(-tip), g.placement.act(tip)
+            caps[k, 6] = radius
+        pairs = np.array([(p.first, p.second) for p in gm.collisionPairs], dtype=np.int64)
+        return joints, place, shape_joint, caps, pairs.reshape(-1, 2)
+
     def first_collision(self, X: np.ndarray, rest: np.ndarray | None = None) -> int | None:
         """The first sample of a path (M, nq) [rad] in collision, or None: each sample decided.
 
@@ -310,17 +358,71 @@ class SelfCollisionChecker:
         distance at least, without a query. Where a pair is closer than the margin, the
         collision query decides that sample. The answer is the one :meth:`in_collision` gives
         sample by sample, with a query every few samples instead of at every one.
+
+        With the compiled kernels (numba loaded), the distances of a query are first the
+        :attr:`capsules`' (a lower bound of each pair's, from the joints alone, in one compiled
+        pass over the path); only where two capsules come within the margin does coal's query
+        decide that sample, and the capsules take over again from where it proved.
         """
         if len(X) == 0:  # no samples, none in collision
             return None
-        W = self.pair_weights
-        if rest is not None:  # only X's joints travel: the weights of the others do not count
-            W = np.ascontiguousarray(W[:, : X.shape[1]])
-        d = self._datas
-        M = len(X)
+        caps, kernel, bisect = self.capsules, _kernels.capsule_advance(), _kernels.first_unproved()
+        if caps is not None and kernel is not None and bisect is not None:
+            return self._on_capsules(X, rest, caps, kernel, bisect)
+        return self._on_queries(X, rest)
+
+    def _weights(self, n: int) -> np.ndarray:
+        """(pairs, n) [m/rad] :attr:`pair_weights` of the first n joints, C-contiguous."""
+        W = self._weights_of.get(n)
+        if W is None:  # a path of the arm alone counts only its joints' travel
+            W = self._weights_of[n] = np.ascontiguousarray(self.pair_weights[:, :n])
+        return W
+
+    def _on_capsules(
+        self,
+        X: np.ndarray,
+        rest: np.ndarray | None,
+        caps: tuple[np.ndarray, ...],
+        kernel: Any,
+        bisect: Any,
+    ) -> int | None:
+        """:meth:`first_collision` on the capsules' bounds, coal's query where they touch."""
+        X = np.ascontiguousarray(X, dtype=np.float64)
+        M, n = X.shape
+        W, d = self._weights(n), self._datas
+        r = _NO_REST if rest is None else np.ascontiguousarray(rest, dtype=np.float64)
+        travel, last, state = np.empty((M, n)), np.empty(len(self.pairs)), np.zeros(2, np.int64)
+        end, d.end = d.end, None
+        known, known_x = (last, _NO_REST) if end is None else (end[1], end[0])
+        state[1] = end is not None  # the kernel takes them if the path starts where they hold
+        how, u = (PATH_MARGIN_M, QUERY_AHEAD), 0
+        while True:
+            u = kernel(X, r, *caps, W, travel, *how, u, known, known_x, last, state)
+            if u == M:
+                if state[0] >= 0:
+                    d.end = (np.concatenate((X[-1], r)), last)
+                return None
+            x = np.concatenate((X[u], r))  # two capsules within the margin: coal decides
+            pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
+            dist = np.fromiter(map(_MIN_DISTANCE, d.results), np.float64, len(self.pairs))
+            if dist.min() <= PATH_MARGIN_M:
+                if self.in_collision(x):
+                    return u
+                u += 1
+                continue
+            j = bisect(travel, W, dist, PATH_MARGIN_M, u)
+            if j == M:
+                d.end = (np.concatenate((X[-1], r)), dist - W @ (travel[-1] - travel[u]))
+                return None
+            u = j
+
+    def _on_queries(self, X: np.ndarray, rest: np.ndarray | None) -> int | None:
+        """:meth:`first_collision` on coal's queries alone (no capsules, or no numba)."""
+        M, n = X.shape
+        W, d = self._weights(n), self._datas
         results = d.results
         fast_travel, fast_next = _kernels.path_travel(), _kernels.first_unproved()
-        travel = np.empty((M, X.shape[1]))
+        travel = np.empty((M, n))
         if fast_travel is not None:
             fast_travel(np.ascontiguousarray(X, dtype=np.float64), travel)
         else:

@@ -423,14 +423,11 @@ def moves(
         return _joint_path(robot, q0, q0, speed, dt, _config_of(robot, q0))
     line = Line(T0, T1)
     branch = Branch(robot, line, q0)
-    _refuse(robot, T1, branch)
-    # the grid's own differences (0.001 apart) for the speed bounds: they only start the
-    # scaling below, which then checks every sample with the branch's exact derivatives
-    d1 = _gradient(branch.q, branch.step)
-    d2 = _gradient(d1, branch.step)
+    # refused where the grid fails; then its own differences (0.001 apart) for the speed
+    # bounds: they only start the scaling below, which then checks every sample with the
+    # branch's exact derivatives
+    d1, d2, m1, m2 = _grid(robot, T1, branch)
     # |q' sdd + q'' sd^2| <= |q'| A + |q''| V^2: half of each joint's acceleration to each
-    m1 = np.maximum(column_max(np.abs(d1)), 1e-12)
-    m2 = np.maximum(column_max(np.abs(d2)), 1e-12)
     V = float(min(np.min(vmax / m1), np.min(np.sqrt(0.5 * amax / m2))))
     A = float(np.min(0.5 * amax / m1))
     J = float(np.min(jmax / m1))
@@ -476,6 +473,29 @@ def moves(
     raise Unreachable(  # pragma: no cover - the scaling converges in one or two passes
         loc_from_matrix(T1), "cannot time the path", "its speed bounds did not converge"
     )
+
+
+def _grid(
+    robot: Robot, T1: np.ndarray, branch: Branch
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A straight path's grid, refused (:func:`_refuse`) or differentiated.
+
+    ``(d1, d2, m1, m2)``: dq/ds and d2q/ds2 (n, 6) [rad] on the branch's grid and their
+    columns' largest magnitudes (6,), at least 1e-12; in one compiled pass once numba is
+    loaded (``_kernels.grid_checks``, the same bits).
+    """
+    kernel = _kernels.grid_checks()
+    if kernel is not None:
+        n, lo, hi = len(branch.q), robot.lower[:6], robot.upper[:6]
+        d1, d2, m = np.empty((n, 6)), np.empty((n, 6)), np.empty((2, 6))
+        args = (ik.LIMIT_TOL, JUMP_RAD, branch.step, d1, d2, m)
+        if kernel(branch.q, branch.exists, lo, hi, *args) < 0:
+            return d1, d2, m[0], m[1]
+    _refuse(robot, T1, branch)  # it raises where the kernel found a point it cannot pass
+    d1 = _gradient(branch.q, branch.step)
+    d2 = _gradient(d1, branch.step)
+    m1 = np.maximum(column_max(np.abs(d1)), 1e-12)
+    return d1, d2, m1, np.maximum(column_max(np.abs(d2)), 1e-12)
 
 
 def _gradient(f: np.ndarray, h: float) -> np.ndarray:

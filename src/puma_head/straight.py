@@ -29,6 +29,7 @@ _GRID = 1001
 #: the closed-form IK: errors ~1e-10 and ~1e-6 relative).
 _H = 1e-5
 _TAU = 2.0 * math.pi
+_SNAPS = np.array(ik.SNAPS)  # the IK's tolerances, as the compiled line kernel takes them
 
 
 def _log3(R: np.ndarray) -> np.ndarray:
@@ -97,6 +98,8 @@ class Branch:
         self.robot, self.line = robot, line
         p = robot.ik_params
         self.args = (*p.lengths, p.sense)
+        self.geo = np.array(p.lengths, dtype=np.float64)  # the compiled kernel's arguments
+        self.sense = np.asarray(p.sense, dtype=np.float64)
         # T6 in the arm's base frame along the line: base_inv @ TOOL pose @ TOOL^-1
         self.terms = line.terms(robot.base_inv, invert(matrix_from_loc(robot.tool)))
         if abs(math.sin(q0[4])) < 1e3 * ik.WRIST_SINGULAR_SIN:
@@ -118,8 +121,13 @@ class Branch:
         if err[self.b] > 1e-4:  # pragma: no cover - a pose no branch reaches
             raise BadInput(f"no IK branch reaches q_from's pose (nearest {err[self.b]:.3g} rad)")
         qb, self.exists = self._solve(self.s)  # then that branch alone along the grid
-        steps = _wrap(np.diff(qb, axis=0))
-        self.q = q0 + np.concatenate([np.zeros((1, 6)), np.cumsum(steps, axis=0)])
+        kernel = _kernels.unwrap()
+        if kernel is not None:  # compiled, the same bits
+            self.q = np.empty((len(qb), 6))
+            kernel(qb, np.ascontiguousarray(q0, dtype=np.float64), self.q)
+        else:
+            steps = _wrap(np.diff(qb, axis=0))
+            self.q = q0 + np.concatenate([np.zeros((1, 6)), np.cumsum(steps, axis=0)])
 
     @property
     def step(self) -> float:
@@ -132,12 +140,30 @@ class Branch:
 
     def _raw(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Every branch at s: (K, 8, 6) [rad], (K, 8) existence, (K,) whether any exists."""
-        raw, exists = ik.one_branch(self.line.poses(s, self.terms), *self.args, -1)
+        fast = self._line_ik(s, -1)
+        if fast is not None:
+            raw, exists = fast[0].transpose(1, 0, 2), fast[1].T
+        else:
+            raw, exists = ik.one_branch(self.line.poses(s, self.terms), *self.args, -1)
         return raw, exists, np.asarray(exists.any(axis=1))
 
     def _solve(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The branch alone at s: (K, 6) [rad] raw angles and (K,) whether it exists."""
+        fast = self._line_ik(s, self.b)
+        if fast is not None:
+            return fast[0][0], fast[1][0]
         return ik.one_branch(self.line.poses(s, self.terms), *self.args, self.b)
+
+    def _line_ik(self, s: np.ndarray, b: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """Branch b (-1: all 8) at s, compiled: (n, K, 6) [rad] and (n, K); None without numba."""
+        kernel = _kernels.branch_line()
+        if kernel is None:
+            return None
+        n = 8 if b < 0 else 1
+        q, ok = np.empty((n, len(s), 6)), np.empty((n, len(s)), dtype=bool)
+        sc = np.ascontiguousarray(s, dtype=np.float64)
+        kernel(sc, self.terms, self.line.angle, self.geo, _SNAPS, self.sense, b, q, ok)
+        return q, ok
 
     def at_s(self, s: np.ndarray) -> np.ndarray:
         """(K, 6) [rad] the branch at path parameters s (K,) in [0, 1]."""

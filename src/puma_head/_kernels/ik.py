@@ -14,7 +14,7 @@ import numpy as np
 from . import records
 from .jit import PerCall, batch, compiled, inline
 
-__all__ = ["branch", "ik", "ik_one"]
+__all__ = ["branch", "branch_line", "ik", "ik_one"]
 
 prange = range  # numba's prange once compiled (jit.twins_of); range in plain Python
 
@@ -48,17 +48,19 @@ _ATAN2: Any = None
 _ARGS: Any = None
 _ANGLES: Any = None
 _OAT: Any = None
+_POSE: Any = None
 
 
 def _prepare() -> None:
     """Compile the helpers the kernels inline, once."""
-    global _FIT, _ATAN2, _ARGS, _ANGLES, _OAT
+    global _FIT, _ATAN2, _ARGS, _ANGLES, _OAT, _POSE
     if _FIT is None:
         _FIT = inline(_fit)
         _ATAN2 = inline(_atan2, error_model="numpy")
         _ARGS = inline(_args, error_model="numpy")
         _ANGLES = inline(_angles, error_model="numpy")
         _OAT = records.compiled_oat()
+        _POSE = inline(_branch_pose, error_model="numpy")
 
 
 def _fit(v: float, low: float, high: float, eps: float, tau: float) -> tuple[float, bool]:
@@ -403,8 +405,80 @@ def ik_one_kernel(
 ik_one = PerCall(
     ik_one_kernel, _prepare,
     example=lambda: (np.zeros(6), np.zeros(30), 0.0, np.empty((16, 6)), np.empty(16, np.uint8)),
-    cache=True, fastmath=False, nogil=True, error_model="numpy",
+    error_model="numpy",
 )  # fmt: skip
+
+
+def _branch_pose(
+    r00: float, r01: float, r02: float, tx: float,
+    r10: float, r11: float, r12: float, ty: float,
+    r20: float, r21: float, r22: float, tz: float,
+    geo: np.ndarray, snaps: np.ndarray, sense: np.ndarray, b: int, q: np.ndarray,
+) -> bool:  # fmt: skip  # pragma: no cover - jit
+    """Branch ``b`` of one T6 pose (its rows' 12 numbers) into ``q`` (6,); whether it exists."""
+    a2, a3, d3, d4, fl = geo[0], geo[1], geo[2], geo[3], geo[4]
+    shoulder_snap, reach_tol, elbow_snap, wrist_sin = snaps[0], snaps[1], snaps[2], snaps[3]
+    ia, ie, iw = b // 4, (b // 2) % 2, b % 2
+    arm = 1.0 if ia == 0 else -1.0
+    elbow = 1.0 if ie == 0 else -1.0
+    L2 = a3 * a3 + d4 * d4
+    snap = 2.0 * abs(d3) * shoulder_snap
+    px, py, pz = tx - fl * r02, ty - fl * r12, tz - fl * r22
+    delta = px * px + py * py - d3 * d3
+    inside = delta < -snap
+    X = np.sqrt(max(delta, 0.0)) if delta > snap else 0.0
+    base = _ATAN2(py, px)
+    u = arm * X
+    rho = np.sqrt(u * u + pz * pz)  # not libm's hypot: 20 ns a call, the same to an ulp
+    K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
+    ok = (not inside) and rho >= 1e-12 and abs(K) <= rho + reach_tol
+    q1 = base - _ATAN2(d3, u)
+    gamma = _ATAN2(pz, u)
+    c = min(max(K / (rho if rho > 0.0 else 1.0), -1.0), 1.0)
+    stretched, folded = c >= 1.0 - elbow_snap, c <= elbow_snap - 1.0
+    acos_k = 0.0 if stretched else (np.pi if folded else np.arccos(c))
+    # the cosines and sines of q1, q2 and beta from the sides their atan2 took, not from
+    # libm's cos and sin of the angles (the same to rounding; 40 % of a pose's time)
+    r, rho1 = np.sqrt(px * px + py * py), np.sqrt(d3 * d3 + u * u)
+    if r * rho1 > 0.0:  # q1 = atan2(py, px) - atan2(d3, u)
+        c1, s1 = (px * u + py * d3) / (r * rho1), (py * u - px * d3) / (r * rho1)
+    else:
+        c1, s1 = np.cos(q1), np.sin(q1)
+    m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
+    m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
+    q2 = -gamma + elbow * acos_k
+    if rho > 0.0:  # q2 = -atan2(pz, u) + elbow acos(c)
+        ca = 1.0 if stretched else (-1.0 if folded else c)
+        sa = 0.0 if stretched or folded else elbow * np.sqrt((1.0 - c) * (1.0 + c))
+        c2, s2 = (u * ca + pz * sa) / rho, (u * sa - pz * ca) / rho
+    else:
+        c2, s2 = np.cos(q2), np.sin(q2)
+    du, dw = u - a2 * c2, pz + a2 * s2
+    yb, xb = d4 * du + a3 * dw, d4 * dw - a3 * du
+    beta = _ATAN2(yb, xb)
+    hb = np.sqrt(xb * xb + yb * yb)
+    if hb > 0.0:
+        cb, sb = xb / hb, yb / hb
+    else:
+        cb, sb = np.cos(beta), np.sin(beta)
+    w02, w12, w22 = cb * m02 - sb * r22, m12, sb * m02 + cb * r22
+    s5 = np.sqrt(w02 * w02 + w12 * w12)
+    singular = s5 < wrist_sin
+    w00, w10 = cb * m00 - sb * r20, m10
+    w20, w21 = sb * m00 + cb * r20, sb * m01 + cb * r21
+    if singular:
+        q4 = 0.0
+        q5 = 0.0 if w22 > 0 else np.pi
+        q6 = _ATAN2(w10, w00) if w22 > 0 else -_ATAN2(-w10, -w00)
+    else:
+        q4, q5, q6 = _ATAN2(w12, w02), _ATAN2(s5, w22), _ATAN2(w21, -w20)
+    good = ok if ie == 0 else ok and not (stretched or folded)
+    if iw == 1:  # the flipped wrist: (q4 + pi, -q5, q6 + pi)
+        q4, q5, q6 = q4 + np.pi, -q5, q6 + np.pi
+        good = good and not singular
+    q[0], q[1], q[2] = q1 * sense[0], q2 * sense[1], (beta - q2) * sense[2]
+    q[3], q[4], q[5] = q4 * sense[3], q5 * sense[4], q6 * sense[5]
+    return good
 
 
 def branch_kernel(
@@ -416,73 +490,13 @@ def branch_kernel(
     q: np.ndarray,
     exists: np.ndarray,
 ) -> None:  # pragma: no cover - jit
-    a2, a3, d3, d4, fl = geo[0], geo[1], geo[2], geo[3], geo[4]
-    shoulder_snap, reach_tol, elbow_snap, wrist_sin = snaps[0], snaps[1], snaps[2], snaps[3]
-    ia, ie, iw = b // 4, (b // 2) % 2, b % 2
-    arm = 1.0 if ia == 0 else -1.0
-    elbow = 1.0 if ie == 0 else -1.0
-    L2 = a3 * a3 + d4 * d4
-    snap = 2.0 * abs(d3) * shoulder_snap
     for i in range(T.shape[0]):
-        r00, r01, r02, tx = T[i, 0, 0], T[i, 0, 1], T[i, 0, 2], T[i, 0, 3]
-        r10, r11, r12, ty = T[i, 1, 0], T[i, 1, 1], T[i, 1, 2], T[i, 1, 3]
-        r20, r21, r22, tz = T[i, 2, 0], T[i, 2, 1], T[i, 2, 2], T[i, 2, 3]
-        px, py, pz = tx - fl * r02, ty - fl * r12, tz - fl * r22
-        delta = px * px + py * py - d3 * d3
-        inside = delta < -snap
-        X = np.sqrt(max(delta, 0.0)) if delta > snap else 0.0
-        base = _ATAN2(py, px)
-        u = arm * X
-        rho = np.sqrt(u * u + pz * pz)  # not libm's hypot: 20 ns a call, the same to an ulp
-        K = (u * u + pz * pz + a2 * a2 - L2) / (2.0 * a2)
-        ok = (not inside) and rho >= 1e-12 and abs(K) <= rho + reach_tol
-        q1 = base - _ATAN2(d3, u)
-        gamma = _ATAN2(pz, u)
-        c = min(max(K / (rho if rho > 0.0 else 1.0), -1.0), 1.0)
-        stretched, folded = c >= 1.0 - elbow_snap, c <= elbow_snap - 1.0
-        acos_k = 0.0 if stretched else (np.pi if folded else np.arccos(c))
-        # the cosines and sines of q1, q2 and beta from the sides their atan2 took, not from
-        # libm's cos and sin of the angles (the same to rounding; 40 % of a pose's time)
-        r, rho1 = np.sqrt(px * px + py * py), np.sqrt(d3 * d3 + u * u)
-        if r * rho1 > 0.0:  # q1 = atan2(py, px) - atan2(d3, u)
-            c1, s1 = (px * u + py * d3) / (r * rho1), (py * u - px * d3) / (r * rho1)
-        else:
-            c1, s1 = np.cos(q1), np.sin(q1)
-        m00, m01, m02 = c1 * r00 + s1 * r10, c1 * r01 + s1 * r11, c1 * r02 + s1 * r12
-        m10, m12 = -s1 * r00 + c1 * r10, -s1 * r02 + c1 * r12
-        q2 = -gamma + elbow * acos_k
-        if rho > 0.0:  # q2 = -atan2(pz, u) + elbow acos(c)
-            ca = 1.0 if stretched else (-1.0 if folded else c)
-            sa = 0.0 if stretched or folded else elbow * np.sqrt((1.0 - c) * (1.0 + c))
-            c2, s2 = (u * ca + pz * sa) / rho, (u * sa - pz * ca) / rho
-        else:
-            c2, s2 = np.cos(q2), np.sin(q2)
-        du, dw = u - a2 * c2, pz + a2 * s2
-        yb, xb = d4 * du + a3 * dw, d4 * dw - a3 * du
-        beta = _ATAN2(yb, xb)
-        hb = np.sqrt(xb * xb + yb * yb)
-        if hb > 0.0:
-            cb, sb = xb / hb, yb / hb
-        else:
-            cb, sb = np.cos(beta), np.sin(beta)
-        w02, w12, w22 = cb * m02 - sb * r22, m12, sb * m02 + cb * r22
-        s5 = np.sqrt(w02 * w02 + w12 * w12)
-        singular = s5 < wrist_sin
-        w00, w10 = cb * m00 - sb * r20, m10
-        w20, w21 = sb * m00 + cb * r20, sb * m01 + cb * r21
-        if singular:
-            q4 = 0.0
-            q5 = 0.0 if w22 > 0 else np.pi
-            q6 = _ATAN2(w10, w00) if w22 > 0 else -_ATAN2(-w10, -w00)
-        else:
-            q4, q5, q6 = _ATAN2(w12, w02), _ATAN2(s5, w22), _ATAN2(w21, -w20)
-        good = ok if ie == 0 else ok and not (stretched or folded)
-        if iw == 1:  # the flipped wrist: (q4 + pi, -q5, q6 + pi)
-            q4, q5, q6 = q4 + np.pi, -q5, q6 + np.pi
-            good = good and not singular
-        q[i, 0], q[i, 1], q[i, 2] = q1 * sense[0], q2 * sense[1], (beta - q2) * sense[2]
-        q[i, 3], q[i, 4], q[i, 5] = q4 * sense[3], q5 * sense[4], q6 * sense[5]
-        exists[i] = good
+        exists[i] = _POSE(
+            T[i, 0, 0], T[i, 0, 1], T[i, 0, 2], T[i, 0, 3],
+            T[i, 1, 0], T[i, 1, 1], T[i, 1, 2], T[i, 1, 3],
+            T[i, 2, 0], T[i, 2, 1], T[i, 2, 2], T[i, 2, 3],
+            geo, snaps, sense, b, q[i],
+        )  # fmt: skip
     return None
 
 
@@ -502,7 +516,52 @@ branch = PerCall(
         np.zeros((1, 3, 4)), np.ones(5), np.zeros(6), np.ones(6), 0, np.empty((1, 6)),
         np.empty(1, dtype=np.bool_),
     ),
-    cache=True, fastmath=False, nogil=True, error_model="numpy",
+    error_model="numpy",
+)  # fmt: skip
+
+
+def branch_line_kernel(
+    s: np.ndarray,
+    terms: np.ndarray,
+    angle: float,
+    geo: np.ndarray,
+    snaps: np.ndarray,
+    sense: np.ndarray,
+    b: int,
+    q: np.ndarray,
+    exists: np.ndarray,
+) -> None:  # pragma: no cover - jit
+    first, count = (0, 8) if b < 0 else (b, 1)
+    T = np.empty(12)
+    for i in range(s.shape[0]):
+        si = s[i]
+        c2, c3 = np.sin(si * angle), 1.0 - np.cos(si * angle)
+        for e in range(12):  # A + s B + sin(s a) C + (1 - cos(s a)) D, as Line.poses sums it
+            r, k = e // 4, e % 4
+            T[e] = terms[0, r, k] + si * terms[1, r, k] + c2 * terms[2, r, k] + c3 * terms[3, r, k]
+        for m in range(count):
+            exists[m, i] = _POSE(
+                T[0], T[1], T[2], T[3], T[4], T[5], T[6], T[7], T[8], T[9], T[10], T[11],
+                geo, snaps, sense, first + m, q[m, i],
+            )  # fmt: skip
+    return None
+
+
+#: The compiled IK of a straight line's poses, once numba is imported; else None.
+#:
+#: ``kernel(s, terms, angle, geo, snaps, sense, b, q, exists)``: the poses
+#: ``straight.Line.poses(s, terms)`` gives at the path parameters ``s`` (K,) from ``terms``
+#: (4, 3, 4) [mm] and the line's ``angle`` [rad], each made and solved in one pass (no (K, 3, 4)
+#: array), branch ``b`` (0..7) into ``q`` (1, K, 6) [rad] and ``exists`` (1, K), or every
+#: branch (``b = -1``) into (8, K, 6) and (8, K); the arithmetic of :data:`branch`.
+#:
+branch_line = PerCall(
+    branch_line_kernel, _prepare,
+    example=lambda: (
+        np.zeros(1), np.zeros((4, 3, 4)), 0.0, np.ones(5), np.zeros(6), np.ones(6), 0,
+        np.empty((1, 1, 6)), np.empty((1, 1), dtype=np.bool_),
+    ),
+    error_model="numpy",
 )  # fmt: skip
 
 

@@ -1,8 +1,13 @@
 """A path's checks and samples, compiled: conservative advancement and a profile's samples.
 
-Joints in rad, times in s, distances in m (the collision geometry's units). Each kernel is the
-mirror of a numpy path beside its caller (``collision``, ``motion``), which tests/test_kernels.py
-holds it to.
+The advancement's distances can come from coal's queries (the caller's) or from capsules that
+hold the collision shapes (:data:`capsule_bounds`): a lower bound of each checked pair's
+distance from the chain's placements, with no query.
+
+Joints in rad, times in s, distances in m (the collision geometry's units). Each kernel but the
+capsules' is the mirror of a numpy path beside its caller (``collision``, ``motion``), which
+tests/test_kernels.py holds it to; the capsules' bounds are held to coal's own capsules and to
+the shapes' distances (tests/test_collision.py).
 """
 
 from __future__ import annotations
@@ -18,12 +23,17 @@ _ENDS = np.linspace(0.0, 0.7, 8)
 _COEF = np.zeros((7, 4))
 
 __all__ = [
+    "CAPSULE_SLACK_M",
     "branch_samples",
+    "capsule_advance",
+    "capsule_bounds",
     "first_unproved",
+    "grid_checks",
     "grid_ratios",
     "joint_line",
     "path_travel",
     "profile_samples",
+    "unwrap",
 ]
 
 
@@ -41,9 +51,9 @@ def travel_kernel(X: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover -
 #: ``kernel(X, out)``: ``X`` (M, n) [rad] a path's samples; ``out`` (M, n) gets each joint's
 #: travel from sample 0, summed sample to sample (``collision.path_travel`` is its mirror).
 path_travel = PerCall(
-    travel_kernel, example=lambda: (np.zeros((2, 9)), np.empty((2, 9))),
-    cache=True, fastmath=False, nogil=True,
-)  # fmt: skip
+    travel_kernel,
+    example=lambda: (np.zeros((2, 9)), np.empty((2, 9))),
+)
 
 
 def first_unproved_kernel(
@@ -84,9 +94,9 @@ def first_unproved_kernel(
 #: ``W @ (travel[j] - travel[k])`` reaches its ``dist - margin`` (``collision.first_unproved``
 #: is its mirror). A call costs about a microsecond, against ~30 for numpy's bisection.
 first_unproved = PerCall(
-    first_unproved_kernel, example=lambda: (np.zeros((2, 6)), np.ones((3, 6)), np.ones(3), 1e-4, 0),
-    cache=True, fastmath=False, nogil=True,
-)  # fmt: skip
+    first_unproved_kernel,
+    example=lambda: (np.zeros((2, 6)), np.ones((3, 6)), np.ones(3), 1e-4, 0),
+)
 
 
 def profile_samples_kernel(
@@ -122,9 +132,9 @@ def profile_samples_kernel(
 #: ``t`` (K,) [s]: exactly 1 and at rest from the profile's end, ``s`` clipped into [0, 1]
 #: (``motion._timing`` is its mirror). Times in increasing order walk the phases once.
 profile_samples = PerCall(
-    profile_samples_kernel, example=lambda: (_ENDS, _COEF, np.zeros(2), np.empty((3, 2))),
-    cache=True, fastmath=False, nogil=True,
-)  # fmt: skip
+    profile_samples_kernel,
+    example=lambda: (_ENDS, _COEF, np.zeros(2), np.empty((3, 2))),
+)
 
 
 def grid_ratios_kernel(
@@ -163,20 +173,24 @@ def grid_ratios_kernel(
 grid_ratios = PerCall(
     grid_ratios_kernel,
     example=lambda: (*(np.zeros(2),) * 3, *(np.zeros((3, 6)),) * 2, *(np.ones(6),) * 2),
-    cache=True, fastmath=False, nogil=True,
 )  # fmt: skip
 
 
-# the profile's samples, inlined into the joint move's kernel: a module global that _prepare
-# compiles (as the IK family's helpers, so that numba's cache key stays the same)
+# the kernels the joint move's and the advancement's kernels inline: module globals that
+# _prepare compiles (as the IK family's helpers, so that numba's cache key stays the same)
 _PROFILE: Any = None
+_TRAVEL: Any = None
+_UNPROVED: Any = None
+_BOUNDS: Any = None
 
 
 def _prepare() -> None:
-    """Compile the helper the joint move's kernel inlines, once."""
-    global _PROFILE
+    """Compile the helpers the kernels inline, once (numba compiles each on its first use)."""
+    global _PROFILE, _TRAVEL, _UNPROVED, _BOUNDS
     if _PROFILE is None:
         _PROFILE = inline(profile_samples_kernel)
+        _TRAVEL, _UNPROVED = inline(travel_kernel), inline(first_unproved_kernel)
+        _BOUNDS = inline(capsule_bounds_kernel)
 
 
 def joint_line_kernel(
@@ -211,7 +225,6 @@ def joint_line_kernel(
 joint_line = PerCall(
     joint_line_kernel, _prepare,
     example=lambda: (_ENDS, _COEF, np.zeros(2), *(np.zeros(6),) * 3, *(np.empty((2, 6)),) * 3),
-    cache=True, fastmath=False, nogil=True,
 )  # fmt: skip
 
 
@@ -274,5 +287,267 @@ branch_samples = PerCall(
         np.zeros((3, 6)), np.zeros(1), np.zeros(1), np.ones(1, dtype=np.int64), np.zeros(1),
         np.zeros(1), np.zeros((3, 6)), np.zeros((3, 6)), 1e-5, *(np.empty((1, 6)),) * 3,
     ),
-    cache=True, fastmath=False, nogil=True,
+)  # fmt: skip
+
+
+#: [m] What a capsule bound is lowered by, for the rounding of its segments' closest points
+#: (near-parallel segments: ~1e-9 m at most), so that it stays at or below the shapes' distance.
+CAPSULE_SLACK_M = 1e-6
+
+
+def capsule_bounds_kernel(
+    x: np.ndarray,
+    joints: np.ndarray,
+    place: np.ndarray,
+    shape_joint: np.ndarray,
+    caps: np.ndarray,
+    pairs: np.ndarray,
+    out: np.ndarray,
+) -> None:  # pragma: no cover - jit
+    nj, G = joints.shape[0], caps.shape[0]
+    R = np.zeros((nj, 3, 3))
+    p = np.zeros((nj, 3))
+    R[0, 0, 0] = R[0, 1, 1] = R[0, 2, 2] = 1.0
+    M = np.empty((3, 3))
+    for i in range(1, nj):  # oMi = oM(parent) * jointPlacement * the joint's turn
+        par, axis = joints[i, 0], joints[i, 1]
+        c, s = np.cos(x[joints[i, 2]]), np.sin(x[joints[i, 2]])
+        for a in range(3):  # M = the placement's rotation times the turn about the axis
+            u0, u1, u2 = place[i, a, 0], place[i, a, 1], place[i, a, 2]
+            if axis == 0:
+                M[a, 0], M[a, 1], M[a, 2] = u0, c * u1 + s * u2, c * u2 - s * u1
+            elif axis == 1:
+                M[a, 0], M[a, 1], M[a, 2] = c * u0 - s * u2, u1, s * u0 + c * u2
+            else:
+                M[a, 0], M[a, 1], M[a, 2] = c * u0 + s * u1, c * u1 - s * u0, u2
+        for a in range(3):
+            r0, r1, r2 = R[par, a, 0], R[par, a, 1], R[par, a, 2]
+            p[i, a] = p[par, a] + r0 * place[i, 0, 3] + r1 * place[i, 1, 3] + r2 * place[i, 2, 3]
+            for b in range(3):
+                R[i, a, b] = r0 * M[0, b] + r1 * M[1, b] + r2 * M[2, b]
+    ends = np.empty((G, 6))  # each capsule's segment in LAB: its two ends
+    for g in range(G):
+        j = shape_joint[g]
+        for e in range(2):
+            c0, c1, c2 = caps[g, 3 * e], caps[g, 3 * e + 1], caps[g, 3 * e + 2]
+            for a in range(3):
+                ends[g, 3 * e + a] = p[j, a] + R[j, a, 0] * c0 + R[j, a, 1] * c1 + R[j, a, 2] * c2
+    for k in range(pairs.shape[0]):
+        g1, g2 = pairs[k, 0], pairs[k, 1]
+        # the closest points of two segments (Ericson, Real-Time Collision Detection 5.1.9)
+        ax, ay, az = ends[g1, 3] - ends[g1, 0], ends[g1, 4] - ends[g1, 1], ends[g1, 5] - ends[g1, 2]
+        bx, by, bz = ends[g2, 3] - ends[g2, 0], ends[g2, 4] - ends[g2, 1], ends[g2, 5] - ends[g2, 2]
+        rx, ry, rz = ends[g1, 0] - ends[g2, 0], ends[g1, 1] - ends[g2, 1], ends[g1, 2] - ends[g2, 2]
+        aa, ee = ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz
+        ff = bx * rx + by * ry + bz * rz
+        if aa <= 1e-30 and ee <= 1e-30:
+            sc, tc = 0.0, 0.0
+        elif aa <= 1e-30:
+            sc, tc = 0.0, min(max(ff / ee, 0.0), 1.0)
+        else:
+            cc = ax * rx + ay * ry + az * rz
+            if ee <= 1e-30:
+                sc, tc = min(max(-cc / aa, 0.0), 1.0), 0.0
+            else:
+                bb = ax * bx + ay * by + az * bz
+                den = aa * ee - bb * bb
+                sc = min(max((bb * ff - cc * ee) / den, 0.0), 1.0) if den > 0.0 else 0.0
+                tc = (bb * sc + ff) / ee
+                if tc < 0.0:
+                    sc, tc = min(max(-cc / aa, 0.0), 1.0), 0.0
+                elif tc > 1.0:
+                    sc, tc = min(max((bb - cc) / aa, 0.0), 1.0), 1.0
+        wx, wy, wz = rx + sc * ax - tc * bx, ry + sc * ay - tc * by, rz + sc * az - tc * bz
+        out[k] = np.sqrt(wx * wx + wy * wy + wz * wz) - caps[g1, 6] - caps[g2, 6] - CAPSULE_SLACK_M
+    return None
+
+
+#: The capsule bounds of a configuration's checked pairs, once numba is imported; else None.
+#:
+#: ``kernel(x, joints, place, shape_joint, caps, pairs, out)``: ``x`` (nq,) [rad], the chain
+#: ``joints`` (nj, 3) (parent, axis 0/1/2 for X/Y/Z, index in x; row 0 the universe) and its
+#: ``place`` (nj, 3, 4) [m] joint placements; each collision shape's joint ``shape_joint``
+#: (G,) and capsule ``caps`` (G, 7) [m] (its segment's two ends in that joint's frame, then
+#: its radius: a capsule that holds the shape); ``pairs`` (P, 2) the checked pairs. Into
+#: ``out`` (P,) [m]: each pair's capsules' distance less :data:`CAPSULE_SLACK_M`, a lower bound
+#: of the shapes' own distance (``collision.SelfCollisionChecker.capsules`` makes the arrays;
+#: tests/test_kernels.py holds it to coal's capsules and to the shapes' distances).
+capsule_bounds = PerCall(
+    capsule_bounds_kernel,
+    example=lambda: (
+        np.zeros(1), np.zeros((2, 3), dtype=np.int64), np.zeros((2, 3, 4)),
+        np.zeros(2, dtype=np.int64), np.zeros((2, 7)), np.array([[0, 1]]), np.empty(1),
+    ),
+)  # fmt: skip
+
+
+def capsule_advance_kernel(
+    X: np.ndarray,
+    rest: np.ndarray,
+    joints: np.ndarray,
+    place: np.ndarray,
+    shape_joint: np.ndarray,
+    caps: np.ndarray,
+    pairs: np.ndarray,
+    W: np.ndarray,
+    travel: np.ndarray,
+    margin: float,
+    ahead: float,
+    u: int,
+    known: np.ndarray,
+    known_x: np.ndarray,
+    last: np.ndarray,
+    state: np.ndarray,
+) -> int:  # pragma: no cover - jit
+    M, n = X.shape
+    P, nr = pairs.shape[0], rest.shape[0]
+    if M == 0:
+        return 0
+    if u == 0:  # the path's first call: its travel, path_travel's
+        _TRAVEL(X, travel)
+    x = np.empty(n + nr)
+    x[n:] = rest
+    first = state[1] == 1 and known_x.shape[0] == n + nr  # known bounds, if at X[u] and rest
+    if first:
+        for j in range(n):
+            first = first and X[u, j] == known_x[j]
+        for j in range(nr):
+            first = first and rest[j] == known_x[n + j]
+    state[0], state[1] = -1, 0
+    dist = np.empty(P)
+    k = u
+    while u < M:
+        if first:
+            dist[:] = known
+            first = False
+        else:
+            x[:n] = X[k]
+            _BOUNDS(x, joints, place, shape_joint, caps, pairs, dist)
+        if k > u:  # ahead of the proof: it must prove u .. k - 1 free, looking back
+            free = True
+            for p in range(P):
+                acc = 0.0
+                for j in range(n):
+                    acc += W[p, j] * (travel[k, j] - travel[u, j])
+                if not acc < dist[p] - margin:
+                    free = False
+                    break
+            if not free:
+                k = u
+                continue
+        elif dist.min() <= margin:
+            return u  # the capsules are too close to tell: the shapes' own query decides
+        j = _UNPROVED(travel, W, dist, margin, k)
+        last[:] = dist
+        state[0] = k
+        u, k = j, min(j + int(ahead * (j - k)), M - 1)
+    if state[0] >= 0:  # the bounds at the last sample: the last query's, less the travel since
+        kq = state[0]
+        for p in range(P):
+            acc = 0.0
+            for j in range(n):
+                acc += W[p, j] * (travel[M - 1, j] - travel[kq, j])
+            last[p] -= acc
+    return M
+
+
+#: Conservative advancement on the capsule bounds, once numba is imported; else None.
+#:
+#: ``kernel(X, rest, joints, place, shape_joint, caps, pairs, W, travel, margin, ahead, u,
+#: known, known_x, last, state) -> j``: the path ``X`` (M, n) [rad] with the joints after it
+#: ``rest`` [rad], the chain and capsules of :data:`capsule_bounds`, the pair weights ``W``
+#: (P, n) [m/rad], ``margin`` [m] and ``ahead`` as ``collision.first_collision`` takes them;
+#: from sample ``u`` on. At ``u = 0`` it writes the path's ``travel`` (M, n) [rad] first
+#: (:data:`path_travel`'s), which later calls read. If ``state[1]`` is 1 and ``known_x``
+#: (nq,) [rad] is exactly sample u with ``rest``, ``known`` (P,) [m] are the bounds there, with
+#: no query. ``j`` is ``M`` if the bounds prove every sample from u free (then ``last`` (P,)
+#: [m] gets each pair's bound at the last sample, and ``state[0]`` the sample of the last
+#: query, -1 if none); else the first sample not proved, where the capsules come within the
+#: margin.
+capsule_advance = PerCall(
+    capsule_advance_kernel, _prepare,
+    example=lambda: (
+        np.zeros((2, 1)), np.zeros(0), np.zeros((2, 3), dtype=np.int64), np.zeros((2, 3, 4)),
+        np.zeros(2, dtype=np.int64), np.zeros((2, 7)), np.array([[0, 1]]), np.zeros((1, 1)),
+        np.zeros((2, 1)), 1e-4, 0.3, 0, np.zeros(1), np.zeros(1), np.empty(1),
+        np.zeros(2, dtype=np.int64),
+    ),
+)  # fmt: skip
+
+
+def unwrap_kernel(raw: np.ndarray, q0: np.ndarray, q: np.ndarray) -> None:  # pragma: no cover
+    n, dof = raw.shape
+    acc = np.zeros(dof)
+    for j in range(dof):
+        q[0, j] = q0[j] + 0.0
+    for i in range(1, n):
+        for j in range(dof):
+            d = raw[i, j] - raw[i - 1, j]
+            acc[j] += d - _TAU * np.rint(d * (1.0 / _TAU))
+            q[i, j] = q0[j] + acc[j]
+    return None
+
+
+#: A branch followed along a grid, unwrapped from its start, once numba is imported; else None.
+#:
+#: ``kernel(raw, q0, q)``: the branch's angles at the grid's points ``raw`` (n, 6) [rad], each
+#: in (-pi, pi]; into ``q`` (n, 6) [rad], ``q0`` (6,) plus the summed steps between points,
+#: each less its whole turns (``straight.Branch``'s numpy is its mirror, to the bit).
+unwrap = PerCall(
+    unwrap_kernel,
+    example=lambda: (np.zeros((2, 6)), np.zeros(6), np.empty((2, 6))),
+)
+
+
+def grid_checks_kernel(
+    q: np.ndarray,
+    exists: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    tol: float,
+    jump: float,
+    h: float,
+    d1: np.ndarray,
+    d2: np.ndarray,
+    m: np.ndarray,
+) -> int:  # pragma: no cover - jit
+    n, dof = q.shape
+    for i in range(n):  # the first point the line cannot pass, if any
+        bad = not exists[i]
+        for j in range(dof):
+            bad = bad or q[i, j] < lower[j] - tol or q[i, j] > upper[j] + tol
+            bad = bad or (i > 0 and abs(q[i, j] - q[i - 1, j]) > jump)
+        if bad:
+            return i
+    for f, out in ((q, d1), (d1, d2)):  # np.gradient(f, h, axis=0, edge_order=2)
+        for j in range(dof):
+            for i in range(1, n - 1):
+                out[i, j] = (f[i + 1, j] - f[i - 1, j]) / (2.0 * h)
+            out[0, j] = (-1.5 / h) * f[0, j] + (2.0 / h) * f[1, j] + (-0.5 / h) * f[2, j]
+            out[n - 1, j] = (
+                (0.5 / h) * f[n - 3, j] + (-2.0 / h) * f[n - 2, j] + (1.5 / h) * f[n - 1, j]
+            )
+    for j in range(dof):
+        m[0, j], m[1, j] = 1e-12, 1e-12
+        for i in range(n):
+            m[0, j] = max(m[0, j], abs(d1[i, j]))
+            m[1, j] = max(m[1, j], abs(d2[i, j]))
+    return -1
+
+
+#: A straight path's grid checked and differentiated, once numba is imported; else None.
+#:
+#: ``kernel(q, exists, lower, upper, tol, jump, h, d1, d2, m) -> i``: the branch on its grid
+#: ``q`` (n >= 3, 6) [rad] ``h`` apart in s, whether it exists at each point (n,), the limits
+#: (6,) [rad] with ``tol`` [rad] past them, and ``jump`` [rad] the most a joint may turn
+#: between points. ``i`` is the first point that fails one of these, or -1; then ``d1`` and
+#: ``d2`` (n, 6) get dq/ds and d2q/ds2 (``np.gradient``'s, edge order 2) and ``m`` (2, 6)
+#: their columns' largest magnitudes, at least 1e-12 (``motion._refuse`` and
+#: ``motion._gradient`` are its mirror, to the bit).
+grid_checks = PerCall(
+    grid_checks_kernel,
+    example=lambda: (
+        np.zeros((3, 6)), np.ones(3, dtype=np.bool_), -np.ones(6), np.ones(6), 1e-6, 0.25,
+        0.5, np.empty((3, 6)), np.empty((3, 6)), np.empty((2, 6)),
+    ),
 )  # fmt: skip
