@@ -632,6 +632,41 @@ def test_a_shape_no_capsule_holds_leaves_the_proof_to_coal(
     assert queries
 
 
+def test_a_joint_off_the_axes_leaves_the_proof_to_coal(bots, rng) -> None:
+    """A description whose joint turns about an axis that is not X, Y or Z (J4 tilted here,
+    a revolute Pinocchio calls unaligned) gives no capsules: the compiled chain turns only
+    about those three, and would place every shape past J4 wrongly. Coal's queries then
+    decide every proof, with the row-by-row answer."""
+    pytest.importorskip("numba")
+    from types import SimpleNamespace
+
+    from puma_head import collision
+
+    robot = bots[("puma560", True)]
+    z = '<axis xyz="0 0 1"/>'
+    first = robot.urdf.index(z) + len(z)
+    j4 = robot.urdf.index(z, first)  # J1 and J4 turn about z: J4's the second
+    urdf = robot.urdf[:j4] + '<axis xyz="0 0.6 0.8"/>' + robot.urdf[j4 + len(z) :]
+    model = pin.buildModelFromXML(urdf)
+    kinds = [j.shortname() for j in model.joints]
+    assert kinds[4] == "JointModelRevoluteUnaligned" and kinds.count(kinds[4]) == 1, kinds
+    tilted = SimpleNamespace(model=model, urdf=urdf, arm=robot.arm, has_head=robot.has_head)
+    checker = collision.SelfCollisionChecker(tilted)
+    assert checker.capsules is None
+    lo, hi, found = model.lowerPositionLimit, model.upperPositionLimit, 0
+    for k in range(8):  # from a free state; every other path to one in collision
+        a, b = rng.uniform(lo, hi), rng.uniform(lo, hi)
+        while checker.in_collision(a):
+            a = rng.uniform(lo, hi)
+        while k % 2 and not checker.in_collision(b):
+            b = rng.uniform(lo, hi)
+        X = np.linspace(a, b, 150)
+        want = next((i for i, x in enumerate(X) if checker.in_collision(x)), None)
+        assert checker.first_collision(X) == want
+        found += want is not None
+    assert 4 <= found < 8, found  # paths into a collision and free ones
+
+
 def test_a_free_path_the_capsules_clear_asks_coal_nothing(
     bots, rng, monkeypatch: pytest.MonkeyPatch
 ) -> None:
