@@ -303,9 +303,9 @@ def test_the_profile_kernel_is_motions_numpy_timing_to_the_bit(
     for _ in range(100):
         V, A, J = rng.uniform(0.2, 5.0, 3)
         prof = motion._unit_profile(V, A, J)
-        end = prof[0][0][-1]
+        end = prof[0][-1]
         t = np.concatenate(
-            [np.arange(0.0, end, 1e-3), prof[0][0], rng.uniform(-0.1, end + 0.1, 40), [end]]
+            [np.arange(0.0, end, 1e-3), prof[0], rng.uniform(-0.1, end + 0.1, 40), [end]]
         )
         got = motion._timing(prof, t)
         with monkeypatch.context() as m:

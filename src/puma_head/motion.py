@@ -168,11 +168,11 @@ class _Ruckigs(threading.local):
 _RUCKIG = _Ruckigs()
 
 
-def _unit_profile(V: float, A: float, J: float) -> list[tuple[np.ndarray, np.ndarray]]:
+def _unit_profile(V: float, A: float, J: float) -> tuple[np.ndarray, np.ndarray]:
     """Ruckig's time-optimal profile of the path parameter s from 0 to 1, at rest at both ends.
 
-    Under ``V``, ``A``, ``J`` [1/s, 1/s^2, 1/s^3]: ``[(phase ends (8,) [s], each phase's
-    start [s, ds/dt, d2s/dt2, jerk] (7, 4))]``.
+    Under ``V``, ``A``, ``J`` [1/s, 1/s^2, 1/s^3]: ``(phase ends (8,) [s], each phase's
+    start [s, ds/dt, d2s/dt2, jerk] (7, 4))``.
     """
     rk = _ruckig()
     if _RUCKIG.made is None:  # a few us each to make; setting the input was a third of a call
@@ -190,23 +190,18 @@ def _unit_profile(V: float, A: float, J: float) -> list[tuple[np.ndarray, np.nda
     prof = traj.profiles[0][0]  # lists of floats: summed and stacked in Python, 4x faster
     ends = np.array([0.0, *itertools.accumulate(prof.t)])
     coef = np.array([*prof.p[:7], *prof.v[:7], *prof.a[:7], *prof.j]).reshape(4, 7).T.copy()
-    return [(ends, coef)]
+    return ends, coef
 
 
 def _evaluate(
-    profiles: list[tuple[np.ndarray, np.ndarray]], t: np.ndarray
+    prof: tuple[np.ndarray, np.ndarray], t: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Position, velocity and acceleration (K, n) of piecewise-cubic profiles at times (K,)."""
-    k_, n = len(t), len(profiles)
-    p, v, a = np.empty((k_, n)), np.empty((k_, n)), np.empty((k_, n))
-    for d, (ends, c) in enumerate(profiles):  # a loop over the six joints, not the samples
-        k = np.clip(np.searchsorted(ends, t, side="right") - 1, 0, 6)
-        h = np.clip(t - ends[k], 0.0, None)
-        p0, v0, a0, j = c[k, 0], c[k, 1], c[k, 2], c[k, 3]
-        p[:, d] = p0 + h * (v0 + h * (a0 / 2.0 + h * j / 6.0))
-        v[:, d] = v0 + h * (a0 + h * j / 2.0)
-        a[:, d] = a0 + h * j
-    return p, v, a
+    """Position, velocity and acceleration (K,) of a piecewise-cubic profile at times (K,)."""
+    ends, c = prof
+    k = np.clip(np.searchsorted(ends, t, side="right") - 1, 0, 6)
+    h = np.clip(t - ends[k], 0.0, None)
+    p0, v0, a0, j = c[k, 0], c[k, 1], c[k, 2], c[k, 3]
+    return p0 + h * (v0 + h * (a0 / 2.0 + h * j / 6.0)), v0 + h * (a0 + h * j / 2.0), a0 + h * j
 
 
 def _times(duration: float, dt: float) -> np.ndarray:
@@ -253,14 +248,14 @@ def _joint_path(
     size = np.maximum(np.abs(delta), 1e-300)
     V, A, J = np.min(np.stack((vmax, amax, jmax)) / size, axis=1).tolist()
     prof = _unit_profile(V, A, J)
-    knots = prof[0][0]
+    knots = prof[0]
 
     def at(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         kernel = _kernels.joint_line()
         if kernel is not None:  # one pass, no (K, 6) temporaries: the same bits
             q, qd, qdd = np.empty((len(t), 6)), np.empty((len(t), 6)), np.empty((len(t), 6))
             tc = np.ascontiguousarray(t, dtype=np.float64)
-            kernel(prof[0][0], prof[0][1], tc, q0, delta, q1, q, qd, qdd)
+            kernel(*prof, tc, q0, delta, q1, q, qd, qdd)
             return q, qd, qdd
         s, sd, sdd = _timing(prof, t)
         q = q0 + s[:, None] * delta
@@ -439,7 +434,7 @@ def moves(
     # the exact ones (3.4e-6 the most over the benchmark's 1000-line program): timed a little
     # slower than they allow, the exact check passes at its first try, one IK of the samples
     prof = _unit_profile(V, A, J)
-    t = np.concatenate([_times(float(prof[0][0][-1]), dt), prof[0][0]])
+    t = np.concatenate([_times(float(prof[0][-1]), dt), prof[0]])
     s, sd, sdd = _timing(prof, t)
     c = _scale_of(*_grid_ratios(branch, s, sd, sdd, d1, d2, vmax, amax))
     c *= 1.0 - _PRESCALE_MARGIN
@@ -456,7 +451,7 @@ def moves(
             q = _within_limits(robot, T1, s, q_s)
             return q, d1 * sd[:, None], d1 * sdd[:, None] + d2 * (sd * sd)[:, None]
 
-        knots = prof[0][0]
+        knots = prof[0]
         t = _times(float(knots[-1]), dt)
         q, qd, qdd = at(np.concatenate([t, knots]))
         c = _scale(vmax, amax, qd, qdd)
@@ -511,7 +506,9 @@ def _gradient(f: np.ndarray, h: float) -> np.ndarray:
     return out
 
 
-def _timing(prof: Any, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _timing(
+    prof: tuple[np.ndarray, np.ndarray], t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """s, ds/dt, d2s/dt2 of a one-DoF profile from 0 to 1, exactly 1 and at rest at its end.
 
     Compiled once numba is loaded (``_kernels.profile_samples``, the same numbers to the bit).
@@ -519,10 +516,10 @@ def _timing(prof: Any, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     kernel = _kernels.profile_samples()
     if kernel is not None:
         out = np.empty((3, len(t)))
-        kernel(prof[0][0], prof[0][1], np.ascontiguousarray(t, dtype=np.float64), out)
+        kernel(*prof, np.ascontiguousarray(t, dtype=np.float64), out)
         return out[0], out[1], out[2]
-    s, sd, sdd = (c[:, 0] for c in _evaluate(prof, t))
-    end = t >= prof[0][0][-1]
+    s, sd, sdd = _evaluate(prof, t)
+    end = t >= prof[0][-1]
     return np.where(end, 1.0, np.clip(s, 0.0, 1.0)), np.where(end, 0.0, sd), np.where(end, 0.0, sdd)
 
 
