@@ -251,9 +251,13 @@ class SelfCollisionChecker:
 
     def distance(self, x: np.ndarray) -> float:
         """[mm] The least distance between checked pairs at ``x`` (0 or less when touching)."""
+        return float(self._pair_distances(x).min()) * 1000.0
+
+    def _pair_distances(self, x: np.ndarray) -> np.ndarray:
+        """(pairs,) [m] each checked pair's distance at ``x`` (nq,) [rad]: coal's query."""
         d = self._datas
         pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
-        return float(min(map(_MIN_DISTANCE, d.results))) * 1000.0
+        return np.fromiter(map(_MIN_DISTANCE, d.results), np.float64, len(self.pairs))
 
     @functools.cached_property
     def pair_weights(self) -> np.ndarray:
@@ -403,8 +407,7 @@ class SelfCollisionChecker:
                     d.end = (np.concatenate((X[-1], r)), last)
                 return None
             x = np.concatenate((X[u], r))  # two capsules within the margin: coal decides
-            pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
-            dist = np.fromiter(map(_MIN_DISTANCE, d.results), np.float64, len(self.pairs))
+            dist = self._pair_distances(x)
             if dist.min() <= PATH_MARGIN_M:
                 if self.in_collision(x):
                     return u
@@ -420,7 +423,6 @@ class SelfCollisionChecker:
         """:meth:`first_collision` on coal's queries alone (no capsules, or no numba)."""
         M, n = X.shape
         W, d = self._weights(n), self._datas
-        results = d.results
         fast_travel, fast_next = _kernels.path_travel(), _kernels.first_unproved()
         travel = np.empty((M, n))
         if fast_travel is not None:
@@ -452,8 +454,7 @@ class SelfCollisionChecker:
                 dist = known
             else:
                 x = X[k] if rest is None else np.concatenate((X[k], rest))
-                pin.computeDistances(self.model, d.data, self.geometry, d.geometry, x)
-                dist = np.fromiter(map(_MIN_DISTANCE, results), np.float64, len(self.pairs))
+                dist = self._pair_distances(x)
             if k > u:  # ahead of the proof: it must prove u .. k - 1 free, looking back
                 if not (closed(k, u) < dist - PATH_MARGIN_M).all():
                     k = u
